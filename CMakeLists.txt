@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.18...3.31)
+project(splkeeper LANGUAGES CXX)
+
+option(SPLKEEPER_BUILD_PYTHON "Build the nanobind extension module" ON)
+option(SPLKEEPER_BUILD_TESTS "Build the GoogleTest suite of the C++ core" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# The core is header-only and std-only; an interface target carries its include path and the
+# flags that keep floating point reproducible (no FMA contraction, no fast-math).
+add_library(splkeeper_core INTERFACE)
+target_include_directories(splkeeper_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(splkeeper_core INTERFACE -ffp-contract=off -Wall -Wextra)
+endif()
+find_package(Threads REQUIRED)
+target_link_libraries(splkeeper_core INTERFACE Threads::Threads)
+
+if(SPLKEEPER_BUILD_PYTHON)
+  find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)
+  find_package(nanobind CONFIG REQUIRED)
+  file(GLOB SPLKEEPER_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/bindings/*.cpp)
+  nanobind_add_module(_core NB_STATIC ${SPLKEEPER_BINDING_SOURCES})
+  target_link_libraries(_core PRIVATE splkeeper_core)
+  install(TARGETS _core LIBRARY DESTINATION splkeeper)
+endif()
+
+if(SPLKEEPER_BUILD_TESTS)
+  find_package(GTest QUIET)
+  if(NOT GTest_FOUND)
+    message(FATAL_ERROR
+      "GoogleTest was not found, so the C++ tests cannot be built. "
+      "Install Debian's libgtest-dev (apt-get install libgtest-dev); .ci/run does this itself.")
+  endif()
+  enable_testing()
+  include(GoogleTest)
+  file(GLOB SPLKEEPER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests/*.cpp)
+  add_executable(splkeeper_tests ${SPLKEEPER_TEST_SOURCES})
+  target_link_libraries(splkeeper_tests PRIVATE splkeeper_core GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(splkeeper_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,125 @@
+// The ball on the ground plane and its rolling model (B-Human BallPhysics).
+//
+// The ball decelerates at a constant rate opposite to its velocity until it stops:
+//   p(t) = p + v t - a v/|v| t^2 / 2 for t <= t_stop = |v| / a, stop distance |v|^2 / (2 a).
+// The simulation advances the ball with these closed forms, and every prediction (stop point,
+// time to a distance, crossing of a line) uses the same model, so predictions made without
+// noise match the simulation up to collisions.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/params.hpp"
+
+namespace splkeeper::sim {
+
+// Ball size and the constants of its rolling and bouncing.
+struct BallParams {
+  double radius_mm = 50.0;
+  double rolling_deceleration_mm_s2 = 300.0;  // B-Human, current releases: 0.30 m/s^2
+  double post_restitution = 0.5;              // normal speed kept after hitting a post
+  double net_restitution = 0.1;
+  double keeper_restitution = 0.3;            // legs and body absorb most of the impact
+};
+
+template <class V>
+void visit_params(BallParams& p, V&& v) {
+  v("radius_mm", p.radius_mm, 10.0, 500.0, "ball radius, mm");
+  v("rolling_deceleration_mm_s2", p.rolling_deceleration_mm_s2, 1.0, 20000.0,
+    "constant rolling deceleration (friction), mm/s^2");
+  v("post_restitution", p.post_restitution, 0.0, 1.0, "restitution off the goal posts");
+  v("net_restitution", p.net_restitution, 0.0, 1.0, "restitution off the goal net");
+  v("keeper_restitution", p.keeper_restitution, 0.0, 1.0, "restitution off the keeper");
+}
+
+// Position (mm) and velocity (mm/s) of the ball in some plane frame.
+struct BallState {
+  Vec2 position;
+  Vec2 velocity;
+};
+
+// Where and when a rolling ball crosses a line.
+struct LineCrossing {
+  bool valid = false;  // false when the ball moves away or stops before the line
+  double time_s = std::numeric_limits<double>::infinity();
+  double offset_mm = 0.0;  // coordinate along the line at the crossing
+};
+
+// The constant-deceleration rolling model.
+class BallPhysics {
+ public:
+  explicit BallPhysics(double deceleration_mm_s2 = 300.0) : deceleration_(deceleration_mm_s2) {}
+
+  double deceleration() const { return deceleration_; }
+
+  // Time until a ball rolling at `speed` (mm/s) stops, s.
+  double stop_time(double speed) const { return speed / deceleration_; }
+
+  // Distance a ball rolling at `speed` covers until it stops, mm.
+  double stop_distance(double speed) const { return speed * speed / (2.0 * deceleration_); }
+
+  // Where the ball comes to rest.
+  Vec2 stop_point(const BallState& b) const {
+    const double speed = b.velocity.norm();
+    if (speed <= 0.0) return b.position;
+    return b.position + b.velocity * (stop_distance(speed) / speed);
+  }
+
+  // Time to cover distance s (mm) along the path: the smaller root of
+  // s = |v| t - a t^2 / 2, or +infinity when the ball stops first.
+  double time_to_distance(double speed, double s) const {
+    if (s <= 0.0) return 0.0;
+    const double disc = speed * speed - 2.0 * deceleration_ * s;
+    if (disc < 0.0 || speed <= 0.0) return std::numeric_limits<double>::infinity();
+    // Stable form of (|v| - sqrt(disc)) / a.
+    return 2.0 * s / (speed + std::sqrt(disc));
+  }
+
+  // State after `t` seconds of free rolling (no collisions).
+  BallState state_at(const BallState& b, double t) const {
+    BallState out = b;
+    advance(out, t);
+    return out;
+  }
+
+  // Advances a freely rolling ball by dt seconds in place.
+  void advance(BallState& b, double dt) const {
+    const double speed2 = b.velocity.squared_norm();
+    if (speed2 <= 0.0) return;
+    const double speed = std::sqrt(speed2);
+    const double t_stop = speed / deceleration_;
+    if (dt >= t_stop) {
+      // Covers exactly the stop distance along the direction of motion.
+      b.position += b.velocity * (0.5 * t_stop);
+      b.velocity = {0.0, 0.0};
+      return;
+    }
+    const double keep = 1.0 - deceleration_ * dt / speed;  // |v(t)| / |v|
+    b.position += b.velocity * (0.5 * (1.0 + keep) * dt);
+    b.velocity = b.velocity * keep;
+  }
+
+  // Crossing of the line x = line_x by a ball approaching it from larger x (e.g. the keeper's
+  // own y-axis in the robot frame, line_x = 0, or the own goal line in the field frame).
+  // Valid only while the ball moves towards the line and reaches it before stopping.
+  LineCrossing crossing_of_x_line(const BallState& b, double line_x) const {
+    LineCrossing c;
+    const double gap = b.position.x - line_x;
+    if (gap < 0.0 || b.velocity.x >= 0.0) return c;
+    const double speed = b.velocity.norm();
+    const double path_length = gap * speed / -b.velocity.x;
+    const double t = time_to_distance(speed, path_length);
+    if (!std::isfinite(t)) return c;
+    c.valid = true;
+    c.time_s = t;
+    c.offset_mm = b.position.y + b.velocity.y * (gap / -b.velocity.x);
+    return c;
+  }
+
+ private:
+  double deceleration_;
+};
+
+}  // namespace splkeeper::sim

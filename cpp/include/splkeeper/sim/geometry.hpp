@@ -1,0 +1,81 @@
+// Plane geometry for the goal scene: vectors, poses and frame changes.
+//
+// Frames follow B-Human: the field frame has its origin at the field centre and x towards the
+// opponent goal; a robot frame has x forward, y left; angles are counter-clockwise in rad.
+#pragma once
+
+#include <cmath>
+
+namespace splkeeper::sim {
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kDegPerRad = 180.0 / kPi;
+inline constexpr double kRadPerDeg = kPi / 180.0;
+
+// A 2-D vector (mm, or mm/s for velocities).
+struct Vec2 {
+  double x = 0.0;
+  double y = 0.0;
+
+  Vec2 operator+(Vec2 o) const { return {x + o.x, y + o.y}; }
+  Vec2 operator-(Vec2 o) const { return {x - o.x, y - o.y}; }
+  Vec2 operator*(double s) const { return {x * s, y * s}; }
+  Vec2& operator+=(Vec2 o) { x += o.x; y += o.y; return *this; }
+  Vec2& operator-=(Vec2 o) { x -= o.x; y -= o.y; return *this; }
+  double dot(Vec2 o) const { return x * o.x + y * o.y; }
+  double norm() const { return std::sqrt(x * x + y * y); }
+  double squared_norm() const { return x * x + y * y; }
+  double angle() const { return std::atan2(y, x); }
+  // Rotated counter-clockwise by an angle given as its cosine and sine.
+  Vec2 rotated(double c, double s) const { return {c * x - s * y, s * x + c * y}; }
+};
+
+// Wraps an angle to (-pi, pi]. Branches instead of std::remainder, which is slow, since
+// the angles met here are sums and differences of a few wrapped angles.
+inline double normalize_angle(double a) {
+  if (a > kPi || a <= -kPi) {
+    a = std::fmod(a, 2.0 * kPi);
+    if (a > kPi) a -= 2.0 * kPi;
+    else if (a <= -kPi) a += 2.0 * kPi;
+  }
+  return a;
+}
+
+// A robot pose in the field frame: position (mm) and heading (rad).
+struct Pose2 {
+  Vec2 position;
+  double theta = 0.0;
+
+  // A field-frame point expressed in this pose's frame.
+  Vec2 to_local(Vec2 p) const {
+    return (p - position).rotated(std::cos(theta), -std::sin(theta));
+  }
+  // A field-frame direction (e.g. a velocity) expressed in this pose's frame.
+  Vec2 direction_to_local(Vec2 d) const { return d.rotated(std::cos(theta), -std::sin(theta)); }
+  // A point of this pose's frame expressed in the field frame.
+  Vec2 to_field(Vec2 p) const { return p.rotated(std::cos(theta), std::sin(theta)) + position; }
+};
+
+// A robot frame with its heading's cosine and sine cached, for many frame changes per step.
+struct RobotFrame {
+  Vec2 origin;
+  double cos_theta = 1.0;
+  double sin_theta = 0.0;
+
+  static RobotFrame of(const Pose2& pose) { return {pose.position, std::cos(pose.theta), std::sin(pose.theta)}; }
+  Vec2 to_local(Vec2 p) const { return (p - origin).rotated(cos_theta, -sin_theta); }
+  Vec2 direction_to_local(Vec2 d) const { return d.rotated(cos_theta, -sin_theta); }
+  Vec2 to_field(Vec2 p) const { return p.rotated(cos_theta, sin_theta) + origin; }
+  Vec2 direction_to_field(Vec2 d) const { return d.rotated(cos_theta, sin_theta); }
+};
+
+// Closest point to p on the segment from a to b.
+inline Vec2 closest_point_on_segment(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squared_norm();
+  double t = len2 > 0.0 ? (p - a).dot(ab) / len2 : 0.0;
+  t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+  return a + ab * t;
+}
+
+}  // namespace splkeeper::sim

@@ -1,0 +1,249 @@
+// One goal-scene world: field, ball, keeper and perception, with its own RNG.
+//
+// `step` advances physics at a fixed sub-step (an integer fraction of the camera frame, so the
+// keeper's percepts fall on sub-step boundaries) and reports what happened as event flags.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "splkeeper/sim/ball.hpp"
+#include "splkeeper/sim/field.hpp"
+#include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/keeper.hpp"
+#include "splkeeper/sim/params.hpp"
+#include "splkeeper/sim/perception.hpp"
+#include "splkeeper/sim/rng.hpp"
+
+namespace splkeeper::sim {
+
+// Everything a scene is built from.
+struct SceneConfig {
+  FieldParams field;
+  BallParams ball;
+  KeeperParams keeper;
+  PerceptionParams perception;
+  int physics_substeps_per_frame = 2;  // 60 Hz physics at the default 30 Hz camera
+};
+
+template <class V>
+void visit_params(SceneConfig& p, V&& v) {
+  v("physics_substeps_per_frame", p.physics_substeps_per_frame, 1, 100,
+    "physics sub-steps per camera frame");
+}
+
+// Range- and consistency-checks a whole scene configuration.
+inline void check_scene_config(SceneConfig& c) {
+  check_field(c.field);
+  check_params("ball", c.ball);
+  check_keeper(c.keeper);
+  check_params("perception", c.perception);
+  check_params("scene", c);
+}
+
+// What happened during a step (bit flags).
+enum SceneEvent : std::uint32_t {
+  kEventNone = 0,
+  kEventBallInGoal = 1u << 0,      // ball wholly over the goal line inside the mouth
+  kEventBallOut = 1u << 1,         // ball wholly outside the field lines, not in the goal
+  kEventBallStopped = 1u << 2,     // ball came to rest
+  kEventBallTouchedKeeper = 1u << 3,
+  kEventBallHitPost = 1u << 4,
+  kEventBallHitNet = 1u << 5,
+};
+
+class Scene {
+ public:
+  explicit Scene(const SceneConfig& config = {})
+      : config_(config),
+        field_{config.field},
+        physics_(config.ball.rolling_deceleration_mm_s2),
+        keeper_(config.keeper),
+        perception_(config.perception) {
+    substep_s_ = perception_.frame_period_s() / config.physics_substeps_per_frame;
+    const double gx = field_.goal_line_x(), py = field_.post_y();
+    posts_[0] = {gx, -py};
+    posts_[1] = {gx, py};
+    // Net: side nets from the posts to the back, and the back net (segments a -> b).
+    const double back = gx - config.field.goal_depth_mm;
+    net_[0][0] = {gx, -py}; net_[0][1] = {back, -py};
+    net_[1][0] = {gx, py};  net_[1][1] = {back, py};
+    net_[2][0] = {back, -py}; net_[2][1] = {back, py};
+  }
+
+  const SceneConfig& config() const { return config_; }
+  const Field& field() const { return field_; }
+  const BallPhysics& physics() const { return physics_; }
+  Rng& rng() { return rng_; }
+  const BallState& ball() const { return ball_; }
+  const Keeper& keeper() const { return keeper_; }
+  Keeper& keeper() { return keeper_; }
+  const Perception& perception() const { return perception_; }
+  Perception& perception() { return perception_; }
+  double time_s() const { return time_s_; }
+  double substep_s() const { return substep_s_; }
+  // Whether the ball has touched the keeper since the last place().
+  bool ball_touched_keeper() const { return touched_keeper_; }
+
+  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream); }
+
+  // Starts an episode: ball and keeper placed, time zero, the first percept taken.
+  void place(const BallState& ball, const Pose2& keeper_pose) {
+    ball_ = ball;
+    keeper_.place(keeper_pose);
+    time_s_ = 0.0;
+    substep_in_frame_ = 0;
+    touched_keeper_ = false;
+    ball_stopped_ = ball_.velocity.squared_norm() == 0.0;
+    perception_.start(ball_, keeper_.pose(), false, rng_);
+  }
+
+  // Replaces the ball's velocity (a kick), field frame, mm/s.
+  void kick(Vec2 velocity) {
+    ball_.velocity = velocity;
+    ball_stopped_ = velocity.squared_norm() == 0.0;
+  }
+
+  // Advances `substeps` physics sub-steps; perceives at each camera frame when `perceive`.
+  std::uint32_t step(int substeps, bool perceive = true) {
+    std::uint32_t events = kEventNone;
+    for (int i = 0; i < substeps; ++i) {
+      events |= substep();
+      if (++substep_in_frame_ == config_.physics_substeps_per_frame) {
+        substep_in_frame_ = 0;
+        if (perceive)
+          perception_.frame(ball_, keeper_.pose(), keeper_.motion() == MotionState::kWalking, physics_, rng_);
+      }
+    }
+    return events;
+  }
+
+  // Sub-steps that make up a duration, at least one.
+  int substeps_for(double duration_s) const {
+    return std::max(1, static_cast<int>(std::lround(duration_s / substep_s_)));
+  }
+
+ private:
+  std::uint32_t substep() {
+    const double dt = substep_s_;
+    std::uint32_t events = kEventNone;
+    keeper_.advance(dt);
+    keep_keeper_on_carpet();
+    const bool was_rolling = !ball_stopped_;
+    physics_.advance(ball_, dt);
+    time_s_ += dt;
+    events |= collide_with_keeper();
+    if (near_goal()) events |= collide_with_goal();
+    const double r = config_.ball.radius_mm;
+    if (field_.ball_in_goal(ball_.position, r)) events |= kEventBallInGoal;
+    else if (field_.ball_out(ball_.position, r)) events |= kEventBallOut;
+    ball_stopped_ = ball_.velocity.squared_norm() == 0.0;
+    if (was_rolling && ball_stopped_) events |= kEventBallStopped;
+    return events;
+  }
+
+  bool near_goal() const {
+    const double reach = config_.ball.radius_mm + config_.field.goal_post_radius_mm + 1.0;
+    return ball_.position.x < field_.goal_line_x() + reach && std::abs(ball_.position.y) < field_.post_y() + reach;
+  }
+
+  // Reflects the ball's velocity relative to a surface moving at `surface_velocity`.
+  static void bounce(BallState& b, Vec2 normal, Vec2 surface_velocity, double restitution) {
+    const Vec2 relative = b.velocity - surface_velocity;
+    const double vn = relative.dot(normal);
+    if (vn < 0.0) b.velocity -= normal * ((1.0 + restitution) * vn);
+  }
+
+  std::uint32_t collide_with_goal() {
+    std::uint32_t events = kEventNone;
+    const double r = config_.ball.radius_mm;
+    const double reach = r + config_.field.goal_post_radius_mm;
+    for (const Vec2& post : posts_) {
+      const Vec2 d = ball_.position - post;
+      const double dist2 = d.squared_norm();
+      if (dist2 >= reach * reach || dist2 == 0.0) continue;
+      const double dist = std::sqrt(dist2);
+      const Vec2 n = d * (1.0 / dist);
+      ball_.position = post + n * reach;
+      bounce(ball_, n, {}, config_.ball.post_restitution);
+      events |= kEventBallHitPost;
+    }
+    for (const auto& segment : net_) {
+      const Vec2 q = closest_point_on_segment(ball_.position, segment[0], segment[1]);
+      const Vec2 d = ball_.position - q;
+      const double dist2 = d.squared_norm();
+      if (dist2 >= r * r || dist2 == 0.0) continue;
+      const double dist = std::sqrt(dist2);
+      const Vec2 n = d * (1.0 / dist);
+      ball_.position = q + n * r;
+      bounce(ball_, n, {}, config_.ball.net_restitution);
+      events |= kEventBallHitNet;
+    }
+    return events;
+  }
+
+  // The footprint is an oriented rectangle; the ball is a circle pushed out of it.
+  std::uint32_t collide_with_keeper() {
+    const Pose2& pose = keeper_.pose();
+    const double r = config_.ball.radius_mm;
+    const double hd = config_.keeper.footprint_half_depth_mm, hw = keeper_.half_width_mm();
+    const Vec2 rel = ball_.position - pose.position;
+    // Cheap rejection before any trigonometry.
+    const double bound = r + hd + hw;
+    if (std::abs(rel.x) > bound || std::abs(rel.y) > bound) return kEventNone;
+    const double c = keeper_.frame().cos_theta, s = keeper_.frame().sin_theta;
+    const Vec2 local = rel.rotated(c, -s);
+    const Vec2 closest{std::clamp(local.x, -hd, hd), std::clamp(local.y, -hw, hw)};
+    Vec2 d = local - closest;
+    double dist2 = d.squared_norm();
+    if (dist2 >= r * r) return kEventNone;
+    Vec2 normal_local;
+    Vec2 pushed;
+    if (dist2 > 0.0) {
+      const double dist = std::sqrt(dist2);
+      normal_local = d * (1.0 / dist);
+      pushed = closest + normal_local * r;
+    } else {
+      // Centre inside the footprint (e.g. the spreading legs swept over it): leave by the
+      // nearest side.
+      const double pen_x = hd - std::abs(local.x), pen_y = hw - std::abs(local.y);
+      if (pen_x <= pen_y) {
+        normal_local = {local.x >= 0.0 ? 1.0 : -1.0, 0.0};
+        pushed = {normal_local.x * (hd + r), local.y};
+      } else {
+        normal_local = {0.0, local.y >= 0.0 ? 1.0 : -1.0};
+        pushed = {local.x, normal_local.y * (hw + r)};
+      }
+    }
+    ball_.position = pose.position + pushed.rotated(c, s);
+    bounce(ball_, normal_local.rotated(c, s), keeper_.field_velocity(), config_.ball.keeper_restitution);
+    touched_keeper_ = true;
+    ball_stopped_ = false;
+    return kEventBallTouchedKeeper;
+  }
+
+  // The keeper walks on the carpet: inside the lines plus the border strip.
+  void keep_keeper_on_carpet() {
+    const double half_l = 0.5 * config_.field.length_mm + config_.field.border_strip_mm;
+    const double half_w = 0.5 * config_.field.width_mm + config_.field.border_strip_mm;
+    keeper_.clamp_position(-half_l, half_l, -half_w, half_w);
+  }
+
+  SceneConfig config_;
+  Field field_;
+  BallPhysics physics_;
+  Keeper keeper_;
+  Perception perception_;
+  Rng rng_;
+  BallState ball_;
+  Vec2 posts_[2];
+  Vec2 net_[3][2];
+  double substep_s_ = 1.0 / 60.0;
+  double time_s_ = 0.0;
+  int substep_in_frame_ = 0;
+  bool touched_keeper_ = false;
+  bool ball_stopped_ = true;
+};
+
+}  // namespace splkeeper::sim

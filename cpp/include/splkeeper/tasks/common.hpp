@@ -1,0 +1,75 @@
+// Pieces shared by the tasks: where observations come from and how an episode ended.
+#pragma once
+
+#include <cstdint>
+
+#include "splkeeper/sim/ball.hpp"
+#include "splkeeper/sim/scene.hpp"
+
+namespace splkeeper::tasks {
+
+// Which view of the ball the observation is built from.
+enum class ObservationSource : int {
+  kEstimate = 0,  // the keeper's Kalman-filtered ball model (default, as on the robot)
+  kPercept = 1,   // the last raw percept (position only)
+  kTrue = 2,      // the simulator's ground truth, no noise
+};
+
+inline const char* observation_source_name(ObservationSource s) {
+  switch (s) {
+    case ObservationSource::kEstimate: return "estimate";
+    case ObservationSource::kPercept: return "percept";
+    case ObservationSource::kTrue: return "true";
+  }
+  return "unknown";
+}
+
+// The true outcome of a shot, known once the ball is resolved.
+enum class Outcome : int {
+  kNone = 0,     // not resolved yet (episode running or cut by the time limit)
+  kSaved = 1,    // the ball touched the keeper and did not end in the goal
+  kGoal = 2,     // the ball ended wholly over the goal line inside the mouth
+  kWide = 3,     // the ball left the field without touching the keeper
+  kStopped = 4,  // the ball came to rest in the field without touching the keeper
+};
+
+inline const char* outcome_name(Outcome o) {
+  switch (o) {
+    case Outcome::kNone: return "none";
+    case Outcome::kSaved: return "saved";
+    case Outcome::kGoal: return "goal";
+    case Outcome::kWide: return "wide";
+    case Outcome::kStopped: return "stopped";
+  }
+  return "unknown";
+}
+
+// Outcome implied by a step's events, or kNone while the ball is still in play.
+inline Outcome outcome_from_events(std::uint32_t events, bool touched_keeper) {
+  if (events & sim::kEventBallInGoal) return Outcome::kGoal;
+  if (events & (sim::kEventBallOut | sim::kEventBallStopped))
+    return touched_keeper ? Outcome::kSaved : ((events & sim::kEventBallOut) ? Outcome::kWide : Outcome::kStopped);
+  return Outcome::kNone;
+}
+
+// Runs a scene forward without perception until the ball is resolved or the horizon passes.
+// A ball that touched the keeper and is still rolling at the horizon counts as saved.
+inline Outcome resolve_outcome(sim::Scene& scene, double horizon_s) {
+  const int chunk = scene.substeps_for(0.1);
+  const int max_chunks = static_cast<int>(horizon_s / (chunk * scene.substep_s())) + 1;
+  for (int i = 0; i < max_chunks; ++i) {
+    for (int k = 0; k < chunk; ++k) {
+      const std::uint32_t events = scene.step(1, false);
+      const Outcome o = outcome_from_events(events, scene.ball_touched_keeper());
+      if (o != Outcome::kNone) return o;
+    }
+  }
+  return scene.ball_touched_keeper() ? Outcome::kSaved : Outcome::kStopped;
+}
+
+// The ball (position, velocity) in the keeper's robot frame.
+inline sim::BallState to_robot_frame(const sim::BallState& b, const sim::RobotFrame& pose) {
+  return {pose.to_local(b.position), pose.direction_to_local(b.velocity)};
+}
+
+}  // namespace splkeeper::tasks

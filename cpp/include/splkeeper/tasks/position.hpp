@@ -1,0 +1,268 @@
+// The positioning task (paper, Section IV.B): every decision period the keeper commands
+// omnidirectional walk velocities that keep it between ball and goal, and clears the ball when
+// it comes close. Observation and reward are built from geometric relations of goal, keeper
+// and ball (see `PositionGeometry`).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/params.hpp"
+#include "splkeeper/sim/scene.hpp"
+#include "splkeeper/tasks/common.hpp"
+
+namespace splkeeper::tasks {
+
+// Task constants; the defaults reproduce the paper (Tables II and III, equations (1)-(5)).
+struct PositionConfig {
+  double decision_period_s = 0.2;
+  // Table III command ranges; each axis is split into `velocity_levels` evenly spaced commands.
+  double vx_min_mm_s = -20.0;
+  double vx_max_mm_s = 60.0;
+  double vy_min_mm_s = -40.0;
+  double vy_max_mm_s = 40.0;
+  double vtheta_min_deg_s = -20.0;
+  double vtheta_max_deg_s = 20.0;
+  int velocity_levels = 5;
+  // Equation (3): the angle error (deg) is divided by this factor.
+  double angle_factor_deg = 90.0;
+  // Ball start: in front of the goal at a uniform distance and bearing from the goal centre.
+  double ball_distance_min_mm = 400.0;
+  double ball_distance_max_mm = 2000.0;
+  double ball_angle_max_deg = 70.0;
+  int ball_rolling = 0;  // 1: the ball starts rolling towards the goal line
+  double ball_speed_min_mm_s = 200.0;
+  double ball_speed_max_mm_s = 800.0;
+  double shot_target_half_width_mm = 1500.0;  // rolling balls aim within +- this on the goal line
+  // Keeper start: uniform in the goal area with a uniform heading.
+  double keeper_heading_max_deg = 90.0;
+  int observation_source = 0;  // ObservationSource
+};
+
+template <class V>
+void visit_params(PositionConfig& p, V&& v) {
+  v("decision_period_s", p.decision_period_s, 1e-3, 5.0, "time between decisions, s");
+  v("vx_min_mm_s", p.vx_min_mm_s, -2000.0, 2000.0, "slowest forward command (negative: backwards), mm/s");
+  v("vx_max_mm_s", p.vx_max_mm_s, -2000.0, 2000.0, "fastest forward command, mm/s");
+  v("vy_min_mm_s", p.vy_min_mm_s, -2000.0, 2000.0, "rightmost sideways command, mm/s");
+  v("vy_max_mm_s", p.vy_max_mm_s, -2000.0, 2000.0, "leftmost sideways command, mm/s");
+  v("vtheta_min_deg_s", p.vtheta_min_deg_s, -720.0, 720.0, "clockwise-most turn command, deg/s");
+  v("vtheta_max_deg_s", p.vtheta_max_deg_s, -720.0, 720.0, "counter-clockwise-most turn command, deg/s");
+  v("velocity_levels", p.velocity_levels, 2, 101, "commands per velocity axis");
+  v("angle_factor_deg", p.angle_factor_deg, 1e-3, 1e4, "equation (3): angle error divisor, deg");
+  v("ball_distance_min_mm", p.ball_distance_min_mm, 0.0, 10000.0, "closest ball start from the goal centre, mm");
+  v("ball_distance_max_mm", p.ball_distance_max_mm, 0.0, 10000.0, "farthest ball start from the goal centre, mm");
+  v("ball_angle_max_deg", p.ball_angle_max_deg, 0.0, 90.0, "ball start bearing from the goal centre within +-, deg");
+  v("ball_rolling", p.ball_rolling, 0, 1, "1: the ball starts rolling towards the goal line");
+  v("ball_speed_min_mm_s", p.ball_speed_min_mm_s, 0.0, 20000.0, "slowest rolling start, mm/s");
+  v("ball_speed_max_mm_s", p.ball_speed_max_mm_s, 0.0, 20000.0, "fastest rolling start, mm/s");
+  v("shot_target_half_width_mm", p.shot_target_half_width_mm, 0.0, 10000.0,
+    "rolling balls aim within +- this on the goal line, mm");
+  v("keeper_heading_max_deg", p.keeper_heading_max_deg, 0.0, 180.0, "keeper start heading within +-, deg");
+  v("observation_source", p.observation_source, 0, 2, "0 = ball model estimate, 1 = raw percept, 2 = true");
+}
+
+inline void check_position_config(PositionConfig& c) {
+  sim::check_params("position", c);
+  const auto ordered = [](const char* low_key, double low, const char* high_key, double high) {
+    if (high < low) sim::fail("position.", high_key, " = ", high, " is below position.", low_key, " = ", low);
+  };
+  ordered("vx_min_mm_s", c.vx_min_mm_s, "vx_max_mm_s", c.vx_max_mm_s);
+  ordered("vy_min_mm_s", c.vy_min_mm_s, "vy_max_mm_s", c.vy_max_mm_s);
+  ordered("vtheta_min_deg_s", c.vtheta_min_deg_s, "vtheta_max_deg_s", c.vtheta_max_deg_s);
+  ordered("ball_distance_min_mm", c.ball_distance_min_mm, "ball_distance_max_mm", c.ball_distance_max_mm);
+  ordered("ball_speed_min_mm_s", c.ball_speed_min_mm_s, "ball_speed_max_mm_s", c.ball_speed_max_mm_s);
+}
+
+// Observation bounds (Table II): alpha_GTR, alpha_RTP, alpha_RTB (deg), dist_GTR, dist_RTB (mm).
+inline constexpr int kPositionObservationSize = 5;
+inline constexpr float kPositionObservationLow[kPositionObservationSize] = {-90.f, -120.f, -120.f, 0.f, 0.f};
+inline constexpr float kPositionObservationHigh[kPositionObservationSize] = {90.f, 120.f, 120.f, 1500.f, 1500.f};
+inline constexpr int kPositionAxes = 3;  // Vx, Vy, Vtheta
+
+// The relations of goal centre G, keeper R (heading theta) and ball B that the observation and
+// the reward are made of. Angles in degrees, distances in mm.
+struct PositionGeometry {
+  double alpha_gtr_deg;    // direction of R seen from G, from the field's x-axis
+  double alpha_gtb_deg;    // direction of B seen from G, from the field's x-axis
+  double alpha_rtp_deg;    // bearing of the target point P in the keeper's frame
+  double alpha_rtb_deg;    // bearing of the ball in the keeper's frame
+  double dist_gtr_mm;      // |R - G|
+  double dist_gtb_mm;      // |B - G|
+  double dist_rtb_mm;      // |B - R|
+  double goalie_ref_mm;    // equation (2): min(goalRadius, dist_GTB / 2)
+  sim::Vec2 target_point;  // P: on the goal-ball line, goalie_ref from G (field frame)
+};
+
+inline PositionGeometry position_geometry(sim::Vec2 goal_center, double goal_radius, const sim::Pose2& keeper,
+                                          sim::Vec2 ball) {
+  PositionGeometry g;
+  const sim::Vec2 gr = keeper.position - goal_center, gb = ball - goal_center, rb = ball - keeper.position;
+  g.dist_gtr_mm = gr.norm();
+  g.dist_gtb_mm = gb.norm();
+  g.dist_rtb_mm = rb.norm();
+  g.alpha_gtr_deg = gr.angle() * sim::kDegPerRad;
+  g.alpha_gtb_deg = gb.angle() * sim::kDegPerRad;
+  g.alpha_rtb_deg = sim::normalize_angle(rb.angle() - keeper.theta) * sim::kDegPerRad;
+  g.goalie_ref_mm = std::min(goal_radius, 0.5 * g.dist_gtb_mm);
+  const sim::Vec2 direction = g.dist_gtb_mm > 1e-9 ? gb * (1.0 / g.dist_gtb_mm) : sim::Vec2{1.0, 0.0};
+  g.target_point = goal_center + direction * g.goalie_ref_mm;
+  g.alpha_rtp_deg = sim::normalize_angle((g.target_point - keeper.position).angle() - keeper.theta) * sim::kDegPerRad;
+  return g;
+}
+
+// The paper's reward, equations (1)-(5).
+struct PositionReward {
+  double angle_error_deg;     // (1) |alpha_GTR - alpha_GTB|
+  double distance_error_mm;   // |dist_GTR - goalieRef|
+  double positioning;         // (3) r_p
+  double ball;                // (4) r_b
+  double total;               // (5) r = r_p + r_b
+};
+
+inline PositionReward position_reward(const PositionGeometry& g, double goal_radius, double angle_factor_deg) {
+  PositionReward r;
+  r.angle_error_deg = std::abs(g.alpha_gtr_deg - g.alpha_gtb_deg);
+  r.distance_error_mm = std::abs(g.dist_gtr_mm - g.goalie_ref_mm);
+  r.positioning = -r.angle_error_deg / angle_factor_deg - r.distance_error_mm / goal_radius;
+  r.ball = std::min(goal_radius, g.dist_gtb_mm) / goal_radius;
+  r.total = r.positioning + r.ball;
+  return r;
+}
+
+// What a step of the positioning task reports besides the reward.
+struct PositionStepInfo {
+  PositionReward reward{};
+  Outcome outcome = Outcome::kNone;  // kGoal when the ball went in, kWide when it left the field
+  bool ball_touched = false;         // the keeper has touched the ball this episode
+  double dist_gtb_mm = 0.0;          // true ball distance from the goal centre
+};
+
+class PositionTask {
+ public:
+  PositionTask(const sim::SceneConfig& scene_config, const PositionConfig& config, bool joint_action)
+      : config_(config), scene_(scene_config), joint_action_(joint_action) {
+    substeps_per_decision_ = scene_.substeps_for(config_.decision_period_s);
+    const int n = config_.velocity_levels;
+    for (int i = 0; i < n; ++i) {
+      const double f = static_cast<double>(i) / (n - 1);
+      vx_levels_[i] = config_.vx_min_mm_s + f * (config_.vx_max_mm_s - config_.vx_min_mm_s);
+      vy_levels_[i] = config_.vy_min_mm_s + f * (config_.vy_max_mm_s - config_.vy_min_mm_s);
+      vtheta_levels_[i] =
+          (config_.vtheta_min_deg_s + f * (config_.vtheta_max_deg_s - config_.vtheta_min_deg_s)) * sim::kRadPerDeg;
+    }
+  }
+
+  const PositionConfig& config() const { return config_; }
+  sim::Scene& scene() { return scene_; }
+  const sim::Scene& scene() const { return scene_; }
+  void seed(std::uint64_t seed, std::uint64_t stream) { scene_.seed(seed, stream); }
+  bool joint_action() const { return joint_action_; }
+  int action_width() const { return joint_action_ ? 1 : kPositionAxes; }
+  int num_joint_actions() const { return config_.velocity_levels * config_.velocity_levels * config_.velocity_levels; }
+  const PositionStepInfo& last_info() const { return info_; }
+  double start_dist_gtb_mm() const { return start_dist_gtb_mm_; }
+  double goal_radius() const { return scene_.field().goal_radius(); }
+
+  // Geometry of the true scene.
+  PositionGeometry true_geometry() const {
+    return position_geometry(scene_.field().goal_center(), goal_radius(), scene_.keeper().pose(), scene_.ball().position);
+  }
+
+  // Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis action levels.
+  sim::WalkVelocity command_of(const int levels[kPositionAxes]) const {
+    return {vx_levels_[levels[0]], vy_levels_[levels[1]], vtheta_levels_[levels[2]]};
+  }
+
+  // Splits a joint action index into per-axis levels (Vx major, Vtheta minor).
+  void split_joint(int joint, int levels[kPositionAxes]) const {
+    const int n = config_.velocity_levels;
+    levels[2] = joint % n;
+    levels[1] = (joint / n) % n;
+    levels[0] = joint / (n * n);
+  }
+
+  // Samples a new episode and writes the first observation.
+  void reset(float* obs) {
+    sim::Rng& rng = scene_.rng();
+    const sim::Field& field = scene_.field();
+    const sim::FieldParams& fp = field.params;
+    const sim::Vec2 goal = field.goal_center();
+    const double r = scene_.config().ball.radius_mm;
+    sim::Vec2 ball;
+    sim::Pose2 keeper;
+    for (int attempt = 0;; ++attempt) {
+      const double distance = rng.uniform(config_.ball_distance_min_mm, config_.ball_distance_max_mm);
+      const double angle = rng.uniform(-config_.ball_angle_max_deg, config_.ball_angle_max_deg) * sim::kRadPerDeg;
+      ball = goal + sim::Vec2{std::cos(angle), std::sin(angle)} * distance;
+      keeper.position = {rng.uniform(field.goal_line_x(), field.goal_line_x() + fp.goal_area_depth_mm),
+                         rng.uniform(-0.5 * fp.goal_area_width_mm, 0.5 * fp.goal_area_width_mm)};
+      keeper.theta = rng.uniform(-config_.keeper_heading_max_deg, config_.keeper_heading_max_deg) * sim::kRadPerDeg;
+      const bool in_field = ball.x > field.goal_line_x() + r && std::abs(ball.y) < 0.5 * fp.width_mm - r;
+      const double clearance = scene_.config().keeper.stand_half_width_mm + scene_.config().keeper.footprint_half_depth_mm + r;
+      if ((in_field && (ball - keeper.position).norm() > clearance) || attempt >= 32) break;
+    }
+    scene_.place({ball, {0.0, 0.0}}, keeper);
+    if (config_.ball_rolling) {
+      const sim::Vec2 target{field.goal_line_x(),
+                             rng.uniform(-config_.shot_target_half_width_mm, config_.shot_target_half_width_mm)};
+      const sim::Vec2 d = target - ball;
+      scene_.kick(d * (rng.uniform(config_.ball_speed_min_mm_s, config_.ball_speed_max_mm_s) / std::max(d.norm(), 1e-9)));
+    }
+    start_dist_gtb_mm_ = (ball - goal).norm();
+    info_ = {};
+    info_.dist_gtb_mm = start_dist_gtb_mm_;
+    observe(obs);
+  }
+
+  // Applies an action (one joint index, or one level per axis) for one decision period.
+  double step(const std::int32_t* action, float* obs, bool* terminated) {
+    int levels[kPositionAxes];
+    if (joint_action_) split_joint(action[0], levels);
+    else for (int i = 0; i < kPositionAxes; ++i) levels[i] = action[i];
+    scene_.keeper().command(command_of(levels));
+    const std::uint32_t events = scene_.step(substeps_per_decision_);
+    const PositionGeometry g = true_geometry();
+    info_.reward = position_reward(g, goal_radius(), config_.angle_factor_deg);
+    info_.ball_touched = scene_.ball_touched_keeper();
+    info_.dist_gtb_mm = g.dist_gtb_mm;
+    info_.outcome = (events & sim::kEventBallInGoal) ? Outcome::kGoal
+                    : (events & sim::kEventBallOut)  ? Outcome::kWide
+                                                     : Outcome::kNone;
+    *terminated = info_.outcome != Outcome::kNone;
+    observe(obs);
+    return info_.reward.total;
+  }
+
+  // Writes (alpha_GTR, alpha_RTP, alpha_RTB, dist_GTR, dist_RTB), clipped to Table II.
+  void observe(float* obs) const {
+    sim::Vec2 ball;
+    switch (static_cast<ObservationSource>(config_.observation_source)) {
+      case ObservationSource::kEstimate: ball = scene_.perception().estimate().position; break;
+      case ObservationSource::kPercept: ball = scene_.perception().last_percept(); break;
+      case ObservationSource::kTrue: ball = scene_.ball().position; break;
+    }
+    const PositionGeometry g = position_geometry(scene_.field().goal_center(), goal_radius(), scene_.keeper().pose(), ball);
+    const double values[kPositionObservationSize] = {g.alpha_gtr_deg, g.alpha_rtp_deg, g.alpha_rtb_deg, g.dist_gtr_mm,
+                                                     g.dist_rtb_mm};
+    for (int i = 0; i < kPositionObservationSize; ++i)
+      obs[i] = std::clamp(static_cast<float>(values[i]), kPositionObservationLow[i], kPositionObservationHigh[i]);
+  }
+
+ private:
+  static constexpr int kMaxLevels = 101;
+
+  PositionConfig config_;
+  sim::Scene scene_;
+  bool joint_action_;
+  int substeps_per_decision_ = 12;
+  double vx_levels_[kMaxLevels] = {};
+  double vy_levels_[kMaxLevels] = {};
+  double vtheta_levels_[kMaxLevels] = {};
+  double start_dist_gtb_mm_ = 0.0;
+  PositionStepInfo info_;
+};
+
+}  // namespace splkeeper::tasks

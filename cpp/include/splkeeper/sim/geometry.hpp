@@ -12,6 +12,28 @@ inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kDegPerRad = 180.0 / kPi;
 inline constexpr double kRadPerDeg = kPi / 180.0;
 
+// atan2 by range reduction and a short odd series (|error| < 3e-9 rad), written out in plain
+// arithmetic: several times faster than libm's, and the same bits on every platform.
+inline double fast_atan2(double y, double x) {
+  constexpr double kTan15Deg = 0.26794919243112270;   // tan(pi/12)
+  constexpr double kInvSqrt3 = 0.57735026918962576;
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
+  if (hi == 0.0) return std::atan2(y, x);  // signed zeros as libm does
+  double t = lo / hi;  // in [0, 1]
+  double offset = 0.0;
+  if (t > kTan15Deg) {
+    // atan(t) = pi/6 + atan((t - 1/sqrt3) / (1 + t/sqrt3)); the new argument is within +-tan 15 deg.
+    t = (t - kInvSqrt3) / (1.0 + t * kInvSqrt3);
+    offset = kPi / 6.0;
+  }
+  const double t2 = t * t;
+  double a = offset + t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0 - t2 / 13.0))))));
+  if (ay > ax) a = 0.5 * kPi - a;
+  if (x < 0.0) a = kPi - a;
+  return y < 0.0 ? -a : a;
+}
+
 // A 2-D vector (mm, or mm/s for velocities).
 struct Vec2 {
   double x = 0.0;
@@ -25,7 +47,7 @@ struct Vec2 {
   double dot(Vec2 o) const { return x * o.x + y * o.y; }
   double norm() const { return std::sqrt(x * x + y * y); }
   double squared_norm() const { return x * x + y * y; }
-  double angle() const { return std::atan2(y, x); }
+  double angle() const { return fast_atan2(y, x); }
   // Rotated counter-clockwise by an angle given as its cosine and sine.
   Vec2 rotated(double c, double s) const { return {c * x - s * y, s * x + c * y}; }
 };

@@ -160,16 +160,22 @@ class Keeper {
         return;
       default: break;
     }
-    const double deg = kRadPerDeg;
-    velocity_.x = approach(velocity_.x, commanded_.x, params_.accel_forward_mm_s2 * dt, params_.decel_forward_mm_s2 * dt);
-    velocity_.y = approach(velocity_.y, commanded_.y, params_.accel_sideways_mm_s2 * dt, params_.decel_sideways_mm_s2 * dt);
-    velocity_.theta = approach(velocity_.theta, commanded_.theta, params_.accel_turn_deg_s2 * deg * dt,
-                               params_.decel_turn_deg_s2 * deg * dt);
-    const bool moving = velocity_.x != 0.0 || velocity_.y != 0.0 || velocity_.theta != 0.0;
+    const WalkVelocity start = velocity_;
+    if (velocity_.x != commanded_.x || velocity_.y != commanded_.y || velocity_.theta != commanded_.theta) {
+      const double deg = kRadPerDeg;
+      velocity_.x = approach(velocity_.x, commanded_.x, params_.accel_forward_mm_s2 * dt, params_.decel_forward_mm_s2 * dt);
+      velocity_.y = approach(velocity_.y, commanded_.y, params_.accel_sideways_mm_s2 * dt, params_.decel_sideways_mm_s2 * dt);
+      velocity_.theta = approach(velocity_.theta, commanded_.theta, params_.accel_turn_deg_s2 * deg * dt,
+                                 params_.decel_turn_deg_s2 * deg * dt);
+    }
+    const bool moving = velocity_.x != 0.0 || velocity_.y != 0.0 || velocity_.theta != 0.0 || start.x != 0.0 ||
+                        start.y != 0.0 || start.theta != 0.0;
     const MotionState walk_state = moving ? MotionState::kWalking : MotionState::kStanding;
     if (walk_state != motion_) { motion_ = walk_state; motion_time_s_ = 0.0; }
     if (!moving) return;
-    const double turn = velocity_.theta * dt;
+    // Mean velocity over the step: exact for the linear ramps of the acceleration limits, so the
+    // path hardly depends on the step length.
+    const double turn = 0.5 * (start.theta + velocity_.theta) * dt;
     double c = frame_.cos_theta, s = frame_.sin_theta;
     if (turn != 0.0) {
       // Rotates the cached heading by the sub-step's turn (a few mrad: the series is exact to
@@ -191,7 +197,7 @@ class Keeper {
       frame_.sin_theta = s1;
       pose_.theta = normalize_angle(pose_.theta + turn);
     }
-    pose_.position += Vec2{velocity_.x, velocity_.y}.rotated(c, s) * dt;
+    pose_.position += Vec2{0.5 * (start.x + velocity_.x), 0.5 * (start.y + velocity_.y)}.rotated(c, s) * dt;
     frame_.origin = pose_.position;
   }
 

@@ -69,11 +69,11 @@ class PerceptNoiseModel {
   // Sigmas at distance d (mm) from the camera's foot point.
   PerceptSigma sigma(double distance_mm, bool walking) const {
     const double d = std::max(distance_mm, 1.0);
-    // h / tan(atan(h/d) - e) - d, with tan(atan(h/d) - e) by the difference formula.
-    const double tan_ray = height_ / d;
-    const double denom = tan_ray - tan_radial_;
+    // h / tan(atan(h/d) - e) - d with the tangent difference formula, multiplied through by d:
+    // h (d + h tan e) / (h - d tan e) - d. One division, no atan.
+    const double denom = height_ - d * tan_radial_;
     double radial = max_radial_;
-    if (denom > 0.0) radial = std::min(height_ * (1.0 + tan_ray * tan_radial_) / denom - d, max_radial_);
+    if (denom > 0.0) radial = std::min(height_ * (d + height_ * tan_radial_) / denom - d, max_radial_);
     const double tan_lateral = walking ? tan_lateral_walking_ : tan_lateral_standing_;
     return {radial * scale_, tan_lateral * d * scale_};
   }
@@ -101,60 +101,60 @@ class BallModel {
   // Predicts dt seconds ahead with the rolling model and white-acceleration process noise.
   void predict(const BallPhysics& physics, double dt, double accel_sigma) {
     physics.advance(state_, dt);
-    // P <- F P F^T + Q with F = [I dt I; 0 I], done blockwise for the x and y halves.
-    double fp[4][4];
-    for (int j = 0; j < 4; ++j) {
-      fp[0][j] = p_[0][j] + dt * p_[2][j];
-      fp[1][j] = p_[1][j] + dt * p_[3][j];
-      fp[2][j] = p_[2][j];
-      fp[3][j] = p_[3][j];
-    }
-    for (int i = 0; i < 4; ++i) {
-      p_[i][0] = fp[i][0] + dt * fp[i][2];
-      p_[i][1] = fp[i][1] + dt * fp[i][3];
-      p_[i][2] = fp[i][2];
-      p_[i][3] = fp[i][3];
-    }
+    // P <- F P F^T + Q with F = [I dt I; 0 I], on the upper triangle (P is symmetric).
     const double q = accel_sigma * accel_sigma;
     const double q_pp = 0.25 * dt * dt * dt * dt * q, q_pv = 0.5 * dt * dt * dt * q, q_vv = dt * dt * q;
-    p_[0][0] += q_pp; p_[1][1] += q_pp;
-    p_[0][2] += q_pv; p_[2][0] += q_pv; p_[1][3] += q_pv; p_[3][1] += q_pv;
-    p_[2][2] += q_vv; p_[3][3] += q_vv;
+    double(&p)[4][4] = p_;
+    // Position-position block: Ppp + dt (Ppv + Pvp) + dt^2 Pvv.
+    p[0][0] += dt * (2.0 * p[0][2] + dt * p[2][2]) + q_pp;
+    p[0][1] += dt * (p[0][3] + p[1][2] + dt * p[2][3]);
+    p[1][1] += dt * (2.0 * p[1][3] + dt * p[3][3]) + q_pp;
+    // Position-velocity block: Ppv + dt Pvv.
+    p[0][2] += dt * p[2][2] + q_pv;
+    p[0][3] += dt * p[2][3];
+    p[1][2] += dt * p[2][3];
+    p[1][3] += dt * p[3][3] + q_pv;
+    p[2][2] += q_vv;
+    p[3][3] += q_vv;
   }
 
   // Fuses a position measurement z with covariance r = (r_xx, r_xy, r_yy).
   void update(Vec2 z, const double r[3]) {
+    double(&p)[4][4] = p_;
     // S = H P H^T + R, H selects the position.
-    const double s00 = p_[0][0] + r[0], s01 = p_[0][1] + r[1], s11 = p_[1][1] + r[2];
+    const double s00 = p[0][0] + r[0], s01 = p[0][1] + r[1], s11 = p[1][1] + r[2];
     const double det = s00 * s11 - s01 * s01;
     if (!(det > 0.0)) return;
-    const double i00 = s11 / det, i01 = -s01 / det, i11 = s00 / det;
-    // K = P H^T S^-1 (4 x 2).
+    const double inv_det = 1.0 / det;
+    const double i00 = s11 * inv_det, i01 = -s01 * inv_det, i11 = s00 * inv_det;
+    // Column i of P H^T is (P[i][0], P[i][1]); read from the upper triangle.
+    const double c[4][2] = {{p[0][0], p[0][1]}, {p[0][1], p[1][1]}, {p[0][2], p[1][2]}, {p[0][3], p[1][3]}};
     double k[4][2];
     for (int i = 0; i < 4; ++i) {
-      k[i][0] = p_[i][0] * i00 + p_[i][1] * i01;
-      k[i][1] = p_[i][0] * i01 + p_[i][1] * i11;
+      k[i][0] = c[i][0] * i00 + c[i][1] * i01;
+      k[i][1] = c[i][0] * i01 + c[i][1] * i11;
     }
     const double ex = z.x - state_.position.x, ey = z.y - state_.position.y;
     state_.position.x += k[0][0] * ex + k[0][1] * ey;
     state_.position.y += k[1][0] * ex + k[1][1] * ey;
     state_.velocity.x += k[2][0] * ex + k[2][1] * ey;
     state_.velocity.y += k[3][0] * ex + k[3][1] * ey;
-    // P <- (I - K H) P.
-    double hp[2][4];
-    for (int j = 0; j < 4; ++j) { hp[0][j] = p_[0][j]; hp[1][j] = p_[1][j]; }
+    // P <- P - K (H P): entry (i, j) loses K[i] . (P[0][j], P[1][j]) = K[i] . c[j].
     for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) p_[i][j] -= k[i][0] * hp[0][j] + k[i][1] * hp[1][j];
+      for (int j = i; j < 4; ++j) p[i][j] -= k[i][0] * c[j][0] + k[i][1] * c[j][1];
   }
 
-  // Field-frame estimate (mm, mm/s).
-  const BallState& state() const { return state_; }
+  // Covariance entry (i, j) of (x, y, vx, vy), mm^2, mm^2/s, mm^2/s^2.
+  double covariance(int i, int j) const { return i <= j ? p_[i][j] : p_[j][i]; }
   // Position variance trace, mm^2 (for diagnostics).
   double position_variance() const { return p_[0][0] + p_[1][1]; }
 
+  // Field-frame estimate (mm, mm/s).
+  const BallState& state() const { return state_; }
+
  private:
   BallState state_;
-  double p_[4][4] = {};
+  double p_[4][4] = {};  // covariance; only the upper triangle is kept up to date
 };
 
 // The keeper's perception: percept generation, the ball model and the previous camera frame

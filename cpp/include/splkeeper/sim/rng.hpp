@@ -2,8 +2,8 @@
 //
 // xoshiro256++ (Blackman & Vigna) seeded through splitmix64 from (seed, stream), so
 // (seed, env index) pairs give independent, reproducible streams. Normal samples come from
-// the project's own polar sampler rather than std::normal_distribution, whose output differs
-// between standard libraries: a seed gives the same numbers on every platform.
+// the project's own ziggurat sampler rather than std::normal_distribution, whose output differs
+// between standard libraries: a seed gives the same numbers with every standard library.
 #pragma once
 
 #include <cmath>
@@ -20,7 +20,6 @@ class Rng {
   void seed(std::uint64_t seed_value, std::uint64_t stream) {
     std::uint64_t sm = seed_value ^ (0x9E3779B97F4A7C15ULL * (stream + 1));
     for (auto& word : state_) word = splitmix64(sm);
-    has_spare_normal_ = false;
   }
 
   // Uniform 64-bit integer.
@@ -47,22 +46,29 @@ class Rng {
     return static_cast<std::uint32_t>(((next_u64() >> 32) * static_cast<std::uint64_t>(n)) >> 32);
   }
 
-  // Standard normal sample (Marsaglia polar method; the second sample is cached).
+  // Standard normal sample: Marsaglia & Tsang's ziggurat with 128 layers in Doornik's form
+  // (ZIGNOR); about 99 % of samples cost one 64-bit draw and a multiply.
   double normal() {
-    if (has_spare_normal_) {
-      has_spare_normal_ = false;
-      return spare_normal_;
+    const ZigguratTables& z = ziggurat_tables();
+    for (;;) {
+      const std::uint64_t bits = next_u64();
+      const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;
+      const int i = static_cast<int>(bits & 127u);
+      if (std::abs(u) < z.ratio[i]) return u * z.x[i];
+      if (i == 0) {
+        // Tail beyond R (Marsaglia's exponential rejection).
+        double a, b;
+        do {
+          a = -std::log(1.0 - uniform()) / ZigguratTables::kR;
+          b = -std::log(1.0 - uniform());
+        } while (b + b < a * a);
+        return u < 0.0 ? -(ZigguratTables::kR + a) : ZigguratTables::kR + a;
+      }
+      const double x = u * z.x[i];
+      const double f0 = std::exp(-0.5 * (z.x[i] * z.x[i] - x * x));
+      const double f1 = std::exp(-0.5 * (z.x[i + 1] * z.x[i + 1] - x * x));
+      if (f1 + uniform() * (f0 - f1) < 1.0) return x;
     }
-    double u, v, s;
-    do {
-      u = 2.0 * uniform() - 1.0;
-      v = 2.0 * uniform() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double factor = std::sqrt(-2.0 * std::log(s) / s);
-    spare_normal_ = v * factor;
-    has_spare_normal_ = true;
-    return u * factor;
   }
 
   // Normal sample with the given mean and standard deviation.
@@ -77,9 +83,27 @@ class Rng {
     return z ^ (z >> 31);
   }
 
+  // Layer edges of the ziggurat, computed once.
+  struct ZigguratTables {
+    static constexpr double kR = 3.442619855899;         // start of the tail
+    static constexpr double kV = 9.91256303526217e-3;    // area of each layer
+    double x[129];
+    double ratio[128];
+    ZigguratTables() {
+      const double f = std::exp(-0.5 * kR * kR);
+      x[0] = kV / f;
+      x[1] = kR;
+      for (int i = 2; i < 128; ++i) x[i] = std::sqrt(-2.0 * std::log(kV / x[i - 1] + std::exp(-0.5 * x[i - 1] * x[i - 1])));
+      x[128] = 0.0;
+      for (int i = 0; i < 128; ++i) ratio[i] = x[i + 1] / x[i];
+    }
+  };
+  static const ZigguratTables& ziggurat_tables() {
+    static const ZigguratTables tables;
+    return tables;
+  }
+
   std::uint64_t state_[4];
-  double spare_normal_ = 0.0;
-  bool has_spare_normal_ = false;
 };
 
 }  // namespace splkeeper::sim

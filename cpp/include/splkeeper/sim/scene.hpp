@@ -1,7 +1,8 @@
 // One goal-scene world: field, ball, keeper and perception, with its own RNG.
 //
-// `step` advances physics at a fixed sub-step (an integer fraction of the camera frame, so the
-// keeper's percepts fall on sub-step boundaries) and reports what happened as event flags.
+// Time advances in camera frames (the keeper perceives at the end of each). Within a frame the
+// physics runs at a fixed sub-step, an integer fraction of the frame, whenever a contact is
+// possible, and in one piece otherwise. `step_frames` reports what happened as event flags.
 #pragma once
 
 #include <algorithm>
@@ -24,13 +25,13 @@ struct SceneConfig {
   BallParams ball;
   KeeperParams keeper;
   PerceptionParams perception;
-  int physics_substeps_per_frame = 2;  // 60 Hz physics at the default 30 Hz camera
+  int physics_substeps_per_frame = 4;  // 120 Hz physics near contacts at the 30 Hz camera
 };
 
 template <class V>
 void visit_params(SceneConfig& p, V&& v) {
   v("physics_substeps_per_frame", p.physics_substeps_per_frame, 1, 100,
-    "physics sub-steps per camera frame");
+    "physics sub-steps per camera frame while a contact is possible");
 }
 
 // Range- and consistency-checks a whole scene configuration.
@@ -61,8 +62,13 @@ class Scene {
         physics_(config.ball.rolling_deceleration_mm_s2),
         keeper_(config.keeper),
         perception_(config.perception) {
-    substep_s_ = perception_.frame_period_s() / config.physics_substeps_per_frame;
+    frame_s_ = perception_.frame_period_s();
     const double gx = field_.goal_line_x(), py = field_.post_y();
+    goal_net_back_x_ = gx - config.field.goal_depth_mm;
+    const KeeperParams& kp = config.keeper;
+    keeper_max_speed_mm_s_ = std::max({kp.max_forward_mm_s, kp.max_backward_mm_s, kp.max_sideways_mm_s});
+    // Farthest point of the widest footprint from the keeper's centre, plus the ball.
+    keeper_reach_mm_ = config.ball.radius_mm + std::hypot(kp.footprint_half_depth_mm, kp.block_half_width_mm);
     posts_[0] = {gx, -py};
     posts_[1] = {gx, py};
     // Net: side nets from the posts to the back, and the back net (segments a -> b).
@@ -82,7 +88,6 @@ class Scene {
   const Perception& perception() const { return perception_; }
   Perception& perception() { return perception_; }
   double time_s() const { return time_s_; }
-  double substep_s() const { return substep_s_; }
   // Whether the ball has touched the keeper since the last place().
   bool ball_touched_keeper() const { return touched_keeper_; }
 
@@ -93,7 +98,6 @@ class Scene {
     ball_ = ball;
     keeper_.place(keeper_pose);
     time_s_ = 0.0;
-    substep_in_frame_ = 0;
     touched_keeper_ = false;
     ball_stopped_ = ball_.velocity.squared_norm() == 0.0;
     perception_.start(ball_, keeper_.pose(), false, rng_);
@@ -105,28 +109,47 @@ class Scene {
     ball_stopped_ = velocity.squared_norm() == 0.0;
   }
 
-  // Advances `substeps` physics sub-steps; perceives at each camera frame when `perceive`.
-  std::uint32_t step(int substeps, bool perceive = true) {
+  // Advances `frames` camera frames; perceives at the end of each frame when `perceive`.
+  std::uint32_t step_frames(int frames, bool perceive = true) {
     std::uint32_t events = kEventNone;
-    for (int i = 0; i < substeps; ++i) {
-      events |= substep();
-      if (++substep_in_frame_ == config_.physics_substeps_per_frame) {
-        substep_in_frame_ = 0;
-        if (perceive)
-          perception_.frame(ball_, keeper_.pose(), keeper_.motion() == MotionState::kWalking, physics_, rng_);
-      }
+    for (int i = 0; i < frames; ++i) {
+      events |= advance_frame();
+      if (perceive)
+        perception_.frame(ball_, keeper_.pose(), keeper_.motion() == MotionState::kWalking, physics_, rng_);
     }
     return events;
   }
 
-  // Sub-steps that make up a duration, at least one.
-  int substeps_for(double duration_s) const {
-    return std::max(1, static_cast<int>(std::lround(duration_s / substep_s_)));
+  // Camera frames that make up a duration, at least one.
+  int frames_for(double duration_s) const {
+    return std::max(1, static_cast<int>(std::lround(duration_s / frame_s_)));
   }
+  double frame_s() const { return frame_s_; }
 
  private:
-  std::uint32_t substep() {
-    const double dt = substep_s_;
+  // One camera frame of physics. The ball rolls in closed form, so a frame in which no contact
+  // is possible is advanced in one piece; otherwise it is cut into physics_substeps_per_frame
+  // sub-steps so that contacts are resolved at the fine rate.
+  std::uint32_t advance_frame() {
+    const int n = contact_possible(frame_s_) ? config_.physics_substeps_per_frame : 1;
+    const double dt = frame_s_ / n;
+    std::uint32_t events = kEventNone;
+    for (int i = 0; i < n; ++i) events |= substep(dt);
+    return events;
+  }
+
+  // Whether the ball could touch the keeper or the goal within `horizon` seconds.
+  bool contact_possible(double horizon) const {
+    const double ball_travel = std::sqrt(ball_.velocity.squared_norm()) * horizon;
+    const Vec2 to_keeper = ball_.position - keeper_.pose().position;
+    const double keeper_gap = ball_travel + keeper_reach_mm_ + keeper_max_speed_mm_s_ * horizon;
+    if (to_keeper.squared_norm() < keeper_gap * keeper_gap) return true;
+    const double goal_reach = ball_travel + config_.ball.radius_mm + config_.field.goal_post_radius_mm;
+    return ball_.position.x < goal_net_back_x_ + goal_reach + config_.field.goal_depth_mm &&
+           std::abs(ball_.position.y) < field_.post_y() + goal_reach;
+  }
+
+  std::uint32_t substep(double dt) {
     std::uint32_t events = kEventNone;
     keeper_.advance(dt);
     keep_keeper_on_carpet();
@@ -239,9 +262,11 @@ class Scene {
   BallState ball_;
   Vec2 posts_[2];
   Vec2 net_[3][2];
-  double substep_s_ = 1.0 / 60.0;
+  double frame_s_ = 1.0 / 30.0;
+  double goal_net_back_x_ = 0.0;
+  double keeper_max_speed_mm_s_ = 0.0;
+  double keeper_reach_mm_ = 0.0;
   double time_s_ = 0.0;
-  int substep_in_frame_ = 0;
   bool touched_keeper_ = false;
   bool ball_stopped_ = true;
 };

@@ -55,14 +55,10 @@ inline Outcome outcome_from_events(std::uint32_t events, bool touched_keeper) {
 // Runs a scene forward without perception until the ball is resolved or the horizon passes.
 // A ball that touched the keeper and is still rolling at the horizon counts as saved.
 inline Outcome resolve_outcome(sim::Scene& scene, double horizon_s) {
-  const int chunk = scene.substeps_for(0.1);
-  const int max_chunks = static_cast<int>(horizon_s / (chunk * scene.substep_s())) + 1;
-  for (int i = 0; i < max_chunks; ++i) {
-    for (int k = 0; k < chunk; ++k) {
-      const std::uint32_t events = scene.step(1, false);
-      const Outcome o = outcome_from_events(events, scene.ball_touched_keeper());
-      if (o != Outcome::kNone) return o;
-    }
+  const int max_frames = scene.frames_for(horizon_s);
+  for (int i = 0; i < max_frames; ++i) {
+    const Outcome o = outcome_from_events(scene.step_frames(1, false), scene.ball_touched_keeper());
+    if (o != Outcome::kNone) return o;
   }
   return scene.ball_touched_keeper() ? Outcome::kSaved : Outcome::kStopped;
 }

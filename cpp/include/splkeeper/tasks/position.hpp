@@ -43,7 +43,7 @@ struct PositionConfig {
 
 template <class V>
 void visit_params(PositionConfig& p, V&& v) {
-  v("decision_period_s", p.decision_period_s, 1e-3, 5.0, "time between decisions, s");
+  v("decision_period_s", p.decision_period_s, 1e-3, 5.0, "time between decisions, s (rounded to whole camera frames)");
   v("vx_min_mm_s", p.vx_min_mm_s, -2000.0, 2000.0, "slowest forward command (negative: backwards), mm/s");
   v("vx_max_mm_s", p.vx_max_mm_s, -2000.0, 2000.0, "fastest forward command, mm/s");
   v("vy_min_mm_s", p.vy_min_mm_s, -2000.0, 2000.0, "rightmost sideways command, mm/s");
@@ -122,13 +122,18 @@ struct PositionReward {
   double total;               // (5) r = r_p + r_b
 };
 
-inline PositionReward position_reward(const PositionGeometry& g, double goal_radius, double angle_factor_deg) {
+// Equations (1)-(5) from the keeper's position R and the ball B (field frame).
+inline PositionReward position_reward(sim::Vec2 goal_center, double goal_radius, sim::Vec2 keeper, sim::Vec2 ball,
+                                      double angle_factor_deg) {
+  const sim::Vec2 gr = keeper - goal_center, gb = ball - goal_center;
+  const double dist_gtr = gr.norm(), dist_gtb = gb.norm();
+  const double goalie_ref = std::min(goal_radius, 0.5 * dist_gtb);  // (2)
   PositionReward r;
-  r.angle_error_deg = std::abs(g.alpha_gtr_deg - g.alpha_gtb_deg);
-  r.distance_error_mm = std::abs(g.dist_gtr_mm - g.goalie_ref_mm);
-  r.positioning = -r.angle_error_deg / angle_factor_deg - r.distance_error_mm / goal_radius;
-  r.ball = std::min(goal_radius, g.dist_gtb_mm) / goal_radius;
-  r.total = r.positioning + r.ball;
+  r.angle_error_deg = std::abs(gr.angle() - gb.angle()) * sim::kDegPerRad;  // (1)
+  r.distance_error_mm = std::abs(dist_gtr - goalie_ref);
+  r.positioning = -r.angle_error_deg / angle_factor_deg - r.distance_error_mm / goal_radius;  // (3)
+  r.ball = std::min(goal_radius, dist_gtb) / goal_radius;                                      // (4)
+  r.total = r.positioning + r.ball;                                                            // (5)
   return r;
 }
 
@@ -144,7 +149,7 @@ class PositionTask {
  public:
   PositionTask(const sim::SceneConfig& scene_config, const PositionConfig& config, bool joint_action)
       : config_(config), scene_(scene_config), joint_action_(joint_action) {
-    substeps_per_decision_ = scene_.substeps_for(config_.decision_period_s);
+    frames_per_decision_ = scene_.frames_for(config_.decision_period_s);
     const int n = config_.velocity_levels;
     for (int i = 0; i < n; ++i) {
       const double f = static_cast<double>(i) / (n - 1);
@@ -219,18 +224,38 @@ class PositionTask {
 
   // Applies an action (one joint index, or one level per axis) for one decision period.
   double step(const std::int32_t* action, float* obs, bool* terminated) {
+    begin_step(action);
+    for (int f = 0; f < frames_per_decision_; ++f) step_frame();
+    return finish_step(obs, terminated);
+  }
+
+  // The three phases of step, so that a batch can advance frame f of all its scenes before
+  // frame f + 1 and the scenes' independent work overlaps in the processor.
+  static constexpr bool kPhasedStep = true;
+  int frames_per_decision() const { return frames_per_decision_; }
+
+  // Sets the walk command of an action.
+  void begin_step(const std::int32_t* action) {
     int levels[kPositionAxes];
     if (joint_action_) split_joint(action[0], levels);
     else for (int i = 0; i < kPositionAxes; ++i) levels[i] = action[i];
     scene_.keeper().command(command_of(levels));
-    const std::uint32_t events = scene_.step(substeps_per_decision_);
-    const PositionGeometry g = true_geometry();
-    info_.reward = position_reward(g, goal_radius(), config_.angle_factor_deg);
+    step_events_ = sim::kEventNone;
+  }
+
+  // Advances one camera frame.
+  void step_frame() { step_events_ |= scene_.step_frames(1); }
+
+  // Reward, end and observation after the decision period.
+  double finish_step(float* obs, bool* terminated) {
+    const sim::Vec2 goal = scene_.field().goal_center();
+    info_.reward = position_reward(goal, goal_radius(), scene_.keeper().pose().position, scene_.ball().position,
+                                   config_.angle_factor_deg);
     info_.ball_touched = scene_.ball_touched_keeper();
-    info_.dist_gtb_mm = g.dist_gtb_mm;
-    info_.outcome = (events & sim::kEventBallInGoal) ? Outcome::kGoal
-                    : (events & sim::kEventBallOut)  ? Outcome::kWide
-                                                     : Outcome::kNone;
+    info_.dist_gtb_mm = (scene_.ball().position - goal).norm();
+    info_.outcome = (step_events_ & sim::kEventBallInGoal) ? Outcome::kGoal
+                    : (step_events_ & sim::kEventBallOut)  ? Outcome::kWide
+                                                           : Outcome::kNone;
     *terminated = info_.outcome != Outcome::kNone;
     observe(obs);
     return info_.reward.total;
@@ -257,11 +282,12 @@ class PositionTask {
   PositionConfig config_;
   sim::Scene scene_;
   bool joint_action_;
-  int substeps_per_decision_ = 12;
+  int frames_per_decision_ = 6;
   double vx_levels_[kMaxLevels] = {};
   double vy_levels_[kMaxLevels] = {};
   double vtheta_levels_[kMaxLevels] = {};
   double start_dist_gtb_mm_ = 0.0;
+  std::uint32_t step_events_ = sim::kEventNone;
   PositionStepInfo info_;
 };
 

@@ -1,0 +1,314 @@
+// Bindings of the tasks: one-scene envs for gymnasium.Env and N-scene batches for VectorEnv.
+//
+// The bindings check shapes, dtypes and action ranges once per call and then run the unchecked
+// core with the GIL released.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+
+#include <cstdint>
+#include <string>
+
+#include "config.hpp"
+#include "splkeeper/tasks/batch_env.hpp"
+#include "splkeeper/tasks/catch.hpp"
+#include "splkeeper/tasks/position.hpp"
+
+namespace nb = nanobind;
+using namespace splkeeper;
+
+namespace splkeeper::bindings {
+namespace {
+
+using ObsArray = nb::ndarray<float, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using ObsVector = nb::ndarray<float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using ActionArray = nb::ndarray<const std::int32_t, nb::c_contig, nb::device::cpu>;
+using DoubleVector = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using BoolVector = nb::ndarray<bool, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using IntVector = nb::ndarray<std::int32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+tasks::CatchConfig catch_config_from(const nb::dict& config) {
+  check_sections(config, {"field", "ball", "keeper", "perception", "scene", "catch"});
+  tasks::CatchConfig c;
+  read_section(config, "catch", c);
+  tasks::check_catch_config(c);
+  return c;
+}
+
+tasks::PositionConfig position_config_from(const nb::dict& config) {
+  check_sections(config, {"field", "ball", "keeper", "perception", "scene", "position"});
+  tasks::PositionConfig c;
+  read_section(config, "position", c);
+  tasks::check_position_config(c);
+  return c;
+}
+
+nb::dict field_dict(const sim::Scene& scene) {
+  nb::dict d = section_dict(scene.config().field);
+  d["ball_radius_mm"] = scene.config().ball.radius_mm;
+  return d;
+}
+
+// Everything the renderer and the metrics need of one scene, field frame.
+nb::dict scene_state(const sim::Scene& scene) {
+  nb::dict d;
+  const sim::BallState& ball = scene.ball();
+  const sim::Vec2 stop = scene.physics().stop_point(ball);
+  const sim::Keeper& keeper = scene.keeper();
+  const sim::BallState& estimate = scene.perception().estimate();
+  d["time_s"] = scene.time_s();
+  d["ball_x_mm"] = ball.position.x;
+  d["ball_y_mm"] = ball.position.y;
+  d["ball_vx_mm_s"] = ball.velocity.x;
+  d["ball_vy_mm_s"] = ball.velocity.y;
+  d["ball_stop_x_mm"] = stop.x;
+  d["ball_stop_y_mm"] = stop.y;
+  d["keeper_x_mm"] = keeper.pose().position.x;
+  d["keeper_y_mm"] = keeper.pose().position.y;
+  d["keeper_theta_rad"] = keeper.pose().theta;
+  d["keeper_vx_mm_s"] = keeper.velocity().x;
+  d["keeper_vy_mm_s"] = keeper.velocity().y;
+  d["keeper_vtheta_rad_s"] = keeper.velocity().theta;
+  d["keeper_half_width_mm"] = keeper.half_width_mm();
+  d["keeper_half_depth_mm"] = scene.config().keeper.footprint_half_depth_mm;
+  d["keeper_motion"] = std::string(sim::motion_name(keeper.motion()));
+  d["estimate_x_mm"] = estimate.position.x;
+  d["estimate_y_mm"] = estimate.position.y;
+  d["estimate_vx_mm_s"] = estimate.velocity.x;
+  d["estimate_vy_mm_s"] = estimate.velocity.y;
+  d["percept_x_mm"] = scene.perception().last_percept().x;
+  d["percept_y_mm"] = scene.perception().last_percept().y;
+  d["ball_touched_keeper"] = scene.ball_touched_keeper();
+  return d;
+}
+
+void check_action(const char* name, std::int64_t value, std::int64_t n) {
+  if (value < 0 || value >= n) sim::fail(name, " = ", value, " is out of range [0, ", n - 1, "]");
+}
+
+// One scene of a task, for gymnasium.Env.
+template <class Task>
+struct SingleEnv {
+  Task task;
+  float obs[8] = {};
+
+  template <class... Args>
+  explicit SingleEnv(const Args&... args) : task(args...) {}
+};
+
+using CatchSingle = SingleEnv<tasks::CatchTask>;
+using PositionSingle = SingleEnv<tasks::PositionTask>;
+using CatchBatch = tasks::BatchEnv<tasks::CatchTask>;
+using PositionBatch = tasks::BatchEnv<tasks::PositionTask>;
+
+void copy_obs(const float* src, ObsVector out, int size) {
+  if (out.shape(0) != static_cast<std::size_t>(size)) sim::fail("obs must have shape (", size, ",), got (", out.shape(0), ",)");
+  for (int i = 0; i < size; ++i) out.data()[i] = src[i];
+}
+
+template <class Batch>
+void check_batch_arrays(const Batch& env, const ActionArray* actions, const ObsArray& obs, const DoubleVector* rewards,
+                        const BoolVector* terminated, const BoolVector* truncated, const IntVector* outcomes) {
+  const std::size_t n = env.num_envs();
+  if (obs.shape(0) != n || obs.shape(1) != static_cast<std::size_t>(env.obs_size()))
+    sim::fail("observations must have shape (", n, ", ", env.obs_size(), "), got (", obs.shape(0), ", ", obs.shape(1), ")");
+  if (actions) {
+    const std::size_t width = env.action_width();
+    const bool ok = width == 1 ? (actions->ndim() == 1 && actions->shape(0) == n) || (actions->ndim() == 2 && actions->shape(0) == n && actions->shape(1) == 1)
+                               : actions->ndim() == 2 && actions->shape(0) == n && actions->shape(1) == width;
+    if (!ok) sim::fail("actions must have shape (", n, width == 1 ? "," : ", ", width == 1 ? "" : std::to_string(width), ")");
+  }
+  const auto check_vector = [n](const char* name, std::size_t got) {
+    if (got != n) sim::fail(name, " must have shape (", n, ",), got (", got, ",)");
+  };
+  if (rewards) check_vector("rewards", rewards->shape(0));
+  if (terminated) check_vector("terminated", terminated->shape(0));
+  if (truncated) check_vector("truncated", truncated->shape(0));
+  if (outcomes) check_vector("outcomes", outcomes->shape(0));
+}
+
+template <class Batch>
+void bind_batch_common(nb::class_<Batch>& cls) {
+  cls.def_prop_ro("num_envs", &Batch::num_envs)
+      .def_prop_ro("obs_size", &Batch::obs_size)
+      .def_prop_ro("action_width", &Batch::action_width)
+      .def("seed", [](Batch& env, std::uint64_t seed) { env.seed(seed); }, nb::arg("seed"),
+           "Seeds scene i with the stream (seed, i).")
+      .def(
+          "reset",
+          [](Batch& env, ObsArray obs) {
+            check_batch_arrays(env, nullptr, obs, nullptr, nullptr, nullptr, nullptr);
+            nb::gil_scoped_release release;
+            env.reset(obs.data());
+          },
+          nb::arg("observations"), "Starts a new episode in every scene; writes (N x obs_size) observations.")
+      .def(
+          "step",
+          [](Batch& env, ActionArray actions, ObsArray obs, DoubleVector rewards, BoolVector terminated,
+             BoolVector truncated, IntVector outcomes, std::int64_t num_actions) {
+            check_batch_arrays(env, &actions, obs, &rewards, &terminated, &truncated, &outcomes);
+            const std::int32_t* a = actions.data();
+            const std::size_t count = actions.size();
+            for (std::size_t i = 0; i < count; ++i)
+              if (a[i] < 0 || a[i] >= num_actions)
+                sim::fail("actions[", i / env.action_width(), "] = ", a[i], " is out of range [0, ", num_actions - 1, "]");
+            nb::gil_scoped_release release;
+            env.step(a, {obs.data(), rewards.data(), terminated.data(), truncated.data(), outcomes.data()});
+          },
+          nb::arg("actions"), nb::arg("observations"), nb::arg("rewards"), nb::arg("terminated"), nb::arg("truncated"),
+          nb::arg("outcomes"), nb::arg("num_actions"),
+          "Steps every scene once (next-step autoreset) into caller-owned arrays.")
+      .def("scene_state", [](const Batch& env, int i) {
+        if (i < 0 || i >= env.num_envs()) sim::fail("index = ", i, " is out of range [0, ", env.num_envs() - 1, "]");
+        return scene_state(env.task(i).scene());
+      }, nb::arg("index"))
+      .def("field", [](const Batch& env) { return field_dict(env.task(0).scene()); });
+}
+
+}  // namespace
+
+void bind_envs(nb::module_& m) {
+  m.attr("OUTCOMES") = nb::make_tuple("none", "saved", "goal", "wide", "stopped");
+  m.attr("CATCH_OBSERVATION_LOW") = nb::make_tuple(0.f, 0.f, 0.f, 0.f);
+  m.attr("CATCH_OBSERVATION_HIGH") = nb::make_tuple(2750.f, 2750.f, 1500.f, 1500.f);
+  m.attr("POSITION_OBSERVATION_LOW") = nb::make_tuple(-90.f, -120.f, -120.f, 0.f, 0.f);
+  m.attr("POSITION_OBSERVATION_HIGH") = nb::make_tuple(90.f, 120.f, 120.f, 1500.f, 1500.f);
+
+  m.def("config_schema", []() {
+    nb::dict d;
+    d["field"] = section_schema(sim::FieldParams{});
+    d["ball"] = section_schema(sim::BallParams{});
+    d["keeper"] = section_schema(sim::KeeperParams{});
+    d["perception"] = section_schema(sim::PerceptionParams{});
+    d["scene"] = section_schema(sim::SceneConfig{});
+    d["catch"] = section_schema(tasks::CatchConfig{});
+    d["position"] = section_schema(tasks::PositionConfig{});
+    return d;
+  }, "Rows (key, default, low, high, doc) of every config section.");
+
+  m.def("check_config", [](nb::dict config, const std::string& task) {
+    scene_config_from(config);
+    if (task == "catch") catch_config_from(config);
+    else if (task == "position") position_config_from(config);
+    else sim::fail("task = '", task, "' must be 'catch' or 'position'");
+  }, nb::arg("config"), nb::arg("task"), "Raises ValueError naming the first bad key or value of a config.");
+
+  nb::class_<CatchSingle>(m, "CatchCore", "One scene of the catching task.")
+      .def("__init__", [](CatchSingle* self, nb::dict config) {
+        new (self) CatchSingle(scene_config_from(config), catch_config_from(config));
+      }, nb::arg("config"))
+      .def("seed", [](CatchSingle& e, std::uint64_t seed, std::uint64_t stream) { e.task.seed(seed, stream); },
+           nb::arg("seed"), nb::arg("stream") = 0)
+      .def("reset", [](CatchSingle& e, ObsVector out) {
+        e.task.reset(e.obs);
+        copy_obs(e.obs, out, tasks::kCatchObservationSize);
+      }, nb::arg("obs"), "Starts an episode; writes the observation into obs (4,).")
+      .def("step", [](CatchSingle& e, std::int64_t action, ObsVector out) {
+        check_action("action", action, tasks::kCatchNumActions);
+        bool terminated = false;
+        const double reward = e.task.step(static_cast<int>(action), e.obs, &terminated);
+        copy_obs(e.obs, out, tasks::kCatchObservationSize);
+        const tasks::CatchStepInfo& info = e.task.last_info();
+        return nb::make_tuple(reward, terminated, info.catching_possibility, static_cast<int>(info.outcome));
+      }, nb::arg("action"), nb::arg("obs"),
+           "One decision; returns (reward, terminated, catching_possibility, outcome code).")
+      .def("episode_info", [](const CatchSingle& e) {
+        const tasks::CatchStepInfo& info = e.task.last_info();
+        nb::dict d;
+        d["blocked"] = info.blocked;
+        d["block_needed"] = info.block_needed;
+        d["shot_on_target"] = e.task.shot_on_target();
+        d["shot_crossing_y_mm"] = e.task.shot_crossing_y_mm();
+        return d;
+      })
+      .def("catching_possibility_now", [](const CatchSingle& e) { return e.task.catching_possibility_now(); })
+      .def("scene_state", [](const CatchSingle& e) { return scene_state(e.task.scene()); })
+      .def("field", [](const CatchSingle& e) { return field_dict(e.task.scene()); })
+      .def_prop_ro("decision_period_s", [](const CatchSingle& e) {
+        return e.task.scene().frames_for(e.task.config().decision_period_s) * e.task.scene().frame_s();
+      });
+
+  nb::class_<PositionSingle>(m, "PositionCore", "One scene of the positioning task.")
+      .def("__init__", [](PositionSingle* self, nb::dict config, bool joint_action) {
+        new (self) PositionSingle(scene_config_from(config), position_config_from(config), joint_action);
+      }, nb::arg("config"), nb::arg("joint_action"))
+      .def("seed", [](PositionSingle& e, std::uint64_t seed, std::uint64_t stream) { e.task.seed(seed, stream); },
+           nb::arg("seed"), nb::arg("stream") = 0)
+      .def("reset", [](PositionSingle& e, ObsVector out) {
+        e.task.reset(e.obs);
+        copy_obs(e.obs, out, tasks::kPositionObservationSize);
+      }, nb::arg("obs"))
+      .def("step", [](PositionSingle& e, std::int64_t vx, std::int64_t vy, std::int64_t vtheta, ObsVector out) {
+        const int n = e.task.config().velocity_levels;
+        std::int32_t action[3];
+        if (e.task.joint_action()) {
+          check_action("action", vx, static_cast<std::int64_t>(n) * n * n);
+          action[0] = static_cast<std::int32_t>(vx);
+        } else {
+          check_action("action[0] (vx level)", vx, n);
+          check_action("action[1] (vy level)", vy, n);
+          check_action("action[2] (vtheta level)", vtheta, n);
+          action[0] = static_cast<std::int32_t>(vx);
+          action[1] = static_cast<std::int32_t>(vy);
+          action[2] = static_cast<std::int32_t>(vtheta);
+        }
+        bool terminated = false;
+        const double reward = e.task.step(action, e.obs, &terminated);
+        copy_obs(e.obs, out, tasks::kPositionObservationSize);
+        return nb::make_tuple(reward, terminated, static_cast<int>(e.task.last_info().outcome));
+      }, nb::arg("vx"), nb::arg("vy"), nb::arg("vtheta"), nb::arg("obs"),
+           "One decision (joint index in vx when joint); returns (reward, terminated, outcome code).")
+      .def("step_info", [](const PositionSingle& e) {
+        const tasks::PositionStepInfo& info = e.task.last_info();
+        nb::dict d;
+        d["angle_error_deg"] = info.reward.angle_error_deg;
+        d["distance_error_mm"] = info.reward.distance_error_mm;
+        d["reward_positioning"] = info.reward.positioning;
+        d["reward_ball"] = info.reward.ball;
+        d["ball_touched"] = info.ball_touched;
+        d["dist_goal_to_ball_mm"] = info.dist_gtb_mm;
+        d["start_dist_goal_to_ball_mm"] = e.task.start_dist_gtb_mm();
+        return d;
+      })
+      .def("scene_state", [](const PositionSingle& e) {
+        nb::dict d = scene_state(e.task.scene());
+        const tasks::PositionGeometry g = e.task.true_geometry();
+        d["target_x_mm"] = g.target_point.x;
+        d["target_y_mm"] = g.target_point.y;
+        return d;
+      })
+      .def("field", [](const PositionSingle& e) { return field_dict(e.task.scene()); })
+      .def("command_of", [](const PositionSingle& e, int vx, int vy, int vtheta) {
+        const int n = e.task.config().velocity_levels;
+        check_action("vx", vx, n); check_action("vy", vy, n); check_action("vtheta", vtheta, n);
+        const int levels[3] = {vx, vy, vtheta};
+        const sim::WalkVelocity v = e.task.command_of(levels);
+        return nb::make_tuple(v.x, v.y, v.theta * sim::kDegPerRad);
+      }, "Walk command (mm/s, mm/s, deg/s) of per-axis levels.")
+      .def_prop_ro("velocity_levels", [](const PositionSingle& e) { return e.task.config().velocity_levels; })
+      .def_prop_ro("decision_period_s", [](const PositionSingle& e) {
+        return e.task.scene().frames_for(e.task.config().decision_period_s) * e.task.scene().frame_s();
+      });
+
+  auto catch_batch = nb::class_<CatchBatch>(m, "CatchBatch", "N scenes of the catching task stepped in one call.");
+  catch_batch.def("__init__", [](CatchBatch* self, int num_envs, int max_episode_steps, nb::dict config) {
+    if (num_envs < 1) sim::fail("num_envs = ", num_envs, " must be >= 1");
+    if (max_episode_steps < 0) sim::fail("max_episode_steps = ", max_episode_steps, " must be >= 0");
+    new (self) CatchBatch(num_envs, tasks::kCatchObservationSize, max_episode_steps, scene_config_from(config),
+                          catch_config_from(config));
+  }, nb::arg("num_envs"), nb::arg("max_episode_steps"), nb::arg("config"));
+  bind_batch_common(catch_batch);
+
+  auto position_batch = nb::class_<PositionBatch>(m, "PositionBatch", "N scenes of the positioning task stepped in one call.");
+  position_batch.def("__init__", [](PositionBatch* self, int num_envs, int max_episode_steps, nb::dict config,
+                                    bool joint_action) {
+    if (num_envs < 1) sim::fail("num_envs = ", num_envs, " must be >= 1");
+    if (max_episode_steps < 0) sim::fail("max_episode_steps = ", max_episode_steps, " must be >= 0");
+    new (self) PositionBatch(num_envs, tasks::kPositionObservationSize, max_episode_steps, scene_config_from(config),
+                             position_config_from(config), joint_action);
+  }, nb::arg("num_envs"), nb::arg("max_episode_steps"), nb::arg("config"), nb::arg("joint_action"));
+  bind_batch_common(position_batch);
+}
+
+}  // namespace splkeeper::bindings

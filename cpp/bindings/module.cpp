@@ -1,0 +1,13 @@
+// The private extension module splkeeper._core; the package re-exports what users need.
+#include <nanobind/nanobind.h>
+
+namespace nb = nanobind;
+
+namespace splkeeper::bindings {
+void bind_envs(nb::module_& m);
+}  // namespace splkeeper::bindings
+
+NB_MODULE(_core, m) {
+  m.doc() = "splkeeper's C++ core: goal-scene simulator, tasks and SARSA(lambda) engine";
+  splkeeper::bindings::bind_envs(m);
+}

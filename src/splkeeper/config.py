@@ -1,0 +1,181 @@
+"""Presets and configs: nested dicts of sections, checked by the core.
+
+A config is a dict of sections (``field``, ``ball``, ``keeper``, ``perception``, ``scene``,
+``catch``, ``position``), each a dict of ``key: value`` with the unit in the key's name. Presets
+are TOML files shipped in :mod:`splkeeper.scenarios`; ``paper`` is complete, other presets
+override it. Overrides can be nested dicts or flat ``"section.key"`` names. Every key is checked
+against the core's schema: an unknown key or an out-of-range value raises :class:`ValueError`
+naming it.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import sys
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+from splkeeper import _core
+
+SECTIONS = ("field", "ball", "keeper", "perception", "scene", "catch", "position")
+TASKS = ("catch", "position")
+
+# Options that the core stores as integers, spelled as words in configs.
+ENUMS: dict[tuple[str, str], dict[str, int]] = {
+    ("catch", "reward"): {"paper": 0, "outcome": 1},
+    ("catch", "observation_source"): {"estimate": 0, "percept": 1, "true": 2},
+    ("position", "observation_source"): {"estimate": 0, "percept": 1, "true": 2},
+}
+BOOLEANS = {("position", "ball_rolling")}
+
+Config = dict[str, dict[str, Any]]
+
+
+def presets() -> list[str]:
+    """Names of the presets shipped with the package."""
+    folder = resources.files("splkeeper.scenarios")
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+@functools.lru_cache(maxsize=1)
+def schema() -> dict[str, list[tuple[str, Any, float, float, str]]]:
+    """Rows (key, default, low, high, doc) of every section, from the core."""
+    return _core.config_schema()
+
+
+def load_toml(path: str | Path) -> Config:
+    """Reads a TOML config file (sections as tables); refuses unknown sections and keys."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"config file {str(path)!r} does not exist")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"config file {str(path)!r} is not valid TOML: {error}") from None
+    return _check_shape(data, source=str(path))
+
+
+def load_preset(name: str) -> Config:
+    """The preset `name` (``paper``, ``nao``, ...) resolved over the ``paper`` preset."""
+    names = presets()
+    if name not in names:
+        raise ValueError(f"preset = {name!r} is unknown (known presets: {', '.join(names)})")
+    text = resources.files("splkeeper.scenarios").joinpath(f"{name}.toml").read_text(encoding="utf-8")
+    data = _check_shape(tomllib.loads(text), source=f"preset {name}")
+    if name == "paper":
+        return data
+    return merge(load_preset("paper"), data)
+
+
+def merge(base: Mapping[str, Mapping[str, Any]], overrides: Mapping[str, Any] | None) -> Config:
+    """A copy of `base` with `overrides` (nested sections or flat ``"section.key"``) applied."""
+    out: Config = {section: dict(values) for section, values in copy.deepcopy(dict(base)).items()}
+    if not overrides:
+        return out
+    for section, values in _check_shape(_unflatten(overrides), source="overrides").items():
+        out.setdefault(section, {}).update(values)
+    return out
+
+
+def resolve(
+    preset: str = "paper",
+    config_file: str | Path | None = None,
+    overrides: Mapping[str, Any] | None = None,
+) -> Config:
+    """Preset, then a TOML file, then overrides: the config a run uses."""
+    config = load_preset(preset)
+    if config_file is not None:
+        config = merge(config, load_toml(config_file))
+    return merge(config, overrides)
+
+
+def to_core(config: Mapping[str, Mapping[str, Any]], task: str) -> dict[str, dict[str, Any]]:
+    """The config with words turned into the core's integers, for one task's sections."""
+    if task not in TASKS:
+        raise ValueError(f"task = {task!r} must be one of {TASKS}")
+    other = "position" if task == "catch" else "catch"
+    out: dict[str, dict[str, Any]] = {}
+    for section, values in config.items():
+        if section == other:
+            continue
+        converted = {}
+        for key, value in values.items():
+            options = ENUMS.get((section, key))
+            if options is not None and isinstance(value, str):
+                if value not in options:
+                    raise ValueError(f"{section}.{key} = {value!r} must be one of {sorted(options)}")
+                value = options[value]
+            elif (section, key) in BOOLEANS and isinstance(value, bool):
+                value = int(value)
+            converted[key] = value
+        out[section] = converted
+    _core.check_config(out, task)
+    return out
+
+
+def check(config: Mapping[str, Mapping[str, Any]], task: str) -> None:
+    """Raises ValueError naming the first bad key or value of `config` for `task`."""
+    to_core(config, task)
+
+
+def to_toml(config: Mapping[str, Mapping[str, Any]]) -> str:
+    """TOML text of a config (sections as tables), as written into run folders."""
+    lines: list[str] = []
+    for section in SECTIONS:
+        if section not in config:
+            continue
+        lines.append(f"[{section}]")
+        for key, value in config[section].items():
+            lines.append(f"{key} = {_toml_value(value)}")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, int):
+        return str(value)
+    raise ValueError(f"config value {value!r} of type {type(value).__name__} cannot be written as TOML")
+
+
+def _unflatten(overrides: Mapping[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in overrides.items():
+        if isinstance(value, Mapping):
+            out.setdefault(key, {}).update(value)
+        elif isinstance(key, str) and "." in key:
+            section, name = key.split(".", 1)
+            out.setdefault(section, {})[name] = value
+        else:
+            raise ValueError(f"override {key!r} must be 'section.key' or a section dict")
+    return out
+
+
+def _check_shape(data: Mapping[str, Any], source: str) -> Config:
+    table = schema()
+    out: Config = {}
+    for section, values in data.items():
+        if section not in SECTIONS:
+            raise ValueError(f"unknown config section {section!r} in {source} (known sections: {', '.join(SECTIONS)})")
+        if not isinstance(values, Mapping):
+            raise ValueError(f"config section {section!r} in {source} must be a table")
+        keys = {row[0] for row in table[section]}
+        for key in values:
+            if key not in keys:
+                raise ValueError(
+                    f"unknown config key '{section}.{key}' in {source} (known keys of [{section}]: {', '.join(sorted(keys))})"
+                )
+        out[section] = dict(values)
+    return out

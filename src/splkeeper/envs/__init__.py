@@ -1,0 +1,30 @@
+"""Gymnasium environments of the paper's two tasks, registered on import of splkeeper."""
+
+from gymnasium.envs.registration import register, registry
+
+from splkeeper.envs.catch import CatchEnv, CatchVectorEnv
+from splkeeper.envs.position import PositionEnv, PositionVectorEnv
+
+ENV_IDS = ("splkeeper/Catch-v0", "splkeeper/Position-v0")
+
+
+def _register() -> None:
+    if "splkeeper/Catch-v0" not in registry:
+        register(
+            id="splkeeper/Catch-v0",
+            entry_point="splkeeper.envs.catch:CatchEnv",
+            vector_entry_point="splkeeper.envs.catch:CatchVectorEnv",
+            max_episode_steps=300,
+        )
+    if "splkeeper/Position-v0" not in registry:
+        register(
+            id="splkeeper/Position-v0",
+            entry_point="splkeeper.envs.position:PositionEnv",
+            vector_entry_point="splkeeper.envs.position:PositionVectorEnv",
+            max_episode_steps=200,
+        )
+
+
+_register()
+
+__all__ = ["CatchEnv", "CatchVectorEnv", "PositionEnv", "PositionVectorEnv", "ENV_IDS"]

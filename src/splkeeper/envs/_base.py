@@ -1,0 +1,84 @@
+"""What the single-scene and batch envs of every task share: config, seeding, rendering."""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import numpy as np
+from gymnasium.vector import AutoresetMode
+
+from splkeeper import config as config_lib
+
+RENDER_MODES = ("rgb_array",)
+
+
+def resolve_env_config(
+    task: str,
+    preset: str,
+    config: Mapping[str, Any] | None,
+    config_file: str | None,
+    task_overrides: Mapping[str, Any],
+) -> tuple[dict, dict]:
+    """(resolved config with words, config for the core) of an env's arguments."""
+    merged = config_lib.resolve(preset, config_file, config)
+    overrides = {f"{task}.{key}": value for key, value in task_overrides.items() if value is not None}
+    merged = config_lib.merge(merged, overrides)
+    return merged, config_lib.to_core(merged, task)
+
+
+def check_render_mode(render_mode: str | None) -> None:
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        raise ValueError(f"render_mode = {render_mode!r} must be None or one of {RENDER_MODES}")
+
+
+def core_seed(seed: int | None, np_random: np.random.Generator, seeded: bool) -> int | None:
+    """The seed to give the core: the user's, or one drawn from Gymnasium's np_random the first time."""
+    if seed is not None:
+        if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed = {seed!r} must be a non-negative integer")
+        return int(seed)
+    if not seeded:
+        return int(np_random.integers(0, 2**63 - 1))
+    return None
+
+
+def as_int_actions(actions: Any, shape: tuple[int, ...], name: str = "actions") -> np.ndarray:
+    """Actions as a C-contiguous int32 array of `shape`; floats must be whole and finite."""
+    array = np.asarray(actions)
+    if array.dtype.kind == "f":
+        if not np.all(np.isfinite(array)):
+            bad = array[~np.isfinite(array)].ravel()[0]
+            raise ValueError(f"{name} has a non-finite value ({bad}); actions are integer indices")
+        if not np.all(array == np.floor(array)):
+            raise ValueError(f"{name} must be integer indices, got dtype {array.dtype} with fractional values")
+    elif array.dtype.kind not in "iub":
+        raise ValueError(f"{name} must be integer indices, got dtype {array.dtype}")
+    if array.shape != shape:
+        if array.size == int(np.prod(shape)) and len(shape) == 2 and shape[1] == 1:
+            array = array.reshape(shape)
+        else:
+            raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
+    return np.asarray(array, dtype=np.int32, order="C")
+
+
+VECTOR_METADATA = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": list(RENDER_MODES)}
+
+
+class BatchBuffers:
+    """Preallocated arrays a batch core writes into; step returns copies."""
+
+    def __init__(self, num_envs: int, obs_size: int):
+        self.obs = np.zeros((num_envs, obs_size), dtype=np.float32)
+        self.rewards = np.zeros(num_envs, dtype=np.float64)
+        self.terminated = np.zeros(num_envs, dtype=np.bool_)
+        self.truncated = np.zeros(num_envs, dtype=np.bool_)
+        self.outcomes = np.zeros(num_envs, dtype=np.int32)
+
+    def step(self, core, actions: np.ndarray, num_actions: int):
+        core.step(actions, self.obs, self.rewards, self.terminated, self.truncated, self.outcomes, num_actions)
+        infos: dict[str, Any] = {}
+        ended = self.outcomes > 0
+        if ended.any():
+            infos["outcome"] = self.outcomes.copy()
+            infos["_outcome"] = ended
+        return self.obs.copy(), self.rewards.copy(), self.terminated.copy(), self.truncated.copy(), infos

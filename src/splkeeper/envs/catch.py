@@ -1,0 +1,214 @@
+"""`splkeeper/Catch-v0`: stand or block, from the ball's current and previous position."""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from splkeeper import _core
+from splkeeper.envs import _base
+
+OBSERVATION_LOW = np.array(_core.CATCH_OBSERVATION_LOW, dtype=np.float32)
+OBSERVATION_HIGH = np.array(_core.CATCH_OBSERVATION_HIGH, dtype=np.float32)
+ACTION_STAND, ACTION_BLOCK = 0, 1
+OUTCOMES = _core.OUTCOMES
+
+
+class CatchEnv(gym.Env):
+    """The catching goalkeeper of the paper (Sections IV.A and V.A).
+
+    ## Description
+    A NAO keeper stands in its goal area facing a ball that has just been kicked towards the goal.
+    Every camera frame it decides to keep standing or to block: the paper's "throw", a spread-legs
+    motion that widens the keeper's footprint from about 80 mm to about 200 mm a side over
+    0.35 s (it does not pick a side). The keeper sees the ball through noisy percepts filtered by a
+    Kalman ball model, as on the robot. The paper assumes positioning is done elsewhere, so the
+    keeper does not walk.
+
+    ## Action Space
+    `Discrete(2)`: 0 = stand, 1 = block.
+
+    ## Observation Space
+    `Box(4,)` float32, the ball in the keeper's robot frame (x forward, y left), clipped to Table I:
+
+    | Num | Observation                              | Min | Max  | Unit |
+    |-----|------------------------------------------|-----|------|------|
+    | 0   | x0: ball x now                           | 0   | 2750 | mm   |
+    | 1   | x-1: ball x one camera frame before      | 0   | 2750 | mm   |
+    | 2   | abs(y0): ball abs(y) now                 | 0   | 1500 | mm   |
+    | 3   | abs(y-1): ball abs(y) one frame before   | 0   | 1500 | mm   |
+
+    By default the values come from the keeper's ball model (`observation="estimate"`);
+    `"percept"` gives raw percepts, `"true"` the noise-free ball.
+
+    ## Rewards
+    `reward="paper"` (default): each step +1 when the action agrees with the *catching possibility*
+    and -1 otherwise. Catching is possible when the true ball rolls towards the keeper and its
+    predicted crossing of the keeper's y-axis, before the ball stops, lies within
+    `catching_threshold_mm` (default 1000 mm; the paper finds 800-1200 mm good). The prediction uses
+    the simulator's own constant-deceleration rolling model.
+    `reward="outcome"`: 0 per step and, at the end, +1 for a save, -1 for a goal and
+    `-unnecessary_block_cost` for a block that standing would not have needed.
+
+    ## Starting State
+    Keeper: 2-D Gaussian around the goal area's centre (sigma 100 mm in x, 300 mm in y), clipped to
+    the area, heading Gaussian around the field's x-axis (sigma 15 deg). Ball: in front of the keeper
+    at a uniform 800-2250 mm with a Gaussian lateral offset (sigma 150 mm). Kick: towards a uniform
+    point within +-1500 mm of the goal centre on the goal line (twice the mouth), at a uniform
+    500-1800 mm/s, so some balls stop short and some go wide.
+
+    ## Episode End
+    Termination: the keeper blocks; or the ball crosses the keeper's y-axis, touches the keeper,
+    stops, enters the goal or leaves the field. At termination the true outcome is simulated to its
+    end: `info["outcome"]` is `"saved"`, `"goal"`, `"wide"` or `"stopped"`.
+    Truncation: `max_episode_steps` (300 steps = 10 s when made through `gymnasium.make`).
+
+    ## Info
+    Every step: `catching_possibility` (bool, of the state the action was taken in). At the end:
+    `outcome`, `blocked`, `block_needed` (standing would have conceded), `shot_on_target`,
+    `shot_crossing_y_mm` (where the kick would cross the keeper's y-axis).
+
+    ## Arguments
+    `gymnasium.make("splkeeper/Catch-v0", render_mode=None, preset="paper", config=None,
+    config_file=None, reward=None, observation=None, catching_threshold_mm=None)`.
+    `preset` names a shipped TOML preset (`paper`, `nao`); `config` overrides keys as nested
+    sections or `"section.key"` names; `config_file` is a TOML file applied between the two.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": list(_base.RENDER_MODES), "render_fps": 30}
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        preset: str = "paper",
+        config: Mapping[str, Any] | None = None,
+        config_file: str | None = None,
+        reward: str | None = None,
+        observation: str | None = None,
+        catching_threshold_mm: float | None = None,
+    ):
+        _base.check_render_mode(render_mode)
+        self.render_mode = render_mode
+        self.config, core_config = _base.resolve_env_config(
+            "catch",
+            preset,
+            config,
+            config_file,
+            {"reward": reward, "observation_source": observation, "catching_threshold_mm": catching_threshold_mm},
+        )
+        self._core = _core.CatchCore(core_config)
+        self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
+        self.action_space = spaces.Discrete(2)
+        self.metadata = dict(self.metadata, render_fps=round(1.0 / self._core.decision_period_s))
+        self._obs = np.zeros(4, dtype=np.float32)
+        self._seeded = False
+        self._last_reward = 0.0
+        self._last_outcome = "none"
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        core_seed = _base.core_seed(seed, self.np_random, self._seeded)
+        if core_seed is not None:
+            self._core.seed(core_seed, 0)
+            self._seeded = True
+        self._core.reset(self._obs)
+        self._last_reward, self._last_outcome = 0.0, "none"
+        return self._obs.copy(), {"catching_possibility": self._core.catching_possibility_now()}
+
+    def step(self, action):
+        if type(action) is not int:
+            action = int(_base.as_int_actions(action, (), name="action"))
+        reward, terminated, possible, outcome = self._core.step(action, self._obs)
+        info: dict[str, Any] = {"catching_possibility": possible}
+        if terminated:
+            info["outcome"] = OUTCOMES[outcome]
+            info.update(self._core.episode_info())
+        self._last_reward, self._last_outcome = reward, OUTCOMES[outcome]
+        return self._obs.copy(), reward, terminated, False, info
+
+    def scene_state(self) -> dict:
+        """The scene in the field frame (ball, keeper, ball estimate), for rendering and metrics."""
+        return self._core.scene_state()
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("CatchEnv.render() called without a render_mode; pass render_mode='rgb_array'.")
+            return None
+        from splkeeper.render import render_frame
+
+        state = self._core.scene_state()
+        text = f"t={state['time_s']:.2f}s  r={self._last_reward:+.0f}  {state['keeper_motion']}"
+        if self._last_outcome != "none":
+            text += f"  {self._last_outcome}"
+        return render_frame(self._core.field(), state, text=text)
+
+
+class CatchVectorEnv(VectorEnv):
+    """`num_envs` catching scenes stepped in one native call (see :class:`CatchEnv`).
+
+    Scene i is seeded with the stream (seed, i): env 0 equals a :class:`CatchEnv` reset with the same
+    seed, step for step. Autoreset is Gymnasium's next-step mode. `info["outcome"]` holds the outcome
+    codes of the episodes that ended this step (index into :data:`OUTCOMES`), masked by
+    `info["_outcome"]`.
+    """
+
+    metadata = dict(_base.VECTOR_METADATA, render_fps=30)
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        max_episode_steps: int | None = 300,
+        render_mode: str | None = None,
+        preset: str = "paper",
+        config: Mapping[str, Any] | None = None,
+        config_file: str | None = None,
+        reward: str | None = None,
+        observation: str | None = None,
+        catching_threshold_mm: float | None = None,
+    ):
+        _base.check_render_mode(render_mode)
+        self.render_mode = render_mode
+        self.config, core_config = _base.resolve_env_config(
+            "catch",
+            preset,
+            config,
+            config_file,
+            {"reward": reward, "observation_source": observation, "catching_threshold_mm": catching_threshold_mm},
+        )
+        self._core = _core.CatchBatch(int(num_envs), int(max_episode_steps or 0), core_config)
+        self.num_envs = int(num_envs)
+        self.single_observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
+        self.single_action_space = spaces.Discrete(2)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._buffers = _base.BatchBuffers(self.num_envs, 4)
+        self._seeded = False
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        core_seed = _base.core_seed(seed, self.np_random, self._seeded)
+        if core_seed is not None:
+            self._core.seed(core_seed)
+            self._seeded = True
+        self._core.reset(self._buffers.obs)
+        return self._buffers.obs.copy(), {}
+
+    def step(self, actions):
+        actions = _base.as_int_actions(actions, (self.num_envs,))
+        return self._buffers.step(self._core, actions, 2)
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        from splkeeper.render import render_frame
+
+        field = self._core.field()
+        return tuple(render_frame(field, self._core.scene_state(i)) for i in range(self.num_envs))

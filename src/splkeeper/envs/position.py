@@ -1,0 +1,241 @@
+"""`splkeeper/Position-v0`: walk velocities that keep the keeper between ball and goal."""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from splkeeper import _core
+from splkeeper.envs import _base
+
+OBSERVATION_LOW = np.array(_core.POSITION_OBSERVATION_LOW, dtype=np.float32)
+OBSERVATION_HIGH = np.array(_core.POSITION_OBSERVATION_HIGH, dtype=np.float32)
+OBSERVATION_NAMES = ("alpha_GTR_deg", "alpha_RTP_deg", "alpha_RTB_deg", "dist_GTR_mm", "dist_RTB_mm")
+ACTION_TYPES = ("discrete", "multidiscrete")
+OUTCOMES = _core.OUTCOMES
+
+
+def _action_spaces(action_type: str, levels: int) -> spaces.Space:
+    if action_type == "discrete":
+        return spaces.Discrete(levels**3)
+    return spaces.MultiDiscrete([levels, levels, levels])
+
+
+def _check_action_type(action_type: str) -> None:
+    if action_type not in ACTION_TYPES:
+        raise ValueError(f"action_type = {action_type!r} must be one of {ACTION_TYPES}")
+
+
+class PositionEnv(gym.Env):
+    """The positioning goalkeeper of the paper (Section IV.B).
+
+    ## Description
+    A NAO keeper in front of its goal commands omnidirectional walk velocities (forward, sideways,
+    turn) every 0.2 s. It should stand between the ball and the goal centre, at the paper's preferred
+    distance from the goal, facing the ball, and clear the ball when it is close: walking into the
+    ball pushes it (the reward grows as the ball moves away from the goal). Walk commands are reached
+    under the preset's acceleration limits. The keeper knows its own pose and sees the ball through
+    noisy percepts filtered by a Kalman ball model.
+
+    ## Action Space
+    Velocity commands within Table III, each axis split into `velocity_levels` evenly spaced values
+    (default 5): Vx in [-20, 60] mm/s, Vy in [-40, 40] mm/s, Vtheta in [-20, 20] deg/s.
+    `action_type="discrete"` (default): `Discrete(levels**3)`, index = (ix * levels + iy) * levels + itheta.
+    `action_type="multidiscrete"`: `MultiDiscrete([levels] * 3)`, one level per axis, for
+    decentralized agents (one learner per axis).
+
+    ## Observation Space
+    `Box(5,)` float32, clipped to Table II. G is the own goal's centre (on the goal line), R the
+    keeper (heading theta), B the ball, and P the target point on the segment G-B at
+    goalieRef = min(goalRadius, dist_GTB / 2) from G (equation (2); goalRadius = half the goal
+    width, 750 mm). Angles are counter-clockwise; 0 deg along the field's x-axis for alpha_GTR.
+
+    | Num | Observation                                                      | Min  | Max  | Unit |
+    |-----|------------------------------------------------------------------|------|------|------|
+    | 0   | alpha_GTR: direction of R seen from G, from the field's x-axis    | -90  | 90   | deg  |
+    | 1   | alpha_RTP: bearing of the target point P from the keeper's heading | -120 | 120  | deg  |
+    | 2   | alpha_RTB: bearing of the ball from the keeper's heading          | -120 | 120  | deg  |
+    | 3   | dist_GTR: distance from G to R                                    | 0    | 1500 | mm   |
+    | 4   | dist_RTB: distance from R to B                                    | 0    | 1500 | mm   |
+
+    The paper's list names the second angle alpha_GTP but its Table II says alpha_RTP, and its text
+    calls it "the bearing of the robot relative to the projection from the centre of the goal to the
+    ball": splkeeper reads it as the keeper-relative bearing of that projection's target point P.
+    The ball part comes from the ball model by default (`observation="estimate"`).
+
+    ## Rewards
+    Equations (1)-(5) of the paper on the true scene, every step:
+    `dAlpha = abs(alpha_GTR - alpha_GTB)` (alpha_GTB: direction of B seen from G, deg);
+    `r_p = -dAlpha / angle_factor_deg - abs(dist_GTR - goalieRef) / goalRadius`;
+    `r_b = min(goalRadius, dist_GTB) / goalRadius`; `r = r_p + r_b`.
+    `angle_factor_deg` (default 90: a 90 deg error costs as much as a goalRadius of distance) is a
+    config key of the `position` section.
+
+    ## Starting State
+    Ball at rest (rolling towards the goal line with `ball_rolling=True`) at a uniform 400-2000 mm
+    from G, at a uniform direction within +-70 deg of the field's x-axis. Keeper uniform in the goal
+    area with a uniform heading within +-90 deg.
+
+    ## Episode End
+    Termination: the ball enters the goal (`info["outcome"] == "goal"`) or leaves the field
+    (`"wide"`). Truncation: `max_episode_steps` (200 steps = 40 s through `gymnasium.make`).
+
+    ## Info
+    Every step: `angle_error_deg` (dAlpha), `distance_error_mm`, `reward_positioning` (r_p),
+    `reward_ball` (r_b), `ball_touched`, `dist_goal_to_ball_mm`, `start_dist_goal_to_ball_mm`.
+
+    ## Arguments
+    `gymnasium.make("splkeeper/Position-v0", render_mode=None, preset="paper", config=None,
+    config_file=None, action_type="discrete", observation=None, ball_rolling=None,
+    velocity_levels=None)`.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": list(_base.RENDER_MODES), "render_fps": 5}
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        preset: str = "paper",
+        config: Mapping[str, Any] | None = None,
+        config_file: str | None = None,
+        action_type: str = "discrete",
+        observation: str | None = None,
+        ball_rolling: bool | None = None,
+        velocity_levels: int | None = None,
+    ):
+        _base.check_render_mode(render_mode)
+        _check_action_type(action_type)
+        self.render_mode = render_mode
+        self.action_type = action_type
+        self.config, core_config = _base.resolve_env_config(
+            "position",
+            preset,
+            config,
+            config_file,
+            {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels},
+        )
+        self._core = _core.PositionCore(core_config, action_type == "discrete")
+        self.velocity_levels = self._core.velocity_levels
+        self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
+        self.action_space = _action_spaces(action_type, self.velocity_levels)
+        self.metadata = dict(self.metadata, render_fps=round(1.0 / self._core.decision_period_s))
+        self._obs = np.zeros(5, dtype=np.float32)
+        self._seeded = False
+        self._last_reward = 0.0
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        core_seed = _base.core_seed(seed, self.np_random, self._seeded)
+        if core_seed is not None:
+            self._core.seed(core_seed, 0)
+            self._seeded = True
+        self._core.reset(self._obs)
+        self._last_reward = 0.0
+        return self._obs.copy(), {}
+
+    def step(self, action):
+        if self.action_type == "discrete":
+            if type(action) is not int:
+                action = int(_base.as_int_actions(action, (), name="action"))
+            reward, terminated, outcome = self._core.step(action, 0, 0, self._obs)
+        else:
+            levels = _base.as_int_actions(action, (3,), name="action")
+            reward, terminated, outcome = self._core.step(int(levels[0]), int(levels[1]), int(levels[2]), self._obs)
+        info = self._core.step_info()
+        if terminated:
+            info["outcome"] = OUTCOMES[outcome]
+        self._last_reward = reward
+        return self._obs.copy(), reward, terminated, False, info
+
+    def command_of(self, vx_level: int, vy_level: int, vtheta_level: int) -> tuple[float, float, float]:
+        """The walk command (mm/s, mm/s, deg/s) of per-axis levels."""
+        return self._core.command_of(vx_level, vy_level, vtheta_level)
+
+    def scene_state(self) -> dict:
+        """The scene in the field frame (ball, keeper, estimate, target point)."""
+        return self._core.scene_state()
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("PositionEnv.render() called without a render_mode; pass render_mode='rgb_array'.")
+            return None
+        from splkeeper.render import render_frame
+
+        state = self._core.scene_state()
+        text = f"t={state['time_s']:.1f}s  r={self._last_reward:+.2f}"
+        return render_frame(self._core.field(), state, text=text)
+
+
+class PositionVectorEnv(VectorEnv):
+    """`num_envs` positioning scenes stepped in one native call (see :class:`PositionEnv`).
+
+    Scene i is seeded with the stream (seed, i); autoreset is Gymnasium's next-step mode.
+    """
+
+    metadata = dict(_base.VECTOR_METADATA, render_fps=5)
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        max_episode_steps: int | None = 200,
+        render_mode: str | None = None,
+        preset: str = "paper",
+        config: Mapping[str, Any] | None = None,
+        config_file: str | None = None,
+        action_type: str = "discrete",
+        observation: str | None = None,
+        ball_rolling: bool | None = None,
+        velocity_levels: int | None = None,
+    ):
+        _base.check_render_mode(render_mode)
+        _check_action_type(action_type)
+        self.render_mode = render_mode
+        self.action_type = action_type
+        self.config, core_config = _base.resolve_env_config(
+            "position",
+            preset,
+            config,
+            config_file,
+            {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels},
+        )
+        joint = action_type == "discrete"
+        self._core = _core.PositionBatch(int(num_envs), int(max_episode_steps or 0), core_config, joint)
+        self.num_envs = int(num_envs)
+        self.velocity_levels = int(core_config["position"].get("velocity_levels", 5))
+        self.single_observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
+        self.single_action_space = _action_spaces(action_type, self.velocity_levels)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._action_shape = (self.num_envs,) if joint else (self.num_envs, 3)
+        self._num_actions = self.velocity_levels**3 if joint else self.velocity_levels
+        self._buffers = _base.BatchBuffers(self.num_envs, 5)
+        self._seeded = False
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        core_seed = _base.core_seed(seed, self.np_random, self._seeded)
+        if core_seed is not None:
+            self._core.seed(core_seed)
+            self._seeded = True
+        self._core.reset(self._buffers.obs)
+        return self._buffers.obs.copy(), {}
+
+    def step(self, actions):
+        actions = _base.as_int_actions(actions, self._action_shape)
+        return self._buffers.step(self._core, actions, self._num_actions)
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        from splkeeper.render import render_frame
+
+        field = self._core.field()
+        return tuple(render_frame(field, self._core.scene_state(i)) for i in range(self.num_envs))

@@ -1,0 +1,40 @@
+// The interface every native agent offers to the trainer and the evaluator.
+//
+// An agent is any class with these members (a compile-time interface, no virtual calls in the
+// step loop); Task is tasks::CatchTask or tasks::PositionTask, `obs` the task's observation
+// (float, task.obs size) and `action` the task's action (int32 x task.action_width()):
+//
+//   void seed(std::uint64_t seed, std::uint64_t stream);
+//       Re-seeds the agent's own RNG (exploration, random baselines).
+//   void start(const Task& task, const float* obs, std::int32_t* action);
+//       First decision of an episode.
+//   void step(const Task& task, double reward, const float* obs, std::int32_t* action);
+//       Reward of the previous action, then the next decision. Learners update here.
+//   void end(const Task& task, double reward, bool terminated, const float* obs);
+//       Last reward of an episode: `terminated` for a terminal state (no bootstrap), false for a
+//       time-limit cut (learners bootstrap from `obs`). Learners decay their exploration here.
+//   void act(const Task& task, const float* obs, std::int32_t* action) const;
+//       Greedy decision without learning (evaluation).
+//   static constexpr bool kLearns;
+//       Whether training changes the agent (false for hand-coded keepers).
+//
+// Hand-coded keepers may read the task's scene (the keeper's own ball estimate, its pose),
+// never the true ball: they see what the robot would see. Learned agents use `obs` only.
+#pragma once
+
+#include <cstdint>
+
+namespace splkeeper::agents {
+
+// Writes a joint index or per-axis levels for a task with `axes` action axes of `levels` each.
+inline void write_levels(const int* levels, int axes, int num_levels, bool joint, std::int32_t* action) {
+  if (!joint) {
+    for (int i = 0; i < axes; ++i) action[i] = levels[i];
+    return;
+  }
+  std::int32_t index = 0;
+  for (int i = 0; i < axes; ++i) index = index * num_levels + levels[i];
+  action[0] = index;
+}
+
+}  // namespace splkeeper::agents

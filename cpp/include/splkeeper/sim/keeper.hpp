@@ -148,18 +148,18 @@ class Keeper {
   // Advances walk and motion by dt seconds.
   void advance(double dt) {
     motion_time_s_ += dt;
-    switch (motion_) {
-      case MotionState::kBlocking:
-        if (motion_time_s_ >= params_.block_spread_s) next_motion(MotionState::kDown, params_.block_spread_s);
-        return;
-      case MotionState::kDown:
-        if (motion_time_s_ >= params_.block_down_s) next_motion(MotionState::kGettingUp, params_.block_down_s);
-        return;
-      case MotionState::kGettingUp:
-        if (motion_time_s_ >= params_.block_get_up_s) next_motion(MotionState::kStanding, params_.block_get_up_s);
-        return;
-      default: break;
+    // A long step may pass through several motion phases.
+    for (;;) {
+      if (motion_ == MotionState::kBlocking && motion_time_s_ >= params_.block_spread_s)
+        next_motion(MotionState::kDown, params_.block_spread_s);
+      else if (motion_ == MotionState::kDown && motion_time_s_ >= params_.block_down_s)
+        next_motion(MotionState::kGettingUp, params_.block_down_s);
+      else if (motion_ == MotionState::kGettingUp && motion_time_s_ >= params_.block_get_up_s)
+        next_motion(MotionState::kStanding, params_.block_get_up_s);
+      else
+        break;
     }
+    if (!is_walking_capable()) return;
     const WalkVelocity start = velocity_;
     if (velocity_.x != commanded_.x || velocity_.y != commanded_.y || velocity_.theta != commanded_.theta) {
       const double deg = kRadPerDeg;

@@ -25,7 +25,7 @@ struct SceneConfig {
   BallParams ball;
   KeeperParams keeper;
   PerceptionParams perception;
-  int physics_substeps_per_frame = 4;  // 120 Hz physics near contacts at the 30 Hz camera
+  int physics_substeps_per_frame = 2;  // 60 Hz physics near contacts at the 30 Hz camera
 };
 
 template <class V>
@@ -64,9 +64,7 @@ class Scene {
         perception_(config.perception) {
     frame_s_ = perception_.frame_period_s();
     const double gx = field_.goal_line_x(), py = field_.post_y();
-    goal_net_back_x_ = gx - config.field.goal_depth_mm;
     const KeeperParams& kp = config.keeper;
-    keeper_max_speed_mm_s_ = std::max({kp.max_forward_mm_s, kp.max_backward_mm_s, kp.max_sideways_mm_s});
     // Farthest point of the widest footprint from the keeper's centre, plus the ball.
     keeper_reach_mm_ = config.ball.radius_mm + std::hypot(kp.footprint_half_depth_mm, kp.block_half_width_mm);
     posts_[0] = {gx, -py};
@@ -120,6 +118,19 @@ class Scene {
     return events;
   }
 
+  // Advances without perception by up to `max_duration_s`: in one piece as far as no contact
+  // is possible (the ball rolls in closed form), else one camera frame. Returns the events; the
+  // time advanced is the change of time_s(). Used to play an episode's outcome out quickly.
+  std::uint32_t advance_unobserved(double max_duration_s) {
+    double horizon = max_duration_s;
+    const double speed = ball_.velocity.norm();
+    // No use jumping past the ball's stop (plus a frame, so that the stop is seen).
+    if (speed > 0.0) horizon = std::min(horizon, physics_.stop_time(speed) + frame_s_);
+    horizon = contact_free_time(horizon);
+    if (horizon <= frame_s_) return advance_frame();
+    return substep(horizon);
+  }
+
   // Camera frames that make up a duration, at least one.
   int frames_for(double duration_s) const {
     return std::max(1, static_cast<int>(std::lround(duration_s / frame_s_)));
@@ -140,13 +151,61 @@ class Scene {
 
   // Whether the ball could touch the keeper or the goal within `horizon` seconds.
   bool contact_possible(double horizon) const {
-    const double ball_travel = std::sqrt(ball_.velocity.squared_norm()) * horizon;
-    const Vec2 to_keeper = ball_.position - keeper_.pose().position;
-    const double keeper_gap = ball_travel + keeper_reach_mm_ + keeper_max_speed_mm_s_ * horizon;
-    if (to_keeper.squared_norm() < keeper_gap * keeper_gap) return true;
-    const double goal_reach = ball_travel + config_.ball.radius_mm + config_.field.goal_post_radius_mm;
-    return ball_.position.x < goal_net_back_x_ + goal_reach + config_.field.goal_depth_mm &&
-           std::abs(ball_.position.y) < field_.post_y() + goal_reach;
+    const Vec2 end = path_end(horizon);
+    return keeper_contact_possible(end, horizon) || goal_contact_possible(end);
+  }
+
+  // Where the ball's straight path (it rolls without turning) ends after `horizon` seconds.
+  Vec2 path_end(double horizon) const {
+    const double speed2 = ball_.velocity.squared_norm();
+    if (speed2 <= 0.0) return ball_.position;
+    const double speed = std::sqrt(speed2);
+    const double t = std::min(horizon, physics_.stop_time(speed));
+    const double travel = speed * t - 0.5 * physics_.deceleration() * t * t;
+    return ball_.position + ball_.velocity * (travel / speed);
+  }
+
+  // Fastest the keeper's centre can move before its next command: commands are fixed between
+  // decisions and the walk only ramps towards them.
+  double keeper_speed_bound() const {
+    if (!keeper_.is_walking_capable()) return 0.0;
+    const WalkVelocity& v = keeper_.velocity();
+    const WalkVelocity& c = keeper_.commanded();
+    return std::sqrt(std::max(v.x * v.x + v.y * v.y, c.x * c.x + c.y * c.y));
+  }
+
+  // The path segment comes within reach of the keeper's widest footprint.
+  bool keeper_contact_possible(Vec2 end, double horizon) const {
+    const Vec2 keeper = keeper_.pose().position;
+    const double gap = keeper_reach_mm_ + keeper_speed_bound() * horizon;
+    return (closest_point_on_segment(keeper, ball_.position, end) - keeper).squared_norm() < gap * gap;
+  }
+
+  // The path's bounding box meets the goal's box (posts and net) grown by ball and post radii.
+  bool goal_contact_possible(Vec2 end) const {
+    const double grow = config_.ball.radius_mm + config_.field.goal_post_radius_mm;
+    return std::min(ball_.position.x, end.x) < field_.goal_line_x() + grow &&
+           std::min(ball_.position.y, end.y) < field_.post_y() + grow &&
+           std::max(ball_.position.y, end.y) > -field_.post_y() - grow;
+  }
+
+  // A time within `horizon` during which no contact can happen: the whole horizon for an
+  // obstacle the path does not approach, else the distance to its reach over the closing speed.
+  double contact_free_time(double horizon) const {
+    const Vec2 end = path_end(horizon);
+    const double speed = ball_.velocity.norm();
+    double t = horizon;
+    if (keeper_contact_possible(end, horizon)) {
+      const double gap = (ball_.position - keeper_.pose().position).norm() - keeper_reach_mm_;
+      t = std::min(t, gap / (speed + keeper_speed_bound() + 1e-9));
+    }
+    if (goal_contact_possible(end) && speed > 0.0) {
+      const double grow = config_.ball.radius_mm + config_.field.goal_post_radius_mm;
+      const double dx = std::max(0.0, ball_.position.x - (field_.goal_line_x() + grow));
+      const double dy = std::max(0.0, std::abs(ball_.position.y) - (field_.post_y() + grow));
+      t = std::min(t, std::sqrt(dx * dx + dy * dy) / speed);
+    }
+    return std::max(t, 0.0);
   }
 
   std::uint32_t substep(double dt) {
@@ -263,8 +322,6 @@ class Scene {
   Vec2 posts_[2];
   Vec2 net_[3][2];
   double frame_s_ = 1.0 / 30.0;
-  double goal_net_back_x_ = 0.0;
-  double keeper_max_speed_mm_s_ = 0.0;
   double keeper_reach_mm_ = 0.0;
   double time_s_ = 0.0;
   bool touched_keeper_ = false;

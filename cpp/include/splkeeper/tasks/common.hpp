@@ -55,9 +55,9 @@ inline Outcome outcome_from_events(std::uint32_t events, bool touched_keeper) {
 // Runs a scene forward without perception until the ball is resolved or the horizon passes.
 // A ball that touched the keeper and is still rolling at the horizon counts as saved.
 inline Outcome resolve_outcome(sim::Scene& scene, double horizon_s) {
-  const int max_frames = scene.frames_for(horizon_s);
-  for (int i = 0; i < max_frames; ++i) {
-    const Outcome o = outcome_from_events(scene.step_frames(1, false), scene.ball_touched_keeper());
+  const double end_s = scene.time_s() + horizon_s;
+  while (scene.time_s() < end_s) {
+    const Outcome o = outcome_from_events(scene.advance_unobserved(end_s - scene.time_s()), scene.ball_touched_keeper());
     if (o != Outcome::kNone) return o;
   }
   return scene.ball_touched_keeper() ? Outcome::kSaved : Outcome::kStopped;

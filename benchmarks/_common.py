@@ -1,0 +1,39 @@
+"""Helpers shared by the benchmark scripts: pinning to one core, medians, the JSON line."""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import statistics
+import time
+from typing import Callable
+
+
+def pin_to_one_core() -> int | None:
+    """Pins this process to one core (the issues' figures are single-core); returns it."""
+    if not hasattr(os, "sched_setaffinity"):
+        return None
+    core = min(os.sched_getaffinity(0))
+    os.sched_setaffinity(0, {core})
+    return core
+
+
+def median_rate(run: Callable[[], int], repeats: int, min_seconds: float = 0.0) -> tuple[float, list[float]]:
+    """Median of `repeats` rates (items per second) of `run`, which returns its item count."""
+    rates = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        count = run()
+        elapsed = time.perf_counter() - start
+        rates.append(count / elapsed)
+    return statistics.median(rates), rates
+
+
+def machine() -> dict:
+    return {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count()}
+
+
+def emit(figures: dict) -> None:
+    """Prints the figures as one JSON object on the last line."""
+    print(json.dumps(figures, sort_keys=True))

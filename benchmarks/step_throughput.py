@@ -1,0 +1,126 @@
+"""Environment step throughput on one core.
+
+Measures, in one run and pinned to one core:
+- the native batch envs (1024 scenes; `gymnasium.make_vec(..., vectorization_mode=
+  "vector_entry_point")`), medians of several runs. Catch is measured under three action
+  streams, since a block ends the episode and plays its outcome out (and the outcome of standing
+  instead) to the end: `catch_batch_steps_per_s` with a keeper-like stream that blocks with
+  probability 1/30 per frame (about one block per shot, as a trained or exploring keeper does),
+  `catch_batch_random_steps_per_s` with uniformly random actions (a block every other frame),
+  and `catch_batch_stand_steps_per_s` with a keeper that never blocks. Position uses uniformly
+  random actions;
+- one unwrapped env of each task stepped from Python, and Gymnasium's own `MountainCar-v0`
+  unwrapped, with the ratio of the two single-env rates.
+
+Targets (issue 2): Catch batch >= 5e6 steps/s, Position batch >= 2e6 steps/s, the unwrapped Catch
+env >= 3x MountainCar-v0. The last line is one JSON object with the figures.
+
+    python benchmarks/step_throughput.py [--repeats 5] [--num-envs 1024]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import gymnasium as gym
+import numpy as np
+
+import splkeeper
+from _common import emit, machine, median_rate, pin_to_one_core
+
+
+def batch_rate(env_id: str, num_envs: int, steps: int, repeats: int, actions: str) -> float:
+    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    shape = env.action_space.shape
+    if actions == "random":
+        env.action_space.seed(0)
+        pool = [env.action_space.sample() for _ in range(16)]
+    elif actions == "keeper-like":
+        pool = [(rng.random(shape) < 1.0 / 30.0).astype(np.int64) for _ in range(16)]
+    else:  # "stand": action 0 everywhere
+        pool = [np.zeros(shape, dtype=np.int64)]
+
+    def run() -> int:
+        for i in range(steps):
+            env.step(pool[i % len(pool)])
+        return steps * num_envs
+
+    run()  # warm-up
+    rate, _ = median_rate(run, repeats)
+    env.close()
+    return rate
+
+
+def single_rate(env: gym.Env, steps: int, repeats: int) -> float:
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    actions = [int(env.action_space.sample()) for _ in range(64)]
+
+    def run() -> int:
+        step, reset = env.step, env.reset
+        for i in range(steps):
+            _, _, terminated, truncated, _ = step(actions[i & 63])
+            if terminated or truncated:
+                reset()
+        return steps
+
+    run()
+    rate, _ = median_rate(run, repeats)
+    return rate
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeats", type=int, default=5, help="runs per figure; the median is reported")
+    parser.add_argument("--num-envs", type=int, default=1024, help="scenes per batch env")
+    parser.add_argument("--batch-steps", type=int, default=400, help="batch steps per run")
+    parser.add_argument("--single-steps", type=int, default=50_000, help="single-env steps per run")
+    args = parser.parse_args()
+    core = pin_to_one_core()
+
+    figures = {
+        "num_envs": args.num_envs,
+        "repeats": args.repeats,
+        "pinned_core": core,
+        **machine(),
+        "catch_batch_steps_per_s": batch_rate(
+            "splkeeper/Catch-v0", args.num_envs, args.batch_steps, args.repeats, "keeper-like"
+        ),
+        "catch_batch_random_steps_per_s": batch_rate(
+            "splkeeper/Catch-v0", args.num_envs, args.batch_steps, args.repeats, "random"
+        ),
+        "catch_batch_stand_steps_per_s": batch_rate(
+            "splkeeper/Catch-v0", args.num_envs, args.batch_steps, args.repeats, "stand"
+        ),
+        "position_batch_steps_per_s": batch_rate(
+            "splkeeper/Position-v0", args.num_envs, args.batch_steps // 4, args.repeats, "random"
+        ),
+    }
+    catch_single = single_rate(gym.make("splkeeper/Catch-v0").unwrapped, args.single_steps, args.repeats)
+    position_single = single_rate(gym.make("splkeeper/Position-v0").unwrapped, args.single_steps, args.repeats)
+    mountain_car = single_rate(gym.make("MountainCar-v0").unwrapped, args.single_steps, args.repeats)
+    figures.update(
+        catch_single_steps_per_s=catch_single,
+        position_single_steps_per_s=position_single,
+        mountaincar_single_steps_per_s=mountain_car,
+        catch_single_vs_mountaincar_ratio=catch_single / mountain_car,
+        position_single_vs_mountaincar_ratio=position_single / mountain_car,
+    )
+    targets = {
+        "catch_batch_steps_per_s": 5e6,
+        "position_batch_steps_per_s": 2e6,
+        "catch_single_vs_mountaincar_ratio": 3.0,
+    }
+    for name, target in targets.items():
+        print(f"{name:40s} {figures[name]:>14,.1f}   target >= {target:,.1f}   {'ok' if figures[name] >= target else 'BELOW'}")
+    for name in ("catch_batch_random_steps_per_s", "catch_batch_stand_steps_per_s", "catch_single_steps_per_s", "position_single_steps_per_s",
+                 "mountaincar_single_steps_per_s", "position_single_vs_mountaincar_ratio"):
+        print(f"{name:40s} {figures[name]:>14,.1f}")
+    figures["targets"] = targets
+    emit(figures)
+
+
+if __name__ == "__main__":
+    main()

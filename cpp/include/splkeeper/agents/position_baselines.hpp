@@ -1,0 +1,277 @@
+// Hand-coded keepers for the positioning task (tasks::PositionTask).
+//
+// Every agent implements the compile-time interface of agents/agent.hpp and sees what the robot
+// knows: its own Kalman ball estimate, its pose and the field, never the true ball. The walking
+// agents pick a target pose, ask a proportional controller in the robot frame for the walk
+// command that leads there, and send, per axis, the available command level nearest to it.
+//
+//   RandomPosition     a uniformly random level on every axis at every decision
+//   GeometricPosition  the paper's target point P (equation (2)) from the ball estimate
+//   BHumanPosition     B-Human's keeper position on the bisector of the posts' angle
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "splkeeper/agents/agent.hpp"
+#include "splkeeper/agents/catch_baselines.hpp"  // estimated_ball_in_robot_frame
+#include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/keeper.hpp"
+#include "splkeeper/sim/params.hpp"
+#include "splkeeper/sim/rng.hpp"
+#include "splkeeper/tasks/position.hpp"
+
+namespace splkeeper::agents {
+
+// For each axis (Vx, Vy, Vtheta), the task's command level nearest to the desired command
+// (robot frame: mm/s, mm/s, rad/s). Ties go to the lower level.
+inline void nearest_levels(const tasks::PositionTask& task, const sim::WalkVelocity& desired,
+                           int levels[tasks::kPositionAxes]) {
+  const double want[tasks::kPositionAxes] = {desired.x, desired.y, desired.theta};
+  double best_error[tasks::kPositionAxes];
+  for (int a = 0; a < tasks::kPositionAxes; ++a) {
+    levels[a] = 0;
+    best_error[a] = std::numeric_limits<double>::infinity();
+  }
+  for (int i = 0; i < task.config().velocity_levels; ++i) {
+    // command_of reads one level per axis; level i on every axis gives each axis' i-th command.
+    const int same[tasks::kPositionAxes] = {i, i, i};
+    const sim::WalkVelocity c = task.command_of(same);
+    const double got[tasks::kPositionAxes] = {c.x, c.y, c.theta};
+    for (int a = 0; a < tasks::kPositionAxes; ++a) {
+      const double error = std::abs(got[a] - want[a]);
+      if (error < best_error[a]) {
+        best_error[a] = error;
+        levels[a] = i;
+      }
+    }
+  }
+}
+
+// Writes per-axis levels as the task's action: one joint index or three levels.
+inline void write_position_action(const tasks::PositionTask& task, const int levels[tasks::kPositionAxes],
+                                  std::int32_t* action) {
+  write_levels(levels, tasks::kPositionAxes, task.config().velocity_levels, task.joint_action(), action);
+}
+
+// Gains of the proportional walk controller shared by the walking baselines.
+struct WalkControllerConfig {
+  // Desired walk speed per mm of target offset in the robot frame, 1/s (mm/s per mm). With the
+  // paper's 20 mm/s level spacing the nearest level is zero within 10 mm / gain (5 mm) of the
+  // target; higher gains shrink that dead band but the 0.2 s decisions then start to overshoot.
+  double position_gain_per_s = 2.0;
+  // Desired turn rate per rad of ball bearing, 1/s (rad/s per rad). With the paper's 10 deg/s
+  // level spacing the keeper stops turning within 5 deg / gain (2.5 deg) of facing the ball.
+  double turn_gain_per_s = 2.0;
+};
+
+template <class V>
+void visit_params(WalkControllerConfig& p, V&& v) {
+  v("position_gain_per_s", p.position_gain_per_s, 0.0, 100.0, "walk speed per target offset, 1/s");
+  v("turn_gain_per_s", p.turn_gain_per_s, 0.0, 100.0, "turn rate per ball bearing, 1/s");
+}
+
+// Continuous walk command (robot frame: mm/s, mm/s, rad/s) that drives the keeper towards
+// `target` (field frame, mm) while it turns to face the ball at `ball_local` (robot frame, mm).
+// Not clipped: the nearest level and the keeper's own limits do that.
+inline sim::WalkVelocity walk_command_towards(const sim::RobotFrame& keeper, sim::Vec2 target, sim::Vec2 ball_local,
+                                              const WalkControllerConfig& gains) {
+  const sim::Vec2 offset = keeper.to_local(target);
+  const double bearing = ball_local.squared_norm() > 0.0 ? ball_local.angle() : 0.0;
+  return {gains.position_gain_per_s * offset.x, gains.position_gain_per_s * offset.y, gains.turn_gain_per_s * bearing};
+}
+
+// A uniformly random command level per axis at every decision, from its own RNG; for a joint
+// action this is the uniform distribution over the joint actions.
+class RandomPosition {
+ public:
+  static constexpr bool kLearns = false;
+
+  // Re-seeds the agent's RNG from a seed and a stream index.
+  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream); }
+  // First random decision.
+  void start(const tasks::PositionTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
+  // Next random decision.
+  void step(const tasks::PositionTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
+    act(task, obs, action);
+  }
+  // Nothing to learn.
+  void end(const tasks::PositionTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
+  // A random decision; draws from the RNG, so evaluation with act() is random too.
+  void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
+    int levels[tasks::kPositionAxes];
+    const auto n = static_cast<std::uint32_t>(task.config().velocity_levels);
+    for (int& level : levels) level = static_cast<int>(rng_.uniform_int(n));
+    write_position_action(task, levels, action);
+  }
+
+ private:
+  // Mutable because act() is const in the agent interface yet a random policy must draw.
+  mutable sim::Rng rng_;
+};
+
+// Parameters of GeometricPosition.
+struct GeometricPositionConfig {
+  WalkControllerConfig walk;
+};
+
+template <class V>
+void visit_params(GeometricPositionConfig& p, V&& v) {
+  visit_params(p.walk, v);
+}
+
+// Walks to the paper's target point P, on the line from the goal centre to the estimated ball
+// at goalieRef = min(goalRadius, dist_GTB / 2) from the goal centre (equation (2)), and turns to
+// face the estimated ball.
+class GeometricPosition {
+ public:
+  static constexpr bool kLearns = false;
+
+  // Refuses out-of-range gains.
+  explicit GeometricPosition(const GeometricPositionConfig& config = {}) : config_(config) {
+    sim::check_params("geometric_position", config_);
+  }
+
+  const GeometricPositionConfig& config() const { return config_; }
+
+  // Nothing random to seed.
+  void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
+  // First decision.
+  void start(const tasks::PositionTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
+  // Next decision.
+  void step(const tasks::PositionTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
+    act(task, obs, action);
+  }
+  // Nothing to learn.
+  void end(const tasks::PositionTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
+  // The levels nearest to the continuous command.
+  void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
+    int levels[tasks::kPositionAxes];
+    nearest_levels(task, desired_command(task), levels);
+    write_position_action(task, levels, action);
+  }
+
+  // The target point P from the keeper's ball estimate, field frame, mm.
+  static sim::Vec2 target_point(const tasks::PositionTask& task) {
+    const sim::Scene& scene = task.scene();
+    return tasks::position_geometry(scene.field().goal_center(), task.goal_radius(), scene.keeper().pose(),
+                                    scene.perception().estimate().position)
+        .target_point;
+  }
+
+  // The continuous walk command before quantisation (robot frame: mm/s, mm/s, rad/s).
+  sim::WalkVelocity desired_command(const tasks::PositionTask& task) const {
+    return walk_command_towards(task.scene().keeper().frame(), target_point(task),
+                                estimated_ball_in_robot_frame(task).position, config_.walk);
+  }
+
+ private:
+  GeometricPositionConfig config_;
+};
+
+// Parameters of BHumanPosition (B-Human code release, keeper positioning).
+struct BHumanPositionConfig {
+  // Half-width r of the block the position is computed for, mm: the keeper stands where a
+  // 2r wide block, seen from the ball, spans the whole opening angle between the posts.
+  double block_half_width_mm = 200.0;
+  // The keeper's centre stays this far in front of the own goal line (field x), mm.
+  double min_distance_from_goal_line_mm = 200.0;
+  double max_distance_from_goal_line_mm = 450.0;
+  WalkControllerConfig walk;
+};
+
+template <class V>
+void visit_params(BHumanPositionConfig& p, V&& v) {
+  v("block_half_width_mm", p.block_half_width_mm, 1.0, 2000.0, "half-width r of the block to place, mm");
+  v("min_distance_from_goal_line_mm", p.min_distance_from_goal_line_mm, 0.0, 5000.0,
+    "closest keeper position to the own goal line, mm");
+  v("max_distance_from_goal_line_mm", p.max_distance_from_goal_line_mm, 0.0, 5000.0,
+    "farthest keeper position from the own goal line, mm");
+  visit_params(p.walk, v);
+}
+
+// B-Human's keeper position: on the bisector of the angle under which the ball sees the two
+// post centres (goal_line_x, +-post_y), at the distance d = sqrt((2r)^2 / (2 (1 - cos theta)))
+// = r / sin(theta / 2) from the ball at which a block of half-width r spans that opening angle
+// theta, moved along the bisector (or, where the bisector runs along the goal line, in x only)
+// to stay 200-450 mm in front of the goal line; the keeper faces the ball. The walk uses
+// the same nearest-level controller as GeometricPosition.
+class BHumanPosition {
+ public:
+  static constexpr bool kLearns = false;
+
+  // Refuses out-of-range or contradicting parameters.
+  explicit BHumanPosition(const BHumanPositionConfig& config = {}) : config_(config) {
+    sim::check_params("bhuman_position", config_);
+    if (config_.max_distance_from_goal_line_mm < config_.min_distance_from_goal_line_mm)
+      sim::fail("bhuman_position.max_distance_from_goal_line_mm = ", config_.max_distance_from_goal_line_mm,
+                " is below bhuman_position.min_distance_from_goal_line_mm = ", config_.min_distance_from_goal_line_mm);
+  }
+
+  const BHumanPositionConfig& config() const { return config_; }
+
+  // Nothing random to seed.
+  void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
+  // First decision.
+  void start(const tasks::PositionTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
+  // Next decision.
+  void step(const tasks::PositionTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
+    act(task, obs, action);
+  }
+  // Nothing to learn.
+  void end(const tasks::PositionTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
+  // The levels nearest to the continuous command.
+  void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
+    int levels[tasks::kPositionAxes];
+    nearest_levels(task, desired_command(task), levels);
+    write_position_action(task, levels, action);
+  }
+
+  // B-Human's keeper position for a ball at `ball` (field frame, mm).
+  sim::Vec2 target_point(const sim::Field& field, sim::Vec2 ball) const {
+    const double line_x = field.goal_line_x();
+    const double min_x = line_x + config_.min_distance_from_goal_line_mm;
+    const double max_x = line_x + config_.max_distance_from_goal_line_mm;
+    const sim::Vec2 to_left = sim::Vec2{line_x, field.post_y()} - ball;
+    const sim::Vec2 to_right = sim::Vec2{line_x, -field.post_y()} - ball;
+    const double left_norm = to_left.norm(), right_norm = to_right.norm();
+    if (left_norm < 1e-9 || right_norm < 1e-9) return {std::clamp(ball.x, min_x, max_x), ball.y};
+    const sim::Vec2 u_left = to_left * (1.0 / left_norm), u_right = to_right * (1.0 / right_norm);
+    const sim::Vec2 sum = u_left + u_right;
+    const double sum_norm = sum.norm();
+    // Ball on the goal line between the posts: the posts lie on opposite sides, no bisector.
+    if (sum_norm < 1e-9) return {min_x, ball.y};
+    const sim::Vec2 bisector = sum * (1.0 / sum_norm);
+    const double cos_theta = std::clamp(u_left.dot(u_right), -1.0, 1.0);
+    const double r = config_.block_half_width_mm;
+    // theta -> 0 (ball far away): the distance grows without bound and the clamp takes over.
+    const double distance = cos_theta < 1.0 ? std::sqrt(4.0 * r * r / (2.0 * (1.0 - cos_theta))) : 1e12;
+    sim::Vec2 p = ball + bisector * distance;
+    if (p.x < min_x || p.x > max_x) {
+      const double x = std::clamp(p.x, min_x, max_x);
+      // Slide along the bisector to the allowed band while the bisector has a useful x
+      // component and the point stays between ball and goal; otherwise move in x only.
+      const double t = bisector.x < -0.1 ? (x - ball.x) / bisector.x : -1.0;
+      p = t >= 0.0 ? ball + bisector * t : sim::Vec2{x, p.y};
+    }
+    return p;
+  }
+
+  // Target from the keeper's ball estimate, field frame, mm.
+  sim::Vec2 target_point(const tasks::PositionTask& task) const {
+    return target_point(task.scene().field(), task.scene().perception().estimate().position);
+  }
+
+  // The continuous walk command before quantisation (robot frame: mm/s, mm/s, rad/s).
+  sim::WalkVelocity desired_command(const tasks::PositionTask& task) const {
+    return walk_command_towards(task.scene().keeper().frame(), target_point(task),
+                                estimated_ball_in_robot_frame(task).position, config_.walk);
+  }
+
+ private:
+  BHumanPositionConfig config_;
+};
+
+}  // namespace splkeeper::agents

@@ -134,12 +134,11 @@ TEST(CatchBaselinesTest, ModelBasedCatchAgreesWithThePaperRewardUnderExactPercep
   agents::ModelBasedCatch model;
   const CatchRun run = run_catch(model, true, 7);
   print_catch("ModelBasedCatch", true, run);
-  // At the first decision the ball model holds a single percept and no velocity, so it cannot
-  // see a catching possibility yet and stands; about half the shots are catchable from the start.
-  EXPECT_EQ(run.first_decision_blocks, 0);
-  // From the second decision on the estimate has seen the ball roll and the rule is the reward's.
-  EXPECT_GE(run.later_reward_per_decision(), 0.99);
-  EXPECT_GE(run.reward_per_decision(), 0.95);
+  // The keeper watches the kick for a few frames before its first decision, so with exact
+  // percepts its ball model's prediction is the reward's from the first decision on; about half
+  // the shots are catchable from the start, and the rule blocks those at once.
+  EXPECT_GT(run.first_decision_blocks, 0);
+  EXPECT_GE(run.reward_per_decision(), 0.99);
 }
 
 TEST(CatchBaselinesTest, BHumanCatchSavesMoreShotsOnTargetThanStanding) {

@@ -60,7 +60,9 @@ class CatchEnv(gym.Env):
     the area, heading Gaussian around the field's x-axis (sigma 15 deg). Ball: in front of the keeper
     at a uniform 800-2250 mm with a Gaussian lateral offset (sigma 150 mm). Kick: towards a uniform
     point within +-1500 mm of the goal centre on the goal line (twice the mouth), at a uniform
-    500-1800 mm/s, so some balls stop short and some go wide.
+    500-1800 mm/s, so some balls stop short and some go wide. The keeper watches the rolling ball
+    for 3 camera frames (`frames_before_first_decision`) before its first decision, so its ball
+    model has a velocity estimate and the previous frame exists.
 
     ## Episode End
     Termination: the keeper blocks; or the ball crosses the keeper's y-axis, touches the keeper,

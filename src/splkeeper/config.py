@@ -17,6 +17,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
+import numpy as np
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
@@ -76,6 +78,8 @@ def load_preset(name: str) -> Config:
 
 def merge(base: Mapping[str, Mapping[str, Any]], overrides: Mapping[str, Any] | None) -> Config:
     """A copy of `base` with `overrides` (nested sections or flat ``"section.key"``) applied."""
+    if overrides is not None and not isinstance(overrides, Mapping):
+        raise ValueError(f"config = {overrides!r} must be a dict of sections or 'section.key' values")
     out: Config = {section: dict(values) for section, values in copy.deepcopy(dict(base)).items()}
     if not overrides:
         return out
@@ -101,12 +105,26 @@ def to_core(config: Mapping[str, Mapping[str, Any]], task: str) -> dict[str, dic
     if task not in TASKS:
         raise ValueError(f"task = {task!r} must be one of {TASKS}")
     other = "position" if task == "catch" else "catch"
+    converted_all = _to_core_values(config)
+    out = {section: values for section, values in converted_all.items() if section != other}
+    _core.check_config(out, task)
+    if other in converted_all:
+        # The other task's section is not used, but a bad value there is still refused.
+        _core.check_config({other: converted_all[other]}, other)
+    return out
+
+
+def _to_core_values(config: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    if not isinstance(config, Mapping):
+        raise ValueError(f"config = {config!r} must be a dict of sections")
     out: dict[str, dict[str, Any]] = {}
     for section, values in config.items():
-        if section == other:
-            continue
+        if not isinstance(values, Mapping):
+            raise ValueError(f"config section {section!r} = {values!r} must be a dict of keys")
         converted = {}
         for key, value in values.items():
+            if isinstance(value, np.generic):
+                value = value.item()
             options = ENUMS.get((section, key))
             if options is not None and isinstance(value, str):
                 if value not in options:
@@ -116,7 +134,6 @@ def to_core(config: Mapping[str, Mapping[str, Any]], task: str) -> dict[str, dic
                 value = int(value)
             converted[key] = value
         out[section] = converted
-    _core.check_config(out, task)
     return out
 
 

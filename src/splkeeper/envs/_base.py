@@ -34,12 +34,22 @@ def check_render_mode(render_mode: str | None) -> None:
 def core_seed(seed: int | None, np_random: np.random.Generator, seeded: bool) -> int | None:
     """The seed to give the core: the user's, or one drawn from Gymnasium's np_random the first time."""
     if seed is not None:
-        if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed = {seed!r} must be a non-negative integer")
+        check_seed(seed)
         return int(seed)
     if not seeded:
         return int(np_random.integers(0, 2**63 - 1))
     return None
+
+
+_INT32_MIN, _INT32_MAX = -(2**31), 2**31 - 1
+
+
+def check_seed(seed: Any) -> None:
+    """Refuses a seed that is not a non-negative integer, naming it."""
+    if seed is None:
+        return
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed = {seed!r} must be a non-negative integer")
 
 
 def as_int_actions(actions: Any, shape: tuple[int, ...], name: str = "actions") -> np.ndarray:
@@ -53,6 +63,12 @@ def as_int_actions(actions: Any, shape: tuple[int, ...], name: str = "actions") 
             raise ValueError(f"{name} must be integer indices, got dtype {array.dtype} with fractional values")
     elif array.dtype.kind not in "iub":
         raise ValueError(f"{name} must be integer indices, got dtype {array.dtype}")
+    if array.size and array.dtype.kind != "b":
+        # Range-check before the cast to int32, which would wrap large values around.
+        low, high = array.min(), array.max()
+        if low < _INT32_MIN or high > _INT32_MAX:
+            bad = low if low < _INT32_MIN else high
+            raise ValueError(f"{name} = {bad!r} is out of range for an action index")
     if array.shape != shape:
         if array.size == int(np.prod(shape)) and len(shape) == 2 and shape[1] == 1:
             array = array.reshape(shape)

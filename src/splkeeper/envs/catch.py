@@ -116,6 +116,7 @@ class CatchEnv(gym.Env):
         self._last_outcome = "none"
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        _base.check_seed(seed)
         super().reset(seed=seed)
         core_seed = _base.core_seed(seed, self.np_random, self._seeded)
         if core_seed is not None:
@@ -195,6 +196,7 @@ class CatchVectorEnv(VectorEnv):
         self._seeded = False
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        _base.check_seed(seed)
         super().reset(seed=seed)
         core_seed = _base.core_seed(seed, self.np_random, self._seeded)
         if core_seed is not None:

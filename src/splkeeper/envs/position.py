@@ -132,6 +132,7 @@ class PositionEnv(gym.Env):
         self._last_reward = 0.0
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        _base.check_seed(seed)
         super().reset(seed=seed)
         core_seed = _base.core_seed(seed, self.np_random, self._seeded)
         if core_seed is not None:
@@ -220,6 +221,7 @@ class PositionVectorEnv(VectorEnv):
         self._seeded = False
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        _base.check_seed(seed)
         super().reset(seed=seed)
         core_seed = _base.core_seed(seed, self.np_random, self._seeded)
         if core_seed is not None:

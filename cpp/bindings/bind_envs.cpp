@@ -19,14 +19,6 @@ namespace nb = nanobind;
 using namespace splkeeper;
 
 namespace splkeeper::bindings {
-namespace {
-
-using ObsArray = nb::ndarray<float, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
-using ObsVector = nb::ndarray<float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using ActionArray = nb::ndarray<const std::int32_t, nb::c_contig, nb::device::cpu>;
-using DoubleVector = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using BoolVector = nb::ndarray<bool, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using IntVector = nb::ndarray<std::int32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
 tasks::CatchConfig catch_config_from(const nb::dict& config) {
   check_sections(config, {"field", "ball", "keeper", "perception", "scene", "catch"});
@@ -43,6 +35,15 @@ tasks::PositionConfig position_config_from(const nb::dict& config) {
   tasks::check_position_config(c);
   return c;
 }
+
+namespace {
+
+using ObsArray = nb::ndarray<float, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using ObsVector = nb::ndarray<float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using ActionArray = nb::ndarray<const std::int32_t, nb::c_contig, nb::device::cpu>;
+using DoubleVector = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using BoolVector = nb::ndarray<bool, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using IntVector = nb::ndarray<std::int32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
 nb::dict field_dict(const sim::Scene& scene) {
   nb::dict d = section_dict(scene.config().field);

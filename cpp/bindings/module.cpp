@@ -5,9 +5,11 @@ namespace nb = nanobind;
 
 namespace splkeeper::bindings {
 void bind_envs(nb::module_& m);
+void bind_learn(nb::module_& m);
 }  // namespace splkeeper::bindings
 
 NB_MODULE(_core, m) {
   m.doc() = "splkeeper's C++ core: goal-scene simulator, tasks and SARSA(lambda) engine";
   splkeeper::bindings::bind_envs(m);
+  splkeeper::bindings::bind_learn(m);
 }

@@ -147,6 +147,8 @@ struct PositionStepInfo {
 
 class PositionTask {
  public:
+  static constexpr int kObservationSize = kPositionObservationSize;
+
   PositionTask(const sim::SceneConfig& scene_config, const PositionConfig& config, bool joint_action)
       : config_(config), scene_(scene_config), joint_action_(joint_action) {
     frames_per_decision_ = scene_.frames_for(config_.decision_period_s);

@@ -1,0 +1,400 @@
+// Bindings of the learning engine: native training/evaluation runs over the tasks, and the
+// SARSA(lambda) core of the Python agent facade.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config.hpp"
+#include "learn_settings.hpp"
+#include "splkeeper/agents/catch_baselines.hpp"
+#include "splkeeper/agents/position_baselines.hpp"
+#include "splkeeper/agents/sarsa_agent.hpp"
+#include "splkeeper/learn/trainer.hpp"
+#include "splkeeper/tasks/catch.hpp"
+#include "splkeeper/tasks/metrics.hpp"
+#include "splkeeper/tasks/position.hpp"
+
+namespace nb = nanobind;
+using namespace splkeeper;
+
+namespace splkeeper::bindings {
+
+tasks::CatchConfig catch_config_from(const nb::dict& config);
+tasks::PositionConfig position_config_from(const nb::dict& config);
+
+namespace {
+
+template <class T>
+nb::ndarray<nb::numpy, T> to_numpy(std::vector<T>&& values, std::initializer_list<std::size_t> shape) {
+  auto* owned = new std::vector<T>(std::move(values));
+  nb::capsule owner(owned, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
+  return nb::ndarray<nb::numpy, T>(owned->data(), shape, owner);
+}
+
+template <class Metrics>
+nb::dict result_dict(learn::RunResult&& r) {
+  const std::size_t s = r.seeds, e = r.episodes, k = r.num_metrics;
+  nb::dict d;
+  d["episode_return"] = to_numpy(std::move(r.episode_return), {s, e});
+  d["episode_length"] = to_numpy(std::move(r.episode_length), {s, e});
+  d["mean_reward"] = to_numpy(std::move(r.mean_reward), {s, e});
+  d["metrics"] = to_numpy(std::move(r.metrics), {s, e, k});
+  nb::list names;
+  for (int i = 0; i < Metrics::kCount; ++i) names.append(Metrics::kNames[i]);
+  d["metric_names"] = names;
+  nb::list weights;
+  for (auto& w : r.weights) {
+    if (w.empty()) weights.append(nb::none());
+    else { const std::size_t n = w.size(); weights.append(to_numpy(std::move(w), {n})); }
+  }
+  d["weights"] = weights;
+  d["completed"] = to_numpy(std::vector<std::int32_t>(r.completed.begin(), r.completed.end()), {s});
+  d["stopped"] = r.stopped;
+  return d;
+}
+
+// Weights to load per seed: none, one array for every seed, or one per seed.
+std::vector<std::vector<double>> weights_from(nb::handle weights, int seeds, std::size_t expected) {
+  std::vector<std::vector<double>> out;
+  if (weights.is_none()) return out;
+  auto read = [&](nb::handle h, const std::string& name) {
+    auto a = nb::cast<nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>>(h);
+    if (a.shape(0) != expected) sim::fail(name, " has ", a.shape(0), " entries; the agent has ", expected, " weights");
+    std::vector<double> w(a.data(), a.data() + a.shape(0));
+    for (double x : w)
+      if (!std::isfinite(x)) sim::fail(name, " contains a non-finite weight (", x, ")");
+    return w;
+  };
+  if (nb::isinstance<nb::list>(weights) || nb::isinstance<nb::tuple>(weights)) {
+    nb::sequence seq = nb::borrow<nb::sequence>(weights);
+    if (static_cast<int>(nb::len(seq)) != seeds) sim::fail("weights has ", nb::len(seq), " arrays for ", seeds, " seeds");
+    for (int i = 0; i < seeds; ++i) out.push_back(read(seq[i], "weights[" + std::to_string(i) + "]"));
+  } else {
+    out.assign(static_cast<std::size_t>(seeds), read(weights, "weights"));
+  }
+  return out;
+}
+
+learn::RunOptions options_from(int episodes, int seeds, std::uint64_t seed, int max_episode_steps, int threads,
+                               bool learn) {
+  if (episodes < 1) sim::fail("episodes = ", episodes, " must be >= 1");
+  if (seeds < 1) sim::fail("seeds = ", seeds, " must be >= 1");
+  if (max_episode_steps < 1) sim::fail("max_episode_steps = ", max_episode_steps, " must be >= 1");
+  if (threads < 0) sim::fail("threads = ", threads, " must be >= 0");
+  return {episodes, seeds, seed, max_episode_steps, threads, learn};
+}
+
+// Runs with the GIL released; the progress callback takes it back.
+template <class Task, class Agent, class MakeTask, class MakeAgent>
+nb::dict run_with(const learn::RunOptions& options, MakeTask make_task, MakeAgent make_agent, int action_width,
+                  const std::vector<std::vector<double>>& weights, nb::handle progress) {
+  using Metrics = tasks::EpisodeMetrics<Task>;
+  auto get_weights = [](const Agent& agent) {
+    std::vector<double> w;
+    if constexpr (Agent::kLearns) {
+      w.resize(agent.num_weights());
+      agent.get_weights(w.data());
+    }
+    return w;
+  };
+  int seed_counter = 0;
+  std::mutex counter_mutex;
+  auto make = [&]() {
+    Agent agent = make_agent();
+    if constexpr (Agent::kLearns) {
+      if (!weights.empty()) {
+        // Workers take seeds in increasing order, one make() per seed.
+        std::lock_guard<std::mutex> lock(counter_mutex);
+        agent.set_weights(weights[static_cast<std::size_t>(seed_counter++)].data());
+      }
+    }
+    return agent;
+  };
+  std::optional<nb::python_error> callback_error;
+  learn::ProgressFn report;
+  if (!progress.is_none()) {
+    report = [&](long long done, long long total, double mean) {
+      nb::gil_scoped_acquire acquire;
+      try {
+        nb::object keep_going = progress(done, total, mean);
+        return keep_going.is_none() || nb::cast<bool>(keep_going);
+      } catch (nb::python_error& e) {
+        callback_error.emplace(std::move(e));
+        return false;
+      }
+    };
+  }
+  learn::RunResult result;
+  {
+    nb::gil_scoped_release release;
+    result = learn::run<Task, Agent, Metrics>(options, make_task, make, get_weights, action_width, report);
+  }
+  nb::dict d = result_dict<Metrics>(std::move(result));
+  if (callback_error) {
+    // The caller gets what was finished on the exception (e.g. KeyboardInterrupt) it raised.
+    nb::handle exc = callback_error->value();
+    if (nb::hasattr(exc, "__dict__")) nb::setattr(exc, "partial_result", d);
+    throw std::move(*callback_error);
+  }
+  return d;
+}
+
+// A learning setting: joint SARSA(lambda) over every action, or one learner per axis.
+std::vector<double> bounds(const float* values, int n) { return std::vector<double>(values, values + n); }
+
+nb::dict run_catch(const std::string& agent, nb::dict config, nb::dict settings, const learn::RunOptions& options,
+                   nb::handle weights, nb::handle progress) {
+  const sim::SceneConfig scene = scene_config_from(config);
+  const tasks::CatchConfig task_config = catch_config_from(config);
+  auto make_task = [&] { return tasks::CatchTask(scene, task_config); };
+  if (agent == "sarsa") {
+    const LearnerSetup setup = learner_setup_from(settings, bounds(tasks::kCatchObservationLow, 4),
+                                                  bounds(tasks::kCatchObservationHigh, 4));
+    auto make_agent = [&] { return agents::SarsaAgent(setup.coder, tasks::kCatchNumActions, setup.sarsa); };
+    const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
+    return run_with<tasks::CatchTask, agents::SarsaAgent>(options, make_task, make_agent, 1, w, progress);
+  }
+  if (nb::len(settings) != 0) sim::fail("agent = '", agent, "' takes no settings");
+  const std::vector<std::vector<double>> none;
+#define SPLKEEPER_BASELINE(NAME, TYPE)                                                                      \
+  if (agent == NAME)                                                                                        \
+    return run_with<tasks::CatchTask, TYPE>(options, make_task, [] { return TYPE(); }, 1, none, progress);
+  SPLKEEPER_BASELINE("always_stand", agents::AlwaysStand)
+  SPLKEEPER_BASELINE("always_block", agents::AlwaysBlock)
+  SPLKEEPER_BASELINE("random", agents::RandomCatch)
+  SPLKEEPER_BASELINE("model_based", agents::ModelBasedCatch)
+  SPLKEEPER_BASELINE("bhuman", agents::BHumanCatch)
+  sim::fail("agent = '", agent, "' is not a catching agent (sarsa, always_stand, always_block, random, model_based, bhuman)");
+}
+
+nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settings, const learn::RunOptions& options,
+                      nb::handle weights, nb::handle progress) {
+  const sim::SceneConfig scene = scene_config_from(config);
+  const tasks::PositionConfig task_config = position_config_from(config);
+  const bool decentralized = agent == "sarsa_decentralized";
+  auto make_task = [&] { return tasks::PositionTask(scene, task_config, !decentralized); };
+  const int levels = task_config.velocity_levels;
+  if (agent == "sarsa" || decentralized) {
+    const LearnerSetup setup = learner_setup_from(settings, bounds(tasks::kPositionObservationLow, 5),
+                                                  bounds(tasks::kPositionObservationHigh, 5));
+    if (decentralized) {
+      auto make_agent = [&] {
+        return agents::DecentralizedSarsaAgent(setup.coder, {levels, levels, levels}, setup.sarsa);
+      };
+      const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
+      return run_with<tasks::PositionTask, agents::DecentralizedSarsaAgent>(options, make_task, make_agent, 3, w,
+                                                                            progress);
+    }
+    auto make_agent = [&] { return agents::SarsaAgent(setup.coder, levels * levels * levels, setup.sarsa); };
+    const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
+    return run_with<tasks::PositionTask, agents::SarsaAgent>(options, make_task, make_agent, 1, w, progress);
+  }
+  if (nb::len(settings) != 0) sim::fail("agent = '", agent, "' takes no settings");
+  const std::vector<std::vector<double>> none;
+#define SPLKEEPER_POSITION_BASELINE(NAME, TYPE)                                                             \
+  if (agent == NAME)                                                                                        \
+    return run_with<tasks::PositionTask, TYPE>(options, make_task, [] { return TYPE(); }, 1, none, progress);
+  SPLKEEPER_POSITION_BASELINE("random", agents::RandomPosition)
+  SPLKEEPER_POSITION_BASELINE("geometric", agents::GeometricPosition)
+  SPLKEEPER_POSITION_BASELINE("bhuman", agents::BHumanPosition)
+  sim::fail("agent = '", agent,
+            "' is not a positioning agent (sarsa, sarsa_decentralized, random, geometric, bhuman)");
+}
+
+using ObsF32 = nb::ndarray<const float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using ObsF64 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+// The engine behind splkeeper.SarsaLambda: features over given bounds, joint or per-axis learners.
+class SarsaLambdaCore {
+ public:
+  SarsaLambdaCore(std::vector<double> low, std::vector<double> high, std::vector<int> levels, bool decentralized,
+                  nb::dict settings, std::uint64_t seed)
+      : dims_(static_cast<int>(low.size())), x_(low.size()) {
+    if (low.size() != high.size() || low.empty())
+      sim::fail("low and high must be non-empty and of equal length, got ", low.size(), " and ", high.size());
+    for (std::size_t i = 0; i < low.size(); ++i)
+      if (!(std::isfinite(low[i]) && std::isfinite(high[i]) && low[i] < high[i]))
+        sim::fail("bounds of dimension ", i, " = [", low[i], ", ", high[i], "] must be finite with low < high");
+    if (levels.empty()) sim::fail("levels must name at least one action axis");
+    for (int n : levels)
+      if (n < 1) sim::fail("levels contains ", n, "; every axis needs at least one action");
+    LearnerSetup setup = learner_setup_from(std::move(settings), low, high);
+    phi_ = setup.coder.make_features();
+    coder_ = std::make_unique<learn::FeatureCoder>(std::move(setup.coder));
+    if (decentralized) {
+      multi_ = std::make_unique<learn::DecentralizedSarsa>(coder_->num_features(), coder_->max_active(), levels,
+                                                           setup.sarsa, seed, 0);
+      out_.resize(levels.size());
+    } else {
+      int joint = 1;
+      for (int n : levels) joint *= n;
+      joint_ = std::make_unique<learn::SarsaLambda>(coder_->num_features(), coder_->max_active(), joint, setup.sarsa,
+                                                    seed, 0);
+    }
+  }
+
+  template <class Obs>
+  nb::object start(const Obs& obs) {
+    encode(obs);
+    if (joint_) return nb::int_(joint_->start(phi_));
+    multi_->start(phi_, out_.data());
+    return levels_tuple();
+  }
+  template <class Obs>
+  nb::object step(double reward, const Obs& obs) {
+    check_reward(reward);
+    encode(obs);
+    if (joint_) return nb::int_(joint_->step(reward, phi_));
+    multi_->step(reward, phi_, out_.data());
+    return levels_tuple();
+  }
+  void end(double reward) {
+    check_reward(reward);
+    if (joint_) joint_->end(reward);
+    else multi_->end(reward);
+  }
+  template <class Obs>
+  void truncate(double reward, const Obs& obs) {
+    check_reward(reward);
+    encode(obs);
+    if (joint_) joint_->truncate(reward, phi_);
+    else multi_->truncate(reward, phi_);
+  }
+  template <class Obs>
+  nb::object act(const Obs& obs) {
+    encode(obs);
+    if (joint_) return nb::int_(joint_->act(phi_));
+    multi_->act(phi_, out_.data());
+    return levels_tuple();
+  }
+
+  nb::ndarray<nb::numpy, double> weights() const {
+    std::vector<double> w;
+    for_each_learner([&](const learn::SarsaLambda& l) { w.insert(w.end(), l.weights(), l.weights() + l.q().num_weights()); });
+    const std::size_t n = w.size();
+    return to_numpy(std::move(w), {n});
+  }
+  void set_weights(const ObsF64& w) {
+    if (w.shape(0) != num_weights()) sim::fail("weights has ", w.shape(0), " entries; the agent has ", num_weights());
+    for (std::size_t i = 0; i < w.shape(0); ++i)
+      if (!std::isfinite(w.data()[i])) sim::fail("weights[", i, "] = ", w.data()[i], " is not finite");
+    const double* in = w.data();
+    for_each_learner_mut([&](learn::SarsaLambda& l) {
+      std::copy(in, in + l.q().num_weights(), l.weights());
+      in += l.q().num_weights();
+    });
+  }
+  std::size_t num_weights() const {
+    std::size_t n = 0;
+    for_each_learner([&](const learn::SarsaLambda& l) { n += l.q().num_weights(); });
+    return n;
+  }
+  std::size_t num_features() const { return coder_->num_features(); }
+  double epsilon() const { return joint_ ? joint_->epsilon() : multi_->axis(0).epsilon(); }
+  double temperature() const { return joint_ ? joint_->temperature() : multi_->axis(0).temperature(); }
+  std::uint64_t episodes() const { return joint_ ? joint_->episodes() : multi_->axis(0).episodes(); }
+  // Q(s, .) of the joint learner, or of each axis concatenated.
+  template <class Obs>
+  nb::ndarray<nb::numpy, double> q_values(const Obs& obs) {
+    encode(obs);
+    std::vector<double> q;
+    for_each_learner([&](const learn::SarsaLambda& l) {
+      std::vector<double> part(static_cast<std::size_t>(l.num_actions()));
+      l.q_values(phi_, part.data());
+      q.insert(q.end(), part.begin(), part.end());
+    });
+    const std::size_t n = q.size();
+    return to_numpy(std::move(q), {n});
+  }
+
+ private:
+  template <class F>
+  void for_each_learner(F f) const {
+    if (joint_) f(*joint_);
+    else for (int i = 0; i < multi_->num_axes(); ++i) f(multi_->axis(i));
+  }
+  template <class F>
+  void for_each_learner_mut(F f) {
+    if (joint_) f(*joint_);
+    else for (int i = 0; i < multi_->num_axes(); ++i) f(multi_->axis(i));
+  }
+  template <class Obs>
+  void encode(const Obs& obs) {
+    if (obs.shape(0) != static_cast<std::size_t>(dims_))
+      sim::fail("obs has shape (", obs.shape(0), ",); the agent expects (", dims_, ",)");
+    for (int i = 0; i < dims_; ++i) {
+      const double v = obs.data()[i];
+      if (!std::isfinite(v)) sim::fail("obs[", i, "] = ", v, " is not finite");
+      x_[static_cast<std::size_t>(i)] = v;
+    }
+    coder_->encode(x_.data(), phi_);
+  }
+  static void check_reward(double reward) {
+    if (!std::isfinite(reward)) sim::fail("reward = ", reward, " is not finite");
+  }
+  nb::object levels_tuple() const {
+    nb::list l;
+    for (int v : out_) l.append(v);
+    return nb::tuple(l);
+  }
+
+  int dims_;
+  std::vector<double> x_;
+  std::unique_ptr<learn::FeatureCoder> coder_;
+  learn::SparseFeatures phi_;
+  std::unique_ptr<learn::SarsaLambda> joint_;
+  std::unique_ptr<learn::DecentralizedSarsa> multi_;
+  std::vector<int> out_;
+};
+
+}  // namespace
+
+void bind_learn(nb::module_& m) {
+  m.def(
+      "run",
+      [](const std::string& task, const std::string& agent, nb::dict config, nb::dict settings, int episodes, int seeds,
+         std::uint64_t seed, int max_episode_steps, int threads, bool learn, nb::handle weights, nb::handle progress) {
+        const learn::RunOptions options = options_from(episodes, seeds, seed, max_episode_steps, threads, learn);
+        if (task == "catch") return run_catch(agent, config, settings, options, weights, progress);
+        if (task == "position") return run_position(agent, config, settings, options, weights, progress);
+        sim::fail("task = '", task, "' must be 'catch' or 'position'");
+      },
+      nb::arg("task"), nb::arg("agent"), nb::arg("config"), nb::arg("settings"), nb::arg("episodes"), nb::arg("seeds"),
+      nb::arg("seed"), nb::arg("max_episode_steps"), nb::arg("threads") = 0, nb::arg("learn") = true,
+      nb::arg("weights") = nb::none(), nb::arg("progress") = nb::none(),
+      "Runs an agent on a task for episodes x seeds natively (seeds in parallel threads); returns per-episode "
+      "arrays (seeds x episodes), metrics (seeds x episodes x K) with their names, and per-seed weights.");
+
+  nb::class_<SarsaLambdaCore>(m, "SarsaLambdaCore", "Feature coder and SARSA(lambda) learner(s) for the Python facade.")
+      .def(nb::init<std::vector<double>, std::vector<double>, std::vector<int>, bool, nb::dict, std::uint64_t>(),
+           nb::arg("low"), nb::arg("high"), nb::arg("levels"), nb::arg("decentralized"), nb::arg("settings"),
+           nb::arg("seed"))
+      .def("start", &SarsaLambdaCore::start<ObsF32>, nb::arg("obs"))
+      .def("start", &SarsaLambdaCore::start<ObsF64>, nb::arg("obs"))
+      .def("step", &SarsaLambdaCore::step<ObsF32>, nb::arg("reward"), nb::arg("obs"))
+      .def("step", &SarsaLambdaCore::step<ObsF64>, nb::arg("reward"), nb::arg("obs"))
+      .def("end", &SarsaLambdaCore::end, nb::arg("reward"))
+      .def("truncate", &SarsaLambdaCore::truncate<ObsF32>, nb::arg("reward"), nb::arg("obs"))
+      .def("truncate", &SarsaLambdaCore::truncate<ObsF64>, nb::arg("reward"), nb::arg("obs"))
+      .def("act", &SarsaLambdaCore::act<ObsF32>, nb::arg("obs"))
+      .def("act", &SarsaLambdaCore::act<ObsF64>, nb::arg("obs"))
+      .def("q_values", &SarsaLambdaCore::q_values<ObsF32>, nb::arg("obs"))
+      .def("q_values", &SarsaLambdaCore::q_values<ObsF64>, nb::arg("obs"))
+      .def("weights", &SarsaLambdaCore::weights)
+      .def("set_weights", &SarsaLambdaCore::set_weights, nb::arg("weights"))
+      .def_prop_ro("num_weights", &SarsaLambdaCore::num_weights)
+      .def_prop_ro("num_features", &SarsaLambdaCore::num_features)
+      .def_prop_ro("epsilon", &SarsaLambdaCore::epsilon)
+      .def_prop_ro("temperature", &SarsaLambdaCore::temperature)
+      .def_prop_ro("episodes", &SarsaLambdaCore::episodes);
+}
+
+}  // namespace splkeeper::bindings

@@ -1,0 +1,215 @@
+// The rolling ball: constant deceleration to a stop, and the predictions made from the same
+// model (stop time, time to a distance, crossing of a line) agree with a ball stepped forward.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "splkeeper/sim/ball.hpp"
+#include "splkeeper/sim/scene.hpp"
+
+namespace {
+
+using splkeeper::sim::BallPhysics;
+using splkeeper::sim::BallState;
+using splkeeper::sim::kEventBallStopped;
+using splkeeper::sim::LineCrossing;
+using splkeeper::sim::Pose2;
+using splkeeper::sim::Scene;
+using splkeeper::sim::SceneConfig;
+using splkeeper::sim::Vec2;
+
+constexpr double kFineStep = 1e-4;  // s
+
+// Steps a ball in small increments until it rests; returns the elapsed time.
+double roll_until_stopped(const BallPhysics& physics, BallState& b, double dt) {
+  double t = 0.0;
+  for (int i = 0; i < 10000000 && b.velocity.squared_norm() > 0.0; ++i) {
+    physics.advance(b, dt);
+    t += dt;
+  }
+  return t;
+}
+
+TEST(BallTest, RolledBallStopsAtTheStopDistanceForSeveralSpeedsAndDecelerations) {
+  for (double a : {130.0, 300.0, 350.0, 1000.0}) {
+    const BallPhysics physics(a);
+    for (double v : {200.0, 500.0, 980.0, 1643.0}) {
+      const double expected = v * v / (2.0 * a);
+      // A direction that is not an axis, to exercise both components.
+      const Vec2 dir{0.6, -0.8};
+      BallState b{{-1000.0, 200.0}, dir * v};
+      const double t = roll_until_stopped(physics, b, 1.0 / 60.0);
+      const double travelled = (b.position - Vec2{-1000.0, 200.0}).norm();
+      EXPECT_NEAR(travelled, expected, 0.01 * expected) << "a " << a << " v " << v;
+      // It rests on the line of its initial motion.
+      const Vec2 off = b.position - Vec2{-1000.0, 200.0};
+      EXPECT_NEAR(off.x * dir.y - off.y * dir.x, 0.0, 1e-6);
+      // And it took v / a seconds (within one step).
+      EXPECT_NEAR(t, v / a, 1.0 / 60.0 + 1e-9);
+      EXPECT_NEAR(physics.stop_distance(v), expected, 1e-9);
+      const Vec2 rest = physics.stop_point({{-1000.0, 200.0}, dir * v});
+      EXPECT_NEAR(rest.x, b.position.x, 0.01 * expected);
+      EXPECT_NEAR(rest.y, b.position.y, 0.01 * expected);
+    }
+  }
+}
+
+TEST(BallTest, SpeedDropsAtTheConfiguredDeceleration) {
+  const BallPhysics physics(300.0);
+  BallState b{{0.0, 0.0}, {-1200.0, 500.0}};  // 1300 mm/s
+  for (int i = 1; i <= 180; ++i) {  // 3 s at 60 Hz
+    physics.advance(b, 1.0 / 60.0);
+    ASSERT_NEAR(b.velocity.norm(), 1300.0 - 300.0 * i / 60.0, 1e-6) << "step " << i;
+    // The direction of motion does not change while rolling.
+    ASSERT_NEAR(b.velocity.x * 500.0 + b.velocity.y * 1200.0, 0.0, 1e-6);
+  }
+}
+
+TEST(BallTest, SceneRollsTheBallToTheStopDistance) {
+  for (double a : {300.0, 350.0}) {
+    for (double v : {500.0, 1000.0, 1700.0}) {
+      SceneConfig config;
+      config.ball.rolling_deceleration_mm_s2 = a;
+      config.perception.percept_noise_scale = 0.0;
+      Scene scene(config);
+      scene.seed(1, 0);
+      // Ball rolling towards the opponent half, keeper far away in its goal.
+      const Vec2 start{-3000.0, 500.0};
+      scene.place({start, {v, 0.0}}, Pose2{{-4400.0, -1000.0}, 0.0});
+      bool stopped = false;
+      int steps = 0;
+      while (!stopped && steps < 100000) {
+        stopped = (scene.step_frames(1) & kEventBallStopped) != 0;
+        ++steps;
+      }
+      ASSERT_TRUE(stopped);
+      const double expected = v * v / (2.0 * a);
+      EXPECT_NEAR(scene.ball().position.x - start.x, expected, 0.01 * expected) << "a " << a << " v " << v;
+      EXPECT_DOUBLE_EQ(scene.ball().position.y, start.y);
+      EXPECT_NEAR(scene.time_s(), v / a, scene.frame_s() + 1e-9);
+      EXPECT_FALSE(scene.ball_touched_keeper());
+    }
+  }
+}
+
+TEST(BallTest, StopTimeIsSpeedOverDeceleration) {
+  const BallPhysics physics(300.0);
+  EXPECT_DOUBLE_EQ(physics.stop_time(1500.0), 5.0);
+  EXPECT_DOUBLE_EQ(BallPhysics(350.0).stop_time(700.0), 2.0);
+  // The ball is at rest exactly after stop_time and still moving just before it.
+  BallState b{{0.0, 0.0}, {900.0, 0.0}};
+  EXPECT_GT(physics.state_at(b, physics.stop_time(900.0) - 1e-3).velocity.norm(), 0.0);
+  EXPECT_EQ(physics.state_at(b, physics.stop_time(900.0)).velocity.norm(), 0.0);
+  EXPECT_NEAR(physics.state_at(b, 100.0).position.x, physics.stop_distance(900.0), 1e-9);
+}
+
+TEST(BallTest, TimeToDistanceMatchesTheSimulatedTime) {
+  for (double a : {300.0, 350.0}) {
+    const BallPhysics physics(a);
+    for (double v : {600.0, 1200.0, 1800.0}) {
+      for (double fraction : {0.1, 0.5, 0.9, 0.999}) {
+        const double s = fraction * physics.stop_distance(v);
+        BallState b{{0.0, 0.0}, {0.0, v}};
+        double t = 0.0;
+        while (b.position.y < s) {
+          physics.advance(b, kFineStep);
+          t += kFineStep;
+        }
+        EXPECT_NEAR(physics.time_to_distance(v, s), t, 2.0 * kFineStep) << "a " << a << " v " << v << " s " << s;
+        // It is the smaller root: the closed-form ball is exactly at s then.
+        EXPECT_NEAR(physics.state_at({{0.0, 0.0}, {0.0, v}}, physics.time_to_distance(v, s)).position.y, s, 1e-6);
+      }
+    }
+  }
+}
+
+TEST(BallTest, TimeToDistanceIsInfiniteWhenTheBallStopsFirst) {
+  const BallPhysics physics(300.0);
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(physics.time_to_distance(600.0, physics.stop_distance(600.0) + 1.0), inf);
+  EXPECT_EQ(physics.time_to_distance(600.0, 5000.0), inf);
+  EXPECT_EQ(physics.time_to_distance(0.0, 10.0), inf);
+  EXPECT_EQ(physics.time_to_distance(600.0, 0.0), 0.0);
+  // Exactly the stop distance is reached at the stop time.
+  EXPECT_NEAR(physics.time_to_distance(600.0, physics.stop_distance(600.0)), 2.0, 1e-9);
+}
+
+// Steps the ball finely and returns where (y) and when it crosses x = line_x, or invalid.
+LineCrossing simulated_crossing(const BallPhysics& physics, BallState b, double line_x) {
+  LineCrossing c;
+  double t = 0.0;
+  while (b.velocity.squared_norm() > 0.0) {
+    const BallState before = b;
+    physics.advance(b, kFineStep);
+    t += kFineStep;
+    if (before.position.x >= line_x && b.position.x < line_x) {
+      const double f = (before.position.x - line_x) / (before.position.x - b.position.x);
+      c.valid = true;
+      c.time_s = t - kFineStep + f * kFineStep;
+      c.offset_mm = before.position.y + f * (b.position.y - before.position.y);
+      return c;
+    }
+  }
+  return c;
+}
+
+TEST(BallTest, CrossingOfXLineMatchesTheSimulatedCrossing) {
+  const BallPhysics physics(300.0);
+  splkeeper::sim::Rng rng(11, 0);
+  int checked = 0;
+  for (int i = 0; i < 40; ++i) {
+    // Balls in the keeper's robot frame, 800-2500 mm ahead, rolling roughly towards it.
+    const Vec2 position{rng.uniform(800.0, 2500.0), rng.uniform(-1000.0, 1000.0)};
+    const Vec2 direction{-1.0, rng.uniform(-0.8, 0.8)};
+    const double speed = rng.uniform(1000.0, 1800.0);
+    const BallState shot{position, direction * (speed / direction.norm())};
+    const LineCrossing predicted = physics.crossing_of_x_line(shot, 0.0);
+    const LineCrossing simulated = simulated_crossing(physics, shot, 0.0);
+    ASSERT_EQ(predicted.valid, simulated.valid) << "shot " << i;
+    if (!predicted.valid) continue;
+    ++checked;
+    EXPECT_NEAR(predicted.offset_mm, simulated.offset_mm, 10.0) << "shot " << i;
+    EXPECT_NEAR(predicted.time_s, simulated.time_s, 2.0 * kFineStep) << "shot " << i;
+  }
+  EXPECT_GT(checked, 20);
+}
+
+TEST(BallTest, CrossingOfTheGoalLineInTheFieldFrame) {
+  const BallPhysics physics(300.0);
+  // From the penalty mark towards the right post region: x line is the goal line.
+  const BallState shot{{-3200.0, 0.0}, Vec2{-1300.0, -500.0} * (1500.0 / std::hypot(1300.0, 500.0))};
+  const LineCrossing predicted = physics.crossing_of_x_line(shot, -4500.0);
+  const LineCrossing simulated = simulated_crossing(physics, shot, -4500.0);
+  ASSERT_TRUE(predicted.valid);
+  ASSERT_TRUE(simulated.valid);
+  EXPECT_NEAR(predicted.offset_mm, -500.0, 1e-9);  // straight line: 1300 along x, 500 along y
+  EXPECT_NEAR(predicted.offset_mm, simulated.offset_mm, 10.0);
+  EXPECT_NEAR(predicted.time_s, simulated.time_s, 2.0 * kFineStep);
+}
+
+TEST(BallTest, CrossingIsInvalidWhenMovingAwayOrStoppingFirst) {
+  const BallPhysics physics(300.0);
+  // Moving away from the line.
+  EXPECT_FALSE(physics.crossing_of_x_line({{1000.0, 0.0}, {500.0, 100.0}}, 0.0).valid);
+  // Moving parallel to it.
+  EXPECT_FALSE(physics.crossing_of_x_line({{1000.0, 0.0}, {0.0, 800.0}}, 0.0).valid);
+  // At rest.
+  EXPECT_FALSE(physics.crossing_of_x_line({{1000.0, 0.0}, {0.0, 0.0}}, 0.0).valid);
+  // Already behind the line.
+  EXPECT_FALSE(physics.crossing_of_x_line({{-10.0, 0.0}, {-500.0, 0.0}}, 0.0).valid);
+  // Towards it but stopping short: 600 mm/s stops after 600 mm, the line is 700 mm away.
+  const BallState short_shot{{700.0, 0.0}, {-600.0, 0.0}};
+  EXPECT_FALSE(physics.crossing_of_x_line(short_shot, 0.0).valid);
+  EXPECT_FALSE(simulated_crossing(physics, short_shot, 0.0).valid);
+  EXPECT_TRUE(std::isinf(physics.crossing_of_x_line(short_shot, 0.0).time_s));
+  // Oblique: 1000 mm/s stops after 1667 mm of path; 1000 mm ahead at 60 deg off the x axis
+  // needs 2000 mm of path, so it stops first although straight on it would arrive.
+  const double c = std::cos(60.0 * splkeeper::sim::kRadPerDeg), s = std::sin(60.0 * splkeeper::sim::kRadPerDeg);
+  const BallState oblique{{1000.0, 0.0}, {-1000.0 * c, 1000.0 * s}};
+  EXPECT_FALSE(physics.crossing_of_x_line(oblique, 0.0).valid);
+  EXPECT_FALSE(simulated_crossing(physics, oblique, 0.0).valid);
+  EXPECT_TRUE(physics.crossing_of_x_line({{1000.0, 0.0}, {-1000.0, 0.0}}, 0.0).valid);
+}
+
+}  // namespace

@@ -1,0 +1,261 @@
+// The batch env: env i of a batch seeded s replays a single task seeded (s, i) bit for bit,
+// autoreset follows Gymnasium's next-step mode, and episodes are cut at max_episode_steps.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <type_traits>
+#include <vector>
+
+#include "splkeeper/sim/rng.hpp"
+#include "splkeeper/sim/scene.hpp"
+#include "splkeeper/tasks/batch_env.hpp"
+#include "splkeeper/tasks/catch.hpp"
+#include "splkeeper/tasks/position.hpp"
+
+namespace {
+
+using splkeeper::sim::Rng;
+using splkeeper::sim::SceneConfig;
+using splkeeper::tasks::BatchEnv;
+using splkeeper::tasks::BatchOutput;
+using splkeeper::tasks::CatchConfig;
+using splkeeper::tasks::CatchTask;
+using splkeeper::tasks::kActionBlock;
+using splkeeper::tasks::kActionStand;
+using splkeeper::tasks::kCatchObservationSize;
+using splkeeper::tasks::kPositionAxes;
+using splkeeper::tasks::kPositionObservationSize;
+using splkeeper::tasks::Outcome;
+using splkeeper::tasks::PositionConfig;
+using splkeeper::tasks::PositionTask;
+
+// The flag element type of BatchOutput (kept generic so the test follows the header).
+using Flag = std::remove_pointer_t<decltype(BatchOutput::terminated)>;
+
+// Caller-owned buffers of one batch.
+struct Buffers {
+  Buffers(int n, int obs_size)
+      : observations(static_cast<std::size_t>(n) * obs_size), rewards(n), terminated(new Flag[n]()),
+        truncated(new Flag[n]()), outcomes(n) {}
+  BatchOutput output() {
+    return {observations.data(), rewards.data(), terminated.get(), truncated.get(), outcomes.data()};
+  }
+  std::vector<float> observations;
+  std::vector<double> rewards;
+  std::unique_ptr<Flag[]> terminated, truncated;
+  std::vector<std::int32_t> outcomes;
+};
+
+// A single task driven by hand with next-step autoreset: the reference for one env of a batch.
+template <class Task>
+struct SingleEnv {
+  Task task;
+  int obs_size, max_steps;
+  std::vector<float> obs;
+  bool needs_reset = false;
+  int elapsed = 0;
+  double reward = 0.0;
+  bool terminated = false, truncated = false;
+  std::int32_t outcome = 0;
+
+  template <class... Args>
+  SingleEnv(int obs_size_, int max_steps_, const Args&... args)
+      : task(args...), obs_size(obs_size_), max_steps(max_steps_), obs(obs_size_) {}
+
+  void reset() {
+    task.reset(obs.data());
+    needs_reset = false;
+    elapsed = 0;
+  }
+  void step(const std::int32_t* action) {
+    if (needs_reset) {
+      reset();
+      reward = 0.0;
+      terminated = truncated = false;
+      outcome = static_cast<std::int32_t>(Outcome::kNone);
+      return;
+    }
+    bool t = false;
+    reward = task.step(action, obs.data(), &t);
+    ++elapsed;
+    terminated = t;
+    truncated = !t && elapsed >= max_steps;
+    outcome = t ? static_cast<std::int32_t>(task.last_info().outcome) : static_cast<std::int32_t>(Outcome::kNone);
+    needs_reset = terminated || truncated;
+  }
+};
+
+// Steps a batch seeded `seed` beside one hand-driven single task per env, seeded (seed, i), with
+// the same random actions; everything must agree bit for bit. Returns the ends seen.
+template <class Task, class ActionFn, class... TaskArgs>
+void expect_batch_equals_single_tasks(int n, int obs_size, int max_steps, int steps, ActionFn action_fn,
+                                      int* terminations, int* truncations, const TaskArgs&... args) {
+  const std::uint64_t seed = 1234;
+  BatchEnv<Task> batch(n, obs_size, max_steps, args...);
+  batch.seed(seed);
+  std::vector<SingleEnv<Task>> singles;
+  singles.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    singles.emplace_back(obs_size, max_steps, args...);
+    singles.back().task.seed(seed, static_cast<std::uint64_t>(i));
+  }
+  Buffers buffers(n, obs_size);
+  batch.reset(buffers.observations.data());
+  for (auto& s : singles) s.reset();
+  Rng policy(5, 0);
+  const int width = batch.action_width();
+  std::vector<std::int32_t> actions(static_cast<std::size_t>(n) * width);
+  *terminations = *truncations = 0;
+  for (int step = 0; step < steps; ++step) {
+    for (int i = 0; i < n; ++i) {
+      ASSERT_EQ(std::memcmp(buffers.observations.data() + i * obs_size, singles[i].obs.data(), sizeof(float) * obs_size),
+                0)
+          << "env " << i << " step " << step;
+    }
+    for (auto& a : actions) a = action_fn(policy);
+    batch.step(actions.data(), buffers.output());
+    for (int i = 0; i < n; ++i) {
+      singles[i].step(actions.data() + static_cast<std::size_t>(i) * width);
+      ASSERT_EQ(buffers.rewards[i], singles[i].reward) << "env " << i << " step " << step;
+      ASSERT_EQ(static_cast<bool>(buffers.terminated[i]), singles[i].terminated) << "env " << i << " step " << step;
+      ASSERT_EQ(static_cast<bool>(buffers.truncated[i]), singles[i].truncated) << "env " << i << " step " << step;
+      ASSERT_EQ(buffers.outcomes[i], singles[i].outcome) << "env " << i << " step " << step;
+      *terminations += singles[i].terminated;
+      *truncations += singles[i].truncated;
+    }
+  }
+}
+
+TEST(BatchEnvTest, EveryEnvOfACatchBatchEqualsASingleTaskWithItsStream) {
+  int terminations = 0, truncations = 0;
+  // Blocks are rare so that episodes also reach the step limit.
+  expect_batch_equals_single_tasks<CatchTask>(
+      3, kCatchObservationSize, 40, 3000,
+      [](Rng& policy) { return policy.uniform() < 0.02 ? kActionBlock : kActionStand; }, &terminations, &truncations,
+      SceneConfig{}, CatchConfig{});
+  // The comparison crossed many autoresets of both kinds.
+  EXPECT_GT(terminations, 50);
+  EXPECT_GT(truncations, 10);
+}
+
+TEST(BatchEnvTest, EveryEnvOfAPositionBatchEqualsASingleTaskWithItsStream) {
+  PositionConfig config;
+  config.ball_rolling = 1;
+  config.ball_speed_min_mm_s = 800.0;  // most balls reach the goal line: episodes end both ways
+  config.ball_speed_max_mm_s = 1800.0;
+  for (bool joint : {false, true}) {
+    int terminations = 0, truncations = 0;
+    const std::uint32_t choices = joint ? 125u : 5u;
+    expect_batch_equals_single_tasks<PositionTask>(
+        4, kPositionObservationSize, 25, 600,
+        [choices](Rng& policy) { return static_cast<std::int32_t>(policy.uniform_int(choices)); }, &terminations,
+        &truncations, SceneConfig{}, config, joint);
+    EXPECT_GT(terminations, 20) << "joint " << joint;
+    EXPECT_GT(truncations, 5) << "joint " << joint;
+  }
+}
+
+TEST(BatchEnvTest, EnvsOfABatchRunDifferentEpisodes) {
+  const int n = 2;
+  BatchEnv<CatchTask> batch(n, kCatchObservationSize, 0, SceneConfig{}, CatchConfig{});
+  batch.seed(77);
+  Buffers buffers(n, kCatchObservationSize);
+  batch.reset(buffers.observations.data());
+  EXPECT_NE(std::memcmp(buffers.observations.data(), buffers.observations.data() + kCatchObservationSize,
+                        sizeof(float) * kCatchObservationSize),
+            0);
+  // A different seed gives env 0 a different episode too.
+  BatchEnv<CatchTask> other(n, kCatchObservationSize, 0, SceneConfig{}, CatchConfig{});
+  other.seed(78);
+  Buffers other_buffers(n, kCatchObservationSize);
+  other.reset(other_buffers.observations.data());
+  EXPECT_NE(std::memcmp(buffers.observations.data(), other_buffers.observations.data(),
+                        sizeof(float) * kCatchObservationSize),
+            0);
+}
+
+TEST(BatchEnvTest, StepAfterAnEpisodeEndReturnsAFreshObservationWithZeroRewardAndNoFlags) {
+  const int n = 2;
+  BatchEnv<CatchTask> batch(n, kCatchObservationSize, 0, SceneConfig{}, CatchConfig{});
+  batch.seed(9);
+  SingleEnv<CatchTask> reference(kCatchObservationSize, 1 << 30, SceneConfig{}, CatchConfig{});
+  reference.task.seed(9, 0);
+  Buffers buffers(n, kCatchObservationSize);
+  batch.reset(buffers.observations.data());
+  reference.reset();
+  int checked = 0;
+  for (int step = 0; step < 400; ++step) {
+    // Env 0 blocks at once (ending its episode every other step); env 1 stands.
+    const std::int32_t actions[2] = {kActionBlock, kActionStand};
+    batch.step(actions, buffers.output());
+    reference.step(&actions[0]);
+    if (!buffers.terminated[0] && !buffers.truncated[0]) continue;
+    EXPECT_NE(buffers.outcomes[0], static_cast<std::int32_t>(Outcome::kNone));
+    const std::vector<float> terminal(buffers.observations.begin(), buffers.observations.begin() + kCatchObservationSize);
+    // The next step ignores env 0's action and starts its next episode.
+    const std::int32_t next_actions[2] = {kActionStand, kActionStand};
+    batch.step(next_actions, buffers.output());
+    reference.step(&next_actions[0]);
+    ++step;
+    EXPECT_EQ(buffers.rewards[0], 0.0);
+    EXPECT_FALSE(buffers.terminated[0]);
+    EXPECT_FALSE(buffers.truncated[0]);
+    EXPECT_EQ(buffers.outcomes[0], static_cast<std::int32_t>(Outcome::kNone));
+    // A fresh first observation: that of the next episode of the same stream.
+    EXPECT_EQ(std::memcmp(buffers.observations.data(), reference.obs.data(), sizeof(float) * kCatchObservationSize), 0);
+    EXPECT_FALSE(reference.task.blocked());
+    EXPECT_NE(std::memcmp(buffers.observations.data(), terminal.data(), sizeof(float) * kCatchObservationSize), 0);
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST(BatchEnvTest, EpisodesAreTruncatedAtMaxEpisodeSteps) {
+  const int n = 3, max_steps = 5;
+  PositionConfig config;  // ball at rest: episodes do not end by themselves within 5 steps
+  BatchEnv<PositionTask> batch(n, kPositionObservationSize, max_steps, SceneConfig{}, config, false);
+  batch.seed(3);
+  EXPECT_EQ(batch.num_envs(), n);
+  EXPECT_EQ(batch.action_width(), kPositionAxes);
+  Buffers buffers(n, kPositionObservationSize);
+  batch.reset(buffers.observations.data());
+  Rng policy(1, 0);
+  std::vector<std::int32_t> actions(static_cast<std::size_t>(n) * kPositionAxes);
+  // Cycle: 5 steps (the 5th truncated), then 1 reset step.
+  for (int step = 1; step <= 6 * 8; ++step) {
+    for (auto& a : actions) a = static_cast<std::int32_t>(policy.uniform_int(5));
+    batch.step(actions.data(), buffers.output());
+    const int phase = (step - 1) % 6 + 1;  // 1..5 episode steps, 6 the autoreset
+    for (int i = 0; i < n; ++i) {
+      ASSERT_FALSE(buffers.terminated[i]) << "env " << i << " step " << step;
+      ASSERT_EQ(static_cast<bool>(buffers.truncated[i]), phase == max_steps) << "env " << i << " step " << step;
+      ASSERT_EQ(buffers.outcomes[i], static_cast<std::int32_t>(Outcome::kNone));
+      if (phase == 6) {
+        ASSERT_EQ(buffers.rewards[i], 0.0);
+        ASSERT_NEAR(batch.task(i).scene().time_s(), 0.0, 1e-12);  // a new episode just started
+      } else {
+        ASSERT_NE(buffers.rewards[i], 0.0);  // the paper's reward is never exactly zero here
+        ASSERT_NEAR(batch.task(i).scene().time_s(), phase * 0.2, 1e-9);
+      }
+    }
+  }
+}
+
+TEST(BatchEnvTest, NoTruncationWhenTheLimitIsZero) {
+  const int n = 1;
+  BatchEnv<PositionTask> batch(n, kPositionObservationSize, 0, SceneConfig{}, PositionConfig{}, true);
+  batch.seed(4);
+  Buffers buffers(n, kPositionObservationSize);
+  batch.reset(buffers.observations.data());
+  const std::int32_t still[1] = {1 * 25 + 2 * 5 + 2};
+  for (int step = 0; step < 500; ++step) {
+    batch.step(still, buffers.output());
+    ASSERT_FALSE(buffers.truncated[0]) << step;
+    ASSERT_FALSE(buffers.terminated[0]) << step;
+  }
+  EXPECT_NEAR(batch.task(0).scene().time_s(), 100.0, 1e-6);
+}
+
+}  // namespace

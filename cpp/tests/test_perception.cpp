@@ -1,0 +1,263 @@
+// The keeper's ball perception: B-Human's percept noise model, percepts with that noise, and a
+// Kalman ball model that sees a rolling ball better than any single percept.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "splkeeper/sim/ball.hpp"
+#include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/perception.hpp"
+#include "splkeeper/sim/rng.hpp"
+
+namespace {
+
+using splkeeper::sim::BallPhysics;
+using splkeeper::sim::BallState;
+using splkeeper::sim::Perception;
+using splkeeper::sim::PerceptionParams;
+using splkeeper::sim::percept_sigma;
+using splkeeper::sim::PerceptSigma;
+using splkeeper::sim::Pose2;
+using splkeeper::sim::Rng;
+using splkeeper::sim::Vec2;
+
+// B-Human's measurement model written out with atan and tan.
+double radial_sigma_reference(double h, double d, double e) { return h / std::tan(std::atan(h / d) - e) - d; }
+
+TEST(PerceptionTest, SigmaFollowsBHumansFormula) {
+  const PerceptionParams p;  // h = 500, radial 0.02 rad, lateral 0.04 / 0.06 rad
+  for (double d = 100.0; d <= 4000.0; d += 50.0) {
+    const PerceptSigma standing = percept_sigma(p, d, false), walking = percept_sigma(p, d, true);
+    const double radial = std::min(radial_sigma_reference(500.0, d, 0.02), 3000.0);
+    ASSERT_NEAR(standing.radial_mm, radial, 1e-6 * radial) << "d = " << d;
+    ASSERT_NEAR(walking.radial_mm, radial, 1e-6 * radial) << "d = " << d;
+    ASSERT_NEAR(standing.lateral_mm, std::tan(0.04) * d, 1e-9 * d) << "d = " << d;
+    ASSERT_NEAR(walking.lateral_mm, std::tan(0.06) * d, 1e-9 * d) << "d = " << d;
+  }
+  // Other camera heights and angle errors follow the same formula.
+  PerceptionParams q;
+  q.camera_height_mm = 450.0;
+  q.radial_angle_error_rad = 0.03;
+  q.lateral_angle_error_standing_rad = 0.05;
+  EXPECT_NEAR(percept_sigma(q, 1500.0, false).radial_mm, radial_sigma_reference(450.0, 1500.0, 0.03), 1e-6);
+  EXPECT_NEAR(percept_sigma(q, 1500.0, false).lateral_mm, std::tan(0.05) * 1500.0, 1e-9);
+}
+
+TEST(PerceptionTest, SigmaMatchesTheDomainTableRoughly) {
+  const PerceptionParams p;
+  // Radial about 50 / 185 / 420 mm at 1 / 2 / 3 m.
+  EXPECT_NEAR(percept_sigma(p, 1000.0, false).radial_mm, 50.0, 5.0);
+  EXPECT_NEAR(percept_sigma(p, 2000.0, false).radial_mm, 185.0, 5.0);
+  EXPECT_NEAR(percept_sigma(p, 3000.0, false).radial_mm, 420.0, 5.0);
+  // The table's lateral 60 / 120 / 180 mm is tan(0.06 rad) d, the walking error; standing is
+  // tan(0.04 rad) d, about 40 / 80 / 120 mm.
+  EXPECT_NEAR(percept_sigma(p, 1000.0, true).lateral_mm, 60.0, 1.0);
+  EXPECT_NEAR(percept_sigma(p, 2000.0, true).lateral_mm, 120.0, 1.0);
+  EXPECT_NEAR(percept_sigma(p, 3000.0, true).lateral_mm, 180.0, 1.0);
+  EXPECT_NEAR(percept_sigma(p, 1000.0, false).lateral_mm, 40.0, 1.0);
+  EXPECT_NEAR(percept_sigma(p, 3000.0, false).lateral_mm, 120.0, 1.0);
+  // Radial noise grows faster than linearly with distance.
+  EXPECT_GT(percept_sigma(p, 3000.0, false).radial_mm, 2.0 * percept_sigma(p, 2000.0, false).radial_mm);
+}
+
+TEST(PerceptionTest, RadialSigmaIsCappedNearTheHorizon) {
+  PerceptionParams p;
+  // atan(500 / d) < 0.02 rad beyond 25 m: the ray error points above the horizon.
+  EXPECT_DOUBLE_EQ(percept_sigma(p, 30000.0, false).radial_mm, p.max_radial_sigma_mm);
+  EXPECT_DOUBLE_EQ(percept_sigma(p, 12000.0, false).radial_mm, p.max_radial_sigma_mm);
+  p.max_radial_sigma_mm = 300.0;
+  EXPECT_DOUBLE_EQ(percept_sigma(p, 3000.0, false).radial_mm, 300.0);
+  EXPECT_LT(percept_sigma(p, 2000.0, false).radial_mm, 300.0);
+}
+
+TEST(PerceptionTest, NoiseScaleMultipliesBothSigmas) {
+  PerceptionParams p;
+  p.percept_noise_scale = 2.0;
+  const PerceptionParams base;
+  EXPECT_NEAR(percept_sigma(p, 1500.0, true).radial_mm, 2.0 * percept_sigma(base, 1500.0, true).radial_mm, 1e-9);
+  EXPECT_NEAR(percept_sigma(p, 1500.0, true).lateral_mm, 2.0 * percept_sigma(base, 1500.0, true).lateral_mm, 1e-9);
+  p.percept_noise_scale = 0.0;
+  EXPECT_EQ(percept_sigma(p, 1500.0, false).radial_mm, 0.0);
+  EXPECT_EQ(percept_sigma(p, 1500.0, false).lateral_mm, 0.0);
+}
+
+// Radial and lateral errors of many percepts of a still ball.
+struct ErrorStats {
+  double radial_mean, radial_sd, lateral_mean, lateral_sd;
+};
+
+ErrorStats percept_errors(const PerceptionParams& params, const Pose2& keeper, Vec2 ball, bool walking, int n) {
+  Perception perception(params);
+  const BallPhysics physics(300.0);
+  Rng rng(21, 0);
+  const Vec2 rel = ball - keeper.position;
+  const Vec2 ray = rel * (1.0 / rel.norm()), across{-ray.y, ray.x};
+  double sr = 0.0, sr2 = 0.0, sl = 0.0, sl2 = 0.0;
+  perception.start({ball, {}}, keeper, walking, rng);
+  for (int i = 0; i < n; ++i) {
+    perception.frame({ball, {}}, keeper, walking, physics, rng);
+    const Vec2 e = perception.last_percept() - ball;
+    const double radial = e.dot(ray), lateral = e.dot(across);
+    sr += radial;
+    sr2 += radial * radial;
+    sl += lateral;
+    sl2 += lateral * lateral;
+  }
+  const double mr = sr / n, ml = sl / n;
+  return {mr, std::sqrt(sr2 / n - mr * mr), ml, std::sqrt(sl2 / n - ml * ml)};
+}
+
+TEST(PerceptionTest, PerceptErrorsHaveTheConfiguredStandardDeviation) {
+  const PerceptionParams params;
+  const int n = 20000;
+  // Keeper in its goal facing the field; balls straight ahead and off to the side.
+  const Pose2 keeper{{-4300.0, 100.0}, 0.3};
+  for (const Vec2 ball : {Vec2{-3300.0, 100.0}, Vec2{-2600.0, 1100.0}, Vec2{-2000.0, -900.0}}) {
+    for (bool walking : {false, true}) {
+      const double d = (ball - keeper.position).norm();
+      const PerceptSigma sigma = percept_sigma(params, d, walking);
+      const ErrorStats s = percept_errors(params, keeper, ball, walking, n);
+      // Standard error of a standard deviation from n samples is sigma / sqrt(2 n), 0.5 %.
+      EXPECT_NEAR(s.radial_sd, sigma.radial_mm, 0.03 * sigma.radial_mm) << "d = " << d;
+      EXPECT_NEAR(s.lateral_sd, sigma.lateral_mm, 0.03 * sigma.lateral_mm) << "d = " << d;
+      // Unbiased.
+      EXPECT_NEAR(s.radial_mean, 0.0, 0.03 * sigma.radial_mm) << "d = " << d;
+      EXPECT_NEAR(s.lateral_mean, 0.0, 0.03 * sigma.lateral_mm) << "d = " << d;
+    }
+  }
+}
+
+TEST(PerceptionTest, ZeroNoiseScaleGivesExactPercepts) {
+  PerceptionParams params;
+  params.percept_noise_scale = 0.0;
+  Perception perception(params);
+  const BallPhysics physics(300.0);
+  Rng rng(3, 0);
+  const Pose2 keeper{{-4300.0, 0.0}, 0.0};
+  BallState ball{{-2500.0, 400.0}, {-1200.0, -300.0}};
+  perception.start(ball, keeper, false, rng);
+  EXPECT_EQ(perception.last_percept().x, ball.position.x);
+  EXPECT_EQ(perception.last_percept().y, ball.position.y);
+  for (int i = 0; i < 45; ++i) {
+    physics.advance(ball, perception.frame_period_s());
+    perception.frame(ball, keeper, i % 2 == 0, physics, rng);
+    ASSERT_EQ(perception.last_percept().x, ball.position.x);
+    ASSERT_EQ(perception.last_percept().y, ball.position.y);
+    ASSERT_EQ(perception.last_true().x, ball.position.x);
+  }
+  // With exact percepts the filter locks onto the ball, velocity included.
+  EXPECT_NEAR(perception.estimate().position.x, ball.position.x, 1.0);
+  EXPECT_NEAR(perception.estimate().position.y, ball.position.y, 1.0);
+  EXPECT_NEAR(perception.estimate().velocity.x, ball.velocity.x, 20.0);
+  EXPECT_NEAR(perception.estimate().velocity.y, ball.velocity.y, 20.0);
+}
+
+// Errors of the filtered and raw views of a shot after some camera frames, over many runs.
+struct TrackingStats {
+  double estimate_rms, percept_rms, velocity_rms;
+  double reported_position_variance, reported_velocity_variance;  // the filter's own, averaged
+  Vec2 velocity_bias;
+  int moving_towards_keeper;  // runs whose estimated velocity points at the goal
+  BallState final_ball;
+};
+
+TrackingStats track_shot(int frames, int runs) {
+  const PerceptionParams params;
+  const BallPhysics physics(300.0);
+  const Pose2 keeper{{-4300.0, 0.0}, 0.0};
+  TrackingStats s{0.0, 0.0, 0.0, 0.0, 0.0, {}, 0, {}};
+  for (int run = 0; run < runs; ++run) {
+    Rng rng(100, static_cast<std::uint64_t>(run));
+    Perception perception(params);
+    // A shot from 3 m rolling at 1 m/s towards the keeper's right foot.
+    BallState ball{{-1300.0, 600.0}, Vec2{-1.0, -0.2} * (1000.0 / std::hypot(1.0, 0.2))};
+    perception.start(ball, keeper, false, rng);
+    for (int i = 0; i < frames; ++i) {
+      physics.advance(ball, perception.frame_period_s());
+      perception.frame(ball, keeper, false, physics, rng);
+    }
+    const Vec2 velocity_error = perception.estimate().velocity - ball.velocity;
+    s.estimate_rms += (perception.estimate().position - ball.position).squared_norm();
+    s.percept_rms += (perception.last_percept() - ball.position).squared_norm();
+    s.velocity_rms += velocity_error.squared_norm();
+    s.reported_position_variance += perception.model().position_variance() / runs;
+    s.reported_velocity_variance += (perception.model().covariance(2, 2) + perception.model().covariance(3, 3)) / runs;
+    s.velocity_bias += velocity_error * (1.0 / runs);
+    s.moving_towards_keeper += perception.estimate().velocity.x < 0.0;
+    s.final_ball = ball;
+  }
+  s.estimate_rms = std::sqrt(s.estimate_rms / runs);
+  s.percept_rms = std::sqrt(s.percept_rms / runs);
+  s.velocity_rms = std::sqrt(s.velocity_rms / runs);
+  return s;
+}
+
+TEST(PerceptionTest, KalmanEstimateOfARollingBallConverges) {
+  const int runs = 300;
+  const TrackingStats one_second = track_shot(30, runs);  // 30 Hz
+  // After 1 s the ball is about 2.4 m away: a percept is off by about 240 mm (mostly radial).
+  const Pose2 keeper{{-4300.0, 0.0}, 0.0};
+  const double d = (one_second.final_ball.position - keeper.position).norm();
+  const PerceptSigma sigma = percept_sigma(PerceptionParams{}, d, false);
+  EXPECT_NEAR(one_second.percept_rms, std::hypot(sigma.radial_mm, sigma.lateral_mm), 0.15 * sigma.radial_mm);
+  EXPECT_LT(one_second.estimate_rms, 0.5 * one_second.percept_rms)
+      << "estimate " << one_second.estimate_rms << " percept " << one_second.percept_rms;
+  // The velocity, unknown at the first percept (sigma 1500 mm/s), is known to about 250 mm/s
+  // of its 700 mm/s, without bias, and always points towards the goal.
+  EXPECT_LT(one_second.velocity_rms, 250.0);
+  EXPECT_LT(one_second.velocity_bias.norm(), 40.0);
+  EXPECT_EQ(one_second.moving_towards_keeper, runs);
+  // The filter's own covariance is honest: its position variance matches the actual squared
+  // error, and it does not claim to know the velocity better than it does.
+  const double position_ratio = one_second.estimate_rms * one_second.estimate_rms / one_second.reported_position_variance;
+  EXPECT_GT(position_ratio, 0.75) << "estimate " << one_second.estimate_rms << " reported variance "
+                                 << one_second.reported_position_variance;
+  EXPECT_LT(position_ratio, 1.33);
+  EXPECT_LT(one_second.velocity_rms * one_second.velocity_rms, 1.5 * one_second.reported_velocity_variance);
+  // It keeps improving as frames come in.
+  const TrackingStats half_second = track_shot(15, runs), later = track_shot(45, runs);
+  EXPECT_LT(one_second.velocity_rms, half_second.velocity_rms);
+  EXPECT_LT(later.velocity_rms, one_second.velocity_rms);
+  EXPECT_LT(later.estimate_rms, half_second.estimate_rms);
+}
+
+TEST(PerceptionTest, KalmanVelocityOfAStillBallStaysSmall) {
+  const PerceptionParams params;
+  const BallPhysics physics(300.0);
+  const Pose2 keeper{{-4300.0, 0.0}, 0.0};
+  double velocity_sq = 0.0;
+  const int runs = 200;
+  for (int run = 0; run < runs; ++run) {
+    Rng rng(200, static_cast<std::uint64_t>(run));
+    Perception perception(params);
+    const BallState ball{{-3000.0, -300.0}, {}};
+    perception.start(ball, keeper, false, rng);
+    for (int i = 0; i < 60; ++i) perception.frame(ball, keeper, false, physics, rng);
+    velocity_sq += perception.estimate().velocity.squared_norm();
+  }
+  // A resting ball 1.3 m away must not look like a shot (those roll at 500 mm/s and more).
+  EXPECT_LT(std::sqrt(velocity_sq / runs), 150.0);
+}
+
+TEST(PerceptionTest, PreviousFrameIsKept) {
+  const PerceptionParams params;
+  Perception perception(params);
+  const BallPhysics physics(300.0);
+  Rng rng(5, 0);
+  const Pose2 keeper{{-4300.0, 0.0}, 0.0};
+  BallState ball{{-2500.0, 0.0}, {-900.0, 0.0}};
+  perception.start(ball, keeper, false, rng);
+  for (int i = 0; i < 10; ++i) {
+    const Vec2 percept = perception.last_percept(), truth = perception.last_true();
+    const BallState estimate = perception.estimate();
+    physics.advance(ball, perception.frame_period_s());
+    perception.frame(ball, keeper, false, physics, rng);
+    ASSERT_EQ(perception.previous_percept().x, percept.x);
+    ASSERT_EQ(perception.previous_true().x, truth.x);
+    ASSERT_EQ(perception.previous_estimate().position.x, estimate.position.x);
+    ASSERT_EQ(perception.last_true().x, ball.position.x);
+  }
+  EXPECT_DOUBLE_EQ(perception.frame_period_s(), 1.0 / 30.0);
+}
+
+}  // namespace

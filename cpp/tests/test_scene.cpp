@@ -1,0 +1,384 @@
+// The goal scene: the keeper's footprint stops shots it covers and only those, posts and nets
+// deflect the ball, goals and outs are reported as the rules define them, a walking keeper
+// pushes the ball, contact-free jumps play shots out like frame stepping, and a seeded scene
+// replays exactly.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "splkeeper/sim/scene.hpp"
+
+namespace {
+
+using splkeeper::sim::BallState;
+using splkeeper::sim::kEventBallHitNet;
+using splkeeper::sim::kEventBallHitPost;
+using splkeeper::sim::kEventBallInGoal;
+using splkeeper::sim::kEventBallOut;
+using splkeeper::sim::kEventBallStopped;
+using splkeeper::sim::kEventBallTouchedKeeper;
+using splkeeper::sim::kEventNone;
+using splkeeper::sim::kPi;
+using splkeeper::sim::MotionState;
+using splkeeper::sim::Pose2;
+using splkeeper::sim::Rng;
+using splkeeper::sim::Scene;
+using splkeeper::sim::SceneConfig;
+using splkeeper::sim::Vec2;
+
+SceneConfig exact_config() {
+  SceneConfig config;
+  config.perception.percept_noise_scale = 0.0;
+  return config;
+}
+
+// What a scene did over a run of camera frames.
+struct ShotRun {
+  std::uint32_t events = 0;
+  double min_ball_x = 1e9;
+  double first_goal_ball_x = 0.0;  // ball x at the end of the first frame reporting a goal
+  bool goal_before_out = false;
+};
+
+ShotRun run_scene(Scene& scene, double seconds) {
+  ShotRun run;
+  const int n = scene.frames_for(seconds);
+  for (int i = 0; i < n; ++i) {
+    const std::uint32_t e = scene.step_frames(1);
+    if ((e & kEventBallInGoal) && !(run.events & kEventBallInGoal)) {
+      run.first_goal_ball_x = scene.ball().position.x;
+      run.goal_before_out = !(run.events & kEventBallOut);
+    }
+    run.events |= e;
+    run.min_ball_x = std::min(run.min_ball_x, scene.ball().position.x);
+  }
+  return run;
+}
+
+// A keeper 200 mm in front of the goal line facing the field, and a shot along -x from 1 m
+// in front of it at `lateral_mm`; blocks `block_lead_s` before the kick when non-negative.
+ShotRun shoot_at_keeper(double lateral_mm, double block_lead_s, double speed = 1500.0) {
+  Scene scene(exact_config());
+  scene.seed(1, 0);
+  scene.place({{-3300.0, lateral_mm}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
+  if (block_lead_s >= 0.0) {
+    scene.keeper().start_block();
+    if (block_lead_s > 0.0) scene.step_frames(scene.frames_for(block_lead_s));
+  }
+  scene.kick({-speed, 0.0});
+  return run_scene(scene, 8.0);
+}
+
+TEST(SceneTest, ShotStraightAtABlockingKeeperIsStopped) {
+  for (double speed : {800.0, 1500.0, 1800.0}) {
+    const ShotRun run = shoot_at_keeper(0.0, 0.4, speed);  // legs fully spread before the kick
+    EXPECT_TRUE(run.events & kEventBallTouchedKeeper) << "speed " << speed;
+    EXPECT_FALSE(run.events & kEventBallInGoal) << "speed " << speed;
+    // The ball never gets behind the keeper's footprint, let alone over the goal line.
+    EXPECT_GT(run.min_ball_x, -4300.0 + 50.0) << "speed " << speed;
+  }
+}
+
+TEST(SceneTest, ShotJustInsideTheBlockIsStoppedAndJustOutsideIsNot) {
+  // Spread legs cover 200 mm either side: a shot at the legs' front face is stopped.
+  for (double lateral : {190.0, -190.0, 100.0}) {
+    const ShotRun run = shoot_at_keeper(lateral, 0.4);
+    EXPECT_TRUE(run.events & kEventBallTouchedKeeper) << lateral;
+    EXPECT_FALSE(run.events & kEventBallInGoal) << lateral;
+    EXPECT_GT(run.min_ball_x, -4300.0 + 50.0) << lateral;
+  }
+  // With the ball radius a shot is touched out to 250 mm (a graze off the foot's corner).
+  for (double lateral : {240.0, -240.0}) {
+    const ShotRun run = shoot_at_keeper(lateral, 0.4);
+    EXPECT_TRUE(run.events & kEventBallTouchedKeeper) << lateral;
+  }
+  for (double lateral : {260.0, -260.0, 400.0}) {
+    const ShotRun run = shoot_at_keeper(lateral, 0.4);
+    EXPECT_FALSE(run.events & kEventBallTouchedKeeper) << lateral;
+    EXPECT_TRUE(run.events & kEventBallInGoal) << lateral;  // still inside the mouth
+  }
+}
+
+TEST(SceneTest, ShotOffsetBy150mmIsSavedOnlyWhenBlocking) {
+  // 150 mm: outside the standing footprint (80 + 50), inside the spread one (200 + 50).
+  const ShotRun standing = shoot_at_keeper(150.0, -1.0);
+  EXPECT_FALSE(standing.events & kEventBallTouchedKeeper);
+  EXPECT_TRUE(standing.events & kEventBallInGoal);
+  // Blocking at the kick: the legs are spread by the time the ball arrives 0.7 s later.
+  const ShotRun blocking = shoot_at_keeper(150.0, 0.0);
+  EXPECT_TRUE(blocking.events & kEventBallTouchedKeeper);
+  EXPECT_FALSE(blocking.events & kEventBallInGoal);
+  // A shot straight at the standing keeper is stopped by its feet too, even a fast one.
+  const ShotRun centre = shoot_at_keeper(0.0, -1.0, 1800.0);
+  EXPECT_TRUE(centre.events & kEventBallTouchedKeeper);
+  EXPECT_FALSE(centre.events & kEventBallInGoal);
+  EXPECT_GT(centre.min_ball_x, -4300.0 + 50.0);
+}
+
+TEST(SceneTest, BlockTooLateForABallAlreadyInTheGoal) {
+  // A fast shot from close in at 180 mm: the legs need 0.35 * 50 / 120 = 0.15 s to cover it,
+  // but the ball passes the keeper 0.1 s after the kick.
+  Scene scene(exact_config());
+  scene.place({{-4100.0, 180.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
+  scene.kick({-1800.0, 0.0});
+  scene.keeper().start_block();
+  const ShotRun run = run_scene(scene, 4.0);
+  EXPECT_FALSE(run.events & kEventBallTouchedKeeper);
+  EXPECT_TRUE(run.events & kEventBallInGoal);
+}
+
+TEST(SceneTest, BallHittingAPostBounces) {
+  Scene scene(exact_config());
+  // Keeper out of the way; a ball rolling along y = 800 straight into the left post.
+  scene.place({{-3500.0, 800.0}, {0.0, 0.0}}, Pose2{{-4300.0, -1000.0}, 0.0});
+  scene.kick({-1500.0, 0.0});
+  std::uint32_t events = 0;
+  double speed_before = 0.0;
+  for (int i = 0; i < 120 && !(events & kEventBallHitPost); ++i) {
+    speed_before = scene.ball().velocity.norm();
+    events |= scene.step_frames(1);
+  }
+  ASSERT_TRUE(events & kEventBallHitPost);
+  EXPECT_GT(scene.ball().velocity.x, 0.0);  // bounced back into the field
+  // Restitution 0.5: half the normal speed survives.
+  EXPECT_NEAR(scene.ball().velocity.norm(), 0.5 * speed_before, 0.05 * speed_before);
+  // The ball is outside the post (touching distance 100 mm from the post centre).
+  EXPECT_GE((scene.ball().position - Vec2{-4500.0, 800.0}).norm(), 100.0 - 1e-9);
+  const ShotRun after = run_scene(scene, 6.0);
+  EXPECT_FALSE(after.events & kEventBallInGoal);
+
+  // A glancing hit on the outside of the right post: the ball loses speed and is deflected wide.
+  Scene glance(exact_config());
+  glance.place({{-3500.0, -870.0}, {0.0, 0.0}}, Pose2{{-4300.0, 1000.0}, 0.0});
+  glance.kick({-1500.0, 0.0});
+  std::uint32_t glance_events = 0;
+  double glance_speed_before = 0.0;
+  for (int i = 0; i < 120 && !(glance_events & kEventBallHitPost); ++i) {
+    glance_speed_before = glance.ball().velocity.norm();
+    glance_events |= glance.step_frames(1);
+  }
+  ASSERT_TRUE(glance_events & kEventBallHitPost);
+  EXPECT_LT(glance.ball().velocity.norm(), 0.95 * glance_speed_before);
+  EXPECT_LT(glance.ball().velocity.y, 0.0);
+  const ShotRun rest = run_scene(glance, 6.0);
+  EXPECT_FALSE(rest.events & kEventBallInGoal);
+}
+
+TEST(SceneTest, BallWhollyOverTheLineInTheMouthIsAGoal) {
+  Scene scene(exact_config());
+  scene.place({{-3500.0, 300.0}, {0.0, 0.0}}, Pose2{{-4300.0, -1200.0}, 0.0});
+  scene.kick({-1500.0, 0.0});
+  const ShotRun run = run_scene(scene, 5.0);
+  EXPECT_TRUE(run.events & kEventBallInGoal);
+  EXPECT_FALSE(run.events & kEventBallOut);
+  EXPECT_TRUE(run.goal_before_out);
+  // First reported only once the ball is past the line's outer edge by its radius.
+  EXPECT_LT(run.first_goal_ball_x, -4500.0 - 25.0 - 50.0);
+  EXPECT_GT(run.first_goal_ball_x, -4500.0 - 25.0 - 50.0 - 55.0);  // within a frame (50 mm)
+  // The net keeps it inside the goal.
+  EXPECT_GE(run.min_ball_x, -5000.0 + 50.0 - 1e-9);
+}
+
+TEST(SceneTest, FastBallIntoTheGoalIsCaughtByTheBackNet) {
+  Scene scene(exact_config());
+  scene.place({{-3500.0, -200.0}, {0.0, 0.0}}, Pose2{{-4300.0, 1200.0}, 0.0});
+  scene.kick({-2000.0, 0.0});
+  std::uint32_t events = 0;
+  for (int i = 0; i < 120 && !(events & kEventBallHitNet); ++i) events |= scene.step_frames(1);
+  ASSERT_TRUE(events & kEventBallHitNet);
+  EXPECT_TRUE(events & kEventBallInGoal);
+  EXPECT_GE(scene.ball().velocity.x, 0.0);  // reflected (restitution 0.1)
+  EXPECT_LT(scene.ball().velocity.norm(), 200.0);
+  const ShotRun after = run_scene(scene, 5.0);
+  EXPECT_GE(after.min_ball_x, -4950.0 - 1e-9);
+  EXPECT_TRUE(after.events & kEventBallInGoal);  // it stays a goal
+}
+
+TEST(SceneTest, BallOverTheGoalLineWideOfTheMouthIsOut) {
+  Scene scene(exact_config());
+  scene.place({{-3500.0, 1300.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
+  scene.kick({-1500.0, 0.0});
+  const ShotRun run = run_scene(scene, 5.0);
+  EXPECT_TRUE(run.events & kEventBallOut);
+  EXPECT_FALSE(run.events & kEventBallInGoal);
+  EXPECT_FALSE(run.events & kEventBallHitPost);
+  // Over the side line too.
+  Scene side(exact_config());
+  side.place({{-2000.0, 2500.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
+  side.kick({0.0, 1500.0});
+  const ShotRun side_run = run_scene(side, 5.0);
+  EXPECT_TRUE(side_run.events & kEventBallOut);
+  EXPECT_FALSE(side_run.events & kEventBallInGoal);
+}
+
+TEST(SceneTest, BallStoppingInTheFieldIsReportedOnce) {
+  Scene scene(exact_config());
+  scene.place({{-3000.0, 0.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
+  scene.kick({-600.0, 0.0});  // stops after 600 mm, 700 mm short of the keeper
+  int stops = 0;
+  std::uint32_t events = 0;
+  for (int i = 0; i < scene.frames_for(6.0); ++i) {
+    const std::uint32_t e = scene.step_frames(1);
+    stops += (e & kEventBallStopped) != 0;
+    events |= e;
+  }
+  EXPECT_EQ(stops, 1);
+  EXPECT_FALSE(events & (kEventBallInGoal | kEventBallOut | kEventBallTouchedKeeper));
+  EXPECT_NEAR(scene.ball().position.x, -3600.0, 1e-6);
+}
+
+// Runs a keeper walking with a constant command towards a resting ball; returns the ball's
+// motion and the fastest the ball rolled.
+Vec2 push_ball(const Pose2& keeper, Vec2 ball, splkeeper::sim::WalkVelocity command, double seconds, bool* touched,
+               double* max_ball_speed = nullptr) {
+  Scene scene(exact_config());
+  scene.place({ball, {0.0, 0.0}}, keeper);
+  double fastest = 0.0;
+  for (int i = 0; i < scene.frames_for(seconds); ++i) {
+    scene.keeper().command(command);
+    scene.step_frames(1);
+    fastest = std::max(fastest, scene.ball().velocity.norm());
+  }
+  *touched = scene.ball_touched_keeper();
+  if (max_ball_speed) *max_ball_speed = fastest;
+  return scene.ball().position - ball;
+}
+
+TEST(SceneTest, WalkingKeeperPushesARestingBallInTheWalkDirection) {
+  bool touched = false;
+  // Forward along +x: contact after 100 mm (feet 50 mm deep, ball radius 50).
+  double max_speed = 0.0;
+  const Vec2 forward = push_ball({{-4000.0, 0.0}, 0.0}, {-3800.0, 0.0}, {60.0, 0.0, 0.0}, 5.0, &touched, &max_speed);
+  EXPECT_TRUE(touched);
+  EXPECT_GT(forward.x, 100.0);  // the keeper walks about 290 mm, 100 of them before contact
+  EXPECT_NEAR(forward.y, 0.0, 1e-6);
+  // The foot hits the ball: it bounces off faster than the foot moves (1 + restitution times
+  // the walk speed), then friction stops it until the foot catches up.
+  EXPECT_GT(max_speed, 60.0);
+  EXPECT_LT(max_speed, 1.3 * 60.0 + 1e-6);
+  // Forward while facing +y pushes the ball along +y.
+  const Vec2 facing_left = push_ball({{-4000.0, 0.0}, 0.5 * kPi}, {-4000.0, 200.0}, {60.0, 0.0, 0.0}, 5.0, &touched);
+  EXPECT_TRUE(touched);
+  EXPECT_GT(facing_left.y, 100.0);
+  EXPECT_NEAR(facing_left.x, 0.0, 1e-6);
+  // Sideways to the left pushes a ball on the keeper's left.
+  const Vec2 sideways = push_ball({{-4000.0, 0.0}, 0.0}, {-4000.0, 250.0}, {0.0, 40.0, 0.0}, 6.0, &touched);
+  EXPECT_TRUE(touched);
+  EXPECT_GT(sideways.y, 50.0);
+  EXPECT_NEAR(sideways.x, 0.0, 1e-6);
+  // Walking away from it leaves it alone.
+  const Vec2 away = push_ball({{-4000.0, 0.0}, 0.0}, {-3800.0, 0.0}, {-20.0, 0.0, 0.0}, 5.0, &touched);
+  EXPECT_FALSE(touched);
+  EXPECT_EQ(away.norm(), 0.0);
+}
+
+// Plays a scene out without perception, frame by frame or in the scene's contact-free jumps,
+// until the ball is in the goal, out or at rest. Returns which of the three ended it (the first
+// that applies), or kEventNone at the horizon.
+std::uint32_t play_out(Scene& scene, bool jumps, double horizon_s) {
+  while (scene.time_s() < horizon_s) {
+    const std::uint32_t e = jumps ? scene.advance_unobserved(horizon_s - scene.time_s()) : scene.step_frames(1, false);
+    for (std::uint32_t end : {kEventBallInGoal, kEventBallOut, kEventBallStopped})
+      if (e & end) return end;
+  }
+  return kEventNone;
+}
+
+TEST(SceneTest, UnobservedJumpsPlayShotsOutLikeFrameStepping) {
+  // Outcomes are resolved with contact-free jumps; they must match playing frame by frame up to
+  // the rare shot whose contact with a post lands in a different sub-step.
+  Rng rng(5, 0);
+  const int shots = 1000;
+  int agree = 0, touched = 0;
+  for (int i = 0; i < shots; ++i) {
+    Scene frames;
+    frames.seed(1, static_cast<std::uint64_t>(i));
+    const Pose2 keeper{{rng.uniform(-4450.0, -3950.0), rng.uniform(-500.0, 500.0)}, rng.uniform(-0.5, 0.5)};
+    const Vec2 ball{rng.uniform(-3800.0, -2000.0), rng.uniform(-1500.0, 1500.0)};
+    const Vec2 target{-4500.0, rng.uniform(-1500.0, 1500.0)};
+    const Vec2 d = target - ball;
+    frames.place({ball, {0.0, 0.0}}, keeper);
+    frames.kick(d * (rng.uniform(300.0, 2000.0) / d.norm()));
+    if (rng.uniform() < 0.5) frames.keeper().start_block();
+    Scene jumps = frames;
+    const std::uint32_t a = play_out(frames, false, 15.0), b = play_out(jumps, true, 15.0);
+    agree += a == b && frames.ball_touched_keeper() == jumps.ball_touched_keeper();
+    touched += frames.ball_touched_keeper();
+  }
+  EXPECT_GE(agree, shots * 98 / 100);
+  EXPECT_GT(touched, shots / 20);
+}
+
+TEST(SceneTest, UnobservedJumpDoesNotLetAKeeperWalkThroughTheBall) {
+  // A keeper told to walk forward while it lies in a block, a ball at rest 400 mm ahead. Played
+  // frame by frame the keeper gets up, walks into the ball and pushes it ahead; a contact-free
+  // jump must not carry the keeper through it.
+  for (bool jumps : {false, true}) {
+    Scene scene(exact_config());
+    scene.place({{-3900.0, 0.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
+    scene.keeper().start_block();
+    scene.keeper().command({60.0, 0.0, 0.0});
+    if (jumps) {
+      while (scene.time_s() < 15.0) scene.advance_unobserved(15.0 - scene.time_s());
+    } else {
+      scene.step_frames(scene.frames_for(15.0), false);
+    }
+    const Vec2 local = scene.keeper().pose().to_local(scene.ball().position);
+    EXPECT_GE(local.x, 50.0 + 50.0 - 1e-6) << (jumps ? "jumps" : "frames") << ": the ball is inside or behind the keeper";
+  }
+}
+
+TEST(SceneTest, KeeperStaysOnTheCarpet) {
+  Scene scene(exact_config());
+  scene.place({{0.0, 0.0}, {0.0, 0.0}}, Pose2{{-5100.0, 0.0}, 0.0});
+  for (int i = 0; i < scene.frames_for(20.0); ++i) {
+    scene.keeper().command({-20.0, 0.0, 0.0});
+    scene.step_frames(1);
+  }
+  // Field half-length 4500 plus a 700 mm border strip.
+  EXPECT_DOUBLE_EQ(scene.keeper().pose().position.x, -5200.0);
+  EXPECT_DOUBLE_EQ(scene.keeper().frame().origin.x, -5200.0);
+}
+
+TEST(SceneTest, SeededScenesAreDeterministic) {
+  auto play = [](std::uint64_t seed) {
+    Scene scene;  // default noise
+    scene.seed(seed, 0);
+    scene.place({{-2500.0, 300.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.1});
+    scene.kick({-1200.0, -200.0});
+    std::vector<double> trace;
+    for (int i = 0; i < 90; ++i) {
+      scene.keeper().command({20.0 * std::sin(0.1 * i), 30.0, 0.1});
+      scene.step_frames(2);
+      trace.push_back(scene.perception().estimate().position.x);
+      trace.push_back(scene.perception().estimate().velocity.y);
+      trace.push_back(scene.perception().last_percept().y);
+      trace.push_back(scene.keeper().pose().position.y);
+      trace.push_back(scene.ball().position.x);
+    }
+    return trace;
+  };
+  const auto a = play(17), b = play(17), c = play(18);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "entry " << i;
+  int differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differ += a[i] != c[i];
+  EXPECT_GT(differ, 100);
+}
+
+TEST(SceneTest, TimeAdvancesInCameraFrames) {
+  Scene scene;
+  EXPECT_NEAR(scene.frame_s(), 1.0 / 30.0, 1e-15);
+  EXPECT_EQ(scene.frames_for(0.2), 6);
+  EXPECT_EQ(scene.frames_for(1.0 / 30.0), 1);
+  EXPECT_EQ(scene.frames_for(0.0), 1);
+  scene.place({{-3000.0, 0.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
+  scene.step_frames(15);
+  EXPECT_NEAR(scene.time_s(), 0.5, 1e-12);
+  EXPECT_EQ(scene.keeper().motion(), MotionState::kStanding);
+}
+
+}  // namespace

@@ -54,10 +54,11 @@ struct Field {
   Vec2 goal_center() const { return {goal_line_x(), 0.0}; }
   // Centre of the goal area.
   Vec2 goal_area_center() const { return {goal_line_x() + 0.5 * params.goal_area_depth_mm, 0.0}; }
-  // True when a ball of the given radius is wholly over the own goal line inside the mouth.
+  // True when a ball of the given radius is wholly over the own goal line inside the goal
+  // (between the side nets, which hang from the posts' centres).
   bool ball_in_goal(Vec2 p, double ball_radius) const {
     return p.x < goal_line_x() - 0.5 * params.line_width_mm - ball_radius &&
-           p.x > goal_line_x() - params.goal_depth_mm && std::abs(p.y) < goal_radius();
+           p.x > goal_line_x() - params.goal_depth_mm && std::abs(p.y) < post_y();
   }
   // True when a ball is wholly outside the field lines (and not in the goal).
   bool ball_out(Vec2 p, double ball_radius) const {

@@ -114,6 +114,7 @@ class Keeper {
 
   // Sets the walk command (robot frame), clipped to the walking limits. Ignored while blocking.
   void command(WalkVelocity v) {
+    if (!is_walking_capable()) return;
     commanded_.x = std::clamp(v.x, -params_.max_backward_mm_s, params_.max_forward_mm_s);
     commanded_.y = std::clamp(v.y, -params_.max_sideways_mm_s, params_.max_sideways_mm_s);
     const double max_turn = params_.max_turn_deg_s * kRadPerDeg;

@@ -1,0 +1,88 @@
+"""The agent file: a documented, versioned, checksummed container of weights and settings.
+
+Layout (all integers little-endian):
+
+=========  ======================================================================
+bytes      content
+=========  ======================================================================
+0-7        magic ``b"SPLKAGNT"``
+8-11       format version, uint32 (this module writes and reads version 1)
+12-15      header length H, uint32
+16..16+H   header: UTF-8 JSON object (see below)
+then       the weights, ``num_weights`` float64 values, feature-major per learner
+last 4     CRC-32 (zlib) of every byte before it, uint32
+=========  ======================================================================
+
+Header keys: ``kind`` ("sarsa_lambda"), ``observation_low`` / ``observation_high`` (the feature
+bounds), ``action_levels`` (actions per axis), ``action_type`` ("discrete" or
+"multidiscrete"), ``decentralized`` (one learner per axis), ``settings`` (the
+:class:`~splkeeper.agents.settings.SarsaSettings` as a dict), ``num_weights``, ``episodes``
+(episodes learned), and free ``metadata`` (e.g. task, preset, seed). A file of another version,
+with a bad magic, a wrong checksum or a truncated body is refused with ValueError.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+import tempfile
+import zlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+MAGIC = b"SPLKAGNT"
+FORMAT_VERSION = 1
+_PREFIX = struct.Struct("<8sII")
+
+
+def write_agent_file(path: str | os.PathLike, header: dict[str, Any], weights: np.ndarray) -> Path:
+    """Writes an agent file atomically (temporary file in the same folder, then rename)."""
+    path = Path(path)
+    weights = np.ascontiguousarray(weights, dtype="<f8")
+    header = dict(header, num_weights=int(weights.size))
+    header_bytes = json.dumps(header, sort_keys=True).encode("utf-8")
+    body = _PREFIX.pack(MAGIC, FORMAT_VERSION, len(header_bytes)) + header_bytes + weights.tobytes()
+    data = body + struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def read_agent_file(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray]:
+    """Reads (header, weights) of an agent file; refuses other versions and corrupt files."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"agent file {str(path)!r} does not exist")
+    data = path.read_bytes()
+    if len(data) < _PREFIX.size + 4 or data[:8] != MAGIC:
+        raise ValueError(f"{str(path)!r} is not a splkeeper agent file (bad magic)")
+    _, version, header_length = _PREFIX.unpack_from(data)
+    if version != FORMAT_VERSION:
+        raise ValueError(
+            f"agent file {str(path)!r} has format version {version}; this splkeeper reads version {FORMAT_VERSION}"
+        )
+    (crc,) = struct.unpack_from("<I", data, len(data) - 4)
+    if zlib.crc32(data[:-4]) & 0xFFFFFFFF != crc:
+        raise ValueError(f"agent file {str(path)!r} is corrupt (checksum mismatch)")
+    start = _PREFIX.size
+    try:
+        header = json.loads(data[start : start + header_length].decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ValueError(f"agent file {str(path)!r} has a corrupt header: {error}") from None
+    body = data[start + header_length : -4]
+    count = header.get("num_weights")
+    if not isinstance(count, int) or len(body) != 8 * count:
+        raise ValueError(f"agent file {str(path)!r} is truncated: {len(body)} weight bytes for {count} weights")
+    return header, np.frombuffer(body, dtype="<f8").astype(np.float64)

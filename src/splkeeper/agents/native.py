@@ -1,0 +1,129 @@
+"""Native runs: a task and an agent for many episodes and seeds without returning to Python.
+
+Episode e of seed s is always played on the same scene stream, so every agent run with the same
+`seed` faces exactly the same shots.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from splkeeper import _core
+from splkeeper import config as config_lib
+from splkeeper.agents.settings import SarsaSettings, task_settings
+
+# Hand-coded keepers per task (implemented in the C++ core, cpp/include/splkeeper/agents/).
+BASELINES: dict[str, tuple[str, ...]] = {
+    "catch": ("always_stand", "always_block", "random", "model_based", "bhuman"),
+    "position": ("random", "geometric", "bhuman"),
+}
+# Learned agents per task: one joint SARSA(lambda) learner, or one per velocity axis.
+LEARNED: dict[str, tuple[str, ...]] = {
+    "catch": ("sarsa",),
+    "position": ("sarsa", "sarsa_decentralized"),
+}
+MAX_EPISODE_STEPS = {"catch": 300, "position": 200}
+OUTCOMES = _core.OUTCOMES
+
+
+@dataclass
+class NativeRun:
+    """Per-episode results of a native run; arrays are (seeds, episodes)."""
+
+    task: str
+    agent: str
+    episode_return: np.ndarray
+    episode_length: np.ndarray
+    mean_reward: np.ndarray
+    metrics: dict[str, np.ndarray]
+    weights: list[np.ndarray | None]
+    completed: np.ndarray
+    stopped: bool
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def seeds(self) -> int:
+        return self.episode_return.shape[0]
+
+    @property
+    def episodes(self) -> int:
+        return self.episode_return.shape[1]
+
+
+def check_agent(task: str, agent: str) -> None:
+    if task not in BASELINES:
+        raise ValueError(f"task = {task!r} must be one of {sorted(BASELINES)}")
+    known = LEARNED[task] + BASELINES[task]
+    if agent not in known:
+        raise ValueError(f"agent = {agent!r} is not an agent of task {task!r} (known: {', '.join(known)})")
+
+
+def run_native(
+    task: str,
+    agent: str,
+    *,
+    config: Mapping[str, Mapping[str, Any]] | None = None,
+    settings: SarsaSettings | Mapping[str, Any] | None = None,
+    episodes: int = 1000,
+    seeds: int = 10,
+    seed: int = 0,
+    max_episode_steps: int | None = None,
+    threads: int = 0,
+    learn: bool = True,
+    weights: np.ndarray | Sequence[np.ndarray] | None = None,
+    progress: Callable[[int, int, float], bool | None] | None = None,
+) -> NativeRun:
+    """Runs `agent` on `task` for `episodes` x `seeds` in the C++ core (seeds in threads).
+
+    `config` is a resolved config (default: the paper preset); `settings` the learner's (default:
+    the task's tuned settings). With `learn=False` the agent plays greedily; learned agents then
+    need `weights` (one array for all seeds or one per seed). `progress(done, total,
+    recent_mean_reward)` is called a few times per second; returning False stops the run, which
+    then returns what it finished.
+    """
+    check_agent(task, agent)
+    resolved = config_lib.load_preset("paper") if config is None else config
+    core_config = config_lib.to_core(resolved, task)
+    if agent in LEARNED[task]:
+        if isinstance(settings, SarsaSettings):
+            learner = settings
+        else:
+            learner = task_settings(task, settings)
+        settings_dict = learner.to_dict()
+        if not learn and weights is None:
+            raise ValueError(f"agent = {agent!r} with learn=False needs weights (a trained agent)")
+    else:
+        if settings:
+            raise ValueError(f"agent = {agent!r} is hand-coded and takes no settings, got {dict(settings)!r}")
+        settings_dict = {}
+    for name, value in (("episodes", episodes), ("seeds", seeds)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"{name} = {value!r} must be a positive integer")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed = {seed!r} must be a non-negative integer")
+    steps = MAX_EPISODE_STEPS[task] if max_episode_steps is None else max_episode_steps
+    if isinstance(weights, np.ndarray):
+        weights = np.ascontiguousarray(weights, dtype=np.float64)
+    elif weights is not None:
+        weights = [np.ascontiguousarray(w, dtype=np.float64) for w in weights]
+    raw = _core.run(
+        task, agent, core_config, settings_dict, int(episodes), int(seeds), int(seed), int(steps), int(threads),
+        bool(learn), weights, progress,
+    )
+    names = raw["metric_names"]
+    metrics = {name: raw["metrics"][:, :, i] for i, name in enumerate(names)}
+    return NativeRun(
+        task=task,
+        agent=agent,
+        episode_return=raw["episode_return"],
+        episode_length=raw["episode_length"],
+        mean_reward=raw["mean_reward"],
+        metrics=metrics,
+        weights=list(raw["weights"]),
+        completed=raw["completed"],
+        stopped=bool(raw["stopped"]),
+        settings=settings_dict,
+    )

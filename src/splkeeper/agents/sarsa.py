@@ -1,0 +1,238 @@
+"""SARSA(lambda) for any Gymnasium env with a Box observation and a (Multi)Discrete action.
+
+The classic agent loop over the native engine::
+
+    agent = splkeeper.SarsaLambda(env.observation_space, env.action_space, alpha=0.1)
+    obs, _ = env.reset(seed=0)
+    action = agent.start(obs)
+    while True:
+        obs, reward, terminated, truncated, _ = env.step(action)
+        if terminated:
+            agent.end(reward); break
+        if truncated:
+            agent.truncate(reward, obs); break
+        action = agent.step(reward, obs)
+
+Features are computed over the observation's bounds (from the space, or `low`/`high` when the
+space is unbounded); values outside clip to them.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+from gymnasium import spaces
+
+from splkeeper import _core
+from splkeeper.agents.io import read_agent_file, write_agent_file
+from splkeeper.agents.settings import SarsaSettings
+
+
+def _bounds(space: spaces.Box, low: Sequence[float] | None, high: Sequence[float] | None) -> tuple[list, list]:
+    space_low = np.asarray(space.low, dtype=np.float64).ravel()
+    space_high = np.asarray(space.high, dtype=np.float64).ravel()
+    lo = np.asarray(low, dtype=np.float64).ravel() if low is not None else space_low
+    hi = np.asarray(high, dtype=np.float64).ravel() if high is not None else space_high
+    if lo.shape != space_low.shape or hi.shape != space_low.shape:
+        raise ValueError(f"low/high must have {space_low.size} entries, got {lo.size} and {hi.size}")
+    for i in range(lo.size):
+        if not (np.isfinite(lo[i]) and np.isfinite(hi[i])):
+            raise ValueError(
+                f"observation bound of dimension {i} is [{lo[i]}, {hi[i]}]: tile coding needs finite bounds; "
+                "pass low=... and high=..."
+            )
+    return lo.tolist(), hi.tolist()
+
+
+class SarsaLambda:
+    """A SARSA(lambda) agent with linear action values over tile-coded (or RBF) features.
+
+    Args:
+        observation_space: a 1-D `gymnasium.spaces.Box`.
+        action_space: `Discrete(n)` (one learner over n actions) or `MultiDiscrete` (one learner
+            per axis when `decentralized`, the default; else one over the joint actions).
+        low, high: feature bounds where the space has none (or to narrow them).
+        decentralized: for MultiDiscrete, one learner per axis sharing state and reward.
+        seed: seed of the agent's exploration.
+        **settings: any field of :class:`~splkeeper.agents.settings.SarsaSettings` (``alpha``,
+            ``gamma``, ``lambda_`` or ``lambda``, ``num_tilings``, ``tiles_per_dim``, ``epsilon_start``,
+            ...), e.g. ``SarsaLambda(obs_space, act_space, alpha=0.2, num_tilings=16)``.
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        *,
+        low: Sequence[float] | None = None,
+        high: Sequence[float] | None = None,
+        decentralized: bool | None = None,
+        seed: int = 0,
+        settings: SarsaSettings | dict | None = None,
+        **overrides: Any,
+    ):
+        if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 1:
+            raise ValueError(f"observation_space = {observation_space!r} must be a 1-D gymnasium.spaces.Box")
+        if isinstance(action_space, spaces.Discrete):
+            self.action_type = "discrete"
+            levels = [int(action_space.n)]
+            self._start = int(action_space.start)
+            decentralized = False if decentralized is None else decentralized
+            if decentralized:
+                raise ValueError("decentralized = True needs a MultiDiscrete action space")
+        elif isinstance(action_space, spaces.MultiDiscrete):
+            if action_space.nvec.ndim != 1:
+                raise ValueError(f"action_space = {action_space!r} must be a 1-D MultiDiscrete")
+            if np.any(action_space.start != 0):
+                raise ValueError(f"action_space = {action_space!r} must start at 0")
+            self.action_type = "multidiscrete"
+            levels = [int(n) for n in action_space.nvec]
+            self._start = 0
+            decentralized = True if decentralized is None else decentralized
+        else:
+            raise ValueError(f"action_space = {action_space!r} must be Discrete or MultiDiscrete")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed = {seed!r} must be a non-negative integer")
+        if isinstance(settings, SarsaSettings):
+            self.settings = SarsaSettings.from_dict(settings.to_dict(), **overrides)
+        else:
+            self.settings = SarsaSettings.from_dict(settings, **overrides)
+        self.observation_space = observation_space
+        self.action_space = action_space
+        self.decentralized = bool(decentralized)
+        self.action_levels = levels
+        self.seed = int(seed)
+        self._low, self._high = _bounds(observation_space, low, high)
+        core_levels = levels if self.decentralized or self.action_type == "discrete" else [int(np.prod(levels))]
+        self._core = _core.SarsaLambdaCore(
+            self._low, self._high, core_levels, self.decentralized, self.settings.to_dict(), self.seed
+        )
+        self._joint_multi = self.action_type == "multidiscrete" and not self.decentralized
+
+    # The agent loop -------------------------------------------------------------------------
+
+    def start(self, obs) -> int | np.ndarray:
+        """First action of an episode (clears the eligibility traces)."""
+        return self._action(self._core.start(self._obs(obs)))
+
+    def step(self, reward: float, obs) -> int | np.ndarray:
+        """Learns from the reward of the last action and returns the next action."""
+        return self._action(self._core.step(float(reward), self._obs(obs)))
+
+    def end(self, reward: float) -> None:
+        """Learns from the last reward of an episode that reached a terminal state."""
+        self._core.end(float(reward))
+
+    def truncate(self, reward: float, obs) -> None:
+        """Learns from the last reward of an episode cut by a time limit (bootstraps from obs)."""
+        self._core.truncate(float(reward), self._obs(obs))
+
+    def act(self, obs) -> int | np.ndarray:
+        """The greedy action (no exploration, no learning); ties go to the lowest index."""
+        return self._action(self._core.act(self._obs(obs)))
+
+    def q_values(self, obs) -> np.ndarray:
+        """Q(obs, a) of every joint action, or of every axis' levels concatenated."""
+        return self._core.q_values(self._obs(obs))
+
+    # State ----------------------------------------------------------------------------------
+
+    @property
+    def epsilon(self) -> float:
+        return self._core.epsilon
+
+    @property
+    def episodes(self) -> int:
+        """Episodes learned (finished with end or truncate)."""
+        return self._core.episodes
+
+    @property
+    def num_weights(self) -> int:
+        return self._core.num_weights
+
+    @property
+    def weights_nbytes(self) -> int:
+        """Memory the weights take, bytes."""
+        return 8 * self._core.num_weights
+
+    def get_weights(self) -> np.ndarray:
+        """A copy of all weights (float64, feature-major per learner)."""
+        return self._core.weights()
+
+    def set_weights(self, weights: np.ndarray) -> None:
+        self._core.set_weights(np.ascontiguousarray(weights, dtype=np.float64))
+
+    # Files ----------------------------------------------------------------------------------
+
+    def save(self, path: str | os.PathLike, metadata: dict | None = None) -> Path:
+        """Writes weights and the full configuration to an agent file (see splkeeper.agents.io)."""
+        return write_agent_file(path, self.header(metadata), self.get_weights())
+
+    def header(self, metadata: dict | None = None) -> dict:
+        """The agent file header of this agent."""
+        return {
+            "kind": "sarsa_lambda",
+            "observation_low": self._low,
+            "observation_high": self._high,
+            "action_levels": self.action_levels,
+            "action_type": self.action_type,
+            "decentralized": self.decentralized,
+            "settings": self.settings.to_dict(),
+            "seed": self.seed,
+            "episodes": int(self.episodes),
+            "metadata": dict(metadata or {}),
+        }
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "SarsaLambda":
+        """An agent from a file written by save() or by a training run."""
+        header, weights = read_agent_file(path)
+        return cls.from_header(header, weights, source=str(path))
+
+    @classmethod
+    def from_header(cls, header: dict, weights: np.ndarray, source: str = "agent file") -> "SarsaLambda":
+        if header.get("kind") != "sarsa_lambda":
+            raise ValueError(f"{source} holds a {header.get('kind')!r} agent, not sarsa_lambda")
+        try:
+            low = np.asarray(header["observation_low"], dtype=np.float64)
+            high = np.asarray(header["observation_high"], dtype=np.float64)
+            levels = [int(n) for n in header["action_levels"]]
+            action_space: spaces.Space
+            if header["action_type"] == "discrete":
+                action_space = spaces.Discrete(levels[0])
+            else:
+                action_space = spaces.MultiDiscrete(levels)
+            agent = cls(
+                spaces.Box(low, high, dtype=np.float64),
+                action_space,
+                decentralized=bool(header["decentralized"]),
+                seed=int(header.get("seed", 0)),
+                settings=header["settings"],
+            )
+        except (KeyError, TypeError) as error:
+            raise ValueError(f"{source} has an incomplete header: missing or bad {error}") from None
+        agent.set_weights(weights)
+        agent.metadata = dict(header.get("metadata", {}))
+        return agent
+
+    # Conversions ----------------------------------------------------------------------------
+
+    def _obs(self, obs) -> np.ndarray:
+        if type(obs) is np.ndarray and obs.ndim == 1 and obs.dtype in (np.float32, np.float64) and obs.flags.c_contiguous:
+            return obs
+        array = np.ascontiguousarray(obs, dtype=np.float64)
+        if array.ndim != 1:
+            raise ValueError(f"obs must be 1-D, got shape {array.shape}")
+        return array
+
+    def _action(self, action) -> int | np.ndarray:
+        if self.action_type == "discrete":
+            return action + self._start
+        if self._joint_multi:
+            return np.array(np.unravel_index(action, self.action_levels), dtype=np.int64)
+        return np.array(action, dtype=np.int64)
+
+    metadata: dict = {}

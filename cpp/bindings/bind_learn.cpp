@@ -84,12 +84,13 @@ std::vector<std::vector<double>> weights_from(nb::handle weights, int seeds, std
 }
 
 learn::RunOptions options_from(int episodes, int seeds, std::uint64_t seed, int max_episode_steps, int threads,
-                               bool learn) {
+                               bool learn, int first_episode) {
+  if (first_episode < 0) sim::fail("first_episode = ", first_episode, " must be >= 0");
   if (episodes < 1) sim::fail("episodes = ", episodes, " must be >= 1");
   if (seeds < 1) sim::fail("seeds = ", seeds, " must be >= 1");
   if (max_episode_steps < 1) sim::fail("max_episode_steps = ", max_episode_steps, " must be >= 1");
   if (threads < 0) sim::fail("threads = ", threads, " must be >= 0");
-  return {episodes, seeds, seed, max_episode_steps, threads, learn};
+  return {episodes, seeds, seed, max_episode_steps, threads, learn, first_episode};
 }
 
 // Runs with the GIL released; the progress callback takes it back.
@@ -361,15 +362,17 @@ void bind_learn(nb::module_& m) {
   m.def(
       "run",
       [](const std::string& task, const std::string& agent, nb::dict config, nb::dict settings, int episodes, int seeds,
-         std::uint64_t seed, int max_episode_steps, int threads, bool learn, nb::handle weights, nb::handle progress) {
-        const learn::RunOptions options = options_from(episodes, seeds, seed, max_episode_steps, threads, learn);
+         std::uint64_t seed, int max_episode_steps, int threads, bool learn, nb::handle weights, nb::handle progress,
+         int first_episode) {
+        const learn::RunOptions options =
+            options_from(episodes, seeds, seed, max_episode_steps, threads, learn, first_episode);
         if (task == "catch") return run_catch(agent, config, settings, options, weights, progress);
         if (task == "position") return run_position(agent, config, settings, options, weights, progress);
         sim::fail("task = '", task, "' must be 'catch' or 'position'");
       },
       nb::arg("task"), nb::arg("agent"), nb::arg("config"), nb::arg("settings"), nb::arg("episodes"), nb::arg("seeds"),
       nb::arg("seed"), nb::arg("max_episode_steps"), nb::arg("threads") = 0, nb::arg("learn") = true,
-      nb::arg("weights") = nb::none(), nb::arg("progress") = nb::none(),
+      nb::arg("weights") = nb::none(), nb::arg("progress") = nb::none(), nb::arg("first_episode") = 0,
       "Runs an agent on a task for episodes x seeds natively (seeds in parallel threads); returns per-episode "
       "arrays (seeds x episodes), metrics (seeds x episodes x K) with their names, and per-seed weights.");
 

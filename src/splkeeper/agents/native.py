@@ -75,6 +75,7 @@ def run_native(
     learn: bool = True,
     weights: np.ndarray | Sequence[np.ndarray] | None = None,
     progress: Callable[[int, int, float], bool | None] | None = None,
+    first_episode: int = 0,
 ) -> NativeRun:
     """Runs `agent` on `task` for `episodes` x `seeds` in the C++ core (seeds in threads).
 
@@ -82,7 +83,8 @@ def run_native(
     the task's tuned settings). With `learn=False` the agent plays greedily; learned agents then
     need `weights` (one array for all seeds or one per seed). `progress(done, total,
     recent_mean_reward)` is called a few times per second; returning False stops the run, which
-    then returns what it finished.
+    then returns what it finished. `first_episode` shifts the scenarios: episode e plays the
+    scenario of episode first_episode + e (e.g. baselines on a run's last 100 episodes).
     """
     check_agent(task, agent)
     resolved = config_lib.load_preset("paper") if config is None else config
@@ -111,7 +113,7 @@ def run_native(
         weights = [np.ascontiguousarray(w, dtype=np.float64) for w in weights]
     raw = _core.run(
         task, agent, core_config, settings_dict, int(episodes), int(seeds), int(seed), int(steps), int(threads),
-        bool(learn), weights, progress,
+        bool(learn), weights, progress, int(first_episode),
     )
     names = raw["metric_names"]
     metrics = {name: raw["metrics"][:, :, i] for i, name in enumerate(names)}

@@ -1,7 +1,8 @@
 // The native training and evaluation loop: a task and an agent for E episodes and S seeds,
 // entirely in C++, seeds in parallel threads.
 //
-// Episode e of seed s is played on scene stream (seed, s * 2^32 + e), so every agent evaluated
+// Episode e of seed s is played on scene stream (seed, s * 2^32 + e) (e counted from
+// first_episode), so every agent evaluated
 // with the same seed faces exactly the same shots; the agent of seed s explores with its own
 // stream (seed, s). Results are (S x E) arrays in seed-major order.
 #pragma once
@@ -26,6 +27,7 @@ struct RunOptions {
   int max_episode_steps = 300;  // time limit (truncation), steps
   int threads = 0;              // 0 = one per hardware thread, at most one per seed
   bool learn = true;            // false: greedy evaluation (agent.act), no updates
+  int first_episode = 0;        // episode e of the run plays scenario first_episode + e
 };
 
 // Per-episode results, each (seeds x episodes) row-major; metrics (seeds x episodes x K).
@@ -83,7 +85,8 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
         std::vector<std::int32_t> action(static_cast<std::size_t>(action_width));
         Metrics metrics;
         for (int e = 0; e < options.episodes && !stop.load(std::memory_order_relaxed); ++e) {
-          task.seed(options.seed, (static_cast<std::uint64_t>(s) << 32) | static_cast<std::uint64_t>(e));
+          const auto scenario = static_cast<std::uint64_t>(options.first_episode) + static_cast<std::uint64_t>(e);
+          task.seed(options.seed, (static_cast<std::uint64_t>(s) << 32) | scenario);
           task.reset(obs.data());
           metrics.begin(task);
           if (options.learn) agent.start(task, obs.data(), action.data());

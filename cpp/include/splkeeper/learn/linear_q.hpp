@@ -1,0 +1,180 @@
+// Linear action values Q(s, a) = sum_i phi_i(s) * w[i][a] over sparse state features.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "splkeeper/learn/features.hpp"
+
+namespace splkeeper::learn {
+
+// Weights stored feature-major, w[feature][action]: the num_actions values of one feature are
+// contiguous, so Q(s, .) reads num_active rows of num_actions doubles each.
+class LinearQ {
+ public:
+  // num_features x num_actions weights, all set to initial_weight (optimistic if > 0).
+  LinearQ(std::uint32_t num_features, int num_actions, double initial_weight = 0.0)
+      : num_features_(num_features), num_actions_(num_actions) {
+    if (num_features < 1) detail::throw_invalid("LinearQ num_features", num_features, ">= 1");
+    if (num_actions < 1) detail::throw_invalid("LinearQ num_actions", num_actions, ">= 1");
+    // Trace offsets are uint32, so every weight must be addressable by one.
+    if (static_cast<std::uint64_t>(num_features) * static_cast<std::uint64_t>(num_actions) >
+        std::uint64_t{0xFFFFFFFF}) {
+      detail::throw_invalid("LinearQ num_features * num_actions",
+                            static_cast<std::uint64_t>(num_features) * num_actions, "< 2^32");
+    }
+    if (!std::isfinite(initial_weight)) {
+      detail::throw_invalid("LinearQ initial_weight", initial_weight, "finite");
+    }
+    weights_.assign(static_cast<std::size_t>(num_features) * num_actions, initial_weight);
+  }
+
+  // Q(s, a) for the state with features phi; the same sum, in the same order, as q_values().
+  double q_value(const SparseFeatures& phi, int action) const {
+    const std::uint32_t n = phi.size();
+    if (n == 0) return 0.0;
+    const std::uint32_t* index = phi.indices();
+    const double* w = weights_.data() + action;
+    const std::size_t stride = static_cast<std::size_t>(num_actions_);
+    const auto at = [&](std::uint32_t i) { return w[index[i] * stride]; };
+    if (!phi.is_binary()) {
+      const double* value = phi.values();
+      double q = value[0] * at(0);
+      for (std::uint32_t i = 1; i < n; ++i) q += value[i] * at(i);
+      return q;
+    }
+    std::uint32_t i = 0;
+    double q;
+    if (n >= 4) {
+      q = (at(0) + at(1)) + (at(2) + at(3));
+      i = 4;
+    } else {
+      q = at(0);
+      i = 1;
+    }
+    for (; i + 4 <= n; i += 4) q += (at(i) + at(i + 1)) + (at(i + 2) + at(i + 3));
+    for (; i < n; ++i) q += at(i);
+    return q;
+  }
+
+  // Q(s, .) for the state with features phi into out (num_actions() values).
+  void q_values(const SparseFeatures& phi, double* out) const {
+    const std::size_t num_actions = static_cast<std::size_t>(num_actions_);
+    const std::uint32_t n = phi.size();
+    if (n == 0) {
+      std::fill(out, out + num_actions, 0.0);
+      return;
+    }
+    const std::uint32_t* index = phi.indices();
+    const auto row = [&](std::uint32_t i) { return weights_.data() + index[i] * num_actions; };
+    if (!phi.is_binary()) {
+      const double* value = phi.values();
+      add_scaled_row<false>(row(0), value[0], num_actions, out);
+      for (std::uint32_t i = 1; i < n; ++i) {
+        add_scaled_row<true>(row(i), value[i], num_actions, out);
+      }
+      return;
+    }
+    // Four rows per pass, so out is read and written once per four rows.
+    std::uint32_t i = 0;
+    if (n >= 4) {
+      add_four_rows<false>(row(0), row(1), row(2), row(3), num_actions, out);
+      i = 4;
+    } else {
+      std::copy(row(0), row(0) + num_actions, out);
+      i = 1;
+    }
+    for (; i + 4 <= n; i += 4) {
+      add_four_rows<true>(row(i), row(i + 1), row(i + 2), row(i + 3), num_actions, out);
+    }
+    for (; i < n; ++i) add_scaled_row<true>(row(i), 1.0, num_actions, out);
+  }
+
+  // Offset of w[feature][action] in weights().
+  std::size_t offset(std::uint32_t feature, int action) const {
+    return static_cast<std::size_t>(feature) * static_cast<std::size_t>(num_actions_) +
+           static_cast<std::size_t>(action);
+  }
+  // Weight of (feature, action), mutable.
+  double& weight(std::uint32_t feature, int action) { return weights_[offset(feature, action)]; }
+  // Weight of (feature, action).
+  double weight(std::uint32_t feature, int action) const {
+    return weights_[offset(feature, action)];
+  }
+  // Sets every weight to value.
+  void fill(double value) { std::fill(weights_.begin(), weights_.end(), value); }
+
+  // All weights, (num_features x num_actions) row-major, for saving and loading.
+  double* weights() { return weights_.data(); }
+  // All weights, (num_features x num_actions) row-major.
+  const double* weights() const { return weights_.data(); }
+  // Number of weights: num_features * num_actions.
+  std::size_t num_weights() const { return weights_.size(); }
+  // Size of the feature space.
+  std::uint32_t num_features() const { return num_features_; }
+  // Number of discrete actions.
+  int num_actions() const { return num_actions_; }
+
+ private:
+  // The action loops below are unrolled by four into independent locals: the compiler can then
+  // pack them into SIMD registers even at -O2, where it does not vectorise the plain loops.
+
+  // out = (r0 + r1) + (r2 + r3), or out += that with kAccumulate (num_actions entries each).
+  template <bool kAccumulate>
+  static void add_four_rows(const double* r0, const double* r1, const double* r2,
+                            const double* r3, std::size_t num_actions, double* out) {
+    std::size_t a = 0;
+    for (; a + 4 <= num_actions; a += 4) {
+      double x0 = (r0[a] + r1[a]) + (r2[a] + r3[a]);
+      double x1 = (r0[a + 1] + r1[a + 1]) + (r2[a + 1] + r3[a + 1]);
+      double x2 = (r0[a + 2] + r1[a + 2]) + (r2[a + 2] + r3[a + 2]);
+      double x3 = (r0[a + 3] + r1[a + 3]) + (r2[a + 3] + r3[a + 3]);
+      if (kAccumulate) {
+        x0 = out[a] + x0;
+        x1 = out[a + 1] + x1;
+        x2 = out[a + 2] + x2;
+        x3 = out[a + 3] + x3;
+      }
+      out[a] = x0;
+      out[a + 1] = x1;
+      out[a + 2] = x2;
+      out[a + 3] = x3;
+    }
+    for (; a < num_actions; ++a) {
+      const double x = (r0[a] + r1[a]) + (r2[a] + r3[a]);
+      out[a] = kAccumulate ? out[a] + x : x;
+    }
+  }
+
+  // out = v * r, or out += v * r with kAccumulate (num_actions entries each).
+  template <bool kAccumulate>
+  static void add_scaled_row(const double* r, double v, std::size_t num_actions, double* out) {
+    std::size_t a = 0;
+    for (; a + 4 <= num_actions; a += 4) {
+      double x0 = v * r[a];
+      double x1 = v * r[a + 1];
+      double x2 = v * r[a + 2];
+      double x3 = v * r[a + 3];
+      if (kAccumulate) {
+        x0 = out[a] + x0;
+        x1 = out[a + 1] + x1;
+        x2 = out[a + 2] + x2;
+        x3 = out[a + 3] + x3;
+      }
+      out[a] = x0;
+      out[a + 1] = x1;
+      out[a + 2] = x2;
+      out[a + 3] = x3;
+    }
+    for (; a < num_actions; ++a) out[a] = kAccumulate ? out[a] + v * r[a] : v * r[a];
+  }
+
+  std::uint32_t num_features_;
+  int num_actions_;
+  std::vector<double> weights_;
+};
+
+}  // namespace splkeeper::learn

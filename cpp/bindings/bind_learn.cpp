@@ -159,7 +159,7 @@ nb::dict run_catch(const std::string& agent, nb::dict config, nb::dict settings,
   if (agent == "sarsa") {
     const LearnerSetup setup = learner_setup_from(settings, bounds(tasks::kCatchObservationLow, 4),
                                                   bounds(tasks::kCatchObservationHigh, 4));
-    auto make_agent = [&] { return agents::SarsaAgent(setup.coder, tasks::kCatchNumActions, setup.sarsa); };
+    auto make_agent = [&] { return agents::SarsaAgent(setup.coder, setup.transform, tasks::kCatchNumActions, setup.sarsa); };
     const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
     return run_with<tasks::CatchTask, agents::SarsaAgent>(options, make_task, make_agent, 1, w, progress);
   }
@@ -188,13 +188,13 @@ nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settin
                                                   bounds(tasks::kPositionObservationHigh, 5));
     if (decentralized) {
       auto make_agent = [&] {
-        return agents::DecentralizedSarsaAgent(setup.coder, {levels, levels, levels}, setup.sarsa);
+        return agents::DecentralizedSarsaAgent(setup.coder, setup.transform, {levels, levels, levels}, setup.sarsa);
       };
       const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
       return run_with<tasks::PositionTask, agents::DecentralizedSarsaAgent>(options, make_task, make_agent, 3, w,
                                                                             progress);
     }
-    auto make_agent = [&] { return agents::SarsaAgent(setup.coder, levels * levels * levels, setup.sarsa); };
+    auto make_agent = [&] { return agents::SarsaAgent(setup.coder, setup.transform, levels * levels * levels, setup.sarsa); };
     const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
     return run_with<tasks::PositionTask, agents::SarsaAgent>(options, make_task, make_agent, 1, w, progress);
   }
@@ -230,6 +230,8 @@ class SarsaLambdaCore {
     LearnerSetup setup = learner_setup_from(std::move(settings), low, high);
     phi_ = setup.coder.make_features();
     coder_ = std::make_unique<learn::FeatureCoder>(std::move(setup.coder));
+    transform_ = setup.transform;
+    y_.resize(static_cast<std::size_t>(coder_->num_dims()));
     if (decentralized) {
       multi_ = std::make_unique<learn::DecentralizedSarsa>(coder_->num_features(), coder_->max_active(), levels,
                                                            setup.sarsa, seed, 0);
@@ -336,7 +338,8 @@ class SarsaLambdaCore {
       if (!std::isfinite(v)) sim::fail("obs[", i, "] = ", v, " is not finite");
       x_[static_cast<std::size_t>(i)] = v;
     }
-    coder_->encode(x_.data(), phi_);
+    transform_.apply(x_.data(), y_.data());
+    coder_->encode(y_.data(), phi_);
   }
   static void check_reward(double reward) {
     if (!std::isfinite(reward)) sim::fail("reward = ", reward, " is not finite");
@@ -349,6 +352,8 @@ class SarsaLambdaCore {
 
   int dims_;
   std::vector<double> x_;
+  std::vector<double> y_;
+  learn::ObservationTransform transform_;
   std::unique_ptr<learn::FeatureCoder> coder_;
   learn::SparseFeatures phi_;
   std::unique_ptr<learn::SarsaLambda> joint_;

@@ -5,7 +5,9 @@
 // rbf_width_factor, rbf_cutoff_sigmas, rbf_normalize, alpha, gamma, lambda, trace
 // ("replacing" | "accumulating"), clear_other_actions, exploration ("epsilon_greedy" |
 // "softmax"), epsilon_start, epsilon_decay, epsilon_min, temperature_start, temperature_decay,
-// temperature_min, initial_weight, trace_threshold, max_traces. An unknown key raises ValueError.
+// temperature_min, initial_weight, trace_threshold, max_traces, transform (rows of a matrix M:
+// features are computed on M x) with transform_low / transform_high (bounds of M x). An unknown
+// key raises ValueError.
 #pragma once
 
 #include <nanobind/nanobind.h>
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "splkeeper/learn/features.hpp"
+#include "splkeeper/learn/observation_transform.hpp"
 #include "splkeeper/learn/sarsa_lambda.hpp"
 #include "splkeeper/sim/params.hpp"
 
@@ -78,6 +81,32 @@ class SettingsReader {
     }
     sim::fail("agent setting ", key, " = ", repr(v), " must be an integer or a list of integers");
   }
+  // A list of lists of numbers (a matrix, row-major) or nothing.
+  std::vector<std::vector<double>> rows(const char* key) {
+    std::vector<std::vector<double>> out;
+    if (!present(key)) return out;
+    nb::handle v = settings_[key];
+    if (!(nb::isinstance<nb::list>(v) || nb::isinstance<nb::tuple>(v)))
+      sim::fail("agent setting ", key, " = ", repr(v), " must be a list of rows");
+    for (nb::handle row : nb::borrow<nb::sequence>(v)) {
+      if (!(nb::isinstance<nb::list>(row) || nb::isinstance<nb::tuple>(row)))
+        sim::fail("agent setting ", key, " row ", repr(row), " must be a list of numbers");
+      std::vector<double> values;
+      for (nb::handle x : nb::borrow<nb::sequence>(row)) values.push_back(nb::cast<double>(x));
+      out.push_back(std::move(values));
+    }
+    return out;
+  }
+  // A list of numbers or nothing.
+  std::vector<double> numbers(const char* key) {
+    std::vector<double> out;
+    if (!present(key)) return out;
+    nb::handle v = settings_[key];
+    if (!(nb::isinstance<nb::list>(v) || nb::isinstance<nb::tuple>(v)))
+      sim::fail("agent setting ", key, " = ", repr(v), " must be a list of numbers");
+    for (nb::handle x : nb::borrow<nb::sequence>(v)) out.push_back(nb::cast<double>(x));
+    return out;
+  }
   // Refuses keys nobody asked for.
   void check_all_used() const {
     for (auto item : settings_) {
@@ -100,12 +129,33 @@ class SettingsReader {
 // The feature coder and learner configuration of a settings dict over observation bounds.
 struct LearnerSetup {
   learn::FeatureCoder coder;
+  learn::ObservationTransform transform;
   learn::SarsaConfig sarsa;
 };
 
-inline LearnerSetup learner_setup_from(nb::dict settings, const std::vector<double>& low,
-                                       const std::vector<double>& high) {
+inline LearnerSetup learner_setup_from(nb::dict settings, std::vector<double> low, std::vector<double> high) {
   SettingsReader r(settings);
+  const int observation_dims = static_cast<int>(low.size());
+  learn::ObservationTransform transform(observation_dims);
+  const std::vector<std::vector<double>> matrix = r.rows("transform");
+  const std::vector<double> transform_low = r.numbers("transform_low"), transform_high = r.numbers("transform_high");
+  if (!matrix.empty()) {
+    std::vector<double> flat;
+    for (std::size_t i = 0; i < matrix.size(); ++i) {
+      if (static_cast<int>(matrix[i].size()) != observation_dims)
+        sim::fail("agent setting transform row ", i, " has ", matrix[i].size(), " entries; the observation has ",
+                  observation_dims);
+      flat.insert(flat.end(), matrix[i].begin(), matrix[i].end());
+    }
+    if (transform_low.size() != matrix.size() || transform_high.size() != matrix.size())
+      sim::fail("agent settings transform_low and transform_high need ", matrix.size(),
+                " bounds (one per transform row), got ", transform_low.size(), " and ", transform_high.size());
+    transform = learn::ObservationTransform(flat, static_cast<int>(matrix.size()), observation_dims);
+    low = transform_low;
+    high = transform_high;
+  } else if (!transform_low.empty() || !transform_high.empty()) {
+    sim::fail("agent settings transform_low / transform_high need a transform");
+  }
   const int dims = static_cast<int>(low.size());
   const std::string features = r.word("features", "tile", {"tile", "rbf"});
   learn::TileCoderConfig tiles;
@@ -147,8 +197,8 @@ inline LearnerSetup learner_setup_from(nb::dict settings, const std::vector<doub
   c.max_traces = static_cast<std::uint32_t>(max_traces);
   r.check_all_used();
   learn::validate(c);
-  if (features == "tile") return {learn::FeatureCoder(learn::TileCoder(tiles)), c};
-  return {learn::FeatureCoder(learn::RbfFeatures(rbf)), c};
+  if (features == "tile") return {learn::FeatureCoder(learn::TileCoder(tiles)), transform, c};
+  return {learn::FeatureCoder(learn::RbfFeatures(rbf)), transform, c};
 }
 
 }  // namespace splkeeper::bindings

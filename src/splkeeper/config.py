@@ -33,6 +33,7 @@ TASKS = ("catch", "position")
 ENUMS: dict[tuple[str, str], dict[str, int]] = {
     ("catch", "reward"): {"paper": 0, "outcome": 1},
     ("catch", "observation_source"): {"estimate": 0, "percept": 1, "true": 2},
+    ("catch", "previous_position"): {"smoothed": 0, "filtered": 1},
     ("position", "observation_source"): {"estimate": 0, "percept": 1, "true": 2},
 }
 BOOLEANS = {("position", "ball_rolling")}

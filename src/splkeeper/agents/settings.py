@@ -65,6 +65,12 @@ class SarsaSettings:
     """traces that decay below this are dropped"""
     max_traces: int = 0
     """most live traces; 0 chooses from gamma, lambda and trace_threshold"""
+    transform: list[list[float]] | None = None
+    """rows of a matrix M: features are computed on M @ obs instead of obs (None: identity)"""
+    transform_low: list[float] | None = None
+    """with transform: lower bounds of M @ obs, one per row"""
+    transform_high: list[float] | None = None
+    """with transform: upper bounds of M @ obs, one per row"""
 
     def to_dict(self) -> dict[str, Any]:
         """The settings as the core's dict (key "lambda" for lambda_)."""
@@ -96,11 +102,29 @@ class SarsaSettings:
                 raise ValueError(f"{name} = {value!r} must be one of {allowed}")
 
 
-# Settings tuned for the paper's tasks (benchmarks/train_throughput.py and the README's
-# learning figures use these). Keys not given take SarsaSettings' defaults.
+# Settings tuned for the paper's tasks (1000 episodes x 10 seeds, paper preset; see the README's
+# learning figures). Keys not given take SarsaSettings' defaults.
+#
+# Catch: the observation (x0, x-1, |y0|, |y-1|) is tiled after the change of coordinates
+# (x0, x0 - x-1, |y0|, |y0| - |y-1|): the ball's motion in one frame (at most about 60 mm) lies on
+# a diagonal of the raw observation, which axis-aligned tiles over 2750 mm resolve poorly. Blocking
+# ends the episode and standing while it is safe earns +1 per frame, so a short horizon
+# (gamma = lambda = 0.5) keeps the value of standing from swamping the one-step value of a block.
+# Position: the keeper moves about 12 mm per decision at the paper's speeds, so coarse tiles
+# (2 per dimension, 8 offset tilings) and a large step size generalise best.
+CATCH_TRANSFORM = [[1.0, 0.0, 0.0, 0.0], [1.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 1.0, -1.0]]
 TASK_DEFAULTS: dict[str, dict[str, Any]] = {
-    "catch": {},
-    "position": {"num_tilings": 16, "tiles_per_dim": 4},
+    "catch": {
+        "num_tilings": 32,
+        "tiles_per_dim": [4, 6, 4, 6],
+        "alpha": 0.2,
+        "gamma": 0.5,
+        "lambda_": 0.5,
+        "transform": CATCH_TRANSFORM,
+        "transform_low": [0.0, -60.0, 0.0, -60.0],
+        "transform_high": [2750.0, 60.0, 1500.0, 60.0],
+    },
+    "position": {"num_tilings": 8, "tiles_per_dim": 2, "alpha": 0.6, "gamma": 0.99, "lambda_": 0.9},
 }
 
 

@@ -8,26 +8,37 @@
 #include <vector>
 
 #include "splkeeper/learn/features.hpp"
+#include "splkeeper/learn/observation_transform.hpp"
 #include "splkeeper/learn/sarsa_lambda.hpp"
 
 namespace splkeeper::agents {
 
-// Encodes float observations into sparse features, reusing one buffer.
+// Encodes float observations (optionally transformed) into sparse features, reusing buffers.
 class ObservationEncoder {
  public:
-  ObservationEncoder(learn::FeatureCoder coder)  // NOLINT: implicit by design
-      : coder_(std::move(coder)), x_(static_cast<std::size_t>(coder_.num_dims())), phi_(coder_.make_features()) {}
+  ObservationEncoder(learn::FeatureCoder coder, learn::ObservationTransform transform)
+      : coder_(std::move(coder)),
+        transform_(std::move(transform)),
+        x_(static_cast<std::size_t>(transform_.input_dims())),
+        y_(static_cast<std::size_t>(coder_.num_dims())),
+        phi_(coder_.make_features()) {
+    if (transform_.output_dims() != coder_.num_dims())
+      learn::detail::throw_invalid("transform rows", transform_.output_dims(), "the feature coder's dimensions");
+  }
 
   const learn::SparseFeatures& encode(const float* obs) const {
     for (std::size_t i = 0; i < x_.size(); ++i) x_[i] = obs[i];
-    coder_.encode(x_.data(), phi_);
+    transform_.apply(x_.data(), y_.data());
+    coder_.encode(y_.data(), phi_);
     return phi_;
   }
   const learn::FeatureCoder& coder() const { return coder_; }
 
  private:
   learn::FeatureCoder coder_;
+  learn::ObservationTransform transform_;
   mutable std::vector<double> x_;
+  mutable std::vector<double> y_;
   mutable learn::SparseFeatures phi_;
 };
 
@@ -36,8 +47,9 @@ class SarsaAgent {
  public:
   static constexpr bool kLearns = true;
 
-  SarsaAgent(learn::FeatureCoder coder, int num_actions, const learn::SarsaConfig& config)
-      : encoder_(std::move(coder)),
+  SarsaAgent(learn::FeatureCoder coder, learn::ObservationTransform transform, int num_actions,
+             const learn::SarsaConfig& config)
+      : encoder_(std::move(coder), std::move(transform)),
         learner_(encoder_.coder().num_features(), encoder_.coder().max_active(), num_actions, config) {}
 
   void seed(std::uint64_t seed, std::uint64_t stream) { learner_.reseed(seed, stream); }
@@ -84,9 +96,9 @@ class DecentralizedSarsaAgent {
  public:
   static constexpr bool kLearns = true;
 
-  DecentralizedSarsaAgent(learn::FeatureCoder coder, const std::vector<int>& levels_per_axis,
-                          const learn::SarsaConfig& config)
-      : encoder_(std::move(coder)),
+  DecentralizedSarsaAgent(learn::FeatureCoder coder, learn::ObservationTransform transform,
+                          const std::vector<int>& levels_per_axis, const learn::SarsaConfig& config)
+      : encoder_(std::move(coder), std::move(transform)),
         learners_(encoder_.coder().num_features(), encoder_.coder().max_active(), levels_per_axis, config),
         levels_(levels_per_axis.size()) {}
 

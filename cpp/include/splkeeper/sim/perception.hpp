@@ -193,6 +193,18 @@ class Perception {
   // Filtered ball, field frame.
   const BallState& estimate() const { return model_.state(); }
   const BallState& previous_estimate() const { return previous_estimate_; }
+  // Where the ball model now believes the ball was one frame ago: its current estimate rolled
+  // back one frame under the rolling model (a fixed-lag smoothed position). Unlike the previous
+  // frame's filtered estimate, its difference to the current estimate is the filter's velocity
+  // rather than the filter's noise, which at 1-2 m is as large as a frame's ball motion.
+  Vec2 smoothed_previous_position(double deceleration) const {
+    const BallState& b = model_.state();
+    const double speed = b.velocity.norm();
+    const double dt = frame_period_s();
+    if (speed <= 0.0) return b.position;
+    // p(t - dt) = p - v dt + a_vec dt^2 / 2 with a_vec = -deceleration * v / |v|.
+    return b.position - b.velocity * (dt + 0.5 * deceleration * dt * dt / speed);
+  }
   // Last raw percept of the ball position, field frame.
   Vec2 last_percept() const { return last_percept_; }
   Vec2 previous_percept() const { return previous_percept_; }

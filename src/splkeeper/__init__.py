@@ -2,12 +2,24 @@
 
 A fast simulator of the SPL goal scene with the paper's catching and positioning tasks as
 Gymnasium environments (``splkeeper/Catch-v0``, ``splkeeper/Position-v0``), registered when this
-package is imported.
+package is imported, and a native SARSA(lambda) engine (:class:`SarsaLambda` for any Gymnasium
+env; :func:`splkeeper.agents.run_native` for the tasks and the hand-coded keepers).
 """
 
 from splkeeper import _core
+from splkeeper.agents import SarsaLambda, SarsaSettings, run_native
 from splkeeper.envs import ENV_IDS, CatchEnv, CatchVectorEnv, PositionEnv, PositionVectorEnv
 
 __version__ = "0.1.0"
 
-__all__ = ["ENV_IDS", "CatchEnv", "CatchVectorEnv", "PositionEnv", "PositionVectorEnv", "__version__", "_core"]
+__all__ = [
+    "ENV_IDS",
+    "CatchEnv",
+    "CatchVectorEnv",
+    "PositionEnv",
+    "PositionVectorEnv",
+    "SarsaLambda",
+    "SarsaSettings",
+    "__version__",
+    "run_native",
+]

@@ -6,9 +6,7 @@
 // env with the same seed run identical episodes.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
-#include <type_traits>
 #include <vector>
 
 #include "splkeeper/tasks/common.hpp"
@@ -34,7 +32,6 @@ class BatchEnv {
     for (int i = 0; i < num_envs; ++i) tasks_.emplace_back(task_args...);
     elapsed_.assign(num_envs, 0);
     needs_reset_.assign(num_envs, 0);
-    active_.assign(num_envs, 0);
   }
 
   int num_envs() const { return static_cast<int>(tasks_.size()); }
@@ -60,44 +57,19 @@ class BatchEnv {
   // Steps every scene once; `actions` is (N x action_width).
   void step(const std::int32_t* actions, const BatchOutput& out) {
     const int width = action_width();
-    if constexpr (has_phased_step<Task>::value) {
-      // Frame f of every scene before frame f + 1: the scenes' serial chains of square roots and
-      // divisions overlap in the processor instead of waiting on each other.
-      int frames = 0;
-      for (int i = 0; i < num_envs(); ++i) {
-        active_[i] = !needs_reset_[i];
-        if (active_[i]) {
-          tasks_[i].begin_step(actions + static_cast<std::size_t>(i) * width);
-          frames = std::max(frames, tasks_[i].frames_per_decision());
-        }
+    for (int i = 0; i < num_envs(); ++i) {
+      if (needs_reset_[i]) {
+        reset_one(i, out);
+        continue;
       }
-      for (int f = 0; f < frames; ++f)
-        for (int i = 0; i < num_envs(); ++i)
-          if (active_[i]) tasks_[i].step_frame();
-      for (int i = 0; i < num_envs(); ++i) {
-        if (!active_[i]) { reset_one(i, out); continue; }
-        bool terminated = false;
-        const double reward =
-            tasks_[i].finish_step(out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
-        finish_one(i, reward, terminated, out);
-      }
-    } else {
-      for (int i = 0; i < num_envs(); ++i) {
-        if (needs_reset_[i]) { reset_one(i, out); continue; }
-        bool terminated = false;
-        const double reward = tasks_[i].step(actions + static_cast<std::size_t>(i) * width,
-                                             out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
-        finish_one(i, reward, terminated, out);
-      }
+      bool terminated = false;
+      const double reward = tasks_[i].step(actions + static_cast<std::size_t>(i) * width,
+                                           out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
+      finish_one(i, reward, terminated, out);
     }
   }
 
  private:
-  template <class T, class = void>
-  struct has_phased_step : std::false_type {};
-  template <class T>
-  struct has_phased_step<T, std::void_t<decltype(T::kPhasedStep)>> : std::bool_constant<T::kPhasedStep> {};
-
   void reset_one(int i, const BatchOutput& out) {
     tasks_[i].reset(out.observations + static_cast<std::size_t>(i) * obs_size_);
     elapsed_[i] = 0;
@@ -120,7 +92,6 @@ class BatchEnv {
   std::vector<Task> tasks_;
   std::vector<int> elapsed_;
   std::vector<std::uint8_t> needs_reset_;
-  std::vector<std::uint8_t> active_;
   int obs_size_;
   int max_episode_steps_;
 };

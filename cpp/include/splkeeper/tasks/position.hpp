@@ -224,40 +224,23 @@ class PositionTask {
     observe(obs);
   }
 
-  // Applies an action (one joint index, or one level per axis) for one decision period.
-  double step(const std::int32_t* action, float* obs, bool* terminated) {
-    begin_step(action);
-    for (int f = 0; f < frames_per_decision_; ++f) step_frame();
-    return finish_step(obs, terminated);
-  }
-
-  // The three phases of step, so that a batch can advance frame f of all its scenes before
-  // frame f + 1 and the scenes' independent work overlaps in the processor.
-  static constexpr bool kPhasedStep = true;
   int frames_per_decision() const { return frames_per_decision_; }
 
-  // Sets the walk command of an action.
-  void begin_step(const std::int32_t* action) {
+  // Applies an action (one joint index, or one level per axis) for one decision period.
+  double step(const std::int32_t* action, float* obs, bool* terminated) {
     int levels[kPositionAxes];
     if (joint_action_) split_joint(action[0], levels);
     else for (int i = 0; i < kPositionAxes; ++i) levels[i] = action[i];
     scene_.keeper().command(command_of(levels));
-    step_events_ = sim::kEventNone;
-  }
-
-  // Advances one camera frame.
-  void step_frame() { step_events_ |= scene_.step_frames(1); }
-
-  // Reward, end and observation after the decision period.
-  double finish_step(float* obs, bool* terminated) {
+    const std::uint32_t events = scene_.step_frames(frames_per_decision_);
     const sim::Vec2 goal = scene_.field().goal_center();
     info_.reward = position_reward(goal, goal_radius(), scene_.keeper().pose().position, scene_.ball().position,
                                    config_.angle_factor_deg);
     info_.ball_touched = scene_.ball_touched_keeper();
     info_.dist_gtb_mm = (scene_.ball().position - goal).norm();
-    info_.outcome = (step_events_ & sim::kEventBallInGoal) ? Outcome::kGoal
-                    : (step_events_ & sim::kEventBallOut)  ? Outcome::kWide
-                                                           : Outcome::kNone;
+    info_.outcome = (events & sim::kEventBallInGoal) ? Outcome::kGoal
+                    : (events & sim::kEventBallOut)  ? Outcome::kWide
+                                                     : Outcome::kNone;
     *terminated = info_.outcome != Outcome::kNone;
     observe(obs);
     return info_.reward.total;
@@ -289,7 +272,6 @@ class PositionTask {
   double vy_levels_[kMaxLevels] = {};
   double vtheta_levels_[kMaxLevels] = {};
   double start_dist_gtb_mm_ = 0.0;
-  std::uint32_t step_events_ = sim::kEventNone;
   PositionStepInfo info_;
 };
 

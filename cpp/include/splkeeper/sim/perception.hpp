@@ -98,12 +98,25 @@ class BallModel {
     p_[2][2] = p_[3][3] = velocity_sigma * velocity_sigma;
   }
 
+  // Process noise of a prediction over dt seconds with white acceleration of sigma (mm/s^2):
+  // the position-position, position-velocity and velocity-velocity terms of Q.
+  struct ProcessNoise {
+    double dt, q_pp, q_pv, q_vv;
+    ProcessNoise(double step_s, double accel_sigma)
+        : dt(step_s),
+          q_pp(0.25 * step_s * step_s * step_s * step_s * accel_sigma * accel_sigma),
+          q_pv(0.5 * step_s * step_s * step_s * accel_sigma * accel_sigma),
+          q_vv(step_s * step_s * accel_sigma * accel_sigma) {}
+  };
+
   // Predicts dt seconds ahead with the rolling model and white-acceleration process noise.
-  void predict(const BallPhysics& physics, double dt, double accel_sigma) {
+  void predict(const BallPhysics& physics, double dt, double accel_sigma) { predict(physics, ProcessNoise(dt, accel_sigma)); }
+
+  // Predicts one step of precomputed process noise ahead.
+  void predict(const BallPhysics& physics, const ProcessNoise& noise) {
+    const double dt = noise.dt, q_pp = noise.q_pp, q_pv = noise.q_pv, q_vv = noise.q_vv;
     physics.advance(state_, dt);
     // P <- F P F^T + Q with F = [I dt I; 0 I], on the upper triangle (P is symmetric).
-    const double q = accel_sigma * accel_sigma;
-    const double q_pp = 0.25 * dt * dt * dt * dt * q, q_pv = 0.5 * dt * dt * dt * q, q_vv = dt * dt * q;
     double(&p)[4][4] = p_;
     // Position-position block: Ppp + dt (Ppv + Pvp) + dt^2 Pvv.
     p[0][0] += dt * (2.0 * p[0][2] + dt * p[2][2]) + q_pp;
@@ -161,7 +174,8 @@ class BallModel {
 // (the catching state needs the ball's previous position).
 class Perception {
  public:
-  explicit Perception(const PerceptionParams& params = {}) : params_(params), noise_(params) {}
+  explicit Perception(const PerceptionParams& params = {})
+      : params_(params), noise_(params), frame_noise_(1.0 / params.camera_rate_hz, params.process_accel_sigma_mm_s2) {}
 
   const PerceptionParams& params() const { return params_; }
   double frame_period_s() const { return 1.0 / params_.camera_rate_hz; }
@@ -183,7 +197,7 @@ class Perception {
     previous_estimate_ = model_.state();
     previous_percept_ = last_percept_;
     previous_true_ = last_true_;
-    model_.predict(physics, frame_period_s(), params_.process_accel_sigma_mm_s2);
+    model_.predict(physics, frame_noise_);
     model_.update(z, r);
     last_percept_ = z;
     last_true_ = true_ball.position;
@@ -232,6 +246,7 @@ class Perception {
 
   PerceptionParams params_;
   PerceptNoiseModel noise_;
+  BallModel::ProcessNoise frame_noise_;  // the ball model's process noise over one frame
   BallModel model_;
   BallState previous_estimate_;
   Vec2 last_percept_;

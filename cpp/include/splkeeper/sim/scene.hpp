@@ -177,8 +177,12 @@ class Scene {
   // The path segment comes within reach of the keeper's widest footprint.
   bool keeper_contact_possible(Vec2 end, double horizon) const {
     const Vec2 keeper = keeper_.pose().position;
+    const double d2 = (closest_point_on_segment(keeper, ball_.position, end) - keeper).squared_norm();
+    // Beyond the reach of any walk the limits allow (each axis <= 2000 mm/s): no speed bound needed.
+    const double far = keeper_reach_mm_ + 3000.0 * horizon;
+    if (d2 > far * far) return false;
     const double gap = keeper_reach_mm_ + keeper_speed_bound() * horizon;
-    return (closest_point_on_segment(keeper, ball_.position, end) - keeper).squared_norm() < gap * gap;
+    return d2 < gap * gap;
   }
 
   // The path's bounding box meets the goal's box (posts and net) grown by ball and post radii.

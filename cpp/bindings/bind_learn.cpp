@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -106,16 +107,10 @@ nb::dict run_with(const learn::RunOptions& options, MakeTask make_task, MakeAgen
     }
     return w;
   };
-  int seed_counter = 0;
-  std::mutex counter_mutex;
-  auto make = [&]() {
+  auto make = [&](int seed_index) {
     Agent agent = make_agent();
     if constexpr (Agent::kLearns) {
-      if (!weights.empty()) {
-        // Workers take seeds in increasing order, one make() per seed.
-        std::lock_guard<std::mutex> lock(counter_mutex);
-        agent.set_weights(weights[static_cast<std::size_t>(seed_counter++)].data());
-      }
+      if (!weights.empty()) agent.set_weights(weights[static_cast<std::size_t>(seed_index)].data());
     }
     return agent;
   };
@@ -221,7 +216,9 @@ class SarsaLambdaCore {
       : dims_(static_cast<int>(low.size())), x_(low.size()) {
     if (low.size() != high.size() || low.empty())
       sim::fail("low and high must be non-empty and of equal length, got ", low.size(), " and ", high.size());
-    for (std::size_t i = 0; i < low.size(); ++i)
+    // With a transform the features live on the transform's own bounds.
+    const bool transformed = settings.contains("transform") && !settings["transform"].is_none();
+    for (std::size_t i = 0; i < low.size() && !transformed; ++i)
       if (!(std::isfinite(low[i]) && std::isfinite(high[i]) && low[i] < high[i]))
         sim::fail("bounds of dimension ", i, " = [", low[i], ", ", high[i], "] must be finite with low < high");
     if (levels.empty()) sim::fail("levels must name at least one action axis");
@@ -302,6 +299,9 @@ class SarsaLambdaCore {
   }
   std::size_t num_features() const { return coder_->num_features(); }
   double epsilon() const { return joint_ ? joint_->epsilon() : multi_->axis(0).epsilon(); }
+  void restore_exploration(std::uint64_t episodes, double epsilon, double temperature) {
+    for_each_learner_mut([&](learn::SarsaLambda& l) { l.restore_exploration(episodes, epsilon, temperature); });
+  }
   double temperature() const { return joint_ ? joint_->temperature() : multi_->axis(0).temperature(); }
   std::uint64_t episodes() const { return joint_ ? joint_->episodes() : multi_->axis(0).episodes(); }
   // Q(s, .) of the joint learner, or of each axis concatenated.
@@ -400,6 +400,8 @@ void bind_learn(nb::module_& m) {
       .def("set_weights", &SarsaLambdaCore::set_weights, nb::arg("weights"))
       .def_prop_ro("num_weights", &SarsaLambdaCore::num_weights)
       .def_prop_ro("num_features", &SarsaLambdaCore::num_features)
+      .def("restore_exploration", &SarsaLambdaCore::restore_exploration, nb::arg("episodes"), nb::arg("epsilon"),
+           nb::arg("temperature"), "Sets episodes learned, epsilon and temperature (of every learner).")
       .def_prop_ro("epsilon", &SarsaLambdaCore::epsilon)
       .def_prop_ro("temperature", &SarsaLambdaCore::temperature)
       .def_prop_ro("episodes", &SarsaLambdaCore::episodes);

@@ -66,8 +66,10 @@ def read_agent_file(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray
     if not path.is_file():
         raise ValueError(f"agent file {str(path)!r} does not exist")
     data = path.read_bytes()
-    if len(data) < _PREFIX.size + 4 or data[:8] != MAGIC:
+    if data[:8] != MAGIC:
         raise ValueError(f"{str(path)!r} is not a splkeeper agent file (bad magic)")
+    if len(data) < _PREFIX.size + 4:
+        raise ValueError(f"agent file {str(path)!r} is truncated ({len(data)} bytes)")
     _, version, header_length = _PREFIX.unpack_from(data)
     if version != FORMAT_VERSION:
         raise ValueError(

@@ -99,18 +99,25 @@ def run_native(
             raise ValueError(f"agent = {agent!r} with learn=False needs weights (a trained agent)")
     else:
         if settings:
-            raise ValueError(f"agent = {agent!r} is hand-coded and takes no settings, got {dict(settings)!r}")
+            given = settings.to_dict() if isinstance(settings, SarsaSettings) else dict(settings)
+            raise ValueError(f"agent = {agent!r} is hand-coded and takes no settings, got {given!r}")
         settings_dict = {}
-    for name, value in (("episodes", episodes), ("seeds", seeds)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-            raise ValueError(f"{name} = {value!r} must be a positive integer")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed = {seed!r} must be a non-negative integer")
     steps = MAX_EPISODE_STEPS[task] if max_episode_steps is None else max_episode_steps
-    if isinstance(weights, np.ndarray):
-        weights = np.ascontiguousarray(weights, dtype=np.float64)
-    elif weights is not None:
-        weights = [np.ascontiguousarray(w, dtype=np.float64) for w in weights]
+    for name, value, least in (
+        ("episodes", episodes, 1), ("seeds", seeds, 1), ("max_episode_steps", steps, 1), ("threads", threads, 0),
+        ("first_episode", first_episode, 0),
+    ):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+            raise ValueError(f"{name} = {value!r} must be an integer >= {least}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise ValueError(f"seed = {seed!r} must be an integer in [0, 2**64)")
+    if weights is not None:
+        arrays = [weights] if isinstance(weights, np.ndarray) else list(weights)
+        arrays = [np.ascontiguousarray(w, dtype=np.float64) for w in arrays]
+        for i, w in enumerate(arrays):
+            if w.ndim != 1:
+                raise ValueError(f"weights[{i}] must be 1-D (an agent's flat weights), got shape {w.shape}")
+        weights = arrays[0] if isinstance(weights, np.ndarray) else arrays
     raw = _core.run(
         task, agent, core_config, settings_dict, int(episodes), int(seeds), int(seed), int(steps), int(threads),
         bool(learn), weights, progress, int(first_episode),

@@ -31,7 +31,9 @@ from splkeeper.agents.io import read_agent_file, write_agent_file
 from splkeeper.agents.settings import SarsaSettings
 
 
-def _bounds(space: spaces.Box, low: Sequence[float] | None, high: Sequence[float] | None) -> tuple[list, list]:
+def _bounds(
+    space: spaces.Box, low: Sequence[float] | None, high: Sequence[float] | None, transformed: bool
+) -> tuple[list, list]:
     space_low = np.asarray(space.low, dtype=np.float64).ravel()
     space_high = np.asarray(space.high, dtype=np.float64).ravel()
     lo = np.asarray(low, dtype=np.float64).ravel() if low is not None else space_low
@@ -39,6 +41,8 @@ def _bounds(space: spaces.Box, low: Sequence[float] | None, high: Sequence[float
     if lo.shape != space_low.shape or hi.shape != space_low.shape:
         raise ValueError(f"low/high must have {space_low.size} entries, got {lo.size} and {hi.size}")
     for i in range(lo.size):
+        if transformed:  # the features use transform_low / transform_high
+            break
         if not (np.isfinite(lo[i]) and np.isfinite(hi[i])):
             raise ValueError(
                 f"observation bound of dimension {i} is [{lo[i]}, {hi[i]}]: tile coding needs finite bounds; "
@@ -105,7 +109,8 @@ class SarsaLambda:
         self.decentralized = bool(decentralized)
         self.action_levels = levels
         self.seed = int(seed)
-        self._low, self._high = _bounds(observation_space, low, high)
+        self._low, self._high = _bounds(observation_space, low, high, self.settings.transform is not None)
+        self.metadata: dict = {}
         core_levels = levels if self.decentralized or self.action_type == "discrete" else [int(np.prod(levels))]
         self._core = _core.SarsaLambdaCore(
             self._low, self._high, core_levels, self.decentralized, self.settings.to_dict(), self.seed
@@ -183,6 +188,8 @@ class SarsaLambda:
             "settings": self.settings.to_dict(),
             "seed": self.seed,
             "episodes": int(self.episodes),
+            "epsilon": float(self._core.epsilon),
+            "temperature": float(self._core.temperature),
             "metadata": dict(metadata or {}),
         }
 
@@ -215,6 +222,12 @@ class SarsaLambda:
         except (KeyError, TypeError) as error:
             raise ValueError(f"{source} has an incomplete header: missing or bad {error}") from None
         agent.set_weights(weights)
+        settings = agent.settings
+        agent._core.restore_exploration(
+            int(header.get("episodes", 0)),
+            float(header.get("epsilon", settings.epsilon_start)),
+            float(header.get("temperature", settings.temperature_start)),
+        )
         agent.metadata = dict(header.get("metadata", {}))
         return agent
 
@@ -235,4 +248,3 @@ class SarsaLambda:
             return np.array(np.unravel_index(action, self.action_levels), dtype=np.int64)
         return np.array(action, dtype=np.int64)
 
-    metadata: dict = {}

@@ -360,6 +360,15 @@ class SarsaLambda {
   // The validated settings.
   const SarsaConfig& config() const { return config_; }
 
+  // Restores the exploration state of a saved learner: episodes learned, epsilon, temperature.
+  void restore_exploration(std::uint64_t episodes, double epsilon, double temperature) {
+    if (!(epsilon >= 0.0 && epsilon <= 1.0)) detail::throw_invalid("epsilon", epsilon, "in [0, 1]");
+    if (!(std::isfinite(temperature) && temperature > 0.0)) detail::throw_invalid("temperature", temperature, "> 0");
+    episodes_ = episodes;
+    epsilon_ = epsilon;
+    temperature_ = temperature;
+  }
+
  private:
   static constexpr std::int32_t kNoTrace = -1;
   static constexpr int kStackActions = 512;

@@ -15,6 +15,7 @@
 #include <functional>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace splkeeper::learn {
@@ -49,8 +50,9 @@ struct RunResult {
 // run after the episodes under way, and the result then holds what was finished.
 using ProgressFn = std::function<bool(long long done, long long total, double recent_mean_reward)>;
 
-// Runs episodes of Task with Agent for every seed. `make_task()` and `make_agent()` build one
-// each per seed (called from worker threads); Metrics is tasks::EpisodeMetrics<Task>.
+// Runs episodes of Task with Agent for every seed. `make_task()` and `make_agent(seed_index)`
+// (or `make_agent()`) build one each per seed, from worker threads; Metrics is
+// tasks::EpisodeMetrics<Task>.
 template <class Task, class Agent, class Metrics, class MakeTask, class MakeAgent, class GetWeights>
 RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agent, GetWeights get_weights,
               int action_width, const ProgressFn& progress = nullptr, double interval_s = 0.25) {
@@ -79,7 +81,10 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
     try {
       for (int s = next_seed++; s < options.seeds; s = next_seed++) {
         Task task = make_task();
-        Agent agent = make_agent();
+        Agent agent = [&] {
+          if constexpr (std::is_invocable_v<MakeAgent&, int>) return make_agent(s);
+          else return make_agent();
+        }();
         agent.seed(options.seed, static_cast<std::uint64_t>(s));
         std::vector<float> obs(static_cast<std::size_t>(Task::kObservationSize));
         std::vector<std::int32_t> action(static_cast<std::size_t>(action_width));

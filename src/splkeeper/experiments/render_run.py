@@ -1,0 +1,124 @@
+"""Animations of a run folder's learned keeper: greedy episodes rendered to a GIF or MP4.
+
+The env is rebuilt from the run's config.toml (with ``render_mode="rgb_array"``), the agent
+from ``agents/seed_<i>.splk``; each episode is played with ``agent.act`` (no exploration, no
+learning) until it ends or reaches the time limit, and its last frame is held a moment so the
+outcome can be read.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from splkeeper.experiments import runs
+from splkeeper.experiments.evaluate import EVALUATION_SEED_OFFSET
+
+# How long the last frame of an episode stays on screen, seconds of animation.
+HOLD_S = 0.8
+
+
+def _positive(name: str, value, allow_none: bool = True) -> None:
+    if value is None and allow_none:
+        return
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name} = {value!r} must be a positive integer")
+
+
+def _label(frame: np.ndarray, text: str) -> np.ndarray:
+    """The frame with `text` in a dark box at its top-right corner."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    image = Image.fromarray(frame)
+    draw = ImageDraw.Draw(image)
+    try:
+        font = ImageFont.load_default(size=max(10, image.width // 34))  # Pillow >= 10.1
+    except TypeError:
+        font = ImageFont.load_default()
+    left, top, right, bottom = draw.textbbox((0, 0), text, font=font)
+    pad = 3
+    x = image.width - (right - left) - 2 * pad - 4
+    draw.rectangle([x, 4, image.width - 4, 4 + (bottom - top) + 2 * pad + 2], fill=(20, 20, 24))
+    draw.text((x + pad - left, 4 + pad - top + 1), text, fill=(245, 245, 245), font=font)
+    return np.asarray(image)
+
+
+def render_run(
+    run_dir: str | os.PathLike,
+    *,
+    episodes: int = 3,
+    seed: int | None = None,
+    out: str | os.PathLike | None = None,
+    seed_index: int = 0,
+    fps: float | None = None,
+    max_steps: int | None = None,
+    every: int = 1,
+) -> dict:
+    """Renders `episodes` greedy episodes of the learned agent of seed `seed_index`.
+
+    `seed` seeds the first reset (default: the run's evaluation seed), the later episodes
+    follow on the same stream; `max_steps` cuts episodes (default: the run's time limit);
+    `every` keeps every n-th decision's frame; `fps` defaults to real time (the env's decision
+    rate divided by `every`). Writes `out` (default RUN/render.gif; .gif or .mp4) and returns
+    {"path", "frames", "fps", "episodes": [{"outcome", "steps", "return"}]}.
+    """
+    import splkeeper
+    from splkeeper.experiments.train import env_for
+    from splkeeper.render import write_animation
+
+    run_dir = runs.check_run_dir(run_dir)
+    info = runs.read_json(run_dir / runs.RUN_FILE)
+    _positive("episodes", episodes, allow_none=False)
+    _positive("max_steps", max_steps)
+    _positive("every", every, allow_none=False)
+    if isinstance(seed_index, bool) or not isinstance(seed_index, (int, np.integer)) or seed_index < 0:
+        raise ValueError(f"seed_index = {seed_index!r} must be a non-negative integer")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
+        raise ValueError(f"seed = {seed!r} must be a non-negative integer")
+    path = runs.agent_path(run_dir, seed_index)
+    if not path.is_file():
+        available = sorted(p.name for p in (run_dir / runs.AGENTS_DIR).glob("seed_*.splk"))
+        raise ValueError(
+            f"seed_index = {seed_index}: {str(path)!r} does not exist (agents in the run: {', '.join(available) or 'none'})"
+        )
+    out_path = Path(out) if out is not None else run_dir / "render.gif"
+    if out_path.suffix.lower() not in (".gif", ".mp4"):
+        raise ValueError(f"out = {str(out_path)!r} must end in .gif or .mp4")
+    agent = splkeeper.SarsaLambda.load(path)
+    task = info["task"]
+    kwargs = {"action_type": agent.action_type} if task == "position" else {}
+    env = env_for(task, runs.read_config(run_dir), render_mode="rgb_array", **kwargs)
+    limit = int(max_steps if max_steps is not None else info["max_episode_steps"])
+    rate = float(fps) if fps is not None else env.metadata["render_fps"] / every
+    if not np.isfinite(rate) or rate <= 0:
+        raise ValueError(f"fps = {fps!r} must be a positive number")
+    first_seed = int(info["seed"]) + EVALUATION_SEED_OFFSET if seed is None else int(seed)
+    frames: list[np.ndarray] = []
+    played = []
+    hold = max(1, int(round(HOLD_S * rate)))
+    for episode in range(episodes):
+        obs, _ = env.reset(seed=first_seed if episode == 0 else None)
+        label = f"episode {episode + 1}/{episodes}"
+        frames.append(_label(env.render(), label))
+        outcome, total, steps = "time limit", 0.0, 0
+        while steps < limit:
+            obs, reward, terminated, truncated, step_info = env.step(agent.act(obs))
+            total += float(reward)
+            steps += 1
+            last = terminated or truncated or steps >= limit
+            if last or steps % every == 0:
+                frames.append(_label(env.render(), label))
+            if terminated or truncated:
+                outcome = step_info.get("outcome", "ended")
+                break
+        # Held frames are identical, so the GIF stores them once with a longer delay.
+        frames.extend([frames[-1]] * hold)
+        played.append({"outcome": outcome, "steps": steps, "return": total})
+    env.close()
+    try:
+        written = write_animation(frames, out_path, fps=rate)
+    except RuntimeError as error:  # .mp4 without imageio-ffmpeg
+        raise ValueError(f"out = {str(out_path)!r}: {error}") from None
+    return {"path": written, "frames": len(frames), "fps": rate, "episodes": played}

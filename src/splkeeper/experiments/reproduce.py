@@ -1,0 +1,504 @@
+"""`splkeeper reproduce`: both experiments of the paper (Section V) in one command, and a report
+that sets our figures beside the paper's.
+
+DIR/ (default reports/reproduce-<UTC time>) receives
+
+- ``runs/catch-sarsa``, ``runs/position-sarsa`` and, when the time budget allows,
+  ``runs/position-sarsa_decentralized``: ordinary run folders (`splkeeper evaluate` etc. work);
+- ``fig5_catch.png``, ``fig6_position.png``: the learning curves as the paper's Fig. 5 and 6;
+- ``catch.gif``, ``position.gif``: a few greedy episodes of the learned keepers;
+- ``report.md``: the report (figures embedded by relative path) and ``reproduce.json`` (its
+  numbers).
+
+The paper gives curves, not numbers; the figures we set against it are the project's
+acceptance criteria: for catching the per-step reward of the last 100 training episodes
+(>= 0.95, or >= 97 % of the model-based rule's on the same episodes), for positioning the share
+of the random -> geometric gap of mean reward that the learned keeper closes (>= 80 %).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+from typing import Any, Mapping, TextIO
+
+import numpy as np
+
+import splkeeper
+from splkeeper.experiments import runs
+from splkeeper.experiments.compare import compare_runs, format_table, gap_closed, ordered, policies_table
+from splkeeper.experiments.train import TrainSpec, train
+
+PAPER_EPISODES = 1000
+PAPER_SEEDS = 10
+# The whole command must end within a minute on 2 cores; what may be skipped (the decentralized
+# positioning run) is skipped when the measured times say it would not fit in this.
+BUDGET_S = 50.0
+# Acceptance criteria of the project (see the module docstring).
+CATCH_PER_STEP_TARGET = 0.95
+CATCH_RULE_SHARE_TARGET = 0.97
+POSITION_GAP_TARGET = 0.80
+# Renders: catching episodes are short (about 20 decisions at 30 Hz), positioning ones are 40 s at
+# 5 Hz, so those are cut and thinned to keep the GIF small.
+RENDER_EPISODES = {"catch": 6, "position": 2}
+CATCH_RENDER_EVERY = 2  # 15 frames per second of a 30 Hz task
+POSITION_RENDER_STEPS = 100
+POSITION_RENDER_EVERY = 3
+POSITION_RENDER_FPS = 5.0  # 3 x real time at 5 decisions per second
+# Baselines drawn in the figures (all of them are in the tables).
+# (always_block's line lies on always_stand's, both near 0.)
+FIGURE_BASELINES = {"catch": ("always_stand", "model_based", "bhuman"),
+                    "position": ("random", "geometric", "bhuman")}
+# Moving-average window of the figures: catching episodes are a few decisions long, so their
+# per-episode means are noisier than positioning's 200-decision ones.
+FIGURE_SMOOTH = {"catch": 25, "position": 10}
+
+PAPER_CATCH = (
+    "SARSA agent, epsilon-greedy exploration \"with a decay of 0.2\", 1000 episodes. \"A suitable way of "
+    "measuring the performance of the catching goalie is yet to be defined\"; Fig. 5 shows the mean reward "
+    "over each episode: \"In the first episodes this reward oscilates towards cero (two posible rewards at "
+    "each time step, 1 or -1), and as the algorithm iterates, this reward approximates to 1.\" No save figure "
+    "is given."
+)
+PAPER_POSITION = (
+    "Fig. 6 shows the mean reward over each episode (1000 episodes): \"Initial performance is low due to its "
+    "random decision making, which also introduces high variance. Later episodes improve performance "
+    "considerably, while also reducing performance variance [...] variance cannot be further reduced since "
+    "ranom initialization of the scene in each episode introduces a minimum variance\". No numbers are given."
+)
+
+
+def _utc(fmt: str = "%Y-%m-%dT%H:%M:%SZ") -> str:
+    return time.strftime(fmt, time.gmtime())
+
+
+def _cpu_name() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _stats(values: np.ndarray) -> dict[str, float]:
+    """Mean and spread of (seeds, episodes) per-episode mean rewards."""
+    per_seed = np.nanmean(values, axis=1)
+    return {
+        "mean": float(np.nanmean(values)),
+        "std_episodes": float(np.nanstd(values)),  # over all (seed, episode) of the window
+        "std_seeds": float(np.std(per_seed, ddof=1)) if per_seed.size > 1 else float("nan"),
+    }
+
+
+def learning_figures(run_dir: Path, window: int = 100) -> dict[str, Any]:
+    """First and last `window` episodes of a run: mean reward per episode and its spread."""
+    columns, completed = runs.read_episodes_csv(run_dir / runs.EPISODES_FILE)
+    count = int(completed.min())
+    window = max(1, min(window, count // 2 if count >= 2 else count))
+    rewards = columns["mean_reward"][:, :count]
+    return {"episodes": count, "window": window, "first": _stats(rewards[:, :window]),
+            "last": _stats(rewards[:, count - window:])}
+
+
+def _curves(run_dir: Path) -> np.ndarray:
+    columns, completed = runs.read_episodes_csv(run_dir / runs.EPISODES_FILE)
+    return columns["mean_reward"][:, : int(completed.min())]
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.1f} %" if value is not None and math.isfinite(value) else "-"
+
+
+def _num(value: float, digits: int = 3) -> str:
+    return f"{value:.{digits}f}" if value is not None and math.isfinite(value) else "-"
+
+
+def reproduce(
+    out: str | os.PathLike | None = None,
+    *,
+    seeds: int = PAPER_SEEDS,
+    episodes: int = PAPER_EPISODES,
+    threads: int = 0,
+    eval_episodes: int = 200,
+    decentralized: str = "auto",
+    render_episodes: int | None = None,
+    budget_s: float = BUDGET_S,
+    command: str | None = None,
+    stream: TextIO | None = None,
+) -> dict[str, Any]:
+    """Runs the paper's two experiments into `out` and writes the report; returns
+    {"report": path, "out": folder, "summary_text": a few lines, "figures": the numbers}."""
+    log = stream if stream is not None else sys.stderr
+    started = time.perf_counter()
+    if decentralized not in ("auto", "yes", "no"):
+        raise ValueError(f"decentralized = {decentralized!r} must be 'auto', 'yes' or 'no'")
+    for name, value in (("seeds", seeds), ("episodes", episodes), ("eval_episodes", eval_episodes)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"{name} = {value!r} must be a positive integer")
+    folder = Path(out) if out is not None else Path("reports") / f"reproduce-{_utc('%Y%m%d-%H%M%S')}"
+    runs_root = folder / "runs"
+    if runs_root.exists() and any(runs_root.iterdir()):
+        raise ValueError(f"--out {str(folder)!r} holds a previous reproduction (runs/); choose another --out")
+    folder.mkdir(parents=True, exist_ok=True)
+    timings: dict[str, float] = {}
+
+    def stage(label: str, function, *args, **kwargs):
+        t = time.perf_counter()
+        result = function(*args, **kwargs)
+        timings[label] = time.perf_counter() - t
+        return result
+
+    def train_one(task: str, agent: str) -> Path:
+        spec = TrainSpec(task=task, agent=agent, episodes=episodes, seeds=seeds, seed=0, threads=threads)
+        return stage(f"{task}/{agent}", train, spec, runs_root=runs_root, name=f"{task}-{agent}",
+                     eval_episodes=eval_episodes, plot=True, progress=True, stream=log)
+
+    catch_dir = train_one("catch", "sarsa")
+    position_dirs = {"sarsa": train_one("position", "sarsa")}
+    # The decentralized run costs about what the joint one did; the rest (comparison, figures,
+    # renders, report) about a third of it plus a few seconds.
+    elapsed = time.perf_counter() - started
+    predicted = timings["position/sarsa"] * 1.5 + 6.0
+    skipped_reason = None
+    if decentralized == "yes" or (decentralized == "auto" and elapsed + predicted <= budget_s):
+        position_dirs["sarsa_decentralized"] = train_one("position", "sarsa_decentralized")
+    elif decentralized == "no":
+        skipped_reason = "not asked for (--decentralized no)"
+    else:
+        skipped_reason = (f"the time budget: {elapsed:.0f} s spent, about {predicted:.0f} s more needed, "
+                          f"budget {budget_s:.0f} s")
+
+    catch_summary = runs.read_json(catch_dir / runs.SUMMARY_FILE)
+    position_summaries = {agent: runs.read_json(d / runs.SUMMARY_FILE) for agent, d in position_dirs.items()}
+    comparison = stage("position comparison", compare_runs, list(position_dirs.values()), episodes=eval_episodes) \
+        if len(position_dirs) > 1 else None
+
+    # Figures as the paper's Fig. 5 and Fig. 6.
+    from splkeeper.plots import plot_learning_curves
+
+    def baseline_lines(summary: Mapping, task: str) -> dict[str, float]:
+        training = summary["training"]
+        last = int(min(training["episodes_completed"]))
+        span = f"episodes {last - training['last_episodes'] + 1}-{last}"
+        lines = {}
+        for name in FIGURE_BASELINES[task]:
+            value = training.get("baselines", {}).get(name, {}).get("last_mean_reward")
+            if value is not None and math.isfinite(value):
+                lines[f"{name} on {span}"] = value
+        return lines
+
+    t = time.perf_counter()
+    fig_catch = plot_learning_curves(
+        {"sarsa (learned)": _curves(catch_dir)}, folder / "fig5_catch.png",
+        title="Catching: mean reward per episode (cf. the paper's Fig. 5)",
+        baselines=baseline_lines(catch_summary, "catch"), smooth=FIGURE_SMOOTH["catch"],
+    )
+    fig_position = plot_learning_curves(
+        {f"{agent} (learned)": _curves(d) for agent, d in position_dirs.items()}, folder / "fig6_position.png",
+        title="Positioning: mean reward per episode (cf. the paper's Fig. 6)",
+        baselines=baseline_lines(position_summaries["sarsa"], "position"), smooth=FIGURE_SMOOTH["position"],
+    )
+    timings["figures"] = time.perf_counter() - t
+
+    # Renders: the catcher, and the better positioning keeper (greedy evaluation mean reward).
+    from splkeeper.experiments.render_run import render_run
+
+    renders = {}
+    best_position = max(
+        position_dirs,
+        key=lambda a: position_summaries[a]["evaluation"]["policies"]["learned"]["mean_reward"] or -math.inf,
+    )
+    n_catch = RENDER_EPISODES["catch"] if render_episodes is None else render_episodes
+    n_position = RENDER_EPISODES["position"] if render_episodes is None else render_episodes
+    t = time.perf_counter()
+    if n_catch:
+        renders["catch"] = render_run(catch_dir, episodes=n_catch, out=folder / "catch.gif", every=CATCH_RENDER_EVERY)
+    if n_position:
+        renders["position"] = render_run(
+            position_dirs[best_position], episodes=n_position, out=folder / "position.gif",
+            max_steps=POSITION_RENDER_STEPS, every=POSITION_RENDER_EVERY, fps=POSITION_RENDER_FPS,
+        )
+    timings["renders"] = time.perf_counter() - t
+
+    figures = _figures(catch_dir, catch_summary, position_dirs, position_summaries, comparison)
+    figures["timings_s"] = timings
+    figures["decentralized_skipped"] = skipped_reason
+    total = time.perf_counter() - started
+    figures["total_s"] = total
+    text = _report(
+        folder=folder, command=command, seeds=seeds, episodes=episodes, eval_episodes=eval_episodes,
+        catch_dir=catch_dir, catch_summary=catch_summary, position_dirs=position_dirs,
+        position_summaries=position_summaries, comparison=comparison, figures=figures,
+        fig_catch=fig_catch, fig_position=fig_position, renders=renders, best_position=best_position,
+        skipped_reason=skipped_reason, timings=timings, total=total,
+    )
+    report = runs.atomic_write_text(folder / "report.md", text)
+    runs.write_json(folder / "reproduce.json", figures)
+    return {"report": report, "out": folder, "figures": figures, "summary_text": _summary_text(figures)}
+
+
+def _figures(catch_dir, catch_summary, position_dirs, position_summaries, comparison) -> dict[str, Any]:
+    """The numbers the report states (also written to reproduce.json)."""
+    training = catch_summary["training"]
+    rule = training["baselines"]["model_based"]
+    learned_step = training["last_reward_per_step"]
+    share = learned_step / rule["last_reward_per_step"] if rule["last_reward_per_step"] else float("nan")
+    catch = {
+        "last_mean_reward": training["last_mean_reward"],
+        "first_mean_reward": training["first_mean_reward"],
+        "last_reward_per_step": learned_step,
+        "model_based_last_reward_per_step": rule["last_reward_per_step"],
+        "model_based_last_mean_reward": rule["last_mean_reward"],
+        "share_of_model_based": share,
+        "accepted": bool(learned_step >= CATCH_PER_STEP_TARGET or share >= CATCH_RULE_SHARE_TARGET),
+        "save_rates": {name: catch_summary["evaluation"]["policies"][name]["save_rate"]
+                       for name in ordered("catch", catch_summary["evaluation"]["policies"])},
+        "learning": learning_figures(catch_dir),
+    }
+    position: dict[str, Any] = {}
+    for agent, summary in position_summaries.items():
+        tr = summary["training"]
+        base = tr["baselines"]
+        evaluation = summary["evaluation"]["policies"]
+        position[agent] = {
+            "last_mean_reward": tr["last_mean_reward"],
+            "first_mean_reward": tr["first_mean_reward"],
+            "random_last_mean_reward": base["random"]["last_mean_reward"],
+            "geometric_last_mean_reward": base["geometric"]["last_mean_reward"],
+            "gap_closed": gap_closed(tr["last_mean_reward"], base["random"]["last_mean_reward"],
+                                     base["geometric"]["last_mean_reward"]),
+            "evaluation_gap_closed": gap_closed(evaluation["learned"]["mean_reward"],
+                                                evaluation["random"]["mean_reward"],
+                                                evaluation["geometric"]["mean_reward"]),
+            "learning": learning_figures(position_dirs[agent]),
+        }
+        position[agent]["accepted"] = bool(position[agent]["gap_closed"] >= POSITION_GAP_TARGET)
+    return {"catch": catch, "position": position,
+            "comparison": None if comparison is None else
+            {label: p["metrics"] for label, p in comparison["policies"].items()}}
+
+
+def _summary_text(figures: Mapping) -> str:
+    c = figures["catch"]
+    lines = [
+        f"catch    sarsa: last-100 reward per step {c['last_reward_per_step']:.3f}, model-based rule "
+        f"{c['model_based_last_reward_per_step']:.3f} ({_pct(c['share_of_model_based'])}) -> "
+        f"{'PASS' if c['accepted'] else 'FAIL'}; save rate learned {_pct(c['save_rates']['learned'])}, "
+        + ", ".join(f"{k} {_pct(v)}" for k, v in c["save_rates"].items() if k != "learned"),
+    ]
+    for agent, p in figures["position"].items():
+        lines.append(
+            f"position {agent}: last-100 mean reward {p['last_mean_reward']:.3f} (random {p['random_last_mean_reward']:.3f}, "
+            f"geometric {p['geometric_last_mean_reward']:.3f}): {_pct(p['gap_closed'])} of the gap closed -> "
+            f"{'PASS' if p['accepted'] else 'FAIL'}"
+        )
+    if figures.get("decentralized_skipped"):
+        lines.append(f"position sarsa_decentralized: skipped ({figures['decentralized_skipped']})")
+    lines.append(f"total {figures['total_s']:.1f} s")
+    return "\n".join(lines)
+
+
+def _rel(path: Path, folder: Path) -> str:
+    return os.path.relpath(path, folder).replace(os.sep, "/")
+
+
+def _training_table(summary: Mapping, learned_label: str) -> str:
+    """Learned vs every baseline on the same last-100 training episodes."""
+    tr = summary["training"]
+    rows = [[learned_label, _num(tr["last_mean_reward"]), _num(tr["last_reward_per_step"])]]
+    baselines = tr.get("baselines", {})
+    for name in ordered(summary["task"], baselines):
+        rows.append([name, _num(baselines[name]["last_mean_reward"]), _num(baselines[name]["last_reward_per_step"])])
+    return format_table(["keeper", "mean reward per episode", "reward per step"], rows, markdown=True)
+
+
+def _report(*, folder, command, seeds, episodes, eval_episodes, catch_dir, catch_summary, position_dirs,
+            position_summaries, comparison, figures, fig_catch, fig_position, renders, best_position,
+            skipped_reason, timings, total) -> str:
+    c = figures["catch"]
+    window = c["learning"]["window"]
+    paper_budget = episodes >= PAPER_EPISODES and seeds >= PAPER_SEEDS
+    out: list[str] = []
+    w = out.append
+    w("# splkeeper reproduces the goalkeeper paper (Section V)")
+    w("")
+    w(f"Generated {_utc()} by `{command or 'splkeeper reproduce'}` (splkeeper {splkeeper.__version__}, Python "
+      f"{platform.python_version()}) in **{total:.1f} s** on {os.cpu_count()} cores ({_cpu_name()}).")
+    w("")
+    if paper_budget:
+        w(f"Budget as in the paper: {episodes} training episodes per run, {seeds} independent runs (seeds) per "
+          "experiment; the curves show the mean over seeds with a 95 % confidence band.")
+    else:
+        w(f"**Reduced budget: {episodes} episodes x {seeds} seeds** (a reproduction: {PAPER_EPISODES} episodes, "
+          f"as the paper, x {PAPER_SEEDS} seeds). The figures below are a smoke run, not a reproduction.")
+    w("")
+    w("## Summary")
+    w("")
+    w("| experiment | the paper | ours | acceptance |")
+    w("|---|---|---|---|")
+    w(f"| Catching (Fig. 5) | mean reward per episode rises from about 0 towards 1; no save metric | "
+      f"mean reward per episode {_num(c['learning']['first']['mean'])} (first {window}) -> "
+      f"{_num(c['last_mean_reward'])} (last {window}); per-step reward {_num(c['last_reward_per_step'])} = "
+      f"{_pct(c['share_of_model_based'])} of the model-based rule's {_num(c['model_based_last_reward_per_step'])}; "
+      f"save rate {_pct(c['save_rates']['learned'])} | **{'PASS' if c['accepted'] else 'FAIL'}** (per step >= "
+      f"{CATCH_PER_STEP_TARGET} or >= {100 * CATCH_RULE_SHARE_TARGET:.0f} % of the rule) |")
+    for agent, p in figures["position"].items():
+        lf = p["learning"]
+        w(f"| Positioning (Fig. 6), {agent} | mean reward rises, its variance shrinks; no numbers | "
+          f"mean reward {_num(lf['first']['mean'])} -> {_num(p['last_mean_reward'])}, spread over episodes "
+          f"{_num(lf['first']['std_episodes'])} -> {_num(lf['last']['std_episodes'])}; "
+          f"{_pct(p['gap_closed'])} of the random -> geometric gap closed | "
+          f"**{'PASS' if p['accepted'] else 'FAIL'}** (>= {100 * POSITION_GAP_TARGET:.0f} %) |")
+    if skipped_reason:
+        w(f"| Positioning, sarsa_decentralized | | skipped: {skipped_reason} | |")
+    w("")
+    w(f"\"Last {window}\" figures are over the last {window} training episodes of every seed; each hand-coded "
+      "keeper is played on exactly those episodes (same shots, same starting scenes), so the learned and "
+      "the hand-coded figures are comparable. The evaluation tables use fresh scenarios, never trained on, and "
+      "greedy learned policies.")
+    w("")
+
+    # Catching ---------------------------------------------------------------------------------
+    w("## 1. Catching goalie (Section V.A, Fig. 5)")
+    w("")
+    w(f"**The paper.** {PAPER_CATCH}")
+    w("")
+    st = runs.read_json(catch_dir / runs.RUN_FILE)["settings"]
+    w(f"**Ours.** `{_rel(catch_dir, folder)}`: SARSA(lambda), {st['num_tilings']} tilings of tile coding, "
+      f"epsilon-greedy (start {st['epsilon_start']:g}, decay {st['epsilon_decay']:g} per episode), "
+      f"{episodes} episodes x {seeds} seeds. The reward is the paper's: +1 per decision that "
+      "agrees with the catching possibility, -1 otherwise.")
+    w("")
+    w(f"![Catching: mean reward per episode]({_rel(fig_catch, folder)})")
+    w("")
+    w(f"The curve rises from {_num(c['learning']['first']['mean'])} (first {window} episodes) to "
+      f"{_num(c['last_mean_reward'])} (last {window}). It does not reach 1 because the reward is judged on the "
+      "true ball while the keeper sees a filtered, noisy estimate, and because short episodes weigh as much as "
+      "long ones in a per-episode mean: the model-based rule, which knows the rolling model and sees the same "
+      f"estimate, gets {_num(c['model_based_last_mean_reward'])} per episode on the same episodes. The per-step "
+      "reward (total reward / total decisions) is the acceptance figure:")
+    w("")
+    w(_training_table(catch_summary, "sarsa (learned)"))
+    w("")
+    w(f"Per-step reward of the learned catcher: **{_num(c['last_reward_per_step'])}**, "
+      f"**{_pct(c['share_of_model_based'])}** of the model-based rule's {_num(c['model_based_last_reward_per_step'])} "
+      f"-> **{'PASS' if c['accepted'] else 'FAIL'}** (>= {CATCH_PER_STEP_TARGET} or >= "
+      f"{100 * CATCH_RULE_SHARE_TARGET:.0f} % of the rule).")
+    w("")
+    ev = catch_summary["evaluation"]
+    learned = ev["policies"]["learned"]
+    w(f"Evaluation on fresh scenarios: {ev['episodes']} shots x {ev['seeds']} seeds per keeper, the same shots for "
+      f"every row ({int(learned['shots_on_target'])} of {int(learned['shots'])} on target). The paper defines no "
+      "save metric; `save_rate` is the share of shots on target that were not conceded, `decision_accuracy` the "
+      "share of decisions agreeing with the catching possibility, `unnecessary_blocks` blocks that standing "
+      "would not have needed, `late_blocks` blocks after which the goal still fell.")
+    w("")
+    w(policies_table("catch", ev["policies"], markdown=True, label="keeper"))
+    w("")
+    saves = ", ".join(f"{name} {_pct(v)}" for name, v in c["save_rates"].items() if name != "learned")
+    w(f"Save rate of the learned catcher: **{_pct(c['save_rates']['learned'])}**; hand-coded keepers: {saves}.")
+    block = c["save_rates"].get("always_block")
+    if block is not None and abs(c["save_rates"]["learned"] - block) <= 0.01:
+        w("It equals the always-block keeper's: the catching keeper does not walk, so a block saves every shot on "
+          "target within its reach and no decision saves the others; the save rate measures reach here. The "
+          "decisions show in `decision_accuracy` and in the unnecessary and late blocks.")
+    w("")
+    if "catch" in renders:
+        r = renders["catch"]
+        outcomes = ", ".join(e["outcome"] for e in r["episodes"])
+        w(f"![Catching episodes]({_rel(r['path'], folder)})")
+        w("")
+        w(f"*{len(r['episodes'])} greedy episodes of seed 0's catcher ({outcomes}); the keeper turns orange when it "
+          "blocks.*")
+        w("")
+
+    # Positioning ------------------------------------------------------------------------------
+    w("## 2. Positioning goalie (Section V.B, Fig. 6)")
+    w("")
+    w(f"**The paper.** {PAPER_POSITION}")
+    w("")
+    agents_text = " and ".join(f"`{_rel(d, folder)}`" for d in position_dirs.values())
+    w(f"**Ours.** {agents_text}: SARSA(lambda) over the paper's five angles and distances and 125 walk "
+      "commands (5 levels per axis; `sarsa`: one learner over the joint commands, `sarsa_decentralized`: one "
+      f"learner per axis), {episodes} episodes x {seeds} seeds, the reward of equations (1)-(5).")
+    w("")
+    w(f"![Positioning: mean reward per episode]({_rel(fig_position, folder)})")
+    w("")
+    rows = []
+    for agent, p in figures["position"].items():
+        lf = p["learning"]
+        rows.append([agent, _num(lf["first"]["mean"]), _num(p["last_mean_reward"]), _num(lf["first"]["std_episodes"]),
+                     _num(lf["last"]["std_episodes"]), _num(lf["first"]["std_seeds"]), _num(lf["last"]["std_seeds"]),
+                     _pct(p["gap_closed"])])
+    w(format_table(
+        ["agent", f"mean reward, first {window}", f"last {window}", "spread over episodes, first", "last",
+         "spread over seeds, first", "last", "random -> geometric gap closed"], rows, markdown=True))
+    w("")
+    w("Spread over episodes: standard deviation of the per-episode mean reward over all seeds' episodes of the "
+      "window (the variance of Fig. 6); over seeds: standard deviation of the seeds' window means. Like the "
+      "paper, the spread falls as the keeper learns but stays above zero: scenes start at random.")
+    w("")
+    w(f"The hand-coded keepers on the same last {window} training episodes:")
+    w("")
+    w(_training_table(position_summaries["sarsa"], "sarsa (learned)"))
+    w("")
+    for agent, p in figures["position"].items():
+        w(f"- **{agent}** closes **{_pct(p['gap_closed'])}** of the gap from the random keeper "
+          f"({_num(p['random_last_mean_reward'])}) to the geometric one ({_num(p['geometric_last_mean_reward'])}) "
+          f"-> **{'PASS' if p['accepted'] else 'FAIL'}** (>= {100 * POSITION_GAP_TARGET:.0f} %); on fresh "
+          f"scenarios (greedy): {_pct(p['evaluation_gap_closed'])}.")
+    w("")
+    if comparison is not None:
+        w(f"Evaluation on fresh scenarios, every keeper on the same {comparison['episodes']} episodes x "
+          f"{comparison['seeds']} seeds (`splkeeper compare`):")
+        w("")
+        w(policies_table("position", {k: v["metrics"] for k, v in comparison["policies"].items()},
+                         markdown=True, label="keeper"))
+    else:
+        ev = position_summaries["sarsa"]["evaluation"]
+        w(f"Evaluation on fresh scenarios, {ev['episodes']} episodes x {ev['seeds']} seeds per keeper:")
+        w("")
+        w(policies_table("position", ev["policies"], markdown=True, label="keeper"))
+    w("")
+    w("`angle_error_deg` and `distance_error_mm` are equation (1)'s angle and the distance error at the end of "
+      "the episode; `time_to_position_s` the median time until both were within 10 deg and 100 mm; "
+      "`balls_cleared` episodes in which the keeper pushed the ball at least 200 mm farther from the goal.")
+    w("")
+    if "position" in renders:
+        r = renders["position"]
+        w(f"![Positioning episodes]({_rel(r['path'], folder)})")
+        w("")
+        period = float(runs.read_config(position_dirs[best_position])["position"]["decision_period_s"])
+        w(f"*{len(r['episodes'])} greedy episodes of seed 0's {best_position} keeper, the first "
+          f"{POSITION_RENDER_STEPS} decisions ({POSITION_RENDER_STEPS * period:.0f} s) of each at "
+          f"{POSITION_RENDER_EVERY * POSITION_RENDER_FPS * period:.0f} x real time.*")
+        w("")
+
+    # Differences and runs ---------------------------------------------------------------------
+    w("## Where this differs from the paper")
+    w("")
+    w("- The scene is splkeeper's simulator (constant-deceleration ball, NAO footprint per motion state, B-Human's "
+      "percept noise and a Kalman ball model), not SimRobot; the tasks' distributions follow Section V.")
+    w("- The learner's settings (tilings, step size, discount) are the project's tuned ones "
+      "(`splkeeper.agents.TASK_DEFAULTS`); the paper does not give its own.")
+    w("- The paper reports curves only; the acceptance figures and the hand-coded keepers are the project's, "
+      "so that \"learned\" can be read against something.")
+    if skipped_reason:
+        w(f"- `sarsa_decentralized` was not run: {skipped_reason}. `splkeeper reproduce --decentralized yes` "
+          "runs it.")
+    w("")
+    w("## Runs and timings")
+    w("")
+    rows = [[f"`{_rel(d, folder)}`", f"`splkeeper evaluate {d}`"] for d in [catch_dir, *position_dirs.values()]]
+    w(format_table(["run folder", "re-evaluate"], rows, markdown=True, numeric=False))
+    w("")
+    rows = [[label, f"{seconds:.1f}"] for label, seconds in timings.items()] + [["total", f"{total:.1f}"]]
+    w(format_table(["stage (training includes its evaluation and plot)", "seconds"], rows, markdown=True))
+    w("")
+    return "\n".join(out)

@@ -18,11 +18,12 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Mapping
 
 import numpy as np
+
+from splkeeper._files import atomic_path
 
 __all__ = ["confidence_band", "moving_average", "plot_learning_curves", "student_t_quantile"]
 
@@ -276,16 +277,6 @@ def plot_learning_curves(curves: Mapping[str, np.ndarray], path: str | os.PathLi
                        title="; ".join(notes) or None, title_fontsize="x-small")
     legend.get_title().set_color("0.35")
 
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".png", dir=out.parent)
-    os.close(fd)
-    try:
+    with atomic_path(out, suffix=".png") as tmp:
         fig.savefig(tmp, format="png")
-        os.replace(tmp, out)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
     return out

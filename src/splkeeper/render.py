@@ -27,13 +27,14 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from functools import lru_cache
 from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
+
+from splkeeper._files import atomic_path
 
 __all__ = [
     "BALL_COLOUR",
@@ -637,19 +638,9 @@ def write_animation(frames: Sequence[np.ndarray], path: str | os.PathLike[str],
     suffix = out.suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise ValueError(f"path must end in .gif or .mp4, got {str(path)!r}")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=suffix, dir=out.parent)
-    os.close(fd)
-    try:
+    with atomic_path(out, suffix=suffix) as tmp:
         if suffix == ".gif":
-            _write_gif(checked, tmp, fps_value)
+            _write_gif(checked, str(tmp), fps_value)
         else:
-            _write_mp4(checked, tmp, fps_value)
-        os.replace(tmp, out)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+            _write_mp4(checked, str(tmp), fps_value)
     return out

@@ -26,12 +26,13 @@ from __future__ import annotations
 import json
 import os
 import struct
-import tempfile
 import zlib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from splkeeper._files import atomic_write_bytes
 
 MAGIC = b"SPLKAGNT"
 FORMAT_VERSION = 1
@@ -46,18 +47,7 @@ def write_agent_file(path: str | os.PathLike, header: dict[str, Any], weights: n
     header_bytes = json.dumps(header, sort_keys=True).encode("utf-8")
     body = _PREFIX.pack(MAGIC, FORMAT_VERSION, len(header_bytes)) + header_bytes + weights.tobytes()
     data = body + struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return atomic_write_bytes(path, data)
 
 
 def read_agent_file(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray]:

@@ -26,6 +26,15 @@ def resolve_env_config(
     return merged, config_lib.to_core(merged, task)
 
 
+def reseed_core(env, seed: int | None, seed_core) -> None:
+    """After `super().reset(seed=seed)`: seeds the core with the user's seed, or the first time
+    with one drawn from Gymnasium's np_random; later unseeded resets continue the core's streams."""
+    value = core_seed(seed, env.np_random, env._seeded)
+    if value is not None:
+        seed_core(value)
+        env._seeded = True
+
+
 def check_render_mode(render_mode: str | None) -> None:
     if render_mode is not None and render_mode not in RENDER_MODES:
         raise ValueError(f"render_mode = {render_mode!r} must be None or one of {RENDER_MODES}")

@@ -19,6 +19,11 @@ ACTION_STAND, ACTION_BLOCK = 0, 1
 OUTCOMES = _core.OUTCOMES
 
 
+def _catch_config(preset, config, config_file, reward, observation, catching_threshold_mm) -> tuple[dict, dict]:
+    overrides = {"reward": reward, "observation_source": observation, "catching_threshold_mm": catching_threshold_mm}
+    return _base.resolve_env_config("catch", preset, config, config_file, overrides)
+
+
 class CatchEnv(gym.Env):
     """The catching goalkeeper of the paper (Sections IV.A and V.A).
 
@@ -43,8 +48,11 @@ class CatchEnv(gym.Env):
     | 2   | abs(y0): ball abs(y) now                 | 0   | 1500 | mm   |
     | 3   | abs(y-1): ball abs(y) one frame before   | 0   | 1500 | mm   |
 
-    By default the values come from the keeper's ball model (`observation="estimate"`);
-    `"percept"` gives raw percepts, `"true"` the noise-free ball.
+    By default the values come from the keeper's ball model (`observation="estimate"`): x0, y0
+    are its current estimate and x-1, y-1 that estimate rolled back one frame (the ball model's
+    smoothed previous position; `config={"catch.previous_position": "filtered"}` uses the
+    previous frame's filtered estimate instead, whose noise relative to the current one is as
+    large as a frame's ball motion). `"percept"` gives raw percepts, `"true"` the noise-free ball.
 
     ## Rewards
     `reward="paper"` (default): each step +1 when the action agrees with the *catching possibility*
@@ -99,13 +107,7 @@ class CatchEnv(gym.Env):
     ):
         _base.check_render_mode(render_mode)
         self.render_mode = render_mode
-        self.config, core_config = _base.resolve_env_config(
-            "catch",
-            preset,
-            config,
-            config_file,
-            {"reward": reward, "observation_source": observation, "catching_threshold_mm": catching_threshold_mm},
-        )
+        self.config, core_config = _catch_config(preset, config, config_file, reward, observation, catching_threshold_mm)
         self._core = _core.CatchCore(core_config)
         self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
         self.action_space = spaces.Discrete(2)
@@ -118,10 +120,7 @@ class CatchEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         _base.check_seed(seed)
         super().reset(seed=seed)
-        core_seed = _base.core_seed(seed, self.np_random, self._seeded)
-        if core_seed is not None:
-            self._core.seed(core_seed, 0)
-            self._seeded = True
+        _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
         self._core.reset(self._obs)
         self._last_reward, self._last_outcome = 0.0, "none"
         return self._obs.copy(), {"catching_possibility": self._core.catching_possibility_now()}
@@ -179,13 +178,7 @@ class CatchVectorEnv(VectorEnv):
     ):
         _base.check_render_mode(render_mode)
         self.render_mode = render_mode
-        self.config, core_config = _base.resolve_env_config(
-            "catch",
-            preset,
-            config,
-            config_file,
-            {"reward": reward, "observation_source": observation, "catching_threshold_mm": catching_threshold_mm},
-        )
+        self.config, core_config = _catch_config(preset, config, config_file, reward, observation, catching_threshold_mm)
         self._core = _core.CatchBatch(int(num_envs), int(max_episode_steps or 0), core_config)
         self.num_envs = int(num_envs)
         self.single_observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
@@ -198,10 +191,7 @@ class CatchVectorEnv(VectorEnv):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         _base.check_seed(seed)
         super().reset(seed=seed)
-        core_seed = _base.core_seed(seed, self.np_random, self._seeded)
-        if core_seed is not None:
-            self._core.seed(core_seed)
-            self._seeded = True
+        _base.reseed_core(self, seed, self._core.seed)
         self._core.reset(self._buffers.obs)
         return self._buffers.obs.copy(), {}
 

@@ -115,13 +115,8 @@ class PositionEnv(gym.Env):
         _check_action_type(action_type)
         self.render_mode = render_mode
         self.action_type = action_type
-        self.config, core_config = _base.resolve_env_config(
-            "position",
-            preset,
-            config,
-            config_file,
-            {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels},
-        )
+        overrides = {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels}
+        self.config, core_config = _base.resolve_env_config("position", preset, config, config_file, overrides)
         self._core = _core.PositionCore(core_config, action_type == "discrete")
         self.velocity_levels = self._core.velocity_levels
         self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
@@ -134,10 +129,7 @@ class PositionEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         _base.check_seed(seed)
         super().reset(seed=seed)
-        core_seed = _base.core_seed(seed, self.np_random, self._seeded)
-        if core_seed is not None:
-            self._core.seed(core_seed, 0)
-            self._seeded = True
+        _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
         self._core.reset(self._obs)
         self._last_reward = 0.0
         return self._obs.copy(), {}
@@ -200,13 +192,8 @@ class PositionVectorEnv(VectorEnv):
         _check_action_type(action_type)
         self.render_mode = render_mode
         self.action_type = action_type
-        self.config, core_config = _base.resolve_env_config(
-            "position",
-            preset,
-            config,
-            config_file,
-            {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels},
-        )
+        overrides = {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels}
+        self.config, core_config = _base.resolve_env_config("position", preset, config, config_file, overrides)
         joint = action_type == "discrete"
         self._core = _core.PositionBatch(int(num_envs), int(max_episode_steps or 0), core_config, joint)
         self.num_envs = int(num_envs)
@@ -223,10 +210,7 @@ class PositionVectorEnv(VectorEnv):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         _base.check_seed(seed)
         super().reset(seed=seed)
-        core_seed = _base.core_seed(seed, self.np_random, self._seeded)
-        if core_seed is not None:
-            self._core.seed(core_seed)
-            self._seeded = True
+        _base.reseed_core(self, seed, self._core.seed)
         self._core.reset(self._buffers.obs)
         return self._buffers.obs.copy(), {}
 

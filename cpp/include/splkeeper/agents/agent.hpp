@@ -37,4 +37,27 @@ inline void write_levels(const int* levels, int axes, int num_levels, bool joint
   action[0] = index;
 }
 
+// The plumbing of a hand-coded keeper that decides from the current state alone: start and step
+// decide with Derived::act, end learns nothing, seed does nothing (random keepers hide it with
+// their own). Derived is the keeper (CRTP), Task the task it plays.
+template <class Derived, class Task>
+class HandCodedKeeper {
+ public:
+  static constexpr bool kLearns = false;
+
+  // Nothing random to seed.
+  void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
+  // Decides the first action.
+  void start(const Task& task, const float* obs, std::int32_t* action) { self().act(task, obs, action); }
+  // Decides the next action; the reward teaches a hand-coded keeper nothing.
+  void step(const Task& task, double /*reward*/, const float* obs, std::int32_t* action) {
+    self().act(task, obs, action);
+  }
+  // Nothing to learn.
+  void end(const Task& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
+
+ private:
+  Derived& self() { return static_cast<Derived&>(*this); }
+};
+
 }  // namespace splkeeper::agents

@@ -35,20 +35,8 @@ sim::BallState estimated_ball_in_robot_frame(const Task& task) {
 }
 
 // Never blocks: what the keeper's standing feet stop on their own.
-class AlwaysStand {
+class AlwaysStand : public HandCodedKeeper<AlwaysStand, tasks::CatchTask> {
  public:
-  static constexpr bool kLearns = false;
-
-  // Nothing random to seed.
-  void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
-  // Stands.
-  void start(const tasks::CatchTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
-  // Stands.
-  void step(const tasks::CatchTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
-    act(task, obs, action);
-  }
-  // Nothing to learn.
-  void end(const tasks::CatchTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
   // Writes the stand action.
   void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const {
     action[0] = tasks::kActionStand;
@@ -56,20 +44,8 @@ class AlwaysStand {
 };
 
 // Blocks at once: the episode ends at the first decision with the legs spreading.
-class AlwaysBlock {
+class AlwaysBlock : public HandCodedKeeper<AlwaysBlock, tasks::CatchTask> {
  public:
-  static constexpr bool kLearns = false;
-
-  // Nothing random to seed.
-  void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
-  // Blocks.
-  void start(const tasks::CatchTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
-  // Blocks (only reached if the task kept running after a block).
-  void step(const tasks::CatchTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
-    act(task, obs, action);
-  }
-  // Nothing to learn.
-  void end(const tasks::CatchTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
   // Writes the block action.
   void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const {
     action[0] = tasks::kActionBlock;
@@ -87,10 +63,8 @@ void visit_params(RandomCatchConfig& p, V&& v) {
 }
 
 // Blocks with a fixed probability at every decision, from its own RNG (a seed replays it).
-class RandomCatch {
+class RandomCatch : public HandCodedKeeper<RandomCatch, tasks::CatchTask> {
  public:
-  static constexpr bool kLearns = false;
-
   // Refuses an out-of-range probability.
   explicit RandomCatch(const RandomCatchConfig& config = {}) : config_(config) {
     sim::check_params("random_catch", config_);
@@ -100,14 +74,6 @@ class RandomCatch {
 
   // Re-seeds the agent's RNG from a seed and a stream index.
   void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream); }
-  // First random decision.
-  void start(const tasks::CatchTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
-  // Next random decision.
-  void step(const tasks::CatchTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
-    act(task, obs, action);
-  }
-  // Nothing to learn.
-  void end(const tasks::CatchTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
   // A random decision; draws from the RNG, so evaluation with act() is random too.
   void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const {
     action[0] = rng_.uniform() < config_.block_probability ? tasks::kActionBlock : tasks::kActionStand;
@@ -123,20 +89,8 @@ class RandomCatch {
 // the estimated ball rolls towards the keeper and crosses its y-axis, before stopping, within
 // the task's catching_threshold_mm. With exact perception this agrees with the paper's reward
 // at every decision but those where the estimate has not yet seen the ball move.
-class ModelBasedCatch {
+class ModelBasedCatch : public HandCodedKeeper<ModelBasedCatch, tasks::CatchTask> {
  public:
-  static constexpr bool kLearns = false;
-
-  // Nothing random to seed.
-  void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
-  // First decision (the ball model has one percept and no velocity yet, so this stands).
-  void start(const tasks::CatchTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
-  // Next decision.
-  void step(const tasks::CatchTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
-    act(task, obs, action);
-  }
-  // Nothing to learn.
-  void end(const tasks::CatchTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
   // Blocks when the catching possibility of the estimate holds.
   void act(const tasks::CatchTask& task, const float* /*obs*/, std::int32_t* action) const {
     action[0] = catching_possible(task) ? tasks::kActionBlock : tasks::kActionStand;
@@ -195,10 +149,8 @@ struct BHumanCatchDecision {
 // block's half-width, and otherwise stand, because this keeper can neither jump nor side-step.
 // B-Human's "ball seen in the last 100 ms" condition always holds here: the simulated camera
 // sees the ball every frame.
-class BHumanCatch {
+class BHumanCatch : public HandCodedKeeper<BHumanCatch, tasks::CatchTask> {
  public:
-  static constexpr bool kLearns = false;
-
   // Refuses out-of-range thresholds.
   explicit BHumanCatch(const BHumanCatchConfig& config = {}) : config_(config) {
     sim::check_params("bhuman_catch", config_);
@@ -209,16 +161,6 @@ class BHumanCatch {
 
   const BHumanCatchConfig& config() const { return config_; }
 
-  // Nothing random to seed.
-  void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
-  // First decision.
-  void start(const tasks::CatchTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
-  // Next decision.
-  void step(const tasks::CatchTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
-    act(task, obs, action);
-  }
-  // Nothing to learn.
-  void end(const tasks::CatchTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
   // Blocks when the trigger fires and the crossing lies in the block's reach beyond the feet.
   void act(const tasks::CatchTask& task, const float* /*obs*/, std::int32_t* action) const {
     action[0] = decide(task).block ? tasks::kActionBlock : tasks::kActionStand;

@@ -85,20 +85,10 @@ inline sim::WalkVelocity walk_command_towards(const sim::RobotFrame& keeper, sim
 
 // A uniformly random command level per axis at every decision, from its own RNG; for a joint
 // action this is the uniform distribution over the joint actions.
-class RandomPosition {
+class RandomPosition : public HandCodedKeeper<RandomPosition, tasks::PositionTask> {
  public:
-  static constexpr bool kLearns = false;
-
   // Re-seeds the agent's RNG from a seed and a stream index.
   void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream); }
-  // First random decision.
-  void start(const tasks::PositionTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
-  // Next random decision.
-  void step(const tasks::PositionTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
-    act(task, obs, action);
-  }
-  // Nothing to learn.
-  void end(const tasks::PositionTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
   // A random decision; draws from the RNG, so evaluation with act() is random too.
   void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
     int levels[tasks::kPositionAxes];
@@ -125,10 +115,8 @@ void visit_params(GeometricPositionConfig& p, V&& v) {
 // Walks to the paper's target point P, on the line from the goal centre to the estimated ball
 // at goalieRef = min(goalRadius, dist_GTB / 2) from the goal centre (equation (2)), and turns to
 // face the estimated ball.
-class GeometricPosition {
+class GeometricPosition : public HandCodedKeeper<GeometricPosition, tasks::PositionTask> {
  public:
-  static constexpr bool kLearns = false;
-
   // Refuses out-of-range gains.
   explicit GeometricPosition(const GeometricPositionConfig& config = {}) : config_(config) {
     sim::check_params("geometric_position", config_);
@@ -136,16 +124,6 @@ class GeometricPosition {
 
   const GeometricPositionConfig& config() const { return config_; }
 
-  // Nothing random to seed.
-  void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
-  // First decision.
-  void start(const tasks::PositionTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
-  // Next decision.
-  void step(const tasks::PositionTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
-    act(task, obs, action);
-  }
-  // Nothing to learn.
-  void end(const tasks::PositionTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
   // The levels nearest to the continuous command.
   void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
     int levels[tasks::kPositionAxes];
@@ -198,10 +176,8 @@ void visit_params(BHumanPositionConfig& p, V&& v) {
 // theta, moved along the bisector (or, where the bisector runs along the goal line, in x only)
 // to stay 200-450 mm in front of the goal line; the keeper faces the ball. The walk uses
 // the same nearest-level controller as GeometricPosition.
-class BHumanPosition {
+class BHumanPosition : public HandCodedKeeper<BHumanPosition, tasks::PositionTask> {
  public:
-  static constexpr bool kLearns = false;
-
   // Refuses out-of-range or contradicting parameters.
   explicit BHumanPosition(const BHumanPositionConfig& config = {}) : config_(config) {
     sim::check_params("bhuman_position", config_);
@@ -212,16 +188,6 @@ class BHumanPosition {
 
   const BHumanPositionConfig& config() const { return config_; }
 
-  // Nothing random to seed.
-  void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
-  // First decision.
-  void start(const tasks::PositionTask& task, const float* obs, std::int32_t* action) { act(task, obs, action); }
-  // Next decision.
-  void step(const tasks::PositionTask& task, double /*reward*/, const float* obs, std::int32_t* action) {
-    act(task, obs, action);
-  }
-  // Nothing to learn.
-  void end(const tasks::PositionTask& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
   // The levels nearest to the continuous command.
   void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
     int levels[tasks::kPositionAxes];

@@ -54,15 +54,28 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"error: {message} (see '{self.prog} --help')\n")
 
 
-class _Formatter(argparse.RawDescriptionHelpFormatter):
-    """Keeps the description's line breaks; appends a default where there is a meaningful one."""
+class _Formatter(argparse.HelpFormatter):
+    """Wraps prose paragraphs, keeps indented lines (examples) as they are, and appends the
+    default where there is a meaningful one."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        import textwrap
+
+        paragraphs = []
+        for paragraph in text.split("\n\n"):
+            lines = paragraph.splitlines()
+            if any(line.startswith(" ") for line in lines) or paragraph.rstrip().endswith(":"):
+                paragraphs.append("\n".join(indent + line for line in lines))
+            else:
+                paragraphs.append(textwrap.fill(" ".join(lines), width, initial_indent=indent, subsequent_indent=indent))
+        return "\n\n".join(paragraphs)
 
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
         default = action.default
         if (
             "%(default)" not in text
-            and default not in (None, False, [], argparse.SUPPRESS)
+            and default is not None and default is not False and default != [] and default is not argparse.SUPPRESS
             and action.option_strings
             and not isinstance(action, (argparse._StoreTrueAction, argparse._HelpAction, argparse._VersionAction))
         ):
@@ -164,16 +177,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("task", choices=TASKS, help="the paper's task: catch (stand or block) or position (walk commands)")
     g = p.add_argument_group("config and budget")
-    g.add_argument("--preset", default="paper", help="shipped preset the config starts from (see `splkeeper presets`)")
+    g.add_argument("--preset", metavar="NAME", default="paper", help="shipped preset the config starts from (see `splkeeper presets`)")
     g.add_argument("--config", metavar="FILE.toml", help="TOML config file applied over the preset")
     g.add_argument("--set", dest="sets", metavar="SECTION.KEY=VALUE", action="append", default=[],
                    help="config value applied last, as TOML (repeatable), e.g. ball.rolling_deceleration_mm_s2=350")
-    g.add_argument("--episodes", type=_positive_int, default=1000, help="training episodes per seed (the paper: 1000)")
-    g.add_argument("--seeds", type=_positive_int, default=10, help="independent runs")
-    g.add_argument("--seed", type=_nonnegative_int, default=0, help="base seed of scenarios and exploration")
+    g.add_argument("--episodes", type=_positive_int, metavar="N", default=1000, help="training episodes per seed (the paper: 1000)")
+    g.add_argument("--seeds", type=_positive_int, metavar="N", default=10, help="independent runs")
+    g.add_argument("--seed", type=_nonnegative_int, metavar="S", default=0, help="base seed of scenarios and exploration")
     g.add_argument("--max-episode-steps", type=_positive_int, metavar="N",
                    help="time limit per episode in decisions (default: 300 catch, 200 position)")
-    g.add_argument("--threads", type=_nonnegative_int, default=0, help="worker threads (0: one per core)")
+    g.add_argument("--threads", type=_nonnegative_int, metavar="N", default=0, help="worker threads (0: one per core)")
     a = p.add_argument_group("agent (defaults: the task's tuned settings, splkeeper.agents.TASK_DEFAULTS)")
     a.add_argument("--agent", choices=AGENTS, default="sarsa",
                    help="one joint learner, or (position) one learner per velocity axis")
@@ -183,23 +196,23 @@ def build_parser() -> argparse.ArgumentParser:
                    help="tile coding: tiles across each dimension (one value, or one per dimension)")
     a.add_argument("--memory-size", type=_nonnegative_int, metavar="N",
                    help="tile coding: hashed table entries (0: every tile exactly)")
-    a.add_argument("--alpha", type=_finite_float, help="step size per unit of active features")
-    a.add_argument("--lambda", dest="lambda_", type=_finite_float, help="eligibility trace decay")
-    a.add_argument("--gamma", type=_finite_float, help="discount factor per decision")
+    a.add_argument("--alpha", type=_finite_float, metavar="X", help="step size per unit of active features")
+    a.add_argument("--lambda", dest="lambda_", type=_finite_float, metavar="X", help="eligibility trace decay")
+    a.add_argument("--gamma", type=_finite_float, metavar="X", help="discount factor per decision")
     a.add_argument("--trace", choices=TRACES, help="eligibility traces")
     a.add_argument("--exploration", choices=EXPLORATIONS, help="exploration strategy")
-    a.add_argument("--epsilon", type=_finite_float, help="epsilon of the first episode")
-    a.add_argument("--epsilon-decay", type=_finite_float, help="factor applied to epsilon after every episode")
-    a.add_argument("--epsilon-min", type=_finite_float, help="floor of the decayed epsilon")
-    a.add_argument("--temperature", type=_finite_float, help="softmax temperature of the first episode")
-    a.add_argument("--temperature-decay", type=_finite_float, help="factor applied to the temperature every episode")
-    a.add_argument("--initial-weight", type=_finite_float, help="starting value of every weight (> 0: optimistic)")
+    a.add_argument("--epsilon", type=_finite_float, metavar="X", help="epsilon of the first episode")
+    a.add_argument("--epsilon-decay", type=_finite_float, metavar="X", help="factor applied to epsilon after every episode")
+    a.add_argument("--epsilon-min", type=_finite_float, metavar="X", help="floor of the decayed epsilon")
+    a.add_argument("--temperature", type=_finite_float, metavar="X", help="softmax temperature of the first episode")
+    a.add_argument("--temperature-decay", type=_finite_float, metavar="X", help="factor applied to the temperature every episode")
+    a.add_argument("--initial-weight", type=_finite_float, metavar="X", help="starting value of every weight (> 0: optimistic)")
     a.add_argument("--agent-set", dest="agent_sets", metavar="KEY=VALUE", action="append", default=[],
                    help="any learner setting as TOML (repeatable), e.g. trace_threshold=1e-3")
     o = p.add_argument_group("output")
-    o.add_argument("--runs-dir", default="runs", help="folder the run folder is created in")
+    o.add_argument("--runs-dir", metavar="DIR", default="runs", help="folder the run folder is created in")
     o.add_argument("--name", help="run folder name (default: <task>-<agent>-s<seed>-<UTC time>)")
-    o.add_argument("--eval-episodes", type=_positive_int, default=200, help="evaluation episodes per seed")
+    o.add_argument("--eval-episodes", type=_positive_int, metavar="N", default=200, help="evaluation episodes per seed")
     o.add_argument("--no-eval", action="store_true", help="skip the evaluation (no summary.json)")
     o.add_argument("--no-plot", action="store_true", help="skip the learning-curve plot")
     o.add_argument("--quiet", action="store_true", help="no progress bar and no table: print only the run folder")
@@ -213,8 +226,8 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EXIT_CODES,
     )
     p.add_argument("run", metavar="RUN", help="run folder")
-    p.add_argument("--episodes", type=_positive_int, default=200, help="evaluation episodes per seed")
-    p.add_argument("--seed", type=_nonnegative_int, help="evaluation seed (default: the run's seed + 1000003)")
+    p.add_argument("--episodes", type=_positive_int, default=200, metavar="N", help="evaluation episodes per seed")
+    p.add_argument("--seed", type=_nonnegative_int, metavar="S", help="evaluation seed (default: the run's seed + 1000003)")
     p.add_argument("--json", action="store_true", help="print summary.json instead of the table")
     p.set_defaults(handler=cmd_evaluate)
 
@@ -227,8 +240,8 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EXIT_CODES,
     )
     p.add_argument("runs", metavar="RUN", nargs="+", help="run folders")
-    p.add_argument("--episodes", type=_positive_int, default=200, help="evaluation episodes per seed")
-    p.add_argument("--seed", type=_nonnegative_int, help="evaluation seed (default: the first run's seed + 1000003)")
+    p.add_argument("--episodes", type=_positive_int, default=200, metavar="N", help="evaluation episodes per seed")
+    p.add_argument("--seed", type=_nonnegative_int, metavar="S", help="evaluation seed (default: the first run's seed + 1000003)")
     p.add_argument("--markdown", action="store_true", help="print a Markdown table")
     p.add_argument("--json", action="store_true", help="print the comparison as JSON")
     p.set_defaults(handler=cmd_compare)
@@ -252,11 +265,11 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EXIT_CODES,
     )
     p.add_argument("run", metavar="RUN", help="run folder")
-    p.add_argument("--episodes", type=_positive_int, default=3, help="episodes to play")
-    p.add_argument("--seed", type=_nonnegative_int, help="seed of the first episode (default: the run's evaluation seed)")
+    p.add_argument("--episodes", type=_positive_int, default=3, metavar="N", help="episodes to play")
+    p.add_argument("--seed", type=_nonnegative_int, metavar="S", help="seed of the first episode (default: the run's evaluation seed)")
     p.add_argument("--out", metavar="FILE.gif|FILE.mp4", help="animation to write (default: RUN/render.gif)")
     p.add_argument("--seed-index", type=_nonnegative_int, default=0, metavar="I", help="which seed's agent")
-    p.add_argument("--fps", type=_positive_float, help="frames per second (default: real time)")
+    p.add_argument("--fps", type=_positive_float, metavar="F", help="frames per second (default: real time)")
     p.add_argument("--max-steps", type=_positive_int, metavar="N", help="cut episodes after N decisions (default: the run's time limit)")
     p.add_argument("--every", type=_positive_int, default=1, metavar="N", help="keep every N-th decision's frame")
     p.set_defaults(handler=cmd_render)
@@ -271,10 +284,10 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EXIT_CODES,
     )
     p.add_argument("--out", metavar="DIR", help="report folder (default: reports/reproduce-<UTC time>)")
-    p.add_argument("--seeds", type=_positive_int, default=10, help="seeds per experiment (the paper's figures: 10)")
-    p.add_argument("--episodes", type=_positive_int, default=1000, help="training episodes per seed (the paper: 1000)")
-    p.add_argument("--threads", type=_nonnegative_int, default=0, help="worker threads (0: one per core)")
-    p.add_argument("--eval-episodes", type=_positive_int, default=200, help="evaluation episodes per seed")
+    p.add_argument("--seeds", type=_positive_int, default=10, metavar="N", help="seeds per experiment (the paper's figures: 10)")
+    p.add_argument("--episodes", type=_positive_int, default=1000, metavar="N", help="training episodes per seed (the paper: 1000)")
+    p.add_argument("--threads", type=_nonnegative_int, default=0, metavar="N", help="worker threads (0: one per core)")
+    p.add_argument("--eval-episodes", type=_positive_int, default=200, metavar="N", help="evaluation episodes per seed")
     p.add_argument("--decentralized", choices=("auto", "yes", "no"), default="auto",
                    help="also train position/sarsa_decentralized: auto = if the time budget allows")
     p.add_argument("--render-episodes", type=_nonnegative_int, default=None, help=argparse.SUPPRESS)
@@ -340,6 +353,16 @@ _SETTING_FLAGS = {
 }
 
 
+def _flag_of(message: str, args: argparse.Namespace) -> str:
+    """"--alpha -1: " when the core's message names a setting the user gave by its flag."""
+    for attr, name in _SETTING_FLAGS.items():
+        value = getattr(args, attr)
+        if value is not None and (f".{name} " in message or f" {name} " in message or message.startswith(f"{name} ")):
+            text = ",".join(map(str, value)) if isinstance(value, list) else value
+            return f"--{attr.rstrip('_').replace('_', '-')} {text}: "
+    return ""
+
+
 def _agent_settings(args: argparse.Namespace) -> dict[str, Any]:
     from splkeeper.agents import task_settings
 
@@ -387,8 +410,11 @@ def cmd_train(args: argparse.Namespace) -> int:
     # One one-step episode checks the learner's numeric settings in the core before a run folder
     # exists, so a bad --alpha leaves nothing behind.
     resolved = config_lib.resolve(spec.preset, spec.config_file, spec.overrides)
-    run_native(spec.task, spec.agent, config=resolved, settings=spec.settings, episodes=1, seeds=1,
-               seed=spec.seed, max_episode_steps=1, threads=1)
+    try:
+        run_native(spec.task, spec.agent, config=resolved, settings=spec.settings, episodes=1, seeds=1,
+                   seed=spec.seed, max_episode_steps=1, threads=1)
+    except ValueError as error:
+        raise ValueError(f"{_flag_of(str(error), args)}{error}") from None
     root = Path(args.runs_dir)
     if args.name is None:
         name = _free_name(root, runs.run_name(spec.task, spec.agent, spec.seed))

@@ -100,7 +100,7 @@ def learning_figures(run_dir: Path, window: int = 100) -> dict[str, Any]:
     """First and last `window` episodes of a run: mean reward per episode and its spread."""
     columns, completed = runs.read_episodes_csv(run_dir / runs.EPISODES_FILE)
     count = int(completed.min())
-    window = max(1, min(window, count // 2 if count >= 2 else count))
+    window = max(1, min(window, count))  # as evaluate.training_figures counts "the last 100"
     rewards = columns["mean_reward"][:, :count]
     return {"episodes": count, "window": window, "first": _stats(rewards[:, :window]),
             "last": _stats(rewards[:, count - window:])}
@@ -286,15 +286,16 @@ def _figures(catch_dir, catch_summary, position_dirs, position_summaries, compar
 
 def _summary_text(figures: Mapping) -> str:
     c = figures["catch"]
+    window = c["learning"]["window"]
     lines = [
-        f"catch    sarsa: last-100 reward per step {c['last_reward_per_step']:.3f}, model-based rule "
+        f"catch    sarsa: last-{window} reward per step {c['last_reward_per_step']:.3f}, model-based rule "
         f"{c['model_based_last_reward_per_step']:.3f} ({_pct(c['share_of_model_based'])}) -> "
         f"{'PASS' if c['accepted'] else 'FAIL'}; save rate learned {_pct(c['save_rates']['learned'])}, "
         + ", ".join(f"{k} {_pct(v)}" for k, v in c["save_rates"].items() if k != "learned"),
     ]
     for agent, p in figures["position"].items():
         lines.append(
-            f"position {agent}: last-100 mean reward {p['last_mean_reward']:.3f} (random {p['random_last_mean_reward']:.3f}, "
+            f"position {agent}: last-{p['learning']['window']} mean reward {p['last_mean_reward']:.3f} (random {p['random_last_mean_reward']:.3f}, "
             f"geometric {p['geometric_last_mean_reward']:.3f}): {_pct(p['gap_closed'])} of the gap closed -> "
             f"{'PASS' if p['accepted'] else 'FAIL'}"
         )

@@ -288,11 +288,11 @@ def test_a_raising_callback_propagates_with_the_partial_result():
     with pytest.raises(Interrupted, match="stopped at") as caught:
         run_native("catch", "sarsa", episodes=200_000, seeds=2, threads=1, progress=boom)
     partial = caught.value.partial_result
-    assert partial["stopped"] is True
-    assert partial["episode_return"].shape == (2, 200_000)
-    assert np.all(np.asarray(partial["completed"]) < 200_000)
-    assert list(partial["metric_names"]) == CATCH_METRICS
-    assert len(partial["weights"]) == 2
+    assert partial.stopped is True
+    assert partial.episode_return.shape == (2, 200_000)
+    assert np.all(np.asarray(partial.completed) < 200_000)
+    assert list(partial.metrics) == CATCH_METRICS
+    assert len(partial.weights) == 2
 
 
 # --------------------------------------------------------------------------------------------

@@ -136,8 +136,9 @@ nb::dict run_with(const learn::RunOptions& options, MakeTask make_task, MakeAgen
   nb::dict d = result_dict<Metrics>(std::move(result));
   if (callback_error) {
     // The caller gets what was finished on the exception (e.g. KeyboardInterrupt) it raised.
+    // Python 3.11 may deliver an interrupt unnormalised, without an exception object.
     nb::handle exc = callback_error->value();
-    if (nb::hasattr(exc, "__dict__")) nb::setattr(exc, "partial_result", d);
+    if (exc.ptr() != nullptr && nb::hasattr(exc, "__dict__")) nb::setattr(exc, "partial_result", d);
     throw std::move(*callback_error);
   }
   return d;

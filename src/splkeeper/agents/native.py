@@ -118,10 +118,30 @@ def run_native(
             if w.ndim != 1:
                 raise ValueError(f"weights[{i}] must be 1-D (an agent's flat weights), got shape {w.shape}")
         weights = arrays[0] if isinstance(weights, np.ndarray) else arrays
+    # Whatever the callback raises (KeyboardInterrupt above all) stops the run cleanly; it is
+    # raised again below with what was finished attached as `partial_result`.
+    raised: list[BaseException] = []
+
+    def report(done: int, total: int, recent: float) -> bool:
+        try:
+            return progress(done, total, recent) is not False
+        except BaseException as error:  # noqa: BLE001 - re-raised after the run stopped
+            raised.append(error)
+            return False
+
     raw = _core.run(
         task, agent, core_config, settings_dict, int(episodes), int(seeds), int(seed), int(steps), int(threads),
-        bool(learn), weights, progress, int(first_episode),
+        bool(learn), weights, report if progress is not None else None, int(first_episode),
     )
+    result = native_run_from_raw(task, agent, raw, settings_dict)
+    if raised:
+        raised[0].partial_result = result
+        raise raised[0]
+    return result
+
+
+def native_run_from_raw(task: str, agent: str, raw: dict, settings_dict: dict) -> NativeRun:
+    """A NativeRun of the core's result dict (also what an interrupted core run attaches)."""
     names = raw["metric_names"]
     metrics = {name: raw["metrics"][:, :, i] for i, name in enumerate(names)}
     return NativeRun(

@@ -88,7 +88,10 @@ def evaluate_run(
     steps = int(info["max_episode_steps"])
     common = dict(config=resolved, episodes=episodes, seeds=len(weights), seed=eval_seed, max_episode_steps=steps)
     if progress:
-        out.write(f"evaluate {run_dir.name}: {len(weights)} policies x {episodes} episodes (seed {eval_seed})\n")
+        out.write(
+            f"evaluate {run_dir.name}: the policies of {len(weights)} seeds and the baselines, "
+            f"{episodes} episodes each (seed {eval_seed})\n"
+        )
     learned = run_native(task, agent, settings=info["settings"], learn=False, weights=weights, **common)
     policies = {"learned": metrics_lib.summarize(task, metrics_lib.columns_of(learned))}
     if baselines:

@@ -12,9 +12,10 @@ from typing import Any, Mapping, TextIO
 import numpy as np
 
 import splkeeper
+from splkeeper import _core
 from splkeeper import config as config_lib
 from splkeeper.agents import SarsaLambda, run_native, task_settings
-from splkeeper.agents.native import LEARNED, MAX_EPISODE_STEPS, NativeRun
+from splkeeper.agents.native import LEARNED, MAX_EPISODE_STEPS, NativeRun, native_run_from_raw
 from splkeeper.envs.catch import CatchEnv
 from splkeeper.envs.position import PositionEnv
 from splkeeper.experiments import metrics as metrics_lib
@@ -84,6 +85,16 @@ def agent_header(task: str, agent: str, settings: dict, seed: int, episodes: int
     }
 
 
+def check_learner_settings(task: str, agent: str, settings: Mapping[str, Any], resolved: Mapping) -> None:
+    """Builds the learner once (ValueError naming a bad setting) before anything is written."""
+    extra = {"velocity_levels": int(resolved.get("position", {}).get("velocity_levels", 5))}
+    header = agent_header(task, agent, dict(settings), 0, 0, extra)
+    levels = header["action_levels"]
+    _core.SarsaLambdaCore(
+        header["observation_low"], header["observation_high"], levels, header["decentralized"], dict(settings), 0
+    )
+
+
 def train(
     spec: TrainSpec,
     runs_root: str | os.PathLike = "runs",
@@ -108,6 +119,7 @@ def train(
     resolved = config_lib.resolve(spec.preset, spec.config_file, spec.overrides)
     config_lib.check(resolved, spec.task)
     settings = task_settings(spec.task, spec.settings).to_dict()
+    check_learner_settings(spec.task, spec.agent, settings, resolved)
     steps = spec.max_episode_steps or MAX_EPISODE_STEPS[spec.task]
     run_dir = runs.new_run_dir(runs_root, name or runs.run_name(spec.task, spec.agent, spec.seed))
     info = {
@@ -139,12 +151,13 @@ def train(
                 seed=spec.seed, max_episode_steps=steps, threads=spec.threads, learn=True, progress=bar,
             )
     except KeyboardInterrupt as error:
-        partial = getattr(error, "partial_result", None)
-        if partial is None:
+        result = getattr(error, "partial_result", None)
+        if isinstance(result, dict):  # interrupted inside the core's own callback glue
+            result = native_run_from_raw(spec.task, spec.agent, result, settings)
+        if result is None:
             info.update(status="interrupted", elapsed_s=time.perf_counter() - started)
             runs.write_json(run_dir / runs.RUN_FILE, info)
             raise
-        result = _native_from_partial(spec, partial, settings)
         interrupted = error
     elapsed = time.perf_counter() - started
     _write_training(run_dir, spec, resolved, settings, result)
@@ -168,22 +181,6 @@ def train(
 
         plot_run(run_dir)
     return run_dir
-
-
-def _native_from_partial(spec: TrainSpec, partial: dict, settings: dict) -> NativeRun:
-    names = partial["metric_names"]
-    return NativeRun(
-        task=spec.task,
-        agent=spec.agent,
-        episode_return=partial["episode_return"],
-        episode_length=partial["episode_length"],
-        mean_reward=partial["mean_reward"],
-        metrics={n: partial["metrics"][:, :, i] for i, n in enumerate(names)},
-        weights=list(partial["weights"]),
-        completed=partial["completed"],
-        stopped=True,
-        settings=settings,
-    )
 
 
 def _write_training(run_dir: Path, spec: TrainSpec, resolved: Mapping, settings: dict, result: NativeRun) -> None:

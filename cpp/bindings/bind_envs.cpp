@@ -84,29 +84,39 @@ nb::dict scene_state(const sim::Scene& scene) {
   return d;
 }
 
+constexpr const char* kOutcomeNames[] = {"none", "saved", "goal", "wide", "stopped"};
+
 void check_action(const char* name, std::int64_t value, std::int64_t n) {
   if (value < 0 || value >= n) sim::fail(name, " = ", value, " is out of range [0, ", n - 1, "]");
 }
 
-// One scene of a task, for gymnasium.Env.
+// One scene of a task, for gymnasium.Env. The env's observation array is attached once, so
+// that a step passes no array through the binding.
 template <class Task>
 struct SingleEnv {
   Task task;
   float obs[8] = {};
+  ObsVector attached;  // keeps the Python array alive while the core writes into it
 
   template <class... Args>
   explicit SingleEnv(const Args&... args) : task(args...) {}
+
+  void attach(ObsVector out) {
+    if (out.shape(0) != static_cast<std::size_t>(Task::kObservationSize))
+      sim::fail("obs must have shape (", Task::kObservationSize, ",), got (", out.shape(0), ",)");
+    attached = out;
+  }
+  // Copies the core's observation into the attached array.
+  void publish() {
+    if (!attached.is_valid()) sim::fail("no observation array attached (call attach(obs) first)");
+    for (int i = 0; i < Task::kObservationSize; ++i) attached.data()[i] = obs[i];
+  }
 };
 
 using CatchSingle = SingleEnv<tasks::CatchTask>;
 using PositionSingle = SingleEnv<tasks::PositionTask>;
 using CatchBatch = tasks::BatchEnv<tasks::CatchTask>;
 using PositionBatch = tasks::BatchEnv<tasks::PositionTask>;
-
-void copy_obs(const float* src, ObsVector out, int size) {
-  if (out.shape(0) != static_cast<std::size_t>(size)) sim::fail("obs must have shape (", size, ",), got (", out.shape(0), ",)");
-  for (int i = 0; i < size; ++i) out.data()[i] = src[i];
-}
 
 template <class Batch>
 void check_batch_arrays(const Batch& env, const ActionArray* actions, const ObsArray& obs, const DoubleVector* rewards,
@@ -201,28 +211,30 @@ void bind_envs(nb::module_& m) {
       }, nb::arg("config"))
       .def("seed", [](CatchSingle& e, std::uint64_t seed, std::uint64_t stream) { e.task.seed(seed, stream); },
            nb::arg("seed"), nb::arg("stream") = 0)
-      .def("reset", [](CatchSingle& e, ObsVector out) {
+      .def("attach", &CatchSingle::attach, nb::arg("obs"), "The float32 (4,) array reset and step write into.")
+      .def("reset", [](CatchSingle& e) {
         e.task.reset(e.obs);
-        copy_obs(e.obs, out, tasks::kCatchObservationSize);
-      }, nb::arg("obs"), "Starts an episode; writes the observation into obs (4,).")
-      .def("step", [](CatchSingle& e, std::int64_t action, ObsVector out) {
+        e.publish();
+        return e.task.catching_possibility_now();
+      }, "Starts an episode; writes the observation into the attached array; returns the catching possibility.")
+      .def("step", [](CatchSingle& e, std::int64_t action) {
         check_action("action", action, tasks::kCatchNumActions);
         bool terminated = false;
         const double reward = e.task.step(static_cast<int>(action), e.obs, &terminated);
-        copy_obs(e.obs, out, tasks::kCatchObservationSize);
+        e.publish();
         const tasks::CatchStepInfo& info = e.task.last_info();
-        return nb::make_tuple(reward, terminated, info.catching_possibility, static_cast<int>(info.outcome));
-      }, nb::arg("action"), nb::arg("obs"),
-           "One decision; returns (reward, terminated, catching_possibility, outcome code).")
-      .def("episode_info", [](const CatchSingle& e) {
-        const tasks::CatchStepInfo& info = e.task.last_info();
-        nb::dict d;
-        d["blocked"] = info.blocked;
-        d["block_needed"] = info.block_needed;
-        d["shot_on_target"] = e.task.shot_on_target();
-        d["shot_crossing_y_mm"] = e.task.shot_crossing_y_mm();
-        return d;
-      })
+        if (!terminated) return nb::make_tuple(reward, false, info.catching_possibility);
+        // The episode's facts come with its last step, saving the caller a second call.
+        nb::dict end;
+        end["catching_possibility"] = info.catching_possibility;
+        end["outcome"] = kOutcomeNames[static_cast<int>(info.outcome)];
+        end["blocked"] = info.blocked;
+        end["block_needed"] = info.block_needed;
+        end["shot_on_target"] = e.task.shot_on_target();
+        end["shot_crossing_y_mm"] = e.task.shot_crossing_y_mm();
+        return nb::make_tuple(reward, true, end);
+      }, nb::arg("action"),
+           "One decision; returns (reward, False, catching_possibility) or, at the end, (reward, True, info dict).")
       .def("catching_possibility_now", [](const CatchSingle& e) { return e.task.catching_possibility_now(); })
       .def("scene_state", [](const CatchSingle& e) { return scene_state(e.task.scene()); })
       .def("field", [](const CatchSingle& e) { return field_dict(e.task.scene()); })
@@ -236,11 +248,12 @@ void bind_envs(nb::module_& m) {
       }, nb::arg("config"), nb::arg("joint_action"))
       .def("seed", [](PositionSingle& e, std::uint64_t seed, std::uint64_t stream) { e.task.seed(seed, stream); },
            nb::arg("seed"), nb::arg("stream") = 0)
-      .def("reset", [](PositionSingle& e, ObsVector out) {
+      .def("attach", &PositionSingle::attach, nb::arg("obs"), "The float32 (5,) array reset and step write into.")
+      .def("reset", [](PositionSingle& e) {
         e.task.reset(e.obs);
-        copy_obs(e.obs, out, tasks::kPositionObservationSize);
-      }, nb::arg("obs"))
-      .def("step", [](PositionSingle& e, std::int64_t vx, std::int64_t vy, std::int64_t vtheta, ObsVector out) {
+        e.publish();
+      })
+      .def("step", [](PositionSingle& e, std::int64_t vx, std::int64_t vy, std::int64_t vtheta) {
         const int n = e.task.config().velocity_levels;
         std::int32_t action[3];
         if (e.task.joint_action()) {
@@ -256,9 +269,9 @@ void bind_envs(nb::module_& m) {
         }
         bool terminated = false;
         const double reward = e.task.step(action, e.obs, &terminated);
-        copy_obs(e.obs, out, tasks::kPositionObservationSize);
+        e.publish();
         return nb::make_tuple(reward, terminated, static_cast<int>(e.task.last_info().outcome));
-      }, nb::arg("vx"), nb::arg("vy"), nb::arg("vtheta"), nb::arg("obs"),
+      }, nb::arg("vx"), nb::arg("vy"), nb::arg("vtheta"),
            "One decision (joint index in vx when joint); returns (reward, terminated, outcome code).")
       .def("step_info", [](const PositionSingle& e) {
         const tasks::PositionStepInfo& info = e.task.last_info();

@@ -113,6 +113,7 @@ class CatchEnv(gym.Env):
         self.action_space = spaces.Discrete(2)
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._core.decision_period_s))
         self._obs = np.zeros(4, dtype=np.float32)
+        self._core.attach(self._obs)
         self._seeded = False
         self._last_reward = 0.0
         self._last_outcome = "none"
@@ -121,19 +122,19 @@ class CatchEnv(gym.Env):
         _base.check_seed(seed)
         super().reset(seed=seed)
         _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
-        self._core.reset(self._obs)
+        possible = self._core.reset()
         self._last_reward, self._last_outcome = 0.0, "none"
-        return self._obs.copy(), {"catching_possibility": self._core.catching_possibility_now()}
+        return self._obs.copy(), {"catching_possibility": possible}
 
     def step(self, action):
         if type(action) is not int:
             action = int(_base.as_int_actions(action, (), name="action"))
-        reward, terminated, possible, outcome = self._core.step(action, self._obs)
-        info: dict[str, Any] = {"catching_possibility": possible}
+        reward, terminated, extra = self._core.step(action)
+        # Each step's info holds the catching possibility; the last one also the episode's facts.
+        info = extra if terminated else {"catching_possibility": extra}
+        self._last_reward = reward
         if terminated:
-            info["outcome"] = OUTCOMES[outcome]
-            info.update(self._core.episode_info())
-        self._last_reward, self._last_outcome = reward, OUTCOMES[outcome]
+            self._last_outcome = info["outcome"]
         return self._obs.copy(), reward, terminated, False, info
 
     def scene_state(self) -> dict:

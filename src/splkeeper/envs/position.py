@@ -123,6 +123,7 @@ class PositionEnv(gym.Env):
         self.action_space = _action_spaces(action_type, self.velocity_levels)
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._core.decision_period_s))
         self._obs = np.zeros(5, dtype=np.float32)
+        self._core.attach(self._obs)
         self._seeded = False
         self._last_reward = 0.0
 
@@ -130,7 +131,7 @@ class PositionEnv(gym.Env):
         _base.check_seed(seed)
         super().reset(seed=seed)
         _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
-        self._core.reset(self._obs)
+        self._core.reset()
         self._last_reward = 0.0
         return self._obs.copy(), {}
 
@@ -138,10 +139,10 @@ class PositionEnv(gym.Env):
         if self.action_type == "discrete":
             if type(action) is not int:
                 action = int(_base.as_int_actions(action, (), name="action"))
-            reward, terminated, outcome = self._core.step(action, 0, 0, self._obs)
+            reward, terminated, outcome = self._core.step(action, 0, 0)
         else:
             levels = _base.as_int_actions(action, (3,), name="action")
-            reward, terminated, outcome = self._core.step(int(levels[0]), int(levels[1]), int(levels[2]), self._obs)
+            reward, terminated, outcome = self._core.step(int(levels[0]), int(levels[1]), int(levels[2]))
         info = self._core.step_info()
         if terminated:
             info["outcome"] = OUTCOMES[outcome]

@@ -40,7 +40,6 @@ namespace {
 
 using ObsArray = nb::ndarray<float, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 using ObsVector = nb::ndarray<float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using ActionArray = nb::ndarray<const std::int32_t, nb::c_contig, nb::device::cpu>;
 using DoubleVector = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using BoolVector = nb::ndarray<bool, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using IntVector = nb::ndarray<std::int32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
@@ -119,17 +118,11 @@ using CatchBatch = tasks::BatchEnv<tasks::CatchTask>;
 using PositionBatch = tasks::BatchEnv<tasks::PositionTask>;
 
 template <class Batch>
-void check_batch_arrays(const Batch& env, const ActionArray* actions, const ObsArray& obs, const DoubleVector* rewards,
+void check_batch_arrays(const Batch& env, const ObsArray& obs, const DoubleVector* rewards,
                         const BoolVector* terminated, const BoolVector* truncated, const IntVector* outcomes) {
   const std::size_t n = env.num_envs();
   if (obs.shape(0) != n || obs.shape(1) != static_cast<std::size_t>(env.obs_size()))
     sim::fail("observations must have shape (", n, ", ", env.obs_size(), "), got (", obs.shape(0), ", ", obs.shape(1), ")");
-  if (actions) {
-    const std::size_t width = env.action_width();
-    const bool ok = width == 1 ? (actions->ndim() == 1 && actions->shape(0) == n) || (actions->ndim() == 2 && actions->shape(0) == n && actions->shape(1) == 1)
-                               : actions->ndim() == 2 && actions->shape(0) == n && actions->shape(1) == width;
-    if (!ok) sim::fail("actions must have shape (", n, width == 1 ? "," : ", ", width == 1 ? "" : std::to_string(width), ")");
-  }
   const auto check_vector = [n](const char* name, std::size_t got) {
     if (got != n) sim::fail(name, " must have shape (", n, ",), got (", got, ",)");
   };
@@ -137,6 +130,30 @@ void check_batch_arrays(const Batch& env, const ActionArray* actions, const ObsA
   if (terminated) check_vector("terminated", terminated->shape(0));
   if (truncated) check_vector("truncated", truncated->shape(0));
   if (outcomes) check_vector("outcomes", outcomes->shape(0));
+}
+
+// Range-checks the actions (int32 or int64, as NumPy makes them) into the core's int32 layout,
+// then steps with the GIL released.
+template <class Batch, class Int>
+void batch_step(Batch& env, nb::ndarray<const Int, nb::c_contig, nb::device::cpu> actions, ObsArray obs,
+                DoubleVector rewards, BoolVector terminated, BoolVector truncated, IntVector outcomes,
+                std::int64_t num_actions) {
+  const std::size_t n = env.num_envs(), width = env.action_width();
+  const bool shape_ok = width == 1 ? (actions.ndim() == 1 && actions.shape(0) == n) ||
+                                         (actions.ndim() == 2 && actions.shape(0) == n && actions.shape(1) == 1)
+                                   : actions.ndim() == 2 && actions.shape(0) == n && actions.shape(1) == width;
+  if (!shape_ok) sim::fail("actions must have shape (", n, width == 1 ? "," : ", ", width == 1 ? "" : std::to_string(width), ")");
+  check_batch_arrays(env, obs, &rewards, &terminated, &truncated, &outcomes);
+  thread_local std::vector<std::int32_t> converted;
+  converted.resize(actions.size());
+  const Int* a = actions.data();
+  for (std::size_t i = 0; i < converted.size(); ++i) {
+    if (a[i] < 0 || a[i] >= num_actions)
+      sim::fail("actions[", i / width, "] = ", static_cast<long long>(a[i]), " is out of range [0, ", num_actions - 1, "]");
+    converted[i] = static_cast<std::int32_t>(a[i]);
+  }
+  nb::gil_scoped_release release;
+  env.step(converted.data(), {obs.data(), rewards.data(), terminated.data(), truncated.data(), outcomes.data()});
 }
 
 template <class Batch>
@@ -149,27 +166,16 @@ void bind_batch_common(nb::class_<Batch>& cls) {
       .def(
           "reset",
           [](Batch& env, ObsArray obs) {
-            check_batch_arrays(env, nullptr, obs, nullptr, nullptr, nullptr, nullptr);
+            check_batch_arrays(env, obs, nullptr, nullptr, nullptr, nullptr);
             nb::gil_scoped_release release;
             env.reset(obs.data());
           },
           nb::arg("observations"), "Starts a new episode in every scene; writes (N x obs_size) observations.")
-      .def(
-          "step",
-          [](Batch& env, ActionArray actions, ObsArray obs, DoubleVector rewards, BoolVector terminated,
-             BoolVector truncated, IntVector outcomes, std::int64_t num_actions) {
-            check_batch_arrays(env, &actions, obs, &rewards, &terminated, &truncated, &outcomes);
-            const std::int32_t* a = actions.data();
-            const std::size_t count = actions.size();
-            for (std::size_t i = 0; i < count; ++i)
-              if (a[i] < 0 || a[i] >= num_actions)
-                sim::fail("actions[", i / env.action_width(), "] = ", a[i], " is out of range [0, ", num_actions - 1, "]");
-            nb::gil_scoped_release release;
-            env.step(a, {obs.data(), rewards.data(), terminated.data(), truncated.data(), outcomes.data()});
-          },
-          nb::arg("actions"), nb::arg("observations"), nb::arg("rewards"), nb::arg("terminated"), nb::arg("truncated"),
-          nb::arg("outcomes"), nb::arg("num_actions"),
-          "Steps every scene once (next-step autoreset) into caller-owned arrays.")
+      .def("step", &batch_step<Batch, std::int32_t>, nb::arg("actions"), nb::arg("observations"), nb::arg("rewards"),
+           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("num_actions"),
+           "Steps every scene once (next-step autoreset) into caller-owned arrays.")
+      .def("step", &batch_step<Batch, std::int64_t>, nb::arg("actions"), nb::arg("observations"), nb::arg("rewards"),
+           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("num_actions"))
       .def("scene_state", [](const Batch& env, int i) {
         if (i < 0 || i >= env.num_envs()) sim::fail("index = ", i, " is out of range [0, ", env.num_envs() - 1, "]");
         return scene_state(env.task(i).scene());

@@ -51,6 +51,7 @@ def core_seed(seed: int | None, np_random: np.random.Generator, seeded: bool) ->
 
 
 _INT32_MIN, _INT32_MAX = -(2**31), 2**31 - 1
+_NATIVE_INTS = (np.dtype(np.int32), np.dtype(np.int64))
 
 
 def check_seed(seed: Any) -> None:
@@ -62,7 +63,15 @@ def check_seed(seed: Any) -> None:
 
 
 def as_int_actions(actions: Any, shape: tuple[int, ...], name: str = "actions") -> np.ndarray:
-    """Actions as a C-contiguous int32 array of `shape`; floats must be whole and finite."""
+    """Actions as a C-contiguous int32 or int64 array of `shape` (the core range-checks the
+    values against the action space); floats must be whole and finite."""
+    if (
+        type(actions) is np.ndarray
+        and actions.dtype in _NATIVE_INTS
+        and actions.shape == shape
+        and actions.flags.c_contiguous
+    ):
+        return actions
     array = np.asarray(actions)
     if array.dtype.kind == "f":
         if not np.all(np.isfinite(array)):

@@ -213,3 +213,28 @@ TEST(BallTest, CrossingIsInvalidWhenMovingAwayOrStoppingFirst) {
 }
 
 }  // namespace
+
+// The catching possibility's fast test must agree with the full crossing prediction: same
+// validity and the same crossing point, on random balls in front of and behind the line.
+TEST(BallPhysicsTest, ReachesXLineAgreesWithCrossingOfXLine) {
+  splkeeper::sim::Rng rng(11, 0);
+  splkeeper::sim::BallPhysics physics(300.0);
+  int valid = 0, invalid = 0;
+  for (int i = 0; i < 20000; ++i) {
+    splkeeper::sim::BallState b;
+    b.position = {rng.uniform(-500.0, 3000.0), rng.uniform(-1500.0, 1500.0)};
+    b.velocity = {rng.uniform(-2000.0, 600.0), rng.uniform(-800.0, 800.0)};
+    const splkeeper::sim::LineCrossing c = physics.crossing_of_x_line(b, 0.0);
+    double offset = 0.0;
+    const bool reaches = physics.reaches_x_line(b, 0.0, &offset);
+    ASSERT_EQ(reaches, c.valid) << "ball at (" << b.position.x << ", " << b.position.y << ")";
+    if (reaches) {
+      EXPECT_NEAR(offset, c.offset_mm, 1e-9 * (1.0 + std::abs(c.offset_mm)));
+      ++valid;
+    } else {
+      ++invalid;
+    }
+  }
+  EXPECT_GT(valid, 1000);
+  EXPECT_GT(invalid, 1000);
+}

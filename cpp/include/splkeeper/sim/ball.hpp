@@ -101,6 +101,19 @@ class BallPhysics {
     b.velocity = b.velocity * keep;
   }
 
+  // Whether a ball approaching the line x = line_x from larger x reaches it before stopping;
+  // writes the crossing's y to *offset_mm. The same answer as crossing_of_x_line(...).valid, from
+  // squared quantities: path <= stop distance, i.e. gap |v| / -vx <= |v|^2 / (2 a), is
+  // 2 a gap <= |v| (-vx), and both sides are non-negative. No square root, one division.
+  bool reaches_x_line(const BallState& b, double line_x, double* offset_mm) const {
+    const double gap = b.position.x - line_x;
+    if (gap < 0.0 || b.velocity.x >= 0.0) return false;
+    const double lhs = 2.0 * deceleration_ * gap;
+    if (lhs * lhs > b.velocity.squared_norm() * b.velocity.x * b.velocity.x) return false;
+    *offset_mm = b.position.y + b.velocity.y * (gap / -b.velocity.x);
+    return true;
+  }
+
   // Crossing of the line x = line_x by a ball approaching it from larger x (e.g. the keeper's
   // own y-axis in the robot frame, line_x = 0, or the own goal line in the field frame).
   // Valid only while the ball moves towards the line and reaches it before stopping.

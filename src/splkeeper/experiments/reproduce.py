@@ -284,6 +284,15 @@ def _figures(catch_dir, catch_summary, position_dirs, position_summaries, compar
             {label: p["metrics"] for label, p in comparison["policies"].items()}}
 
 
+def _position_verdict(position: Mapping) -> str:
+    """The positioning criterion is the task's: met when any of the learners meets it."""
+    passing = [agent for agent, p in position.items() if p["accepted"]]
+    if passing:
+        return (f"positioning: the >= {100 * POSITION_GAP_TARGET:.0f} % criterion is met by {', '.join(passing)}; "
+                "the other learner is shown for comparison")
+    return f"positioning: no learner meets the >= {100 * POSITION_GAP_TARGET:.0f} % criterion"
+
+
 def _summary_text(figures: Mapping) -> str:
     c = figures["catch"]
     window = c["learning"]["window"]
@@ -301,6 +310,7 @@ def _summary_text(figures: Mapping) -> str:
         )
     if figures.get("decentralized_skipped"):
         lines.append(f"position sarsa_decentralized: skipped ({figures['decentralized_skipped']})")
+    lines.append(_position_verdict(figures["position"]))
     lines.append(f"total {figures['total_s']:.1f} s")
     return "\n".join(lines)
 
@@ -358,6 +368,8 @@ def _report(*, folder, command, seeds, episodes, eval_episodes, catch_dir, catch
           f"**{'PASS' if p['accepted'] else 'FAIL'}** (>= {100 * POSITION_GAP_TARGET:.0f} %) |")
     if skipped_reason:
         w(f"| Positioning, sarsa_decentralized | | skipped: {skipped_reason} | |")
+    w("")
+    w(_position_verdict(figures["position"]).capitalize() + ".")
     w("")
     w(f"\"Last {window}\" figures are over the last {window} training episodes of every seed; each hand-coded "
       "keeper is played on exactly those episodes (same shots, same starting scenes), so the learned and "

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import math
 import subprocess
 import sys
@@ -13,24 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-SRC = Path(__file__).resolve().parents[1] / "src"
-
-
-def _load(name: str):
-    """splkeeper.<name>, or the source file itself when the package is not importable
-    (e.g. its compiled core is not built yet); plots.py imports nothing from splkeeper."""
-    try:
-        return importlib.import_module(f"splkeeper.{name}")
-    except ImportError:
-        spec = importlib.util.spec_from_file_location(f"_splkeeper_{name}_under_test",
-                                                      SRC / "splkeeper" / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = module
-        spec.loader.exec_module(module)
-        return module
-
-
-plots = _load("plots")
+from splkeeper import plots  # noqa: E402
 
 
 def learning_runs(seeds: int, episodes: int = 200, seed: int = 0) -> np.ndarray:
@@ -154,9 +135,8 @@ def test_confidence_band_rejects_bad_input(values, kwargs, name):
 
 def test_importing_plots_does_not_import_matplotlib():
     code = (
-        "import importlib.util, sys\n"
-        f"spec = importlib.util.spec_from_file_location('p', {str(SRC / 'splkeeper' / 'plots.py')!r})\n"
-        "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m)\n"
+        "import sys\n"
+        "import splkeeper.plots\n"
         "assert 'matplotlib' not in sys.modules\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

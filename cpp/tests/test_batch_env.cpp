@@ -249,7 +249,8 @@ TEST(BatchEnvTest, NoTruncationWhenTheLimitIsZero) {
   batch.seed(4);
   Buffers buffers(n, kPositionObservationSize);
   batch.reset(buffers.observations.data());
-  const std::int32_t still[1] = {1 * 25 + 2 * 5 + 2};
+  // Joint index of (vx 0, vy 0, vtheta 0); three slots since step() may read per-axis levels.
+  const std::int32_t still[3] = {1 * 25 + 2 * 5 + 2, 0, 0};
   for (int step = 0; step < 500; ++step) {
     batch.step(still, buffers.output());
     ASSERT_FALSE(buffers.truncated[0]) << step;

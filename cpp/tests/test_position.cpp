@@ -303,7 +303,8 @@ TEST(PositionTaskTest, EpisodeEndsWhenTheBallGoesInOrOut) {
   task.seed(17, 0);
   float obs[kPositionObservationSize];
   int goals = 0, wide = 0;
-  const std::int32_t stand_still[1] = {1 * 25 + 2 * 5 + 2};
+  // Joint index of (vx 0, vy 0, vtheta 0); three slots since step() may read per-axis levels.
+  const std::int32_t stand_still[3] = {1 * 25 + 2 * 5 + 2, 0, 0};
   for (int episode = 0; episode < 200; ++episode) {
     task.reset(obs);
     bool terminated = false;

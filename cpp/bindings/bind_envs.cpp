@@ -235,7 +235,7 @@ void bind_envs(nb::module_& m) {
         end["catching_possibility"] = info.catching_possibility;
         end["outcome"] = kOutcomeNames[static_cast<int>(info.outcome)];
         end["blocked"] = info.blocked;
-        end["block_needed"] = info.block_needed;
+        end["block_needed"] = e.task.block_needed();
         end["shot_on_target"] = e.task.shot_on_target();
         end["shot_crossing_y_mm"] = e.task.shot_crossing_y_mm();
         return nb::make_tuple(reward, true, end);

@@ -219,7 +219,7 @@ TEST(CatchTaskTest, OutcomeRewardPaysSavesChargesGoalsAndNeedlessBlocks) {
     place_shot(task, 150.0);
     EXPECT_EQ(block_after(task, 5), 1.0);
     EXPECT_EQ(task.last_info().outcome, Outcome::kSaved);
-    EXPECT_TRUE(task.last_info().block_needed);
+    EXPECT_TRUE(task.block_needed());
   }
   {
     // Straight at the keeper: its feet would have stopped it anyway, so the block costs.
@@ -228,7 +228,7 @@ TEST(CatchTaskTest, OutcomeRewardPaysSavesChargesGoalsAndNeedlessBlocks) {
     place_shot(task, 0.0);
     EXPECT_EQ(block_after(task, 5), -0.5);
     EXPECT_EQ(task.last_info().outcome, Outcome::kSaved);
-    EXPECT_FALSE(task.last_info().block_needed);
+    EXPECT_FALSE(task.block_needed());
   }
   {
     // Beyond the spread legs but inside the mouth: a goal whatever the keeper does: -1.
@@ -245,7 +245,7 @@ TEST(CatchTaskTest, OutcomeRewardPaysSavesChargesGoalsAndNeedlessBlocks) {
     place_shot(task, 1200.0);
     EXPECT_EQ(block_after(task, 3), -0.25);
     EXPECT_EQ(task.last_info().outcome, Outcome::kWide);
-    EXPECT_FALSE(task.last_info().block_needed);
+    EXPECT_FALSE(task.block_needed());
   }
   {
     // Standing through a goal: -1 at the end, 0 on the way.

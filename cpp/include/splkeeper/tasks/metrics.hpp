@@ -55,8 +55,9 @@ struct EpisodeMetrics<CatchTask> {
     out[3] = o == Outcome::kGoal;
     out[4] = task.shot_on_target();
     out[5] = info.blocked;
-    out[6] = info.blocked && info.block_needed;
-    out[7] = info.blocked && !info.block_needed;
+    const bool needed = task.block_needed();
+    out[6] = info.blocked && needed;
+    out[7] = info.blocked && !needed;
     out[8] = info.blocked && o == Outcome::kGoal;
     out[9] = block_time_s;
   }

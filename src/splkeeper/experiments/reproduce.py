@@ -29,6 +29,7 @@ from typing import Any, Mapping, TextIO
 import numpy as np
 
 import splkeeper
+from splkeeper.experiments import metrics as metrics_lib
 from splkeeper.experiments import runs
 from splkeeper.experiments.compare import compare_runs, format_table, gap_closed, ordered, policies_table
 from splkeeper.experiments.train import TrainSpec, train
@@ -40,6 +41,8 @@ PAPER_SEEDS = 10
 BUDGET_S = 50.0
 # Acceptance criteria of the project (see the module docstring).
 CATCH_PER_STEP_TARGET = 0.95
+# The catching experiment again with exact percepts (the ball model still filters them).
+EXACT_PERCEPTION = {"perception.percept_noise_scale": 0.0}
 CATCH_RULE_SHARE_TARGET = 0.97
 POSITION_GAP_TARGET = 0.80
 # Renders: catching episodes are short (about 20 decisions at 30 Hz), positioning ones are 40 s at
@@ -154,12 +157,16 @@ def reproduce(
         timings[label] = time.perf_counter() - t
         return result
 
-    def train_one(task: str, agent: str) -> Path:
-        spec = TrainSpec(task=task, agent=agent, episodes=episodes, seeds=seeds, seed=0, threads=threads)
-        return stage(f"{task}/{agent}", train, spec, runs_root=runs_root, name=f"{task}-{agent}",
+    def train_one(task: str, agent: str, overrides: Mapping | None = None, suffix: str = "") -> Path:
+        spec = TrainSpec(task=task, agent=agent, episodes=episodes, seeds=seeds, seed=0, threads=threads,
+                         overrides=overrides)
+        return stage(f"{task}/{agent}{suffix}", train, spec, runs_root=runs_root, name=f"{task}-{agent}{suffix}",
                      eval_episodes=eval_episodes, plot=True, progress=True, stream=log)
 
     catch_dir = train_one("catch", "sarsa")
+    # The paper's simulator perceives the ball far better than B-Human's (conservative) covariance
+    # model says; the same experiment with exact percepts shows what the learner reaches there.
+    catch_exact_dir = train_one("catch", "sarsa", EXACT_PERCEPTION, suffix="-exact")
     position_dirs = {"sarsa": train_one("position", "sarsa")}
     # The decentralized run costs about what the joint one did; the rest (comparison, figures,
     # renders, report) about a third of it plus a few seconds.
@@ -195,7 +202,8 @@ def reproduce(
 
     t = time.perf_counter()
     fig_catch = plot_learning_curves(
-        {"sarsa (learned)": _curves(catch_dir)}, folder / "fig5_catch.png",
+        {"sarsa (learned)": _curves(catch_dir), "sarsa, exact percepts": _curves(catch_exact_dir)},
+        folder / "fig5_catch.png",
         title="Catching: mean reward per episode (cf. the paper's Fig. 5)",
         baselines=baseline_lines(catch_summary, "catch"), smooth=FIGURE_SMOOTH["catch"],
     )
@@ -227,13 +235,14 @@ def reproduce(
     timings["renders"] = time.perf_counter() - t
 
     figures = _figures(catch_dir, catch_summary, position_dirs, position_summaries, comparison)
+    figures["catch_exact"] = _catch_figures(catch_exact_dir, runs.read_json(catch_exact_dir / runs.SUMMARY_FILE))
     figures["timings_s"] = timings
     figures["decentralized_skipped"] = skipped_reason
     total = time.perf_counter() - started
     figures["total_s"] = total
     text = _report(
         folder=folder, command=command, seeds=seeds, episodes=episodes, eval_episodes=eval_episodes,
-        catch_dir=catch_dir, catch_summary=catch_summary, position_dirs=position_dirs,
+        catch_dir=catch_dir, catch_exact_dir=catch_exact_dir, catch_summary=catch_summary, position_dirs=position_dirs,
         position_summaries=position_summaries, comparison=comparison, figures=figures,
         fig_catch=fig_catch, fig_position=fig_position, renders=renders, best_position=best_position,
         skipped_reason=skipped_reason, timings=timings, total=total,
@@ -243,8 +252,9 @@ def reproduce(
     return {"report": report, "out": folder, "figures": figures, "summary_text": _summary_text(figures)}
 
 
-def _figures(catch_dir, catch_summary, position_dirs, position_summaries, comparison) -> dict[str, Any]:
-    """The numbers the report states (also written to reproduce.json)."""
+def _catch_figures(catch_dir: Path, catch_summary: Mapping) -> dict[str, Any]:
+    """The catching run's figures: learning, the acceptance ratio, the decision accuracy of the
+    last training episodes, save rates."""
     training = catch_summary["training"]
     rule = training["baselines"]["model_based"]
     learned_step = training["last_reward_per_step"]
@@ -261,6 +271,17 @@ def _figures(catch_dir, catch_summary, position_dirs, position_summaries, compar
                        for name in ordered("catch", catch_summary["evaluation"]["policies"])},
         "learning": learning_figures(catch_dir),
     }
+    columns, completed = runs.read_episodes_csv(catch_dir / runs.EPISODES_FILE)
+    window = int(min(100, completed.min()))
+    catch["last_decision_accuracy"] = metrics_lib.summarize(
+        "catch", metrics_lib.last_episodes(columns, window))["decision_accuracy"]
+    catch["reaches_paper_level"] = bool(learned_step >= CATCH_PER_STEP_TARGET)
+    return catch
+
+
+def _figures(catch_dir, catch_summary, position_dirs, position_summaries, comparison) -> dict[str, Any]:
+    """The numbers the report states (also written to reproduce.json)."""
+    catch = _catch_figures(catch_dir, catch_summary)
     position: dict[str, Any] = {}
     for agent, summary in position_summaries.items():
         tr = summary["training"]
@@ -302,6 +323,13 @@ def _summary_text(figures: Mapping) -> str:
         f"{'PASS' if c['accepted'] else 'FAIL'}; save rate learned {_pct(c['save_rates']['learned'])}, "
         + ", ".join(f"{k} {_pct(v)}" for k, v in c["save_rates"].items() if k != "learned"),
     ]
+    ce = figures.get("catch_exact")
+    if ce:
+        lines.append(
+            f"catch    sarsa, exact percepts: last-{window} reward per step {ce['last_reward_per_step']:.3f}, decision "
+            f"accuracy {_pct(ce['last_decision_accuracy'])} -> "
+            f"{'reaches' if ce['reaches_paper_level'] else 'does not reach'} the paper's level (>= {CATCH_PER_STEP_TARGET})"
+        )
     for agent, p in figures["position"].items():
         lines.append(
             f"position {agent}: last-{p['learning']['window']} mean reward {p['last_mean_reward']:.3f} (random {p['random_last_mean_reward']:.3f}, "
@@ -329,7 +357,7 @@ def _training_table(summary: Mapping, learned_label: str) -> str:
     return format_table(["keeper", "mean reward per episode", "reward per step"], rows, markdown=True)
 
 
-def _report(*, folder, command, seeds, episodes, eval_episodes, catch_dir, catch_summary, position_dirs,
+def _report(*, folder, command, seeds, episodes, eval_episodes, catch_dir, catch_exact_dir, catch_summary, position_dirs,
             position_summaries, comparison, figures, fig_catch, fig_position, renders, best_position,
             skipped_reason, timings, total) -> str:
     c = figures["catch"]
@@ -359,6 +387,11 @@ def _report(*, folder, command, seeds, episodes, eval_episodes, catch_dir, catch
       f"{_pct(c['share_of_model_based'])} of the model-based rule's {_num(c['model_based_last_reward_per_step'])}; "
       f"save rate {_pct(c['save_rates']['learned'])} | **{'PASS' if c['accepted'] else 'FAIL'}** (per step >= "
       f"{CATCH_PER_STEP_TARGET} or >= {100 * CATCH_RULE_SHARE_TARGET:.0f} % of the rule) |")
+    ce = figures["catch_exact"]
+    w(f"| Catching, exact percepts | as above | mean reward per episode {_num(ce['learning']['first']['mean'])} -> "
+      f"{_num(ce['last_mean_reward'])}; per-step reward {_num(ce['last_reward_per_step'])}, decision accuracy "
+      f"{_pct(ce['last_decision_accuracy'])} | **{'reaches' if ce['reaches_paper_level'] else 'below'}** the paper's "
+      f"level (per step >= {CATCH_PER_STEP_TARGET}) |")
     for agent, p in figures["position"].items():
         lf = p["learning"]
         w(f"| Positioning (Fig. 6), {agent} | mean reward rises, its variance shrinks; no numbers | "
@@ -389,6 +422,16 @@ def _report(*, folder, command, seeds, episodes, eval_episodes, catch_dir, catch
       "agrees with the catching possibility, -1 otherwise.")
     w("")
     w(f"![Catching: mean reward per episode]({_rel(fig_catch, folder)})")
+    w("")
+    w(f"**With exact percepts** (`{_rel(catch_exact_dir, folder)}`, config `perception.percept_noise_scale = 0`; the "
+      f"ball model still filters them) the same learner {'reaches' if ce['reaches_paper_level'] else 'falls short of'} "
+      "the paper's level: per-step reward "
+      f"{_num(ce['last_reward_per_step'])} over the last {window} episodes (the model-based rule: "
+      f"{_num(ce['model_based_last_reward_per_step'])}), decision accuracy {_pct(ce['last_decision_accuracy'])}, "
+      f"and the mean reward per episode rises to {_num(ce['last_mean_reward'])}, towards 1 as in Fig. 5. With "
+      "B-Human's percept noise model (the default) the catcher is limited by what it can see: decision accuracy "
+      f"{_pct(c['last_decision_accuracy'])}, the model-based rule on the same estimate "
+      f"{_num(c['model_based_last_reward_per_step'])} per step.")
     w("")
     w(f"The curve rises from {_num(c['learning']['first']['mean'])} (first {window} episodes) to "
       f"{_num(c['last_mean_reward'])} (last {window}). It does not reach 1 because the reward is judged on the "

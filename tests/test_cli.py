@@ -17,9 +17,10 @@ from PIL import Image
 
 from splkeeper.agents import BASELINES
 
-CATCH_METRICS = ("decision_accuracy", "save_rate", "goals_conceded", "unnecessary_blocks", "late_blocks", "mean_reward")
-POSITION_METRICS = ("mean_reward", "angle_error_deg", "distance_error_mm", "time_to_position_s", "balls_cleared",
-                    "goals_conceded")
+CATCH_METRICS = ("decision_accuracy", "save_rate", "goals_conceded", "unnecessary_blocks", "late_blocks",
+                 "out_of_reach_blocks", "mean_reward")
+POSITION_METRICS = ("mean_reward", "angle_error_deg", "distance_error_mm", "reached_position_rate",
+                    "time_to_position_s", "balls_cleared", "goals_conceded")
 TINY = ["--episodes", "30", "--seeds", "2", "--eval-episodes", "10"]
 COMMANDS = ("train", "evaluate", "compare", "plot", "render", "reproduce", "presets")
 

@@ -21,8 +21,8 @@ def catch_columns(shots: list[dict], seeds: int = 1) -> dict[str, np.ndarray]:
     """(seeds, episodes) columns of the native catch metrics from a list of episodes; every
     seed plays the same list unless given a list of lists."""
     defaults = {"decision_accuracy": 1.0, "episode_length": 10, "goal": 0, "shot_on_target": 1, "blocked": 0,
-                "block_needed": 0, "unnecessary_block": 0, "late_block": 0, "saved": 0, "outcome": 0,
-                "block_time_s": NAN}
+                "block_needed": 0, "unnecessary_block": 0, "late_block": 0, "block_out_of_reach": 0, "saved": 0,
+                "outcome": 0, "block_time_s": NAN}
     rows = [[{**defaults, **shot} for shot in shots]] * seeds
     names = list(defaults)
     columns = {name: np.array([[shot[name] for shot in row] for row in rows], dtype=np.float64) for name in names}
@@ -38,6 +38,9 @@ GOAL = {"shot_on_target": 1, "goal": 1, "decision_accuracy": 0.5, "episode_lengt
 WIDE_BLOCKED = {"shot_on_target": 0, "blocked": 1, "unnecessary_block": 1, "decision_accuracy": 0.0, "episode_length": 5}
 LATE = {"shot_on_target": 1, "blocked": 1, "block_needed": 1, "goal": 1, "late_block": 1, "decision_accuracy": 0.8,
         "episode_length": 5}
+# Blocked and conceded, but the kick crossed beyond the spread legs' reach: not a late block.
+OUT_OF_REACH = {"shot_on_target": 1, "blocked": 1, "block_needed": 1, "goal": 1, "block_out_of_reach": 1,
+                "episode_length": 5}
 
 
 def test_catch_metrics_of_hand_made_shots():
@@ -65,9 +68,12 @@ def test_a_blocked_shot_on_target_is_a_save_and_a_goal_lowers_the_save_rate():
     # A wide shot is not on target: blocking it counts against the keeper as unnecessary, not as a save.
     wide = metrics.summarize("catch", catch_columns([SAVED, WIDE_BLOCKED]))
     assert wide["save_rate"] == 1.0 and wide["shots_on_target"] == 1 and wide["unnecessary_blocks"] == 1
-    # Blocked and conceded is a late block and a goal.
+    # Blocked and conceded within the block's reach is a late block and a goal.
     late = metrics.summarize("catch", catch_columns([LATE]))
     assert (late["late_blocks"], late["goals_conceded"], late["save_rate"]) == (1, 1, 0.0)
+    # Beyond the reach it is a goal the block could not stop, not a late block.
+    far = metrics.summarize("catch", catch_columns([OUT_OF_REACH]))
+    assert (far["late_blocks"], far["out_of_reach_blocks"], far["goals_conceded"]) == (0, 1, 1)
 
 
 def test_catch_metrics_ignore_unfinished_episodes_and_give_a_ci_over_seeds():
@@ -167,8 +173,10 @@ def test_native_metrics_of_always_block_count_its_saves_and_needless_blocks():
     # Every block that standing would not have needed is unnecessary...
     np.testing.assert_array_equal(columns["unnecessary_block"], 1.0 - columns["block_needed"])
     assert m["unnecessary_blocks"] == np.sum(1.0 - columns["block_needed"]) > 0
-    # ...and every goal it concedes came after its block.
-    assert m["late_blocks"] == m["goals_conceded"] > 0
+    # ...and every goal it concedes came after its block: late when the kick crossed within the
+    # block's reach, out of reach otherwise (most of them: the kicks aim up to 1500 mm wide).
+    assert m["late_blocks"] + m["out_of_reach_blocks"] == m["goals_conceded"] > 0
+    assert m["out_of_reach_blocks"] > m["late_blocks"]
 
 
 # Run folders ---------------------------------------------------------------------------------------

@@ -13,7 +13,7 @@ from splkeeper.agents.native import MAX_EPISODE_STEPS, OUTCOMES
 
 CATCH_METRICS = [
     "decision_accuracy", "outcome", "saved", "goal", "shot_on_target", "blocked", "block_needed",
-    "unnecessary_block", "late_block", "block_time_s",
+    "unnecessary_block", "late_block", "block_out_of_reach", "block_time_s",
 ]
 POSITION_METRICS = [
     "outcome", "goal", "final_angle_error_deg", "final_distance_error_mm", "mean_angle_error_deg",

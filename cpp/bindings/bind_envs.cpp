@@ -328,6 +328,7 @@ void bind_envs(nb::module_& m) {
     new (self) PositionBatch(num_envs, tasks::kPositionObservationSize, max_episode_steps, scene_config_from(config),
                              position_config_from(config), joint_action);
   }, nb::arg("num_envs"), nb::arg("max_episode_steps"), nb::arg("config"), nb::arg("joint_action"));
+  position_batch.def_prop_ro("velocity_levels", [](const PositionBatch& b) { return b.task(0).config().velocity_levels; });
   bind_batch_common(position_batch);
 }
 

@@ -30,23 +30,25 @@ struct DictReader {
     if (!values.contains(key)) return;
     used->insert(key);
     nb::handle value = values[key];
-    if constexpr (std::is_integral_v<T>) {
-      if (nb::isinstance<nb::bool_>(value)) {
-        field = nb::cast<bool>(value) ? 1 : 0;
-      } else if (nb::isinstance<nb::int_>(value)) {
-        field = nb::cast<T>(value);
-      } else if (nb::isinstance<nb::float_>(value) && std::floor(nb::cast<double>(value)) == nb::cast<double>(value)) {
-        field = static_cast<T>(nb::cast<double>(value));
-      } else {
-        sim::fail(section, ".", key, " = ", nb::cast<std::string>(nb::repr(value)), " must be an integer");
-      }
-    } else {
-      if (!(nb::isinstance<nb::float_>(value) || nb::isinstance<nb::int_>(value)) || nb::isinstance<nb::bool_>(value))
-        sim::fail(section, ".", key, " = ", nb::cast<std::string>(nb::repr(value)), " must be a number");
-      field = nb::cast<double>(value);
+    const bool is_bool = nb::isinstance<nb::bool_>(value);
+    if (!is_bool && !nb::isinstance<nb::int_>(value) && !nb::isinstance<nb::float_>(value))
+      sim::fail(section, ".", key, " = ", repr(value), std::is_integral_v<T> ? " must be an integer" : " must be a number");
+    if (is_bool && !std::is_integral_v<T>) sim::fail(section, ".", key, " = ", repr(value), " must be a number");
+    // Range-checked as a double before any narrowing, so a huge value is named, not wrapped.
+    double x = 0.0;
+    try {
+      x = nb::cast<double>(nb::float_(value));
+    } catch (const nb::python_error&) {
+      sim::fail(section, ".", key, " = ", repr(value), " is out of range [", low, ", ", high, "]");
     }
-    sim::check_range(section, key, field, low, high);
+    if constexpr (std::is_integral_v<T>) {
+      if (std::floor(x) != x) sim::fail(section, ".", key, " = ", repr(value), " must be an integer");
+    }
+    sim::check_range(section, key, x, low, high);
+    field = static_cast<T>(x);
   }
+
+  static std::string repr(nb::handle v) { return nb::cast<std::string>(nb::repr(v)); }
 };
 
 // Reads one section of `config` into `params`; unknown keys raise ValueError.

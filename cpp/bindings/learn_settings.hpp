@@ -32,19 +32,12 @@ class SettingsReader {
 
   double number(const char* key, double fallback) {
     if (!present(key)) return fallback;
-    nb::handle v = settings_[key];
-    if (nb::isinstance<nb::bool_>(v) || !(nb::isinstance<nb::float_>(v) || nb::isinstance<nb::int_>(v)))
-      sim::fail("agent setting ", key, " = ", repr(v), " must be a number");
-    const double x = nb::cast<double>(v);
-    if (!std::isfinite(x)) sim::fail("agent setting ", key, " = ", x, " must be finite");
-    return x;
+    return checked_number(key, settings_[key]);
   }
-  long long integer(const char* key, long long fallback) {
+  // An integer in [low, high]; a value beyond them is named, never narrowed.
+  long long integer(const char* key, long long fallback, long long low, long long high) {
     if (!present(key)) return fallback;
-    nb::handle v = settings_[key];
-    if (nb::isinstance<nb::bool_>(v) || !nb::isinstance<nb::int_>(v))
-      sim::fail("agent setting ", key, " = ", repr(v), " must be an integer");
-    return nb::cast<long long>(v);
+    return checked_integer(key, settings_[key], low, high);
   }
   bool boolean(const char* key, bool fallback) {
     if (!present(key)) return fallback;
@@ -63,20 +56,21 @@ class SettingsReader {
     for (const char* a : allowed) list += list.empty() ? a : std::string(", ") + a;
     sim::fail("agent setting ", key, " = '", s, "' must be one of ", list);
   }
-  // An int for every dimension, from one int or a list of `dims` ints.
+  // An int in [1, 1e6] for every dimension, from one int or a list of `dims` ints.
   std::vector<int> per_dim(const char* key, int fallback, int dims) {
     std::vector<int> out(static_cast<std::size_t>(dims), fallback);
     if (!present(key)) return out;
     nb::handle v = settings_[key];
     if (nb::isinstance<nb::int_>(v) && !nb::isinstance<nb::bool_>(v)) {
-      out.assign(static_cast<std::size_t>(dims), nb::cast<int>(v));
+      out.assign(static_cast<std::size_t>(dims), static_cast<int>(checked_integer(key, v, 1, 1000000)));
       return out;
     }
     if (nb::isinstance<nb::list>(v) || nb::isinstance<nb::tuple>(v)) {
       nb::sequence seq = nb::borrow<nb::sequence>(v);
       if (static_cast<int>(nb::len(seq)) != dims)
         sim::fail("agent setting ", key, " has ", nb::len(seq), " entries; the observation has ", dims, " dimensions");
-      for (int i = 0; i < dims; ++i) out[static_cast<std::size_t>(i)] = nb::cast<int>(seq[i]);
+      for (int i = 0; i < dims; ++i)
+        out[static_cast<std::size_t>(i)] = static_cast<int>(checked_integer(key, seq[i], 1, 1000000));
       return out;
     }
     sim::fail("agent setting ", key, " = ", repr(v), " must be an integer or a list of integers");
@@ -92,7 +86,7 @@ class SettingsReader {
       if (!(nb::isinstance<nb::list>(row) || nb::isinstance<nb::tuple>(row)))
         sim::fail("agent setting ", key, " row ", repr(row), " must be a list of numbers");
       std::vector<double> values;
-      for (nb::handle x : nb::borrow<nb::sequence>(row)) values.push_back(nb::cast<double>(x));
+      for (nb::handle x : nb::borrow<nb::sequence>(row)) values.push_back(checked_number(key, x));
       out.push_back(std::move(values));
     }
     return out;
@@ -104,7 +98,7 @@ class SettingsReader {
     nb::handle v = settings_[key];
     if (!(nb::isinstance<nb::list>(v) || nb::isinstance<nb::tuple>(v)))
       sim::fail("agent setting ", key, " = ", repr(v), " must be a list of numbers");
-    for (nb::handle x : nb::borrow<nb::sequence>(v)) out.push_back(nb::cast<double>(x));
+    for (nb::handle x : nb::borrow<nb::sequence>(v)) out.push_back(checked_number(key, x));
     return out;
   }
   // Refuses keys nobody asked for.
@@ -116,6 +110,31 @@ class SettingsReader {
   }
 
  private:
+  static long long checked_integer(const char* key, nb::handle v, long long low, long long high) {
+    if (nb::isinstance<nb::bool_>(v) || !nb::isinstance<nb::int_>(v))
+      sim::fail("agent setting ", key, " = ", repr(v), " must be an integer");
+    long long x = 0;
+    try {
+      x = nb::cast<long long>(v);
+    } catch (const std::exception&) {
+      sim::fail("agent setting ", key, " = ", repr(v), " is out of range [", low, ", ", high, "]");
+    }
+    if (x < low || x > high) sim::fail("agent setting ", key, " = ", x, " is out of range [", low, ", ", high, "]");
+    return x;
+  }
+  static double checked_number(const char* key, nb::handle v) {
+    if (nb::isinstance<nb::bool_>(v) || !(nb::isinstance<nb::int_>(v) || nb::isinstance<nb::float_>(v)))
+      sim::fail("agent setting ", key, " = ", repr(v), " must be a number");
+    double x = 0.0;
+    try {
+      x = nb::cast<double>(nb::float_(v));
+    } catch (const nb::python_error&) {
+      sim::fail("agent setting ", key, " = ", repr(v), " is beyond the range of a double");
+    }
+    if (!std::isfinite(x)) sim::fail("agent setting ", key, " = ", x, " must be finite");
+    return x;
+  }
+
   bool present(const char* key) {
     used_.insert(key);
     return settings_.contains(key) && !settings_[key].is_none();
@@ -161,10 +180,9 @@ inline LearnerSetup learner_setup_from(nb::dict settings, std::vector<double> lo
   learn::TileCoderConfig tiles;
   tiles.low = low;
   tiles.high = high;
-  tiles.num_tilings = static_cast<int>(r.integer("num_tilings", 8));
+  tiles.num_tilings = static_cast<int>(r.integer("num_tilings", 8, 1, 4096));
   tiles.tiles_per_dim = r.per_dim("tiles_per_dim", 8, dims);
-  const long long memory = r.integer("memory_size", 0);
-  if (memory < 0 || memory > (1LL << 32) - 1) sim::fail("agent setting memory_size = ", memory, " must be in [0, 2^32)");
+  const long long memory = r.integer("memory_size", 0, 0, (1LL << 32) - 1);
   tiles.memory_size = static_cast<std::uint32_t>(memory);
   learn::RbfConfig rbf;
   rbf.low = low;
@@ -192,8 +210,7 @@ inline LearnerSetup learner_setup_from(nb::dict settings, std::vector<double> lo
   c.temperature_min = r.number("temperature_min", c.temperature_min);
   c.initial_weight = r.number("initial_weight", c.initial_weight);
   c.trace_threshold = r.number("trace_threshold", c.trace_threshold);
-  const long long max_traces = r.integer("max_traces", 0);
-  if (max_traces < 0) sim::fail("agent setting max_traces = ", max_traces, " must be >= 0");
+  const long long max_traces = r.integer("max_traces", 0, 0, (1LL << 32) - 1);
   c.max_traces = static_cast<std::uint32_t>(max_traces);
   r.check_all_used();
   learn::validate(c);

@@ -382,3 +382,20 @@ TEST(SceneTest, TimeAdvancesInCameraFrames) {
 }
 
 }  // namespace
+
+// A shot far faster than any kick still meets the blocking keeper: the physics refines its
+// sub-steps with the speed instead of stepping over the footprint.
+TEST(SceneTest, VeryFastShotDoesNotTunnelThroughABlockingKeeper) {
+  for (const double speed : {6000.0, 12000.0, 20000.0}) {
+    splkeeper::sim::Scene scene;
+    scene.seed(3, 0);
+    const splkeeper::sim::Pose2 keeper{{-4200.0, 0.0}, 0.0};
+    scene.place({{-2200.0, 0.0}, {0.0, 0.0}}, keeper);
+    scene.keeper().start_block();
+    scene.kick({-speed, 0.0});
+    std::uint32_t events = 0;
+    for (int frame = 0; frame < 30; ++frame) events |= scene.step_frames(1, false);
+    EXPECT_TRUE(scene.ball_touched_keeper()) << speed;
+    EXPECT_FALSE(events & splkeeper::sim::kEventBallInGoal) << speed;
+  }
+}

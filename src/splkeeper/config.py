@@ -127,6 +127,8 @@ def _to_core_values(config: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[s
             if isinstance(value, np.generic):
                 value = value.item()
             options = ENUMS.get((section, key))
+            if options is not None and isinstance(value, bool):
+                raise ValueError(f"{section}.{key} = {value!r} must be one of {sorted(options)}")
             if options is not None and isinstance(value, str):
                 if value not in options:
                     raise ValueError(f"{section}.{key} = {value!r} must be one of {sorted(options)}")

@@ -107,8 +107,8 @@ def run_native(
         ("episodes", episodes, 1), ("seeds", seeds, 1), ("max_episode_steps", steps, 1), ("threads", threads, 0),
         ("first_episode", first_episode, 0),
     ):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-            raise ValueError(f"{name} = {value!r} must be an integer >= {least}")
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not least <= value < 2**31:
+            raise ValueError(f"{name} = {value!r} must be an integer in [{least}, 2**31)")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise ValueError(f"seed = {seed!r} must be an integer in [0, 2**64)")
     if weights is not None:

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 from gymnasium import spaces
@@ -98,8 +98,10 @@ class SarsaLambda:
             decentralized = True if decentralized is None else decentralized
         else:
             raise ValueError(f"action_space = {action_space!r} must be Discrete or MultiDiscrete")
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed = {seed!r} must be a non-negative integer")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+            raise ValueError(f"seed = {seed!r} must be an integer in [0, 2**64)")
+        if settings is not None and not isinstance(settings, (SarsaSettings, Mapping)):
+            raise ValueError(f"settings = {settings!r} must be a SarsaSettings or a dict of settings")
         if isinstance(settings, SarsaSettings):
             self.settings = SarsaSettings.from_dict(settings.to_dict(), **overrides)
         else:

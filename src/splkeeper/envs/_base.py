@@ -58,8 +58,24 @@ def check_seed(seed: Any) -> None:
     """Refuses a seed that is not a non-negative integer, naming it."""
     if seed is None:
         return
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed = {seed!r} must be a non-negative integer")
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise ValueError(f"seed = {seed!r} must be an integer in [0, 2**64)")
+
+
+def check_count(name: str, value: Any, least: int) -> int:
+    """An integer argument such as num_envs, refused with its name unless whole and >= least."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or not least <= value < 2**31:
+        raise ValueError(f"{name} = {value!r} must be an integer in [{least}, 2**31)")
+    return int(value)
+
+
+def as_action_index(action: Any) -> int:
+    """A single Discrete action as a Python int small enough for the core (which range-checks)."""
+    if type(action) is int:
+        if 0 <= action < 2**62:
+            return action
+        raise ValueError(f"action = {action} is out of range for an action index")
+    return int(as_int_actions(action, (), name="action"))
 
 
 def as_int_actions(actions: Any, shape: tuple[int, ...], name: str = "actions") -> np.ndarray:

@@ -7,6 +7,7 @@ from typing import Any, Mapping
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 from gymnasium.vector import VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -114,6 +115,7 @@ class CatchEnv(gym.Env):
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._core.decision_period_s))
         self._obs = np.zeros(4, dtype=np.float32)
         self._core.attach(self._obs)
+        self._ended = False  # a terminal state was reached: step() needs a reset() first
         self._seeded = False
         self._last_reward = 0.0
         self._last_outcome = "none"
@@ -123,18 +125,21 @@ class CatchEnv(gym.Env):
         super().reset(seed=seed)
         _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
         possible = self._core.reset()
+        self._ended = False
         self._last_reward, self._last_outcome = 0.0, "none"
         return self._obs.copy(), {"catching_possibility": possible}
 
     def step(self, action):
-        if type(action) is not int:
-            action = int(_base.as_int_actions(action, (), name="action"))
+        if self._ended:
+            raise ResetNeeded("step() called after the episode ended; call reset() first")
+        action = _base.as_action_index(action)
         reward, terminated, extra = self._core.step(action)
         # Each step's info holds the catching possibility; the last one also the episode's facts.
         info = extra if terminated else {"catching_possibility": extra}
         self._last_reward = reward
         if terminated:
             self._last_outcome = info["outcome"]
+            self._ended = True
         return self._obs.copy(), reward, terminated, False, info
 
     def scene_state(self) -> dict:
@@ -180,8 +185,10 @@ class CatchVectorEnv(VectorEnv):
         _base.check_render_mode(render_mode)
         self.render_mode = render_mode
         self.config, core_config = _catch_config(preset, config, config_file, reward, observation, catching_threshold_mm)
-        self._core = _core.CatchBatch(int(num_envs), int(max_episode_steps or 0), core_config)
-        self.num_envs = int(num_envs)
+        num_envs = _base.check_count("num_envs", num_envs, 1)
+        steps = 0 if max_episode_steps is None else _base.check_count("max_episode_steps", max_episode_steps, 0)
+        self._core = _core.CatchBatch(num_envs, steps, core_config)
+        self.num_envs = num_envs
         self.single_observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
         self.single_action_space = spaces.Discrete(2)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)

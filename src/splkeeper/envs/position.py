@@ -7,6 +7,7 @@ from typing import Any, Mapping
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 from gymnasium.vector import VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -124,6 +125,7 @@ class PositionEnv(gym.Env):
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._core.decision_period_s))
         self._obs = np.zeros(5, dtype=np.float32)
         self._core.attach(self._obs)
+        self._ended = False  # a terminal state was reached: step() needs a reset() first
         self._seeded = False
         self._last_reward = 0.0
 
@@ -132,13 +134,15 @@ class PositionEnv(gym.Env):
         super().reset(seed=seed)
         _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
         self._core.reset()
+        self._ended = False
         self._last_reward = 0.0
         return self._obs.copy(), {}
 
     def step(self, action):
+        if self._ended:
+            raise ResetNeeded("step() called after the episode ended; call reset() first")
         if self.action_type == "discrete":
-            if type(action) is not int:
-                action = int(_base.as_int_actions(action, (), name="action"))
+            action = _base.as_action_index(action)
             reward, terminated, outcome = self._core.step(action, 0, 0)
         else:
             levels = _base.as_int_actions(action, (3,), name="action")
@@ -146,6 +150,7 @@ class PositionEnv(gym.Env):
         info = self._core.step_info()
         if terminated:
             info["outcome"] = OUTCOMES[outcome]
+            self._ended = True
         self._last_reward = reward
         return self._obs.copy(), reward, terminated, False, info
 
@@ -196,9 +201,11 @@ class PositionVectorEnv(VectorEnv):
         overrides = {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels}
         self.config, core_config = _base.resolve_env_config("position", preset, config, config_file, overrides)
         joint = action_type == "discrete"
-        self._core = _core.PositionBatch(int(num_envs), int(max_episode_steps or 0), core_config, joint)
-        self.num_envs = int(num_envs)
-        self.velocity_levels = int(core_config["position"].get("velocity_levels", 5))
+        num_envs = _base.check_count("num_envs", num_envs, 1)
+        steps = 0 if max_episode_steps is None else _base.check_count("max_episode_steps", max_episode_steps, 0)
+        self._core = _core.PositionBatch(num_envs, steps, core_config, joint)
+        self.num_envs = num_envs
+        self.velocity_levels = self._core.velocity_levels
         self.single_observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
         self.single_action_space = _action_spaces(action_type, self.velocity_levels)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)

@@ -23,16 +23,17 @@ from splkeeper.experiments.evaluate import EVALUATION_SEED_OFFSET, load_weights
 TABLE_METRICS: dict[str, tuple[str, ...]] = {
     "catch": (
         "decision_accuracy", "save_rate", "goals_conceded", "unnecessary_blocks", "late_blocks",
-        "mean_reward", "reward_per_step",
+        "out_of_reach_blocks", "mean_reward", "reward_per_step",
     ),
     "position": (
-        "mean_reward", "angle_error_deg", "distance_error_mm", "time_to_position_s", "balls_cleared",
-        "goals_conceded",
+        "mean_reward", "angle_error_deg", "distance_error_mm", "reached_position_rate", "time_to_position_s",
+        "balls_cleared", "goals_conceded",
     ),
 }
 _PERCENT = {"decision_accuracy", "save_rate", "goal_rate", "block_rate", "unnecessary_block_rate",
             "reached_position_rate", "clear_rate"}
-_COUNTS = {"goals_conceded", "unnecessary_blocks", "late_blocks", "balls_cleared", "shots", "shots_on_target"}
+_COUNTS = {"goals_conceded", "unnecessary_blocks", "late_blocks", "out_of_reach_blocks", "balls_cleared", "shots",
+           "shots_on_target"}
 _DIGITS = {"angle_error_deg": 1, "distance_error_mm": 0, "mean_angle_error_deg": 1, "mean_distance_error_mm": 0,
            "time_to_position_s": 1}
 

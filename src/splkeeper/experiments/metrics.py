@@ -5,12 +5,14 @@ Catch (per policy):
                         (the paper's criterion; its reward is 2 * accuracy - 1 per decision)
     mean_reward         the paper's figure: mean over episodes of the reward per decision
     reward_per_step     total reward / total decisions
-    save_rate           on-target shots (the kick alone would cross the goal mouth) not conceded
+    save_rate           on-target shots (the kick alone would carry the ball wholly over the goal
+                        line inside the mouth) not conceded
     goals_conceded      goals, count over all evaluation episodes
     goal_rate           goals per shot
     unnecessary_blocks  blocks that standing would not have needed, count
     unnecessary_block_rate
-    late_blocks         blocks after which the goal was still conceded, count
+    late_blocks         blocks of kicks crossing within the block's reach that still scored, count
+    out_of_reach_blocks blocks of kicks crossing beyond the block's reach that scored, count
     block_rate          episodes in which the keeper blocked
     shots, shots_on_target
 Position (per policy):
@@ -36,7 +38,8 @@ import numpy as np
 
 CATCH_METRICS = (
     "decision_accuracy", "mean_reward", "reward_per_step", "save_rate", "goals_conceded", "goal_rate",
-    "unnecessary_blocks", "unnecessary_block_rate", "late_blocks", "block_rate", "shots", "shots_on_target",
+    "unnecessary_blocks", "unnecessary_block_rate", "late_blocks", "out_of_reach_blocks", "block_rate", "shots",
+    "shots_on_target",
 )
 POSITION_METRICS = (
     "mean_reward", "angle_error_deg", "distance_error_mm", "mean_angle_error_deg", "mean_distance_error_mm",
@@ -87,6 +90,7 @@ def _summarize_catch(c: Mapping[str, np.ndarray]) -> dict[str, float]:
         "unnecessary_blocks": float(np.where(ok, c["unnecessary_block"], 0.0).sum()),
         "unnecessary_block_rate": float(np.where(ok, c["unnecessary_block"], 0.0).sum() / max(shots, 1)),
         "late_blocks": float(np.where(ok, c["late_block"], 0.0).sum()),
+        "out_of_reach_blocks": float(np.where(ok, c["block_out_of_reach"], 0.0).sum()),
         "block_rate": float(np.where(ok, c["blocked"], 0.0).sum() / max(shots, 1)),
         "shots": shots,
         "shots_on_target": float(on_target.sum()),

@@ -453,7 +453,8 @@ def _report(*, folder, command, seeds, episodes, eval_episodes, catch_dir, catch
       f"every row ({int(learned['shots_on_target'])} of {int(learned['shots'])} on target). The paper defines no "
       "save metric; `save_rate` is the share of shots on target that were not conceded, `decision_accuracy` the "
       "share of decisions agreeing with the catching possibility, `unnecessary_blocks` blocks that standing "
-      "would not have needed, `late_blocks` blocks after which the goal still fell.")
+      "would not have needed, `late_blocks` blocks of kicks crossing within the block's reach that still scored, "
+      "`out_of_reach_blocks` blocks of kicks that crossed beyond it and scored.")
     w("")
     w(policies_table("catch", ev["policies"], markdown=True, label="keeper"))
     w("")
@@ -523,7 +524,8 @@ def _report(*, folder, command, seeds, episodes, eval_episodes, catch_dir, catch
         w(policies_table("position", ev["policies"], markdown=True, label="keeper"))
     w("")
     w("`angle_error_deg` and `distance_error_mm` are equation (1)'s angle and the distance error at the end of "
-      "the episode; `time_to_position_s` the median time until both were within 10 deg and 100 mm; "
+      "the episode; `reached_position_rate` the share of episodes in which both came within 10 deg and 100 mm, "
+      "`time_to_position_s` the median time until they did (over those episodes); "
       "`balls_cleared` episodes in which the keeper pushed the ball at least 200 mm farther from the goal.")
     w("")
     if "position" in renders:

@@ -73,7 +73,7 @@ class RandomCatch : public HandCodedKeeper<RandomCatch, tasks::CatchTask> {
   const RandomCatchConfig& config() const { return config_; }
 
   // Re-seeds the agent's RNG from a seed and a stream index.
-  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream); }
+  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
   // A random decision; draws from the RNG, so evaluation with act() is random too.
   void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const {
     action[0] = rng_.uniform() < config_.block_probability ? tasks::kActionBlock : tasks::kActionStand;

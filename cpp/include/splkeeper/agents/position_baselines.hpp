@@ -88,7 +88,7 @@ inline sim::WalkVelocity walk_command_towards(const sim::RobotFrame& keeper, sim
 class RandomPosition : public HandCodedKeeper<RandomPosition, tasks::PositionTask> {
  public:
   // Re-seeds the agent's RNG from a seed and a stream index.
-  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream); }
+  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
   // A random decision; draws from the RNG, so evaluation with act() is random too.
   void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
     int levels[tasks::kPositionAxes];

@@ -192,7 +192,7 @@ class SarsaLambda {
               std::uint64_t stream = 0)
       : config_(config),
         q_(num_features, num_actions, config.initial_weight),
-        rng_(seed, stream),
+        rng_(seed, stream, sim::RngDomain::kAgent),
         max_active_(max_active) {
     validate(config_);
     if (max_active < 1 || max_active > num_features) {
@@ -315,7 +315,7 @@ class SarsaLambda {
   std::uint64_t episodes() const { return episodes_; }
 
   // Re-seeds the exploration generator (e.g. per run: seed, run index).
-  void reseed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream); }
+  void reseed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
   // Back to the untrained learner: initial weights, start exploration, no episodes or traces.
   void reset() {
     q_.fill(config_.initial_weight);

@@ -11,14 +11,21 @@
 
 namespace splkeeper::sim {
 
+// Who draws from a stream. Scenes and agents seeded with the same (seed, stream) still get
+// unrelated numbers, so exploration never echoes the scene's noise.
+enum class RngDomain : std::uint64_t { kScene = 0, kAgent = 1 };
+
 class Rng {
  public:
   Rng() { seed(0, 0); }
-  Rng(std::uint64_t seed_value, std::uint64_t stream) { seed(seed_value, stream); }
+  Rng(std::uint64_t seed_value, std::uint64_t stream, RngDomain domain = RngDomain::kScene) {
+    seed(seed_value, stream, domain);
+  }
 
   // Re-seeds from a user seed and a stream index (e.g. the env index in a batch).
-  void seed(std::uint64_t seed_value, std::uint64_t stream) {
-    std::uint64_t sm = seed_value ^ (0x9E3779B97F4A7C15ULL * (stream + 1));
+  void seed(std::uint64_t seed_value, std::uint64_t stream, RngDomain domain = RngDomain::kScene) {
+    std::uint64_t sm = seed_value ^ (0x9E3779B97F4A7C15ULL * (stream + 1)) ^
+                       (0xD1B54A32D192ED03ULL * static_cast<std::uint64_t>(domain));
     for (auto& word : state_) word = splitmix64(sm);
   }
 

@@ -25,7 +25,7 @@ struct SceneConfig {
   BallParams ball;
   KeeperParams keeper;
   PerceptionParams perception;
-  int physics_substeps_per_frame = 2;  // 60 Hz physics near contacts at the 30 Hz camera
+  int physics_substeps_per_frame = 2;  // at least 60 Hz physics near contacts at the 30 Hz camera
 };
 
 template <class V>
@@ -142,7 +142,14 @@ class Scene {
   // is possible is advanced in one piece; otherwise it is cut into physics_substeps_per_frame
   // sub-steps so that contacts are resolved at the fine rate.
   std::uint32_t advance_frame() {
-    const int n = contact_possible(frame_s_) ? config_.physics_substeps_per_frame : 1;
+    int n = 1;
+    if (contact_possible(frame_s_)) {
+      // Fine enough that neither the ball nor the keeper moves more than the ball's radius in a
+      // sub-step, so no contact is stepped over at the speeds the config allows.
+      const double travel = (ball_.velocity.norm() + keeper_speed_bound()) * frame_s_;
+      const int needed = static_cast<int>(std::ceil(travel / config_.ball.radius_mm));
+      n = std::max(config_.physics_substeps_per_frame, std::min(needed, kMaxSubstepsPerFrame));
+    }
     const double dt = frame_s_ / n;
     std::uint32_t events = kEventNone;
     for (int i = 0; i < n; ++i) events |= substep(dt);
@@ -315,6 +322,8 @@ class Scene {
     const double half_w = 0.5 * config_.field.width_mm + config_.field.border_strip_mm;
     keeper_.clamp_position(-half_l, half_l, -half_w, half_w);
   }
+
+  static constexpr int kMaxSubstepsPerFrame = 256;
 
   SceneConfig config_;
   Field field_;

@@ -22,7 +22,7 @@ struct EpisodeMetrics;
 // Catching: the paper's decision accuracy and what happened to the shot.
 template <>
 struct EpisodeMetrics<CatchTask> {
-  static constexpr int kCount = 10;
+  static constexpr int kCount = 11;
   static constexpr const char* kNames[kCount] = {
       "decision_accuracy",  // fraction of decisions that agreed with the catching possibility
       "outcome",            // Outcome code (1 saved, 2 goal, 3 wide, 4 stopped; 0 cut by the time limit)
@@ -31,7 +31,8 @@ struct EpisodeMetrics<CatchTask> {
       "blocked",            // 0/1
       "block_needed",       // 0/1: standing would have conceded (when blocked)
       "unnecessary_block",  // 0/1: blocked although standing would not have conceded
-      "late_block",         // 0/1: blocked, yet the goal was conceded
+      "late_block",         // 0/1: blocked, the kick crossed within the block's reach, yet it scored
+      "block_out_of_reach", // 0/1: blocked, and the kick crossed beyond the block's reach and scored
       "block_time_s",       // time from the first decision to the block (NaN when none)
   };
   int decisions = 0;
@@ -58,8 +59,12 @@ struct EpisodeMetrics<CatchTask> {
     const bool needed = task.block_needed();
     out[6] = info.blocked && needed;
     out[7] = info.blocked && !needed;
-    out[8] = info.blocked && o == Outcome::kGoal;
-    out[9] = block_time_s;
+    // Reach of the spread legs for the ball's centre, at the keeper's y-axis.
+    const double reach = task.scene().config().keeper.block_half_width_mm + task.scene().config().ball.radius_mm;
+    const bool within_reach = std::abs(task.shot_crossing_y_mm()) <= reach;
+    out[8] = info.blocked && o == Outcome::kGoal && within_reach;
+    out[9] = info.blocked && o == Outcome::kGoal && !within_reach;
+    out[10] = block_time_s;
   }
 };
 

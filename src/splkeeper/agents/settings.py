@@ -115,9 +115,9 @@ class SarsaSettings:
 CATCH_TRANSFORM = [[1.0, 0.0, 0.0, 0.0], [1.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 1.0, -1.0]]
 TASK_DEFAULTS: dict[str, dict[str, Any]] = {
     "catch": {
-        "num_tilings": 32,
+        "num_tilings": 48,
         "tiles_per_dim": [4, 6, 4, 6],
-        "alpha": 0.2,
+        "alpha": 0.15,
         "gamma": 0.5,
         "lambda_": 0.5,
         "transform": CATCH_TRANSFORM,

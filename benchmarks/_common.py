@@ -11,10 +11,18 @@ from typing import Callable
 
 
 def pin_to_one_core() -> int | None:
-    """Pins this process to one core (the issues' figures are single-core); returns it."""
+    """Pins this process to one core (the issues' figures are single-core); returns it. The core
+    is the lowest available one, or SPLKEEPER_BENCH_CORE's (a quieter core on a shared machine)."""
     if not hasattr(os, "sched_setaffinity"):
         return None
-    core = min(os.sched_getaffinity(0))
+    available = os.sched_getaffinity(0)
+    chosen = os.environ.get("SPLKEEPER_BENCH_CORE")
+    if chosen is not None:
+        if not chosen.isdigit() or int(chosen) not in available:
+            raise SystemExit(f"SPLKEEPER_BENCH_CORE = {chosen!r} is not one of the available cores {sorted(available)}")
+        core = int(chosen)
+    else:
+        core = min(available)
     os.sched_setaffinity(0, {core})
     return core
 

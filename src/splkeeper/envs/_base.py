@@ -35,6 +35,20 @@ def reseed_core(env, seed: int | None, seed_core) -> None:
         env._seeded = True
 
 
+def render_single(env, caption) -> np.ndarray | None:
+    """The top-down frame of a single env's scene with `caption(state)` as its text; None (and a
+    warning, as Gymnasium's envs do) without a render mode."""
+    import gymnasium as gym
+
+    if env.render_mode is None:
+        gym.logger.warn(f"{type(env).__name__}.render() called without a render_mode; pass render_mode='rgb_array'.")
+        return None
+    from splkeeper.render import render_frame
+
+    state = env._core.scene_state()
+    return render_frame(env._core.field(), state, text=caption(state))
+
+
 def check_render_mode(render_mode: str | None) -> None:
     if render_mode is not None and render_mode not in RENDER_MODES:
         raise ValueError(f"render_mode = {render_mode!r} must be None or one of {RENDER_MODES}")

@@ -147,16 +147,11 @@ class CatchEnv(gym.Env):
         return self._core.scene_state()
 
     def render(self):
-        if self.render_mode is None:
-            gym.logger.warn("CatchEnv.render() called without a render_mode; pass render_mode='rgb_array'.")
-            return None
-        from splkeeper.render import render_frame
+        def caption(state: dict) -> str:
+            text = f"t={state['time_s']:.2f}s  r={self._last_reward:+.0f}  {state['keeper_motion']}"
+            return text + (f"  {self._last_outcome}" if self._last_outcome != "none" else "")
 
-        state = self._core.scene_state()
-        text = f"t={state['time_s']:.2f}s  r={self._last_reward:+.0f}  {state['keeper_motion']}"
-        if self._last_outcome != "none":
-            text += f"  {self._last_outcome}"
-        return render_frame(self._core.field(), state, text=text)
+        return _base.render_single(self, caption)
 
 
 class CatchVectorEnv(VectorEnv):

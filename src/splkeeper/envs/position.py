@@ -163,14 +163,7 @@ class PositionEnv(gym.Env):
         return self._core.scene_state()
 
     def render(self):
-        if self.render_mode is None:
-            gym.logger.warn("PositionEnv.render() called without a render_mode; pass render_mode='rgb_array'.")
-            return None
-        from splkeeper.render import render_frame
-
-        state = self._core.scene_state()
-        text = f"t={state['time_s']:.1f}s  r={self._last_reward:+.2f}"
-        return render_frame(self._core.field(), state, text=text)
+        return _base.render_single(self, lambda state: f"t={state['time_s']:.1f}s  r={self._last_reward:+.2f}")
 
 
 class PositionVectorEnv(VectorEnv):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 import numpy as np
-from gymnasium.vector import AutoresetMode
+from gymnasium.vector import AutoresetMode, VectorEnv
 
 from splkeeper import config as config_lib
 
@@ -146,3 +146,30 @@ class BatchBuffers:
             infos["outcome"] = self.outcomes.copy()
             infos["_outcome"] = ended
         return self.obs.copy(), self.rewards.copy(), self.terminated.copy(), self.truncated.copy(), infos
+
+
+class NativeVectorEnv(VectorEnv):
+    """What the tasks' batch envs share: reseeding, stepping the native batch into preallocated
+    buffers, rendering every scene. Subclasses set `_core`, `_buffers`, `_action_shape` (the
+    shape actions must have) and `_num_actions` (actions per entry, for the core's range check)."""
+
+    _seeded = False
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        check_seed(seed)
+        super().reset(seed=seed)
+        reseed_core(self, seed, self._core.seed)
+        self._core.reset(self._buffers.obs)
+        return self._buffers.obs.copy(), {}
+
+    def step(self, actions):
+        actions = as_int_actions(actions, self._action_shape)
+        return self._buffers.step(self._core, actions, self._num_actions)
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        from splkeeper.render import render_frame
+
+        field = self._core.field()
+        return tuple(render_frame(field, self._core.scene_state(i)) for i in range(self.num_envs))

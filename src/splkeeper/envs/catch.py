@@ -8,7 +8,6 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
-from gymnasium.vector import VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from splkeeper import _core
@@ -154,7 +153,7 @@ class CatchEnv(gym.Env):
         return _base.render_single(self, caption)
 
 
-class CatchVectorEnv(VectorEnv):
+class CatchVectorEnv(_base.NativeVectorEnv):
     """`num_envs` catching scenes stepped in one native call (see :class:`CatchEnv`).
 
     Scene i is seeded with the stream (seed, i): env 0 equals a :class:`CatchEnv` reset with the same
@@ -189,23 +188,6 @@ class CatchVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._buffers = _base.BatchBuffers(self.num_envs, 4)
+        self._action_shape = (self.num_envs,)
+        self._num_actions = 2
         self._seeded = False
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        _base.check_seed(seed)
-        super().reset(seed=seed)
-        _base.reseed_core(self, seed, self._core.seed)
-        self._core.reset(self._buffers.obs)
-        return self._buffers.obs.copy(), {}
-
-    def step(self, actions):
-        actions = _base.as_int_actions(actions, (self.num_envs,))
-        return self._buffers.step(self._core, actions, 2)
-
-    def render(self):
-        if self.render_mode is None:
-            return None
-        from splkeeper.render import render_frame
-
-        field = self._core.field()
-        return tuple(render_frame(field, self._core.scene_state(i)) for i in range(self.num_envs))

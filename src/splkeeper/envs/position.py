@@ -8,7 +8,6 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
-from gymnasium.vector import VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from splkeeper import _core
@@ -166,7 +165,7 @@ class PositionEnv(gym.Env):
         return _base.render_single(self, lambda state: f"t={state['time_s']:.1f}s  r={self._last_reward:+.2f}")
 
 
-class PositionVectorEnv(VectorEnv):
+class PositionVectorEnv(_base.NativeVectorEnv):
     """`num_envs` positioning scenes stepped in one native call (see :class:`PositionEnv`).
 
     Scene i is seeded with the stream (seed, i); autoreset is Gymnasium's next-step mode.
@@ -207,22 +206,3 @@ class PositionVectorEnv(VectorEnv):
         self._num_actions = self.velocity_levels**3 if joint else self.velocity_levels
         self._buffers = _base.BatchBuffers(self.num_envs, 5)
         self._seeded = False
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        _base.check_seed(seed)
-        super().reset(seed=seed)
-        _base.reseed_core(self, seed, self._core.seed)
-        self._core.reset(self._buffers.obs)
-        return self._buffers.obs.copy(), {}
-
-    def step(self, actions):
-        actions = _base.as_int_actions(actions, self._action_shape)
-        return self._buffers.step(self._core, actions, self._num_actions)
-
-    def render(self):
-        if self.render_mode is None:
-            return None
-        from splkeeper.render import render_frame
-
-        field = self._core.field()
-        return tuple(render_frame(field, self._core.scene_state(i)) for i in range(self.num_envs))

@@ -19,6 +19,7 @@ using splkeeper::sim::percept_sigma;
 using splkeeper::sim::PerceptSigma;
 using splkeeper::sim::Pose2;
 using splkeeper::sim::Rng;
+using splkeeper::sim::RobotFrame;
 using splkeeper::sim::Vec2;
 
 // B-Human's measurement model written out with atan and tan.
@@ -95,7 +96,7 @@ ErrorStats percept_errors(const PerceptionParams& params, const Pose2& keeper, V
   double sr = 0.0, sr2 = 0.0, sl = 0.0, sl2 = 0.0;
   perception.start({ball, {}}, keeper, walking, rng);
   for (int i = 0; i < n; ++i) {
-    perception.frame({ball, {}}, keeper, walking, physics, rng);
+    perception.frame({ball, {}}, RobotFrame::of(keeper), walking, rng);
     const Vec2 e = perception.last_percept() - ball;
     const double radial = e.dot(ray), lateral = e.dot(across);
     sr += radial;
@@ -140,7 +141,7 @@ TEST(PerceptionTest, ZeroNoiseScaleGivesExactPercepts) {
   EXPECT_EQ(perception.last_percept().y, ball.position.y);
   for (int i = 0; i < 45; ++i) {
     physics.advance(ball, perception.frame_period_s());
-    perception.frame(ball, keeper, i % 2 == 0, physics, rng);
+    perception.frame(ball, RobotFrame::of(keeper), i % 2 == 0, rng);
     ASSERT_EQ(perception.last_percept().x, ball.position.x);
     ASSERT_EQ(perception.last_percept().y, ball.position.y);
     ASSERT_EQ(perception.last_true().x, ball.position.x);
@@ -174,7 +175,7 @@ TrackingStats track_shot(int frames, int runs) {
     perception.start(ball, keeper, false, rng);
     for (int i = 0; i < frames; ++i) {
       physics.advance(ball, perception.frame_period_s());
-      perception.frame(ball, keeper, false, physics, rng);
+      perception.frame(ball, RobotFrame::of(keeper), false, rng);
     }
     const Vec2 velocity_error = perception.estimate().velocity - ball.velocity;
     s.estimate_rms += (perception.estimate().position - ball.position).squared_norm();
@@ -232,7 +233,7 @@ TEST(PerceptionTest, KalmanVelocityOfAStillBallStaysSmall) {
     Perception perception(params);
     const BallState ball{{-3000.0, -300.0}, {}};
     perception.start(ball, keeper, false, rng);
-    for (int i = 0; i < 60; ++i) perception.frame(ball, keeper, false, physics, rng);
+    for (int i = 0; i < 60; ++i) perception.frame(ball, RobotFrame::of(keeper), false, rng);
     velocity_sq += perception.estimate().velocity.squared_norm();
   }
   // A resting ball 1.3 m away must not look like a shot (those roll at 500 mm/s and more).
@@ -251,7 +252,7 @@ TEST(PerceptionTest, PreviousFrameIsKept) {
     const Vec2 percept = perception.last_percept(), truth = perception.last_true();
     const BallState estimate = perception.estimate();
     physics.advance(ball, perception.frame_period_s());
-    perception.frame(ball, keeper, false, physics, rng);
+    perception.frame(ball, RobotFrame::of(keeper), false, rng);
     ASSERT_EQ(perception.previous_percept().x, percept.x);
     ASSERT_EQ(perception.previous_true().x, truth.x);
     ASSERT_EQ(perception.previous_estimate().position.x, estimate.position.x);

@@ -13,24 +13,23 @@ inline constexpr double kDegPerRad = 180.0 / kPi;
 inline constexpr double kRadPerDeg = kPi / 180.0;
 
 // atan2 by range reduction and a short odd series (|error| < 3e-9 rad), written out in plain
-// arithmetic: several times faster than libm's, and the same bits on every platform.
+// arithmetic: several times faster than libm's, and the same bits on every platform. Selects
+// instead of branches: the octant of a random direction is a coin flip for the branch predictor.
 inline double fast_atan2(double y, double x) {
   constexpr double kTan15Deg = 0.26794919243112270;   // tan(pi/12)
   constexpr double kInvSqrt3 = 0.57735026918962576;
   const double ax = std::abs(x), ay = std::abs(y);
   const double hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
   if (hi == 0.0) return std::atan2(y, x);  // signed zeros as libm does
-  double t = lo / hi;  // in [0, 1]
-  double offset = 0.0;
-  if (t > kTan15Deg) {
-    // atan(t) = pi/6 + atan((t - 1/sqrt3) / (1 + t/sqrt3)); the new argument is within +-tan 15 deg.
-    t = (t - kInvSqrt3) / (1.0 + t * kInvSqrt3);
-    offset = kPi / 6.0;
-  }
+  const double t0 = lo / hi;  // in [0, 1]
+  // atan(t) = pi/6 + atan((t - 1/sqrt3) / (1 + t/sqrt3)); the new argument is within +-tan 15 deg.
+  const bool reduce = t0 > kTan15Deg;
+  const double t = reduce ? (t0 - kInvSqrt3) / (1.0 + t0 * kInvSqrt3) : t0;
+  const double offset = reduce ? kPi / 6.0 : 0.0;
   const double t2 = t * t;
-  double a = offset + t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0 - t2 / 13.0))))));
-  if (ay > ax) a = 0.5 * kPi - a;
-  if (x < 0.0) a = kPi - a;
+  double a = offset + t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0 - t2 * (1.0 / 13.0)))))));
+  a = ay > ax ? 0.5 * kPi - a : a;
+  a = x < 0.0 ? kPi - a : a;
   return y < 0.0 ? -a : a;
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/lanes.hpp"
 #include "splkeeper/sim/params.hpp"
 
 namespace splkeeper::sim {
@@ -84,6 +85,85 @@ struct WalkVelocity {
   double theta = 0.0;
 };
 
+// A walking-capable keeper's state as plain numbers: pose with its heading's cached cosine
+// and sine, walk velocity and command (robot frame: mm/s, mm/s, rad/s), whether it walks (1) or
+// stands (0), and the time in that state (s).
+struct WalkState {
+  double x, y, theta, cos_theta, sin_theta;
+  double vx, vy, vtheta;
+  double cx, cy, ctheta;
+  double walking;
+  double motion_time_s;
+};
+
+// Turns below this per step are rotated by a short series instead of sin and cos.
+inline constexpr double kSmallTurnRad = 0.05;
+
+// Moves `current` towards `target`, speeding up by at most `up` and slowing by at most `down`;
+// braking through zero switches to accelerating the other way, so it never overshoots zero.
+SPLKEEPER_LANE_INLINE double approach_velocity(double current, double target, double up, double down) {
+  // Speeding up: moving away from zero, or starting from it. (Selects of doubles rather than
+  // logic on bools, which keeps the lane loops vectorisable.)
+  const double limit = current > 0.0   ? (target > current ? up : down)
+                       : current < 0.0 ? (target < current ? up : down)
+                                       : (target != 0.0 ? up : down);
+  const double wanted = target - current;
+  const double delta = wanted < -limit ? -limit : (limit < wanted ? limit : wanted);
+  const double next = current + delta;
+  // Only a braking step can cross zero, and it stops there.
+  return current > 0.0 ? (next < 0.0 ? 0.0 : next) : (current < 0.0 ? (next > 0.0 ? 0.0 : next) : next);
+}
+
+// One walk step of dt seconds (the motion time is advanced by the caller): the velocity ramps
+// towards the command under the acceleration limits, and the pose moves with the step's mean
+// velocity (exact for the linear ramps, so the path hardly depends on the step length) along
+// the mean of the start and end headings (the arc's chord direction). Without branches, so that
+// the batch envs run it in SIMD lanes (`WalkLanes`); with `kSmallTurnsOnly` the turn per step
+// must be below kSmallTurnRad. `W` holds `WalkState`'s fields (or references to lanes).
+template <bool kSmallTurnsOnly, class W>
+SPLKEEPER_LANE_INLINE void walk_step(const KeeperParams& p, double dt, W&& w) {
+  const double start_x = w.vx, start_y = w.vy, start_theta = w.vtheta;
+  w.vx = approach_velocity(start_x, w.cx, p.accel_forward_mm_s2 * dt, p.decel_forward_mm_s2 * dt);
+  w.vy = approach_velocity(start_y, w.cy, p.accel_sideways_mm_s2 * dt, p.decel_sideways_mm_s2 * dt);
+  w.vtheta = approach_velocity(start_theta, w.ctheta, p.accel_turn_deg_s2 * kRadPerDeg * dt,
+                               p.decel_turn_deg_s2 * kRadPerDeg * dt);
+  // Moving unless at rest at both ends of the step (a sum of magnitudes, which is zero only
+  // when all are: a select on one double rather than logic on bools).
+  const double motion = std::abs(w.vx) + std::abs(w.vy) + std::abs(w.vtheta) + std::abs(start_x) +
+                        std::abs(start_y) + std::abs(start_theta);
+  const bool moving = motion != 0.0;
+  const double walking = moving ? 1.0 : 0.0;
+  w.motion_time_s = walking != w.walking ? 0.0 : w.motion_time_s;
+  w.walking = walking;
+  const double turn = 0.5 * (start_theta + w.vtheta) * dt;
+  // Rotates the cached heading by the turn: a few mrad per step, where the series is exact to
+  // rounding, instead of sin and cos every step.
+  double cos_turn, sin_turn;
+  if (kSmallTurnsOnly || std::abs(turn) < kSmallTurnRad) {
+    const double t2 = turn * turn;
+    cos_turn = 1.0 - t2 * (0.5 - t2 * (1.0 / 24.0 - t2 * (1.0 / 720.0)));
+    sin_turn = turn * (1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0 - t2 * (1.0 / 5040.0))));
+  } else {
+    cos_turn = std::cos(turn);
+    sin_turn = std::sin(turn);
+  }
+  const double c = w.cos_theta, s = w.sin_theta;
+  const double c1 = c * cos_turn - s * sin_turn, s1 = s * cos_turn + c * sin_turn;
+  const double cm = 0.5 * (c + c1), sm = 0.5 * (s + s1);
+  const double mean_x = 0.5 * (start_x + w.vx), mean_y = 0.5 * (start_y + w.vy);
+  const double dx = (cm * mean_x - sm * mean_y) * dt, dy = (sm * mean_x + cm * mean_y) * dt;
+  // The heading stays within (-pi, pi]: one wrap suffices for small turns and is what
+  // normalize_angle gives there.
+  double theta = w.theta + turn;
+  if (kSmallTurnsOnly) theta = theta > kPi ? theta - 2.0 * kPi : (theta <= -kPi ? theta + 2.0 * kPi : theta);
+  else theta = normalize_angle(theta);
+  w.x = moving ? w.x + dx : w.x;
+  w.y = moving ? w.y + dy : w.y;
+  w.theta = moving ? theta : w.theta;
+  w.cos_theta = moving ? c1 : c;
+  w.sin_theta = moving ? s1 : s;
+}
+
 // Keeper pose, walk and motion state, advanced by the scene.
 class Keeper {
  public:
@@ -161,45 +241,24 @@ class Keeper {
         break;
     }
     if (!is_walking_capable()) return;
-    const WalkVelocity start = velocity_;
-    if (velocity_.x != commanded_.x || velocity_.y != commanded_.y || velocity_.theta != commanded_.theta) {
-      const double deg = kRadPerDeg;
-      velocity_.x = approach(velocity_.x, commanded_.x, params_.accel_forward_mm_s2 * dt, params_.decel_forward_mm_s2 * dt);
-      velocity_.y = approach(velocity_.y, commanded_.y, params_.accel_sideways_mm_s2 * dt, params_.decel_sideways_mm_s2 * dt);
-      velocity_.theta = approach(velocity_.theta, commanded_.theta, params_.accel_turn_deg_s2 * deg * dt,
-                                 params_.decel_turn_deg_s2 * deg * dt);
-    }
-    const bool moving = velocity_.x != 0.0 || velocity_.y != 0.0 || velocity_.theta != 0.0 || start.x != 0.0 ||
-                        start.y != 0.0 || start.theta != 0.0;
-    const MotionState walk_state = moving ? MotionState::kWalking : MotionState::kStanding;
-    if (walk_state != motion_) { motion_ = walk_state; motion_time_s_ = 0.0; }
-    if (!moving) return;
-    // Mean velocity over the step: exact for the linear ramps of the acceleration limits, so the
-    // path hardly depends on the step length.
-    const double turn = 0.5 * (start.theta + velocity_.theta) * dt;
-    double c = frame_.cos_theta, s = frame_.sin_theta;
-    if (turn != 0.0) {
-      // Rotates the cached heading by the sub-step's turn (a few mrad: the series is exact to
-      // rounding there) instead of calling sin and cos every sub-step.
-      double cos_turn, sin_turn;
-      if (std::abs(turn) < 0.05) {
-        const double t2 = turn * turn;
-        cos_turn = 1.0 - t2 * (0.5 - t2 * (1.0 / 24.0 - t2 / 720.0));
-        sin_turn = turn * (1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0 - t2 / 5040.0)));
-      } else {
-        cos_turn = std::cos(turn);
-        sin_turn = std::sin(turn);
-      }
-      const double c1 = c * cos_turn - s * sin_turn, s1 = s * cos_turn + c * sin_turn;
-      // Walks along the mean of the start and end headings (the arc's chord direction).
-      c = 0.5 * (c + c1);
-      s = 0.5 * (s + s1);
-      frame_.cos_theta = c1;
-      frame_.sin_theta = s1;
-      pose_.theta = normalize_angle(pose_.theta + turn);
-    }
-    pose_.position += Vec2{0.5 * (start.x + velocity_.x), 0.5 * (start.y + velocity_.y)}.rotated(c, s) * dt;
-    frame_.origin = pose_.position;
+    WalkState w = walk_state();
+    walk_step<false>(params_, dt, w);
+    set_walk_state(w);
+  }
+
+  // The walk's state as plain numbers (for the lanes of a batch env), and back.
+  WalkState walk_state() const {
+    return {pose_.position.x, pose_.position.y, pose_.theta, frame_.cos_theta, frame_.sin_theta, velocity_.x,
+            velocity_.y, velocity_.theta, commanded_.x, commanded_.y, commanded_.theta,
+            motion_ == MotionState::kWalking ? 1.0 : 0.0, motion_time_s_};
+  }
+  void set_walk_state(const WalkState& w) {
+    pose_ = {{w.x, w.y}, w.theta};
+    frame_ = {pose_.position, w.cos_theta, w.sin_theta};
+    velocity_ = {w.vx, w.vy, w.vtheta};
+    commanded_ = {w.cx, w.cy, w.ctheta};
+    motion_ = w.walking != 0.0 ? MotionState::kWalking : MotionState::kStanding;
+    motion_time_s_ = w.motion_time_s;
   }
 
   // Field-frame velocity of the keeper's body centre, mm/s.
@@ -213,17 +272,6 @@ class Keeper {
   }
 
  private:
-  // Moves `current` towards `target`, speeding up by at most `up` and slowing by at most `down`.
-  static double approach(double current, double target, double up, double down) {
-    const bool speeding_up = (current >= 0.0 && target > current) || (current <= 0.0 && target < current);
-    const double limit = speeding_up ? up : down;
-    const double delta = std::clamp(target - current, -limit, limit);
-    // Braking through zero switches to accelerating the other way: never overshoot zero.
-    const double next = current + delta;
-    if (!speeding_up && ((current > 0.0 && next < 0.0) || (current < 0.0 && next > 0.0))) return 0.0;
-    return next;
-  }
-
   void next_motion(MotionState next, double duration) {
     motion_ = next;
     motion_time_s_ -= duration;

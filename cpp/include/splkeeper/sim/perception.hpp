@@ -8,10 +8,13 @@
 // exact), so the keeper's own motion does not disturb it.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "splkeeper/sim/ball.hpp"
 #include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/lanes.hpp"
 #include "splkeeper/sim/params.hpp"
 #include "splkeeper/sim/rng.hpp"
 
@@ -49,170 +52,325 @@ void visit_params(PerceptionParams& p, V&& v) {
     "ball model initial velocity uncertainty, mm/s");
 }
 
+// The numbers one camera frame of perception needs besides the scene's own state: the percept
+// noise model and the ball model's one-frame prediction. The same for every scene of a config.
+struct CameraFrameConstants {
+  double camera_height_mm, tan_radial, max_radial_sigma_mm, noise_scale;
+  double tan_lateral_standing, tan_lateral_walking;
+  double frame_s;                // prediction step
+  double q_pp, q_pv, q_vv;       // white-acceleration process noise over one frame
+  double deceleration_mm_s2;     // the rolling model of the prediction
+
+  CameraFrameConstants(const PerceptionParams& p, double deceleration)
+      : camera_height_mm(p.camera_height_mm),
+        tan_radial(std::tan(p.radial_angle_error_rad)),
+        max_radial_sigma_mm(p.max_radial_sigma_mm),
+        noise_scale(p.percept_noise_scale),
+        tan_lateral_standing(std::tan(p.lateral_angle_error_standing_rad)),
+        tan_lateral_walking(std::tan(p.lateral_angle_error_walking_rad)),
+        frame_s(1.0 / p.camera_rate_hz),
+        deceleration_mm_s2(deceleration) {
+    const double dt = frame_s, s2 = p.process_accel_sigma_mm_s2 * p.process_accel_sigma_mm_s2;
+    q_pp = 0.25 * dt * dt * dt * dt * s2;
+    q_pv = 0.5 * dt * dt * dt * s2;
+    q_vv = dt * dt * s2;
+  }
+};
+
+// One percept's noise at ball offset (rx, ry) from the keeper (field frame, mm): the sigmas
+// along and across the camera ray, the unit ray, and the covariance R = (r_xx, r_xy, r_yy) the
+// ball model fuses it with. Branch-free, as `camera_frame` needs.
+struct PerceptNoise {
+  double radial_mm, lateral_mm;  // standard deviations along and across the ray
+  double ux, uy;                 // unit ray towards the ball
+  double r0, r1, r2;             // covariance, floored at 1 mm^2 per axis
+};
+
+SPLKEEPER_LANE_INLINE PerceptNoise percept_noise(const CameraFrameConstants& k, double rx, double ry, double kc, double ks,
+                                  double tan_lateral) {
+  PerceptNoise n;
+  const double d = std::sqrt(rx * rx + ry * ry);
+  const double dc = d > 1.0 ? d : 1.0;
+  // h / tan(atan(h/d) - e) - d as h (d + h tan e) / (h - d tan e) - d: one division, no atan.
+  // Beyond the horizon (denominator <= 0) the model diverges and the cap applies.
+  const double h = k.camera_height_mm, denom = h - dc * k.tan_radial;
+  const bool below_horizon = denom > 0.0;
+  const double radial_model = h * (dc + h * k.tan_radial) / (below_horizon ? denom : 1.0) - dc;
+  n.radial_mm =
+      (below_horizon && radial_model < k.max_radial_sigma_mm ? radial_model : k.max_radial_sigma_mm) * k.noise_scale;
+  n.lateral_mm = tan_lateral * dc * k.noise_scale;
+  // The heading stands in for the ray when the ball is at the camera's foot point.
+  const bool has_ray = d > 1e-9;
+  const double inv_d = 1.0 / (has_ray ? d : 1.0);
+  n.ux = has_ray ? rx * inv_d : kc;
+  n.uy = has_ray ? ry * inv_d : ks;
+  const double ax = -n.uy, ay = n.ux;
+  const double sr2_raw = n.radial_mm * n.radial_mm, sl2_raw = n.lateral_mm * n.lateral_mm;
+  const double sr2 = sr2_raw > 1.0 ? sr2_raw : 1.0, sl2 = sl2_raw > 1.0 ? sl2_raw : 1.0;
+  n.r0 = sr2 * n.ux * n.ux + sl2 * ax * ax;
+  n.r1 = sr2 * n.ux * n.uy + sl2 * ax * ay;
+  n.r2 = sr2 * n.uy * n.uy + sl2 * ay * ay;
+  return n;
+}
+
 // Standard deviations of one percept, mm: along the ray and across it.
 struct PerceptSigma {
   double radial_mm;
   double lateral_mm;
 };
 
-// B-Human's percept noise model, with the tangents of its angle errors computed once.
-class PerceptNoiseModel {
- public:
-  explicit PerceptNoiseModel(const PerceptionParams& p)
-      : height_(p.camera_height_mm),
-        tan_radial_(std::tan(p.radial_angle_error_rad)),
-        tan_lateral_standing_(std::tan(p.lateral_angle_error_standing_rad)),
-        tan_lateral_walking_(std::tan(p.lateral_angle_error_walking_rad)),
-        max_radial_(p.max_radial_sigma_mm),
-        scale_(p.percept_noise_scale) {}
-
-  // Sigmas at distance d (mm) from the camera's foot point.
-  PerceptSigma sigma(double distance_mm, bool walking) const {
-    const double d = std::max(distance_mm, 1.0);
-    // h / tan(atan(h/d) - e) - d with the tangent difference formula, multiplied through by d:
-    // h (d + h tan e) / (h - d tan e) - d. One division, no atan.
-    const double denom = height_ - d * tan_radial_;
-    double radial = max_radial_;
-    if (denom > 0.0) radial = std::min(height_ * (d + height_ * tan_radial_) / denom - d, max_radial_);
-    const double tan_lateral = walking ? tan_lateral_walking_ : tan_lateral_standing_;
-    return {radial * scale_, tan_lateral * d * scale_};
-  }
-
- private:
-  double height_, tan_radial_, tan_lateral_standing_, tan_lateral_walking_, max_radial_, scale_;
-};
-
 // B-Human's percept noise model at distance d (mm) from the camera's foot point.
 inline PerceptSigma percept_sigma(const PerceptionParams& p, double distance_mm, bool walking) {
-  return PerceptNoiseModel(p).sigma(distance_mm, walking);
+  const CameraFrameConstants k(p, 1.0);
+  const PerceptNoise n =
+      percept_noise(k, distance_mm, 0.0, 1.0, 0.0, walking ? k.tan_lateral_walking : k.tan_lateral_standing);
+  return {n.radial_mm, n.lateral_mm};
 }
 
-// A Kalman filter over (x, y, vx, vy) in the field frame with the rolling model's mean motion.
+// A Kalman filter's state over (x, y, vx, vy) in the field frame, as plain numbers: the estimate
+// and the upper triangle of its covariance (mm, mm/s; P is symmetric).
+struct BallModelState {
+  double x = 0.0, y = 0.0, vx = 0.0, vy = 0.0;
+  double p00 = 0.0, p01 = 0.0, p02 = 0.0, p03 = 0.0;
+  double p11 = 0.0, p12 = 0.0, p13 = 0.0;
+  double p22 = 0.0, p23 = 0.0;
+  double p33 = 0.0;
+};
+
+// One camera frame of perception for one scene, written without branches so that the batch
+// envs run it over many scenes at once in SIMD lanes (`PerceptionLanes`); the single scene runs
+// the very same arithmetic, so both give the same bits. `M` holds the ball model's numbers
+// (`BallModelState` or references into lane arrays).
+//
+// Inputs: the true ball (bx, by), the keeper's position (kx, ky) and heading (kc, ks as cosine and
+// sine), the tangent of the lateral angle error for the keeper's gait, and two standard normal
+// samples (zero for exact percepts). Writes the percept (zx, zy), then predicts the model one
+// frame under the rolling model and fuses the percept.
+template <class M>
+SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, double bx, double by, double kx, double ky, double kc, double ks,
+                         double tan_lateral, double n1, double n2, double& zx, double& zy, M&& m) {
+  // Percept: noise along the camera ray and across it.
+  const PerceptNoise noise = percept_noise(k, bx - kx, by - ky, kc, ks, tan_lateral);
+  const double r0 = noise.r0, r1 = noise.r1, r2 = noise.r2;
+  zx = bx + noise.ux * (noise.radial_mm * n1) - noise.uy * (noise.lateral_mm * n2);
+  zy = by + noise.uy * (noise.radial_mm * n1) + noise.ux * (noise.lateral_mm * n2);
+
+  // Predict: the estimate rolls one frame (BallPhysics::advance), P <- F P F^T + Q.
+  const double dt = k.frame_s;
+  const double speed2 = m.vx * m.vx + m.vy * m.vy;
+  const double speed = std::sqrt(speed2);
+  const double t_stop = speed / k.deceleration_mm_s2;
+  const bool stops = dt >= t_stop;  // also when at rest
+  const double keep = stops ? 0.0 : 1.0 - k.deceleration_mm_s2 * dt / (speed > 0.0 ? speed : 1.0);
+  const double advance = stops ? 0.5 * t_stop : 0.5 * (1.0 + keep) * dt;
+  m.x += m.vx * advance;
+  m.y += m.vy * advance;
+  m.vx *= keep;
+  m.vy *= keep;
+  m.p00 += dt * (2.0 * m.p02 + dt * m.p22) + k.q_pp;
+  m.p01 += dt * (m.p03 + m.p12 + dt * m.p23);
+  m.p11 += dt * (2.0 * m.p13 + dt * m.p33) + k.q_pp;
+  m.p02 += dt * m.p22 + k.q_pv;
+  m.p03 += dt * m.p23;
+  m.p12 += dt * m.p23;
+  m.p13 += dt * m.p33 + k.q_pv;
+  m.p22 += k.q_vv;
+  m.p33 += k.q_vv;
+
+  // Update: S = H P H^T + R, K = P H^T S^-1 (no update if S is not positive definite).
+  const double s00 = m.p00 + r0, s01 = m.p01 + r1, s11 = m.p11 + r2;
+  const double det = s00 * s11 - s01 * s01;
+  const double inv_det = det > 0.0 ? 1.0 / det : 0.0;
+  const double i00 = s11 * inv_det, i01 = -s01 * inv_det, i11 = s00 * inv_det;
+  // Columns of P H^T: (P[j][0], P[j][1]) from the upper triangle.
+  const double c00 = m.p00, c01 = m.p01, c10 = m.p01, c11 = m.p11, c20 = m.p02, c21 = m.p12, c30 = m.p03, c31 = m.p13;
+  const double k00 = c00 * i00 + c01 * i01, k01 = c00 * i01 + c01 * i11;
+  const double k10 = c10 * i00 + c11 * i01, k11 = c10 * i01 + c11 * i11;
+  const double k20 = c20 * i00 + c21 * i01, k21 = c20 * i01 + c21 * i11;
+  const double k30 = c30 * i00 + c31 * i01, k31 = c30 * i01 + c31 * i11;
+  const double ex = zx - m.x, ey = zy - m.y;
+  m.x += k00 * ex + k01 * ey;
+  m.y += k10 * ex + k11 * ey;
+  m.vx += k20 * ex + k21 * ey;
+  m.vy += k30 * ex + k31 * ey;
+  // P <- P - K H P on the upper triangle.
+  m.p00 -= k00 * c00 + k01 * c01;
+  m.p01 -= k00 * c10 + k01 * c11;
+  m.p02 -= k00 * c20 + k01 * c21;
+  m.p03 -= k00 * c30 + k01 * c31;
+  m.p11 -= k10 * c10 + k11 * c11;
+  m.p12 -= k10 * c20 + k11 * c21;
+  m.p13 -= k10 * c30 + k11 * c31;
+  m.p22 -= k20 * c20 + k21 * c21;
+  m.p23 -= k20 * c30 + k21 * c31;
+  m.p33 -= k30 * c30 + k31 * c31;
+}
+
+// The keeper's ball model: a Kalman filter over (x, y, vx, vy) in the field frame whose
+// prediction is the rolling model's mean motion.
 class BallModel {
  public:
+  BallModel() = default;
+  explicit BallModel(const BallModelState& s) : s_(s) {}
+
   // Starts the filter at a field-frame position measurement with its 2x2 covariance.
   void init(Vec2 z, const double r[3], double velocity_sigma) {
-    state_ = {z, {0.0, 0.0}};
-    for (auto& row : p_) for (double& e : row) e = 0.0;
-    p_[0][0] = r[0]; p_[0][1] = p_[1][0] = r[1]; p_[1][1] = r[2];
-    p_[2][2] = p_[3][3] = velocity_sigma * velocity_sigma;
-  }
-
-  // Process noise of a prediction over dt seconds with white acceleration of sigma (mm/s^2):
-  // the position-position, position-velocity and velocity-velocity terms of Q.
-  struct ProcessNoise {
-    double dt, q_pp, q_pv, q_vv;
-    ProcessNoise(double step_s, double accel_sigma)
-        : dt(step_s),
-          q_pp(0.25 * step_s * step_s * step_s * step_s * accel_sigma * accel_sigma),
-          q_pv(0.5 * step_s * step_s * step_s * accel_sigma * accel_sigma),
-          q_vv(step_s * step_s * accel_sigma * accel_sigma) {}
-  };
-
-  // Predicts dt seconds ahead with the rolling model and white-acceleration process noise.
-  void predict(const BallPhysics& physics, double dt, double accel_sigma) { predict(physics, ProcessNoise(dt, accel_sigma)); }
-
-  // Predicts one step of precomputed process noise ahead.
-  void predict(const BallPhysics& physics, const ProcessNoise& noise) {
-    const double dt = noise.dt, q_pp = noise.q_pp, q_pv = noise.q_pv, q_vv = noise.q_vv;
-    physics.advance(state_, dt);
-    // P <- F P F^T + Q with F = [I dt I; 0 I], on the upper triangle (P is symmetric).
-    double(&p)[4][4] = p_;
-    // Position-position block: Ppp + dt (Ppv + Pvp) + dt^2 Pvv.
-    p[0][0] += dt * (2.0 * p[0][2] + dt * p[2][2]) + q_pp;
-    p[0][1] += dt * (p[0][3] + p[1][2] + dt * p[2][3]);
-    p[1][1] += dt * (2.0 * p[1][3] + dt * p[3][3]) + q_pp;
-    // Position-velocity block: Ppv + dt Pvv.
-    p[0][2] += dt * p[2][2] + q_pv;
-    p[0][3] += dt * p[2][3];
-    p[1][2] += dt * p[2][3];
-    p[1][3] += dt * p[3][3] + q_pv;
-    p[2][2] += q_vv;
-    p[3][3] += q_vv;
-  }
-
-  // Fuses a position measurement z with covariance r = (r_xx, r_xy, r_yy).
-  void update(Vec2 z, const double r[3]) {
-    double(&p)[4][4] = p_;
-    // S = H P H^T + R, H selects the position.
-    const double s00 = p[0][0] + r[0], s01 = p[0][1] + r[1], s11 = p[1][1] + r[2];
-    const double det = s00 * s11 - s01 * s01;
-    if (!(det > 0.0)) return;
-    const double inv_det = 1.0 / det;
-    const double i00 = s11 * inv_det, i01 = -s01 * inv_det, i11 = s00 * inv_det;
-    // Column i of P H^T is (P[i][0], P[i][1]); read from the upper triangle.
-    const double c[4][2] = {{p[0][0], p[0][1]}, {p[0][1], p[1][1]}, {p[0][2], p[1][2]}, {p[0][3], p[1][3]}};
-    double k[4][2];
-    for (int i = 0; i < 4; ++i) {
-      k[i][0] = c[i][0] * i00 + c[i][1] * i01;
-      k[i][1] = c[i][0] * i01 + c[i][1] * i11;
-    }
-    const double ex = z.x - state_.position.x, ey = z.y - state_.position.y;
-    state_.position.x += k[0][0] * ex + k[0][1] * ey;
-    state_.position.y += k[1][0] * ex + k[1][1] * ey;
-    state_.velocity.x += k[2][0] * ex + k[2][1] * ey;
-    state_.velocity.y += k[3][0] * ex + k[3][1] * ey;
-    // P <- P - K (H P): entry (i, j) loses K[i] . (P[0][j], P[1][j]) = K[i] . c[j].
-    for (int i = 0; i < 4; ++i)
-      for (int j = i; j < 4; ++j) p[i][j] -= k[i][0] * c[j][0] + k[i][1] * c[j][1];
+    s_ = {};
+    s_.x = z.x;
+    s_.y = z.y;
+    s_.p00 = r[0];
+    s_.p01 = r[1];
+    s_.p11 = r[2];
+    s_.p22 = s_.p33 = velocity_sigma * velocity_sigma;
   }
 
   // Covariance entry (i, j) of (x, y, vx, vy), mm^2, mm^2/s, mm^2/s^2.
-  double covariance(int i, int j) const { return i <= j ? p_[i][j] : p_[j][i]; }
+  double covariance(int i, int j) const {
+    if (i > j) std::swap(i, j);
+    const double upper[4][4] = {{s_.p00, s_.p01, s_.p02, s_.p03},
+                                {0.0, s_.p11, s_.p12, s_.p13},
+                                {0.0, 0.0, s_.p22, s_.p23},
+                                {0.0, 0.0, 0.0, s_.p33}};
+    return upper[i][j];
+  }
   // Position variance trace, mm^2 (for diagnostics).
-  double position_variance() const { return p_[0][0] + p_[1][1]; }
+  double position_variance() const { return s_.p00 + s_.p11; }
 
   // Field-frame estimate (mm, mm/s).
-  const BallState& state() const { return state_; }
+  BallState state() const { return {{s_.x, s_.y}, {s_.vx, s_.vy}}; }
+  BallModelState& raw() { return s_; }
+  const BallModelState& raw() const { return s_; }
 
  private:
-  BallState state_;
-  double p_[4][4] = {};  // covariance; only the upper triangle is kept up to date
+  BallModelState s_;
 };
 
-// The keeper's perception: percept generation, the ball model and the previous camera frame
-// (the catching state needs the ball's previous position).
+// What perception remembers between camera frames besides the ball model: the previous frame
+// (the catching state needs the ball's previous position) and the last percept.
+struct PerceptionMemory {
+  BallState previous_estimate;
+  Vec2 last_percept, previous_percept;
+  Vec2 last_true, previous_true;
+};
+
+// What one camera frame needs from the scene: the true ball (bx, by), the keeper's position
+// (kx, ky) and heading (kc, ks: cosine and sine), the tangent of the lateral angle error for
+// its gait, and the percept's two standard normal samples (zero for exact percepts).
+struct CameraFrameInput {
+  double bx, by, kx, ky, kc, ks, tan_lateral, n1, n2;
+};
+
+// Everything about perception that changes from frame to frame.
+struct PerceptionState {
+  BallModelState model;
+  PerceptionMemory memory;
+};
+
+// The frame-to-frame shift of a scene's memory and one `camera_frame`, on any storage: scalars
+// of one scene or lanes of many. Inputs as for `camera_frame`.
+template <class M, class R>
+SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, double bx, double by, double kx, double ky, double kc,
+                             double ks, double tan_lateral, double n1, double n2, M&& m, R&& memory) {
+  memory.previous_estimate_x = m.x;
+  memory.previous_estimate_y = m.y;
+  memory.previous_estimate_vx = m.vx;
+  memory.previous_estimate_vy = m.vy;
+  memory.previous_percept_x = memory.last_percept_x;
+  memory.previous_percept_y = memory.last_percept_y;
+  memory.previous_true_x = memory.last_true_x;
+  memory.previous_true_y = memory.last_true_y;
+  memory.last_true_x = bx;
+  memory.last_true_y = by;
+  camera_frame(k, bx, by, kx, ky, kc, ks, tan_lateral, n1, n2, memory.last_percept_x, memory.last_percept_y, m);
+}
+
+// `PerceptionMemory` seen through the flat names `perception_frame` uses.
+struct PerceptionMemoryRef {
+  double &previous_estimate_x, &previous_estimate_y, &previous_estimate_vx, &previous_estimate_vy;
+  double &last_percept_x, &last_percept_y, &previous_percept_x, &previous_percept_y;
+  double &last_true_x, &last_true_y, &previous_true_x, &previous_true_y;
+
+  explicit PerceptionMemoryRef(PerceptionMemory& m)
+      : previous_estimate_x(m.previous_estimate.position.x),
+        previous_estimate_y(m.previous_estimate.position.y),
+        previous_estimate_vx(m.previous_estimate.velocity.x),
+        previous_estimate_vy(m.previous_estimate.velocity.y),
+        last_percept_x(m.last_percept.x),
+        last_percept_y(m.last_percept.y),
+        previous_percept_x(m.previous_percept.x),
+        previous_percept_y(m.previous_percept.y),
+        last_true_x(m.last_true.x),
+        last_true_y(m.last_true.y),
+        previous_true_x(m.previous_true.x),
+        previous_true_y(m.previous_true.y) {}
+};
+
+// The keeper's perception: percept generation, the ball model and the previous camera frame.
 class Perception {
  public:
-  explicit Perception(const PerceptionParams& params = {})
-      : params_(params), noise_(params), frame_noise_(1.0 / params.camera_rate_hz, params.process_accel_sigma_mm_s2) {}
+  explicit Perception(const PerceptionParams& params = {}, double deceleration_mm_s2 = 300.0)
+      : params_(params), constants_(params, deceleration_mm_s2) {}
 
   const PerceptionParams& params() const { return params_; }
-  double frame_period_s() const { return 1.0 / params_.camera_rate_hz; }
+  const CameraFrameConstants& constants() const { return constants_; }
+  double frame_period_s() const { return constants_.frame_s; }
 
   // Starts a new episode from a first percept of the true ball (field frame).
   void start(const BallState& true_ball, const Pose2& keeper, bool walking, Rng& rng) {
     double r[3];
-    last_percept_ = make_percept(true_ball.position, keeper, walking, rng, r);
-    model_.init(last_percept_, r, params_.initial_velocity_sigma_mm_s);
-    previous_estimate_ = model_.state();
-    previous_percept_ = last_percept_;
-    last_true_ = previous_true_ = true_ball.position;
+    const Vec2 z = first_percept(true_ball.position, keeper, walking, rng, r);
+    BallModel model;
+    model.init(z, r, params_.initial_velocity_sigma_mm_s);
+    state_.model = model.raw();
+    PerceptionMemory& memory = state_.memory;
+    memory.last_percept = memory.previous_percept = z;
+    memory.previous_estimate = model.state();
+    memory.last_true = memory.previous_true = true_ball.position;
+  }
+
+  // The two standard normal samples of a percept's noise (none drawn for exact percepts).
+  void draw_percept_noise(Rng& rng, double* n1, double* n2) const {
+    if (constants_.noise_scale == 0.0) {
+      *n1 = *n2 = 0.0;
+      return;
+    }
+    *n1 = rng.normal();
+    *n2 = rng.normal();
+  }
+  double tan_lateral(bool walking) const {
+    return walking ? constants_.tan_lateral_walking : constants_.tan_lateral_standing;
+  }
+
+  // What a camera frame needs from the scene, with the percept's noise drawn from `rng`.
+  CameraFrameInput frame_input(const BallState& true_ball, const RobotFrame& keeper, bool walking, Rng& rng) const {
+    CameraFrameInput in{true_ball.position.x, true_ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
+                        keeper.sin_theta, tan_lateral(walking), 0.0, 0.0};
+    draw_percept_noise(rng, &in.n1, &in.n2);
+    return in;
   }
 
   // One camera frame: predicts the ball model over the frame period and fuses a new percept.
-  void frame(const BallState& true_ball, const Pose2& keeper, bool walking, const BallPhysics& physics, Rng& rng) {
-    double r[3];
-    const Vec2 z = make_percept(true_ball.position, keeper, walking, rng, r);
-    previous_estimate_ = model_.state();
-    previous_percept_ = last_percept_;
-    previous_true_ = last_true_;
-    model_.predict(physics, frame_noise_);
-    model_.update(z, r);
-    last_percept_ = z;
-    last_true_ = true_ball.position;
+  void frame(const CameraFrameInput& in) {
+    perception_frame(constants_, in.bx, in.by, in.kx, in.ky, in.kc, in.ks, in.tan_lateral, in.n1, in.n2, state_.model,
+                     PerceptionMemoryRef(state_.memory));
+  }
+  void frame(const BallState& true_ball, const RobotFrame& keeper, bool walking, Rng& rng) {
+    frame(frame_input(true_ball, keeper, walking, rng));
   }
 
-  const BallModel& model() const { return model_; }
+  // All that changes from frame to frame (the lanes of a batch env carry it between frames).
+  PerceptionState& state() { return state_; }
+  const PerceptionState& state() const { return state_; }
+  BallModel model() const { return BallModel(state_.model); }
   // Filtered ball, field frame.
-  const BallState& estimate() const { return model_.state(); }
-  const BallState& previous_estimate() const { return previous_estimate_; }
+  BallState estimate() const { return {{state_.model.x, state_.model.y}, {state_.model.vx, state_.model.vy}}; }
+  const BallState& previous_estimate() const { return state_.memory.previous_estimate; }
   // Where the ball model now believes the ball was one frame ago: its current estimate rolled
   // back one frame under the rolling model (a fixed-lag smoothed position). Unlike the previous
   // frame's filtered estimate, its difference to the current estimate is the filter's velocity
   // rather than the filter's noise, which at 1-2 m is as large as a frame's ball motion.
   Vec2 smoothed_previous_position(double deceleration) const {
-    const BallState& b = model_.state();
+    const BallState b = estimate();
     const double speed = b.velocity.norm();
     const double dt = frame_period_s();
     if (speed <= 0.0) return b.position;
@@ -220,39 +378,30 @@ class Perception {
     return b.position - b.velocity * (dt + 0.5 * deceleration * dt * dt / speed);
   }
   // Last raw percept of the ball position, field frame.
-  Vec2 last_percept() const { return last_percept_; }
-  Vec2 previous_percept() const { return previous_percept_; }
+  Vec2 last_percept() const { return state_.memory.last_percept; }
+  Vec2 previous_percept() const { return state_.memory.previous_percept; }
   // True ball position at the last and the previous camera frame (the noise-free view).
-  Vec2 last_true() const { return last_true_; }
-  Vec2 previous_true() const { return previous_true_; }
+  Vec2 last_true() const { return state_.memory.last_true; }
+  Vec2 previous_true() const { return state_.memory.previous_true; }
 
  private:
-  // Samples a percept of the ball at `ball` (field frame) and writes its covariance to r.
-  Vec2 make_percept(Vec2 ball, const Pose2& keeper, bool walking, Rng& rng, double r[3]) const {
-    const Vec2 rel = ball - keeper.position;
-    const double d = rel.norm();
-    const PerceptSigma sigma = noise_.sigma(d, walking);
-    // Unit ray towards the ball; noise along and across it.
-    const Vec2 ray = d > 1e-9 ? rel * (1.0 / d) : Vec2{std::cos(keeper.theta), std::sin(keeper.theta)};
-    const Vec2 across{-ray.y, ray.x};
-    const double sr2 = std::max(sigma.radial_mm * sigma.radial_mm, 1.0);
-    const double sl2 = std::max(sigma.lateral_mm * sigma.lateral_mm, 1.0);
-    r[0] = sr2 * ray.x * ray.x + sl2 * across.x * across.x;
-    r[1] = sr2 * ray.x * ray.y + sl2 * across.x * across.y;
-    r[2] = sr2 * ray.y * ray.y + sl2 * across.y * across.y;
-    if (params_.percept_noise_scale == 0.0) return ball;
-    return ball + ray * (sigma.radial_mm * rng.normal()) + across * (sigma.lateral_mm * rng.normal());
+  // The first percept of an episode and its covariance (r = r_xx, r_xy, r_yy), by the same
+  // noise model as every later frame.
+  Vec2 first_percept(Vec2 ball, const Pose2& keeper, bool walking, Rng& rng, double r[3]) const {
+    double n1, n2;
+    draw_percept_noise(rng, &n1, &n2);
+    const PerceptNoise noise = percept_noise(constants_, ball.x - keeper.position.x, ball.y - keeper.position.y,
+                                             std::cos(keeper.theta), std::sin(keeper.theta), tan_lateral(walking));
+    r[0] = noise.r0;
+    r[1] = noise.r1;
+    r[2] = noise.r2;
+    return {ball.x + noise.ux * (noise.radial_mm * n1) - noise.uy * (noise.lateral_mm * n2),
+            ball.y + noise.uy * (noise.radial_mm * n1) + noise.ux * (noise.lateral_mm * n2)};
   }
 
   PerceptionParams params_;
-  PerceptNoiseModel noise_;
-  BallModel::ProcessNoise frame_noise_;  // the ball model's process noise over one frame
-  BallModel model_;
-  BallState previous_estimate_;
-  Vec2 last_percept_;
-  Vec2 previous_percept_;
-  Vec2 last_true_;
-  Vec2 previous_true_;
+  CameraFrameConstants constants_;
+  PerceptionState state_;
 };
 
 }  // namespace splkeeper::sim

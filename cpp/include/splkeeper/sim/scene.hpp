@@ -61,7 +61,7 @@ class Scene {
         field_{config.field},
         physics_(config.ball.rolling_deceleration_mm_s2),
         keeper_(config.keeper),
-        perception_(config.perception) {
+        perception_(config.perception, config.ball.rolling_deceleration_mm_s2) {
     frame_s_ = perception_.frame_period_s();
     const double gx = field_.goal_line_x(), py = field_.post_y();
     const KeeperParams& kp = config.keeper;
@@ -111,11 +111,18 @@ class Scene {
   std::uint32_t step_frames(int frames, bool perceive = true) {
     std::uint32_t events = kEventNone;
     for (int i = 0; i < frames; ++i) {
-      events |= advance_frame();
-      if (perceive)
-        perception_.frame(ball_, keeper_.pose(), keeper_.motion() == MotionState::kWalking, physics_, rng_);
+      events |= physics_frame();
+      if (perceive) perception_.frame(perception_input());
     }
     return events;
+  }
+
+  // The two halves of a camera frame, for batch envs that run the perception of many scenes at
+  // once (`PerceptionLanes`): the physics, then what the perception frame needs (this draws the
+  // percept's noise, so call it once per frame, after the physics).
+  std::uint32_t physics_frame() { return advance_frame(); }
+  CameraFrameInput perception_input() {
+    return perception_.frame_input(ball_, keeper_.frame(), keeper_.motion() == MotionState::kWalking, rng_);
   }
 
   // Advances without perception by up to `max_duration_s`: in one piece as far as no contact
@@ -130,6 +137,40 @@ class Scene {
     if (horizon <= frame_s_) return advance_frame();
     return substep(horizon);
   }
+
+  // Whether the next `frames` camera frames are a plain walk: the ball rests away from the goal
+  // and stays out of the keeper's reach, and the keeper walks with small turns. Each such frame
+  // is one sub-step in which only the keeper moves, which is what `WalkLanes` steps for many
+  // scenes at once (with a millimetre to spare, so that every frame's own test agrees).
+  bool walk_only_ahead(int frames) const {
+    if (!keeper_.is_walking_capable() || !ball_stopped_ || ball_.velocity.squared_norm() != 0.0 || near_goal())
+      return false;
+    const WalkVelocity& v = keeper_.velocity();
+    const WalkVelocity& c = keeper_.commanded();
+    if (std::max(std::abs(v.theta), std::abs(c.theta)) * frame_s_ >= 0.8 * kSmallTurnRad) return false;
+    // The ramps move each axis monotonically from the velocity to the command.
+    const double bx = std::max(std::abs(v.x), std::abs(c.x)), by = std::max(std::abs(v.y), std::abs(c.y));
+    const double travel = std::sqrt(bx * bx + by * by) * frames * frame_s_;
+    const double distance = (ball_.position - keeper_.pose().position).norm();
+    return distance > keeper_reach_mm_ + travel + 1.0;
+  }
+  // The events of each walk-only frame: a resting ball away from the goal can only lie out.
+  std::uint32_t walk_only_events() const {
+    return field_.ball_out(ball_.position, config_.ball.radius_mm) ? kEventBallOut : kEventNone;
+  }
+  // The keeper's walk and the clock, for walk-only frames stepped elsewhere.
+  struct WalkOnlyState {
+    WalkState walk;
+    double time_s;
+  };
+  WalkOnlyState walk_only_state() const { return {keeper_.walk_state(), time_s_}; }
+  void set_walk_only_state(const WalkOnlyState& s) {
+    keeper_.set_walk_state(s.walk);
+    time_s_ = s.time_s;
+  }
+  // The carpet the keeper walks on (field frame, mm): inside the lines plus the border strip.
+  double carpet_half_length_mm() const { return 0.5 * config_.field.length_mm + config_.field.border_strip_mm; }
+  double carpet_half_width_mm() const { return 0.5 * config_.field.width_mm + config_.field.border_strip_mm; }
 
   // Camera frames that make up a duration, at least one.
   int frames_for(double duration_s) const {
@@ -318,8 +359,7 @@ class Scene {
 
   // The keeper walks on the carpet: inside the lines plus the border strip.
   void keep_keeper_on_carpet() {
-    const double half_l = 0.5 * config_.field.length_mm + config_.field.border_strip_mm;
-    const double half_w = 0.5 * config_.field.width_mm + config_.field.border_strip_mm;
+    const double half_l = carpet_half_length_mm(), half_w = carpet_half_width_mm();
     keeper_.clamp_position(-half_l, half_l, -half_w, half_w);
   }
 

@@ -4,11 +4,18 @@
 // scene, ignores its action and returns the first observation with reward 0 and both end flags
 // false. Scene i draws its numbers from the stream (seed, i), so env 0 of a batch and a single
 // env with the same seed run identical episodes.
+//
+// A task that splits its step around its camera frames (`kFramesInLanes`) is stepped frame by
+// frame across all scenes: each frame runs every scene's physics, then the perception of all
+// scenes at once in SIMD lanes. Each scene sees the same operations in the same order as alone.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
+#include "splkeeper/sim/perception_lanes.hpp"
+#include "splkeeper/sim/walk_lanes.hpp"
 #include "splkeeper/tasks/common.hpp"
 
 namespace splkeeper::tasks {
@@ -56,6 +63,17 @@ class BatchEnv {
 
   // Steps every scene once; `actions` is (N x action_width).
   void step(const std::int32_t* actions, const BatchOutput& out) {
+    if constexpr (frames_in_lanes<Task>(0)) step_in_lanes(actions, out);
+    else step_one_by_one(actions, out);
+  }
+
+ private:
+  template <class T>
+  static constexpr auto frames_in_lanes(int) -> decltype(T::kFramesInLanes, bool()) { return T::kFramesInLanes; }
+  template <class T>
+  static constexpr bool frames_in_lanes(long) { return false; }
+
+  void step_one_by_one(const std::int32_t* actions, const BatchOutput& out) {
     const int width = action_width();
     for (int i = 0; i < num_envs(); ++i) {
       if (needs_reset_[i]) {
@@ -69,7 +87,82 @@ class BatchEnv {
     }
   }
 
- private:
+  void step_in_lanes(const std::int32_t* actions, const BatchOutput& out) {
+    const int width = action_width();
+    active_.clear();
+    for (int i = 0; i < num_envs(); ++i) {
+      if (needs_reset_[i]) {
+        reset_one(i, out);
+        continue;
+      }
+      tasks_[i].begin_step(actions + static_cast<std::size_t>(i) * width);
+      active_.push_back(i);
+    }
+    // Blocks of scenes small enough that a block's scenes and lanes stay in cache over its frames.
+    const int total = static_cast<int>(active_.size());
+    if (lanes_.size() < kLaneBlock) {
+      lanes_.resize(kLaneBlock);
+      walk_lanes_.resize(kLaneBlock);
+    }
+    for (int first = 0; first < total; first += kLaneBlock)
+      step_block(active_.data() + first, std::min(kLaneBlock, total - first), out);
+  }
+
+  // One block: scenes whose frames are all walk-only (the usual case in positioning) first, their
+  // walk in lanes too; the others with their full physics one scene at a time.
+  void step_block(const int* block, int n, const BatchOutput& out) {
+    int scenes[kLaneBlock];
+    std::uint32_t events[kLaneBlock] = {};
+    const int frames = tasks_[block[0]].frames_this_step();
+    int walkers = 0, others = n;
+    for (int l = 0; l < n; ++l) {
+      const sim::Scene& scene = tasks_[block[l]].scene();
+      if (scene.walk_only_ahead(frames)) scenes[walkers++] = block[l];
+      else scenes[--others] = block[l];
+    }
+    for (int l = 0; l < n; ++l) lanes_.load(l, tasks_[scenes[l]].scene().perception().state());
+    for (int l = 0; l < walkers; ++l) {
+      const sim::Scene& scene = tasks_[scenes[l]].scene();
+      walk_lanes_.load(l, scene.walk_only_state());
+      lanes_.set_ball(l, scene.ball().position.x, scene.ball().position.y);
+      events[l] = scene.walk_only_events();
+    }
+    const sim::Scene& first = tasks_[scenes[0]].scene();
+    const sim::CameraFrameConstants& constants = first.perception().constants();
+    const sim::WalkLanes::Constants walk{first.keeper().params(),          first.frame_s(),
+                                         first.carpet_half_length_mm(),    first.carpet_half_width_mm(),
+                                         constants.tan_lateral_standing,   constants.tan_lateral_walking};
+    for (int f = 0; f < frames; ++f) {
+      for (int l = 0; l < walkers; ++l) {
+        sim::Scene& scene = tasks_[scenes[l]].scene();
+        double n1, n2;
+        scene.perception().draw_percept_noise(scene.rng(), &n1, &n2);
+        lanes_.set_noise(l, n1, n2);
+      }
+      walk_lanes_.frame(walk, walkers, lanes_.keeper_inputs());
+      for (int l = walkers; l < n; ++l) {
+        sim::Scene& scene = tasks_[scenes[l]].scene();
+        events[l] |= scene.physics_frame();
+        lanes_.set_input(l, scene.perception_input());
+      }
+      lanes_.frame(constants, n);
+    }
+    for (int l = 0; l < walkers; ++l) {
+      sim::Scene& scene = tasks_[scenes[l]].scene();
+      sim::Scene::WalkOnlyState state = scene.walk_only_state();
+      walk_lanes_.store(l, state);
+      scene.set_walk_only_state(state);
+    }
+    for (int l = 0; l < n; ++l) {
+      const int i = scenes[l];
+      lanes_.store(l, tasks_[i].scene().perception().state());
+      bool terminated = false;
+      const double reward =
+          tasks_[i].finish_step(events[l], out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
+      finish_one(i, reward, terminated, out);
+    }
+  }
+
   void reset_one(int i, const BatchOutput& out) {
     tasks_[i].reset(out.observations + static_cast<std::size_t>(i) * obs_size_);
     elapsed_[i] = 0;
@@ -92,6 +185,11 @@ class BatchEnv {
   std::vector<Task> tasks_;
   std::vector<int> elapsed_;
   std::vector<std::uint8_t> needs_reset_;
+  // Frame-by-frame stepping: the scenes stepped this step, their events, their perception.
+  static constexpr int kLaneBlock = 32;
+  std::vector<int> active_;
+  sim::PerceptionLanes lanes_;
+  sim::WalkLanes walk_lanes_;
   int obs_size_;
   int max_episode_steps_;
 };

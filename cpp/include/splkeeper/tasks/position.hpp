@@ -96,20 +96,29 @@ struct PositionGeometry {
   sim::Vec2 target_point;  // P: on the goal-ball line, goalie_ref from G (field frame)
 };
 
-inline PositionGeometry position_geometry(sim::Vec2 goal_center, double goal_radius, const sim::Pose2& keeper,
-                                          sim::Vec2 ball) {
-  PositionGeometry g;
-  const sim::Vec2 gr = keeper.position - goal_center, gb = ball - goal_center, rb = ball - keeper.position;
-  g.dist_gtr_mm = gr.norm();
+// The observation's part of the geometry, given |R - G| and the direction of R seen from G (rad)
+// (which the reward needs too): fills alpha_gtr, alpha_rtp, alpha_rtb, the three distances,
+// goalie_ref and P, but not alpha_gtb.
+inline void position_observation_geometry(sim::Vec2 goal_center, double goal_radius, const sim::Pose2& keeper,
+                                          sim::Vec2 ball, double dist_gtr, double angle_gtr_rad, PositionGeometry& g) {
+  const sim::Vec2 gb = ball - goal_center, rb = ball - keeper.position;
+  g.dist_gtr_mm = dist_gtr;
   g.dist_gtb_mm = gb.norm();
   g.dist_rtb_mm = rb.norm();
-  g.alpha_gtr_deg = gr.angle() * sim::kDegPerRad;
-  g.alpha_gtb_deg = gb.angle() * sim::kDegPerRad;
+  g.alpha_gtr_deg = angle_gtr_rad * sim::kDegPerRad;
   g.alpha_rtb_deg = sim::normalize_angle(rb.angle() - keeper.theta) * sim::kDegPerRad;
   g.goalie_ref_mm = std::min(goal_radius, 0.5 * g.dist_gtb_mm);
   const sim::Vec2 direction = g.dist_gtb_mm > 1e-9 ? gb * (1.0 / g.dist_gtb_mm) : sim::Vec2{1.0, 0.0};
   g.target_point = goal_center + direction * g.goalie_ref_mm;
   g.alpha_rtp_deg = sim::normalize_angle((g.target_point - keeper.position).angle() - keeper.theta) * sim::kDegPerRad;
+}
+
+inline PositionGeometry position_geometry(sim::Vec2 goal_center, double goal_radius, const sim::Pose2& keeper,
+                                          sim::Vec2 ball) {
+  PositionGeometry g;
+  const sim::Vec2 gr = keeper.position - goal_center;
+  position_observation_geometry(goal_center, goal_radius, keeper, ball, gr.norm(), gr.angle(), g);
+  g.alpha_gtb_deg = (ball - goal_center).angle() * sim::kDegPerRad;
   return g;
 }
 
@@ -122,19 +131,27 @@ struct PositionReward {
   double total;               // (5) r = r_p + r_b
 };
 
-// Equations (1)-(5) from the keeper's position R and the ball B (field frame).
-inline PositionReward position_reward(sim::Vec2 goal_center, double goal_radius, sim::Vec2 keeper, sim::Vec2 ball,
-                                      double angle_factor_deg) {
-  const sim::Vec2 gr = keeper - goal_center, gb = ball - goal_center;
-  const double dist_gtr = gr.norm(), dist_gtb = gb.norm();
+// Equations (1)-(5) from |R - G|, the direction of R seen from G (rad) and the ball B (field
+// frame).
+inline PositionReward position_reward(sim::Vec2 goal_center, double goal_radius, double dist_gtr, double angle_gtr_rad,
+                                      sim::Vec2 ball, double angle_factor_deg) {
+  const sim::Vec2 gb = ball - goal_center;
+  const double dist_gtb = gb.norm();
   const double goalie_ref = std::min(goal_radius, 0.5 * dist_gtb);  // (2)
   PositionReward r;
-  r.angle_error_deg = std::abs(gr.angle() - gb.angle()) * sim::kDegPerRad;  // (1)
+  r.angle_error_deg = std::abs(angle_gtr_rad - gb.angle()) * sim::kDegPerRad;  // (1)
   r.distance_error_mm = std::abs(dist_gtr - goalie_ref);
   r.positioning = -r.angle_error_deg / angle_factor_deg - r.distance_error_mm / goal_radius;  // (3)
   r.ball = std::min(goal_radius, dist_gtb) / goal_radius;                                      // (4)
   r.total = r.positioning + r.ball;                                                            // (5)
   return r;
+}
+
+// Equations (1)-(5) from the keeper's position R and the ball B (field frame).
+inline PositionReward position_reward(sim::Vec2 goal_center, double goal_radius, sim::Vec2 keeper, sim::Vec2 ball,
+                                      double angle_factor_deg) {
+  const sim::Vec2 gr = keeper - goal_center;
+  return position_reward(goal_center, goal_radius, gr.norm(), gr.angle(), ball, angle_factor_deg);
 }
 
 // What a step of the positioning task reports besides the reward.
@@ -152,14 +169,6 @@ class PositionTask {
   PositionTask(const sim::SceneConfig& scene_config, const PositionConfig& config, bool joint_action)
       : config_(config), scene_(scene_config), joint_action_(joint_action) {
     frames_per_decision_ = scene_.frames_for(config_.decision_period_s);
-    const int n = config_.velocity_levels;
-    for (int i = 0; i < n; ++i) {
-      const double f = static_cast<double>(i) / (n - 1);
-      vx_levels_[i] = config_.vx_min_mm_s + f * (config_.vx_max_mm_s - config_.vx_min_mm_s);
-      vy_levels_[i] = config_.vy_min_mm_s + f * (config_.vy_max_mm_s - config_.vy_min_mm_s);
-      vtheta_levels_[i] =
-          (config_.vtheta_min_deg_s + f * (config_.vtheta_max_deg_s - config_.vtheta_min_deg_s)) * sim::kRadPerDeg;
-    }
   }
 
   const PositionConfig& config() const { return config_; }
@@ -180,7 +189,9 @@ class PositionTask {
 
   // Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis action levels.
   sim::WalkVelocity command_of(const int levels[kPositionAxes]) const {
-    return {vx_levels_[levels[0]], vy_levels_[levels[1]], vtheta_levels_[levels[2]]};
+    const PositionConfig& c = config_;
+    return {level(c.vx_min_mm_s, c.vx_max_mm_s, levels[0]), level(c.vy_min_mm_s, c.vy_max_mm_s, levels[1]),
+            level(c.vtheta_min_deg_s, c.vtheta_max_deg_s, levels[2]) * sim::kRadPerDeg};
   }
 
   // Splits a joint action index into per-axis levels (Vx major, Vtheta minor).
@@ -228,13 +239,25 @@ class PositionTask {
 
   // Applies an action (one joint index, or one level per axis) for one decision period.
   double step(const std::int32_t* action, float* obs, bool* terminated) {
+    begin_step(action);
+    return finish_step(scene_.step_frames(frames_per_decision_), obs, terminated);
+  }
+
+  // The halves of `step` around its camera frames, for batch envs that run the frames of many
+  // scenes together: the command, and the reward and observation after the frames' `events`.
+  static constexpr bool kFramesInLanes = true;
+  void begin_step(const std::int32_t* action) {
     int levels[kPositionAxes];
     if (joint_action_) split_joint(action[0], levels);
     else for (int i = 0; i < kPositionAxes; ++i) levels[i] = action[i];
     scene_.keeper().command(command_of(levels));
-    const std::uint32_t events = scene_.step_frames(frames_per_decision_);
+  }
+  int frames_this_step() const { return frames_per_decision_; }
+  double finish_step(std::uint32_t events, float* obs, bool* terminated) {
     const sim::Vec2 goal = scene_.field().goal_center();
-    info_.reward = position_reward(goal, goal_radius(), scene_.keeper().pose().position, scene_.ball().position,
+    const sim::Vec2 gr = scene_.keeper().pose().position - goal;
+    const double dist_gtr = gr.norm(), angle_gtr = gr.angle();  // shared by reward and observation
+    info_.reward = position_reward(goal, goal_radius(), dist_gtr, angle_gtr, scene_.ball().position,
                                    config_.angle_factor_deg);
     info_.ball_touched = scene_.ball_touched_keeper();
     info_.dist_gtb_mm = (scene_.ball().position - goal).norm();
@@ -242,19 +265,25 @@ class PositionTask {
                     : (events & sim::kEventBallOut)  ? Outcome::kWide
                                                      : Outcome::kNone;
     *terminated = info_.outcome != Outcome::kNone;
-    observe(obs);
+    observe(obs, dist_gtr, angle_gtr);
     return info_.reward.total;
   }
 
   // Writes (alpha_GTR, alpha_RTP, alpha_RTB, dist_GTR, dist_RTB), clipped to Table II.
   void observe(float* obs) const {
+    const sim::Vec2 gr = scene_.keeper().pose().position - scene_.field().goal_center();
+    observe(obs, gr.norm(), gr.angle());
+  }
+  void observe(float* obs, double dist_gtr, double angle_gtr_rad) const {
     sim::Vec2 ball;
     switch (static_cast<ObservationSource>(config_.observation_source)) {
       case ObservationSource::kEstimate: ball = scene_.perception().estimate().position; break;
       case ObservationSource::kPercept: ball = scene_.perception().last_percept(); break;
       case ObservationSource::kTrue: ball = scene_.ball().position; break;
     }
-    const PositionGeometry g = position_geometry(scene_.field().goal_center(), goal_radius(), scene_.keeper().pose(), ball);
+    PositionGeometry g;
+    position_observation_geometry(scene_.field().goal_center(), goal_radius(), scene_.keeper().pose(), ball, dist_gtr,
+                                  angle_gtr_rad, g);
     const double values[kPositionObservationSize] = {g.alpha_gtr_deg, g.alpha_rtp_deg, g.alpha_rtb_deg, g.dist_gtr_mm,
                                                      g.dist_rtb_mm};
     for (int i = 0; i < kPositionObservationSize; ++i)
@@ -262,15 +291,16 @@ class PositionTask {
   }
 
  private:
-  static constexpr int kMaxLevels = 101;
+  // Command i of `velocity_levels` evenly spaced ones from low to high.
+  double level(double low, double high, int i) const {
+    const double f = static_cast<double>(i) / (config_.velocity_levels - 1);
+    return low + f * (high - low);
+  }
 
   PositionConfig config_;
   sim::Scene scene_;
   bool joint_action_;
   int frames_per_decision_ = 6;
-  double vx_levels_[kMaxLevels] = {};
-  double vy_levels_[kMaxLevels] = {};
-  double vtheta_levels_[kMaxLevels] = {};
   double start_dist_gtb_mm_ = 0.0;
   PositionStepInfo info_;
 };

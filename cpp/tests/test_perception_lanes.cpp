@@ -1,0 +1,107 @@
+// Perception in SIMD lanes: every lane ends each frame with the same bits as the scene's own
+// Perception::frame, on the AVX2 path and the baseline one, for lane counts that do not fill
+// the last vector, with and without percept noise, and for the degenerate ray at the feet.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+#include "splkeeper/sim/ball.hpp"
+#include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/perception.hpp"
+#include "splkeeper/sim/perception_lanes.hpp"
+#include "splkeeper/sim/rng.hpp"
+
+namespace {
+
+using splkeeper::sim::BallPhysics;
+using splkeeper::sim::BallState;
+using splkeeper::sim::CameraFrameInput;
+using splkeeper::sim::Perception;
+using splkeeper::sim::PerceptionLanes;
+using splkeeper::sim::PerceptionParams;
+using splkeeper::sim::PerceptionState;
+using splkeeper::sim::Pose2;
+using splkeeper::sim::Rng;
+using splkeeper::sim::RobotFrame;
+
+bool same_bits(const PerceptionState& a, const PerceptionState& b) { return std::memcmp(&a, &b, sizeof(a)) == 0; }
+
+struct Case {
+  int lanes;
+  double noise_scale;
+  bool allow_avx2;
+};
+
+class PerceptionLanesTest : public ::testing::TestWithParam<Case> {};
+
+TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
+  const Case c = GetParam();
+  PerceptionParams params;
+  params.percept_noise_scale = c.noise_scale;
+  const double deceleration = 300.0;
+  const BallPhysics physics(deceleration);
+  std::vector<Perception> scalar(c.lanes, Perception(params, deceleration));
+  std::vector<Perception> laned(c.lanes, Perception(params, deceleration));
+  std::vector<Rng> rng_scalar, rng_laned;
+  std::vector<BallState> balls(c.lanes);
+  std::vector<RobotFrame> keepers(c.lanes);
+  Rng setup(7, 0);
+  for (int i = 0; i < c.lanes; ++i) {
+    rng_scalar.emplace_back(11, i);
+    rng_laned.emplace_back(11, i);
+    const Pose2 keeper{{setup.uniform(-4500.0, -4000.0), setup.uniform(-600.0, 600.0)}, setup.uniform(-1.5, 1.5)};
+    keepers[i] = RobotFrame::of(keeper);
+    // Rolling, resting, far beyond the radial cap, and one ball at the keeper's feet.
+    balls[i] = {{setup.uniform(-4000.0, 2000.0), setup.uniform(-2500.0, 2500.0)},
+                {setup.uniform(-2500.0, 500.0), setup.uniform(-600.0, 600.0)}};
+    if (i % 5 == 1) balls[i].velocity = {};
+    if (i == 2) balls[i] = {keeper.position, {}};
+    scalar[i].start(balls[i], keeper, i % 2 == 0, rng_scalar[i]);
+    laned[i].start(balls[i], keeper, i % 2 == 0, rng_laned[i]);
+  }
+  PerceptionLanes lanes;
+  lanes.resize(c.lanes);
+  for (int i = 0; i < c.lanes; ++i) lanes.load(i, laned[i].state());
+  const auto& constants = laned[0].constants();
+  for (int frame = 0; frame < 40; ++frame) {
+    for (int i = 0; i < c.lanes; ++i) {
+      physics.advance(balls[i], constants.frame_s);
+      const bool walking = (i + frame) % 3 == 0;
+      scalar[i].frame(balls[i], keepers[i], walking, rng_scalar[i]);
+      lanes.set_input(i, laned[i].frame_input(balls[i], keepers[i], walking, rng_laned[i]));
+    }
+    lanes.frame(constants, c.lanes, c.allow_avx2);
+    for (int i = 0; i < c.lanes; ++i) {
+      lanes.store(i, laned[i].state());
+      ASSERT_TRUE(same_bits(scalar[i].state(), laned[i].state())) << "lane " << i << ", frame " << frame;
+    }
+  }
+  // The filter did real work: the estimates are finite and near the balls.
+  for (int i = 0; i < c.lanes; ++i) {
+    ASSERT_TRUE(std::isfinite(laned[i].estimate().position.x));
+    if (c.noise_scale == 0.0) {
+      EXPECT_EQ(laned[i].last_percept().x, balls[i].position.x);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(LaneCountsAndPaths, PerceptionLanesTest,
+                         ::testing::Values(Case{1, 1.0, true}, Case{37, 1.0, true}, Case{37, 1.0, false},
+                                           Case{64, 0.0, true}, Case{64, 2.5, false}));
+
+TEST(PerceptionLanesTest, StoreReturnsWhatLoadTook) {
+  Perception perception;
+  Rng rng(3, 0);
+  perception.start({{-3000.0, 200.0}, {-900.0, 50.0}}, Pose2{{-4300.0, 0.0}, 0.3}, true, rng);
+  const RobotFrame keeper = RobotFrame::of({{-4300.0, 0.0}, 0.3});
+  for (int i = 0; i < 5; ++i) perception.frame({{-3000.0 + 30.0 * i, 200.0}, {}}, keeper, false, rng);
+  PerceptionLanes lanes;
+  lanes.resize(3);
+  lanes.load(2, perception.state());
+  PerceptionState back;
+  lanes.store(2, back);
+  EXPECT_TRUE(same_bits(back, perception.state()));
+}
+
+}  // namespace

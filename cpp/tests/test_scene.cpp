@@ -312,6 +312,31 @@ TEST(SceneTest, UnobservedJumpsPlayShotsOutLikeFrameStepping) {
   EXPECT_GT(touched, shots / 20);
 }
 
+TEST(SceneTest, UnobservedPlayOutOfASaveLeavesTheKeeperWithinAFewFrames) {
+  // A stationary keeper is tested against its footprint's box, not the circle around it: the
+  // slow rebound of a saved shot (restitution 0.3) is contact-free within a frame or two of the
+  // contact, so playing the save out takes a few calls rather than one per frame for a second.
+  Scene scene(exact_config());
+  scene.place({{-2500.0, 0.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
+  scene.kick({-1500.0, 0.0});
+  scene.keeper().start_block();
+  int calls = 0;
+  while (scene.time_s() < 15.0 && !scene.ball_touched_keeper()) {
+    scene.advance_unobserved(15.0 - scene.time_s());
+    ++calls;
+  }
+  ASSERT_TRUE(scene.ball_touched_keeper());
+  const int calls_to_contact = calls;
+  std::uint32_t events = 0;
+  while (scene.time_s() < 15.0 && !(events & kEventBallStopped)) {
+    events |= scene.advance_unobserved(15.0 - scene.time_s());
+    ++calls;
+  }
+  EXPECT_TRUE(events & kEventBallStopped);
+  EXPECT_LE(calls - calls_to_contact, 6) << "frames stepped after the save";
+  EXPECT_LE(calls_to_contact, 8) << "frames stepped before the contact";
+}
+
 TEST(SceneTest, UnobservedJumpDoesNotLetAKeeperWalkThroughTheBall) {
   // A keeper told to walk forward while it lies in a block, a ball at rest 400 mm ahead. Played
   // frame by frame the keeper gets up, walks into the ball and pushes it ahead; a contact-free

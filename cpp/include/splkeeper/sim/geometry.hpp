@@ -21,10 +21,10 @@ inline double fast_atan2(double y, double x) {
   const double ax = std::abs(x), ay = std::abs(y);
   const double hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
   if (hi == 0.0) return std::atan2(y, x);  // signed zeros as libm does
-  const double t0 = lo / hi;  // in [0, 1]
-  // atan(t) = pi/6 + atan((t - 1/sqrt3) / (1 + t/sqrt3)); the new argument is within +-tan 15 deg.
-  const bool reduce = t0 > kTan15Deg;
-  const double t = reduce ? (t0 - kInvSqrt3) / (1.0 + t0 * kInvSqrt3) : t0;
+  // t = lo / hi in [0, 1]; above tan 15 deg, atan(t) = pi/6 + atan((t - 1/sqrt3) / (1 + t/sqrt3)),
+  // whose argument is within +-tan 15 deg. Both forms as one division.
+  const bool reduce = lo > kTan15Deg * hi;
+  const double t = reduce ? (lo - kInvSqrt3 * hi) / (hi + kInvSqrt3 * lo) : lo / hi;
   const double offset = reduce ? kPi / 6.0 : 0.0;
   const double t2 = t * t;
   double a = offset + t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0 - t2 * (1.0 / 13.0)))))));

@@ -241,6 +241,10 @@ class Keeper {
         break;
     }
     if (!is_walking_capable()) return;
+    // Standing still stays standing still (what walk_step would compute, without the work).
+    if (motion_ == MotionState::kStanding && velocity_.x == 0.0 && velocity_.y == 0.0 && velocity_.theta == 0.0 &&
+        commanded_.x == 0.0 && commanded_.y == 0.0 && commanded_.theta == 0.0)
+      return;
     WalkState w = walk_state();
     walk_step<false>(params_, dt, w);
     set_walk_state(w);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "splkeeper/sim/ball.hpp"
 #include "splkeeper/sim/field.hpp"
@@ -222,8 +223,46 @@ class Scene {
     return std::sqrt(std::max(v.x * v.x + v.y * v.y, c.x * c.x + c.y * c.y));
   }
 
+  // Whether the keeper keeps its pose until its next command: standing with no velocity and no
+  // command, or in the block motion (which ends standing still).
+  bool keeper_stationary() const {
+    if (!keeper_.is_walking_capable()) return true;
+    const WalkVelocity& v = keeper_.velocity();
+    const WalkVelocity& c = keeper_.commanded();
+    return v.x == 0.0 && v.y == 0.0 && v.theta == 0.0 && c.x == 0.0 && c.y == 0.0 && c.theta == 0.0;
+  }
+
+  // Where the path segment from the ball to `end` first enters the box that holds every ball
+  // touching a stationary keeper's footprint (its widest over the motion, grown by the ball's
+  // radius, in the keeper's frame): the segment parameter in [0, 1], or -1 when it misses.
+  double stationary_keeper_entry(Vec2 end) const {
+    const RobotFrame& frame = keeper_.frame();
+    const Vec2 p = frame.to_local(ball_.position), d = frame.to_local(end) - p;
+    const KeeperParams& kp = config_.keeper;
+    const double r = config_.ball.radius_mm;
+    const double half[2] = {kp.footprint_half_depth_mm + r,
+                            (keeper_.is_walking_capable() ? kp.stand_half_width_mm : kp.block_half_width_mm) + r};
+    const double start[2] = {p.x, p.y}, delta[2] = {d.x, d.y};
+    double enter = 0.0, leave = 1.0;  // Liang-Barsky clipping against the box's slabs
+    for (int axis = 0; axis < 2; ++axis) {
+      if (delta[axis] == 0.0) {
+        if (std::abs(start[axis]) > half[axis]) return -1.0;
+        continue;
+      }
+      double a = (-half[axis] - start[axis]) / delta[axis], b = (half[axis] - start[axis]) / delta[axis];
+      if (a > b) std::swap(a, b);
+      enter = std::max(enter, a);
+      leave = std::min(leave, b);
+      if (enter > leave) return -1.0;
+    }
+    return enter;
+  }
+
   // The path segment comes within reach of the keeper's widest footprint.
   bool keeper_contact_possible(Vec2 end, double horizon) const {
+    // A stationary keeper is tested against its footprint's box rather than the circle around
+    // it: balls rebounding off the keeper or rolling past it are free again within a frame.
+    if (keeper_stationary()) return stationary_keeper_entry(end) >= 0.0;
     const Vec2 keeper = keeper_.pose().position;
     const double d2 = (closest_point_on_segment(keeper, ball_.position, end) - keeper).squared_norm();
     // Beyond the reach of any walk the limits allow (each axis <= 2000 mm/s): no speed bound needed.
@@ -247,7 +286,11 @@ class Scene {
     const Vec2 end = path_end(horizon);
     const double speed = ball_.velocity.norm();
     double t = horizon;
-    if (keeper_contact_possible(end, horizon)) {
+    if (keeper_stationary()) {
+      // Until the path enters the footprint's box: the distance there, rolled in closed form.
+      const double entry = stationary_keeper_entry(end);
+      if (entry >= 0.0) t = std::min(t, physics_.time_to_distance(speed, entry * (end - ball_.position).norm()));
+    } else if (keeper_contact_possible(end, horizon)) {
       const double gap = (ball_.position - keeper_.pose().position).norm() - keeper_reach_mm_;
       t = std::min(t, gap / (speed + keeper_speed_bound() + 1e-9));
     }

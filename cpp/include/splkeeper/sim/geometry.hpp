@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "splkeeper/sim/lanes.hpp"
+
 namespace splkeeper::sim {
 
 inline constexpr double kPi = 3.14159265358979323846;
@@ -14,23 +16,25 @@ inline constexpr double kRadPerDeg = kPi / 180.0;
 
 // atan2 by range reduction and a short odd series (|error| < 3e-9 rad), written out in plain
 // arithmetic: several times faster than libm's, and the same bits on every platform. Selects
-// instead of branches: the octant of a random direction is a coin flip for the branch predictor.
-inline double fast_atan2(double y, double x) {
+// instead of branches, so that it runs in SIMD lanes (and the octant of a random direction is
+// a coin flip for a branch predictor).
+SPLKEEPER_LANE_INLINE double fast_atan2(double y, double x) {
   constexpr double kTan15Deg = 0.26794919243112270;   // tan(pi/12)
   constexpr double kInvSqrt3 = 0.57735026918962576;
   const double ax = std::abs(x), ay = std::abs(y);
   const double hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
-  if (hi == 0.0) return std::atan2(y, x);  // signed zeros as libm does
   // t = lo / hi in [0, 1]; above tan 15 deg, atan(t) = pi/6 + atan((t - 1/sqrt3) / (1 + t/sqrt3)),
   // whose argument is within +-tan 15 deg. Both forms as one division.
   const bool reduce = lo > kTan15Deg * hi;
-  const double t = reduce ? (lo - kInvSqrt3 * hi) / (hi + kInvSqrt3 * lo) : lo / hi;
+  const double t = reduce ? (lo - kInvSqrt3 * hi) / (hi + kInvSqrt3 * lo) : lo / (hi == 0.0 ? 1.0 : hi);
   const double offset = reduce ? kPi / 6.0 : 0.0;
   const double t2 = t * t;
   double a = offset + t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0 - t2 * (1.0 / 13.0)))))));
   a = ay > ax ? 0.5 * kPi - a : a;
-  a = x < 0.0 ? kPi - a : a;
-  return y < 0.0 ? -a : a;
+  // x < 0, or x = -0 (which matters only for y = 0: libm's atan2(+-0, -0) = +-pi). A compare
+  // of doubles rather than logic on bools keeps SIMD lanes vectorisable.
+  a = std::copysign(1.0, x) < 0.0 ? kPi - a : a;
+  return std::copysign(a, y);
 }
 
 // A 2-D vector (mm, or mm/s for velocities).
@@ -60,6 +64,12 @@ inline double normalize_angle(double a) {
     else if (a <= -kPi) a += 2.0 * kPi;
   }
   return a;
+}
+
+// normalize_angle for an angle within (-3 pi, 3 pi), such as the difference of two wrapped
+// angles, without branches: one wrap, which is what normalize_angle computes there.
+SPLKEEPER_LANE_INLINE double wrap_angle_once(double a) {
+  return a > kPi ? a - 2.0 * kPi : (a <= -kPi ? a + 2.0 * kPi : a);
 }
 
 // A robot pose in the field frame: position (mm) and heading (rad).

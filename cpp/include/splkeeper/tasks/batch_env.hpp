@@ -153,14 +153,18 @@ class BatchEnv {
       walk_lanes_.store(l, state);
       scene.set_walk_only_state(state);
     }
+    Task* finishing[kLaneBlock] = {};
+    float* observations[kLaneBlock] = {};
+    bool terminated[kLaneBlock] = {};
+    double rewards[kLaneBlock] = {};
     for (int l = 0; l < n; ++l) {
       const int i = scenes[l];
       lanes_.store(l, tasks_[i].scene().perception().state());
-      bool terminated = false;
-      const double reward =
-          tasks_[i].finish_step(events[l], out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
-      finish_one(i, reward, terminated, out);
+      finishing[l] = &tasks_[i];
+      observations[l] = out.observations + static_cast<std::size_t>(i) * obs_size_;
     }
+    Task::finish_steps(finishing, n, events, observations, terminated, rewards);
+    for (int l = 0; l < n; ++l) finish_one(scenes[l], rewards[l], terminated[l], out);
   }
 
   void reset_one(int i, const BatchOutput& out) {

@@ -99,18 +99,20 @@ struct PositionGeometry {
 // The observation's part of the geometry, given |R - G| and the direction of R seen from G (rad)
 // (which the reward needs too): fills alpha_gtr, alpha_rtp, alpha_rtb, the three distances,
 // goalie_ref and P, but not alpha_gtb.
-inline void position_observation_geometry(sim::Vec2 goal_center, double goal_radius, const sim::Pose2& keeper,
-                                          sim::Vec2 ball, double dist_gtr, double angle_gtr_rad, PositionGeometry& g) {
+SPLKEEPER_LANE_INLINE void position_observation_geometry(sim::Vec2 goal_center, double goal_radius,
+                                                         const sim::Pose2& keeper, sim::Vec2 ball, double dist_gtr,
+                                                         double angle_gtr_rad, PositionGeometry& g) {
   const sim::Vec2 gb = ball - goal_center, rb = ball - keeper.position;
   g.dist_gtr_mm = dist_gtr;
   g.dist_gtb_mm = gb.norm();
   g.dist_rtb_mm = rb.norm();
   g.alpha_gtr_deg = angle_gtr_rad * sim::kDegPerRad;
-  g.alpha_rtb_deg = sim::normalize_angle(rb.angle() - keeper.theta) * sim::kDegPerRad;
-  g.goalie_ref_mm = std::min(goal_radius, 0.5 * g.dist_gtb_mm);
+  // Differences of two angles in (-pi, pi]: one wrap is normalize_angle.
+  g.alpha_rtb_deg = sim::wrap_angle_once(rb.angle() - keeper.theta) * sim::kDegPerRad;
+  g.goalie_ref_mm = 0.5 * g.dist_gtb_mm < goal_radius ? 0.5 * g.dist_gtb_mm : goal_radius;
   const sim::Vec2 direction = g.dist_gtb_mm > 1e-9 ? gb * (1.0 / g.dist_gtb_mm) : sim::Vec2{1.0, 0.0};
   g.target_point = goal_center + direction * g.goalie_ref_mm;
-  g.alpha_rtp_deg = sim::normalize_angle((g.target_point - keeper.position).angle() - keeper.theta) * sim::kDegPerRad;
+  g.alpha_rtp_deg = sim::wrap_angle_once((g.target_point - keeper.position).angle() - keeper.theta) * sim::kDegPerRad;
 }
 
 inline PositionGeometry position_geometry(sim::Vec2 goal_center, double goal_radius, const sim::Pose2& keeper,
@@ -133,16 +135,16 @@ struct PositionReward {
 
 // Equations (1)-(5) from |R - G|, the direction of R seen from G (rad) and the ball B (field
 // frame).
-inline PositionReward position_reward(sim::Vec2 goal_center, double goal_radius, double dist_gtr, double angle_gtr_rad,
-                                      sim::Vec2 ball, double angle_factor_deg) {
+SPLKEEPER_LANE_INLINE PositionReward position_reward(sim::Vec2 goal_center, double goal_radius, double dist_gtr,
+                                                     double angle_gtr_rad, sim::Vec2 ball, double angle_factor_deg) {
   const sim::Vec2 gb = ball - goal_center;
   const double dist_gtb = gb.norm();
-  const double goalie_ref = std::min(goal_radius, 0.5 * dist_gtb);  // (2)
+  const double goalie_ref = 0.5 * dist_gtb < goal_radius ? 0.5 * dist_gtb : goal_radius;  // (2)
   PositionReward r;
   r.angle_error_deg = std::abs(angle_gtr_rad - gb.angle()) * sim::kDegPerRad;  // (1)
   r.distance_error_mm = std::abs(dist_gtr - goalie_ref);
   r.positioning = -r.angle_error_deg / angle_factor_deg - r.distance_error_mm / goal_radius;  // (3)
-  r.ball = std::min(goal_radius, dist_gtb) / goal_radius;                                      // (4)
+  r.ball = (dist_gtb < goal_radius ? dist_gtb : goal_radius) / goal_radius;                   // (4)
   r.total = r.positioning + r.ball;                                                            // (5)
   return r;
 }
@@ -152,6 +154,33 @@ inline PositionReward position_reward(sim::Vec2 goal_center, double goal_radius,
                                       double angle_factor_deg) {
   const sim::Vec2 gr = keeper - goal_center;
   return position_reward(goal_center, goal_radius, gr.norm(), gr.angle(), ball, angle_factor_deg);
+}
+
+// Everything a step of the positioning task computes from the scene it ends in: the reward and
+// distance of the true ball B, and the observation of the ball the keeper sees (before the
+// clip to Table II). Branch-free: the batch envs compute it for many scenes in SIMD lanes.
+struct PositionStepValues {
+  PositionReward reward;
+  double dist_gtb_mm;
+  double observation[kPositionObservationSize];
+};
+
+SPLKEEPER_LANE_INLINE PositionStepValues position_step_values(sim::Vec2 goal_center, double goal_radius,
+                                                              double angle_factor_deg, const sim::Pose2& keeper,
+                                                              sim::Vec2 ball, sim::Vec2 seen_ball) {
+  PositionStepValues v;
+  const sim::Vec2 gr = keeper.position - goal_center;
+  const double dist_gtr = gr.norm(), angle_gtr = gr.angle();  // shared by reward and observation
+  v.reward = position_reward(goal_center, goal_radius, dist_gtr, angle_gtr, ball, angle_factor_deg);
+  v.dist_gtb_mm = (ball - goal_center).norm();
+  PositionGeometry g;
+  position_observation_geometry(goal_center, goal_radius, keeper, seen_ball, dist_gtr, angle_gtr, g);
+  v.observation[0] = g.alpha_gtr_deg;
+  v.observation[1] = g.alpha_rtp_deg;
+  v.observation[2] = g.alpha_rtb_deg;
+  v.observation[3] = g.dist_gtr_mm;
+  v.observation[4] = g.dist_rtb_mm;
+  return v;
 }
 
 // What a step of the positioning task reports besides the reward.
@@ -254,41 +283,111 @@ class PositionTask {
   }
   int frames_this_step() const { return frames_per_decision_; }
   double finish_step(std::uint32_t events, float* obs, bool* terminated) {
-    const sim::Vec2 goal = scene_.field().goal_center();
-    const sim::Vec2 gr = scene_.keeper().pose().position - goal;
-    const double dist_gtr = gr.norm(), angle_gtr = gr.angle();  // shared by reward and observation
-    info_.reward = position_reward(goal, goal_radius(), dist_gtr, angle_gtr, scene_.ball().position,
-                                   config_.angle_factor_deg);
+    return apply_step_values(step_values(), events, obs, terminated);
+  }
+
+  // finish_step for many tasks of one config at once, the geometry in SIMD lanes: task i's
+  // observation goes to obs[i], its reward to rewards[i].
+  static void finish_steps(PositionTask* const* tasks, int n, const std::uint32_t* events, float* const* obs,
+                           bool* terminated, double* rewards) {
+    for (int first = 0; first < n; first += StepLanes::kSize) {
+      const int count = std::min(StepLanes::kSize, n - first);
+      StepLanes lanes;
+      for (int l = 0; l < count; ++l) lanes.load(l, *tasks[first + l]);
+      lanes.run(*tasks[first], count);
+      for (int l = 0; l < count; ++l) {
+        const int i = first + l;
+        rewards[i] = tasks[i]->apply_step_values(lanes.values(l), events[i], obs[i], &terminated[i]);
+      }
+    }
+  }
+
+  // Writes (alpha_GTR, alpha_RTP, alpha_RTB, dist_GTR, dist_RTB), clipped to Table II.
+  void observe(float* obs) const { write_observation(step_values().observation, obs); }
+
+ private:
+  sim::Vec2 seen_ball() const {
+    switch (static_cast<ObservationSource>(config_.observation_source)) {
+      case ObservationSource::kPercept: return scene_.perception().last_percept();
+      case ObservationSource::kTrue: return scene_.ball().position;
+      case ObservationSource::kEstimate: break;
+    }
+    return scene_.perception().estimate().position;
+  }
+
+  PositionStepValues step_values() const {
+    return position_step_values(scene_.field().goal_center(), goal_radius(), config_.angle_factor_deg,
+                                scene_.keeper().pose(), scene_.ball().position, seen_ball());
+  }
+
+  double apply_step_values(const PositionStepValues& v, std::uint32_t events, float* obs, bool* terminated) {
+    info_.reward = v.reward;
     info_.ball_touched = scene_.ball_touched_keeper();
-    info_.dist_gtb_mm = (scene_.ball().position - goal).norm();
+    info_.dist_gtb_mm = v.dist_gtb_mm;
     info_.outcome = (events & sim::kEventBallInGoal) ? Outcome::kGoal
                     : (events & sim::kEventBallOut)  ? Outcome::kWide
                                                      : Outcome::kNone;
     *terminated = info_.outcome != Outcome::kNone;
-    observe(obs, dist_gtr, angle_gtr);
-    return info_.reward.total;
+    write_observation(v.observation, obs);
+    return v.reward.total;
   }
 
-  // Writes (alpha_GTR, alpha_RTP, alpha_RTB, dist_GTR, dist_RTB), clipped to Table II.
-  void observe(float* obs) const {
-    const sim::Vec2 gr = scene_.keeper().pose().position - scene_.field().goal_center();
-    observe(obs, gr.norm(), gr.angle());
-  }
-  void observe(float* obs, double dist_gtr, double angle_gtr_rad) const {
-    sim::Vec2 ball;
-    switch (static_cast<ObservationSource>(config_.observation_source)) {
-      case ObservationSource::kEstimate: ball = scene_.perception().estimate().position; break;
-      case ObservationSource::kPercept: ball = scene_.perception().last_percept(); break;
-      case ObservationSource::kTrue: ball = scene_.ball().position; break;
-    }
-    PositionGeometry g;
-    position_observation_geometry(scene_.field().goal_center(), goal_radius(), scene_.keeper().pose(), ball, dist_gtr,
-                                  angle_gtr_rad, g);
-    const double values[kPositionObservationSize] = {g.alpha_gtr_deg, g.alpha_rtp_deg, g.alpha_rtb_deg, g.dist_gtr_mm,
-                                                     g.dist_rtb_mm};
+  static void write_observation(const double (&values)[kPositionObservationSize], float* obs) {
     for (int i = 0; i < kPositionObservationSize; ++i)
       obs[i] = std::clamp(static_cast<float>(values[i]), kPositionObservationLow[i], kPositionObservationHigh[i]);
   }
+
+  // position_step_values over structure-of-arrays lanes (see sim/lanes.hpp).
+  struct StepLanes {
+    static constexpr int kSize = 64;
+    // Inputs: keeper pose, true ball, seen ball. Outputs: reward terms, dist_GTB, observation.
+    double kx[kSize], ky[kSize], ktheta[kSize], bx[kSize], by[kSize], sx[kSize], sy[kSize];
+    double angle_error[kSize], distance_error[kSize], positioning[kSize], ball[kSize], total[kSize];
+    double dist_gtb[kSize], observation[kPositionObservationSize][kSize];
+
+    void load(int l, const PositionTask& task) {
+      const sim::Pose2& keeper = task.scene_.keeper().pose();
+      const sim::Vec2 true_ball = task.scene_.ball().position, seen = task.seen_ball();
+      kx[l] = keeper.position.x; ky[l] = keeper.position.y; ktheta[l] = keeper.theta;
+      bx[l] = true_ball.x; by[l] = true_ball.y; sx[l] = seen.x; sy[l] = seen.y;
+    }
+    PositionStepValues values(int l) const {
+      PositionStepValues v;
+      v.reward = {angle_error[l], distance_error[l], positioning[l], ball[l], total[l]};
+      v.dist_gtb_mm = dist_gtb[l];
+      for (int k = 0; k < kPositionObservationSize; ++k) v.observation[k] = observation[k][l];
+      return v;
+    }
+    void run(const PositionTask& task, int n) {
+#ifdef SPLKEEPER_LANES_AVX2
+      if (sim::lanes_have_avx2()) {
+        run_avx2(task, n);
+        return;
+      }
+#endif
+      run_generic(task, n);
+    }
+    SPLKEEPER_LANE_INLINE void run_body(const PositionTask& task, int n) {
+      const sim::Vec2 goal = task.scene_.field().goal_center();
+      const double radius = task.goal_radius(), factor = task.config_.angle_factor_deg;
+      SPLKEEPER_LANE_LOOP
+      for (int l = 0; l < n; ++l) {
+        const PositionStepValues v =
+            position_step_values(goal, radius, factor, sim::Pose2{{kx[l], ky[l]}, ktheta[l]}, {bx[l], by[l]}, {sx[l], sy[l]});
+        angle_error[l] = v.reward.angle_error_deg;
+        distance_error[l] = v.reward.distance_error_mm;
+        positioning[l] = v.reward.positioning;
+        ball[l] = v.reward.ball;
+        total[l] = v.reward.total;
+        dist_gtb[l] = v.dist_gtb_mm;
+        for (int k = 0; k < kPositionObservationSize; ++k) observation[k][l] = v.observation[k];
+      }
+    }
+    void run_generic(const PositionTask& task, int n) { run_body(task, n); }
+#ifdef SPLKEEPER_LANES_AVX2
+    SPLKEEPER_AVX2_TARGET void run_avx2(const PositionTask& task, int n) { run_body(task, n); }
+#endif
+  };
 
  private:
   // Command i of `velocity_levels` evenly spaced ones from low to high.

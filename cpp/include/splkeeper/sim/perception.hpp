@@ -316,7 +316,7 @@ class Perception {
   double frame_period_s() const { return constants_.frame_s; }
 
   // Starts a new episode from a first percept of the true ball (field frame).
-  void start(const BallState& true_ball, const Pose2& keeper, bool walking, Rng& rng) {
+  void start(const BallState& true_ball, const RobotFrame& keeper, bool walking, Rng& rng) {
     double r[3];
     const Vec2 z = first_percept(true_ball.position, keeper, walking, rng, r);
     BallModel model;
@@ -326,6 +326,9 @@ class Perception {
     memory.last_percept = memory.previous_percept = z;
     memory.previous_estimate = model.state();
     memory.last_true = memory.previous_true = true_ball.position;
+  }
+  void start(const BallState& true_ball, const Pose2& keeper, bool walking, Rng& rng) {
+    start(true_ball, RobotFrame::of(keeper), walking, rng);
   }
 
   // The two standard normal samples of a percept's noise (none drawn for exact percepts).
@@ -387,11 +390,11 @@ class Perception {
  private:
   // The first percept of an episode and its covariance (r = r_xx, r_xy, r_yy), by the same
   // noise model as every later frame.
-  Vec2 first_percept(Vec2 ball, const Pose2& keeper, bool walking, Rng& rng, double r[3]) const {
+  Vec2 first_percept(Vec2 ball, const RobotFrame& keeper, bool walking, Rng& rng, double r[3]) const {
     double n1, n2;
     draw_percept_noise(rng, &n1, &n2);
-    const PerceptNoise noise = percept_noise(constants_, ball.x - keeper.position.x, ball.y - keeper.position.y,
-                                             std::cos(keeper.theta), std::sin(keeper.theta), tan_lateral(walking));
+    const PerceptNoise noise = percept_noise(constants_, ball.x - keeper.origin.x, ball.y - keeper.origin.y,
+                                             keeper.cos_theta, keeper.sin_theta, tan_lateral(walking));
     r[0] = noise.r0;
     r[1] = noise.r1;
     r[2] = noise.r2;

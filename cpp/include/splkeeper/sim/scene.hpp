@@ -99,7 +99,7 @@ class Scene {
     time_s_ = 0.0;
     touched_keeper_ = false;
     ball_stopped_ = ball_.velocity.squared_norm() == 0.0;
-    perception_.start(ball_, keeper_.pose(), false, rng_);
+    perception_.start(ball_, keeper_.frame(), false, rng_);
   }
 
   // Replaces the ball's velocity (a kick), field frame, mm/s.

@@ -107,6 +107,10 @@ def main() -> None:
         mountaincar_single_steps_per_s=mountain_car,
         catch_single_vs_mountaincar_ratio=catch_single / mountain_car,
         position_single_vs_mountaincar_ratio=position_single / mountain_car,
+        # The batch figures over the same run's MountainCar: a shared host's load moves both, so
+        # these compare runs made at different times better than the absolute figures do.
+        catch_batch_vs_mountaincar_ratio=figures["catch_batch_steps_per_s"] / mountain_car,
+        position_batch_vs_mountaincar_ratio=figures["position_batch_steps_per_s"] / mountain_car,
     )
     targets = {
         "catch_batch_steps_per_s": 5e6,
@@ -116,7 +120,8 @@ def main() -> None:
     for name, target in targets.items():
         print(f"{name:40s} {figures[name]:>14,.1f}   target >= {target:,.1f}   {'ok' if figures[name] >= target else 'BELOW'}")
     for name in ("catch_batch_random_steps_per_s", "catch_batch_stand_steps_per_s", "catch_single_steps_per_s", "position_single_steps_per_s",
-                 "mountaincar_single_steps_per_s", "position_single_vs_mountaincar_ratio"):
+                 "mountaincar_single_steps_per_s", "position_single_vs_mountaincar_ratio",
+                 "catch_batch_vs_mountaincar_ratio", "position_batch_vs_mountaincar_ratio"):
         print(f"{name:40s} {figures[name]:>14,.1f}")
     figures["targets"] = targets
     emit(figures)

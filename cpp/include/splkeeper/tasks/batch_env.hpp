@@ -5,9 +5,12 @@
 // false. Scene i draws its numbers from the stream (seed, i), so env 0 of a batch and a single
 // env with the same seed run identical episodes.
 //
-// A task that splits its step around its camera frames (`kFramesInLanes`) is stepped frame by
-// frame across all scenes: each frame runs every scene's physics, then the perception of all
-// scenes at once in SIMD lanes. Each scene sees the same operations in the same order as alone.
+// A task that splits its step around its camera frames (`kFramesInLanes`: begin_step,
+// frames_this_step, and finish_step with its batch form finish_steps; every step has the same
+// number of frames) is stepped frame by frame across blocks of scenes: each frame runs the
+// block's physics (plain walks in SIMD lanes, the rest scene by scene), then its perception in
+// SIMD lanes; the steps end in lanes too. Each scene sees the same operations in the same order
+// as alone, so the bits are a single env's.
 #pragma once
 
 #include <algorithm>
@@ -189,7 +192,7 @@ class BatchEnv {
   std::vector<Task> tasks_;
   std::vector<int> elapsed_;
   std::vector<std::uint8_t> needs_reset_;
-  // Frame-by-frame stepping: the scenes stepped this step, their events, their perception.
+  // Frame-by-frame stepping: the scenes stepped this step, and a block's walks and perception.
   static constexpr int kLaneBlock = 32;
   std::vector<int> active_;
   sim::PerceptionLanes lanes_;

@@ -92,6 +92,15 @@ struct SingleEnv {
 template <class Task, class ActionFn, class... TaskArgs>
 void expect_batch_equals_single_tasks(int n, int obs_size, int max_steps, int steps, ActionFn action_fn,
                                       int* terminations, int* truncations, const TaskArgs&... args) {
+  expect_batch_equals_single_tasks<Task>(n, obs_size, max_steps, steps, action_fn, [](const Task&) {}, terminations,
+                                         truncations, args...);
+}
+
+// The same, calling `before_step(task)` on every single task before each step.
+template <class Task, class ActionFn, class BeforeStep, class... TaskArgs>
+void expect_batch_equals_single_tasks(int n, int obs_size, int max_steps, int steps, ActionFn action_fn,
+                                      BeforeStep before_step, int* terminations, int* truncations,
+                                      const TaskArgs&... args) {
   const std::uint64_t seed = 1234;
   BatchEnv<Task> batch(n, obs_size, max_steps, args...);
   batch.seed(seed);
@@ -115,6 +124,7 @@ void expect_batch_equals_single_tasks(int n, int obs_size, int max_steps, int st
           << "env " << i << " step " << step;
     }
     for (auto& a : actions) a = action_fn(policy);
+    for (const auto& single : singles) before_step(single.task);
     batch.step(actions.data(), buffers.output());
     for (int i = 0; i < n; ++i) {
       singles[i].step(actions.data() + static_cast<std::size_t>(i) * width);
@@ -154,6 +164,56 @@ TEST(BatchEnvTest, EveryEnvOfAPositionBatchEqualsASingleTaskWithItsStream) {
         &truncations, SceneConfig{}, config, joint);
     EXPECT_GT(terminations, 20) << "joint " << joint;
     EXPECT_GT(truncations, 5) << "joint " << joint;
+  }
+}
+
+TEST(BatchEnvTest, EveryEnvOfALargePositionBatchEqualsASingleTaskInEveryLanePath) {
+  // 70 scenes: two full blocks of lanes and a partial one. Resting balls make most steps plain
+  // walks (walk lanes); keepers near the ball, faster walks with wider turns, other observation
+  // sources and exact percepts take the other paths. Commands are held for a few steps at a time
+  // so that walks ramp up to speed.
+  struct Variant {
+    const char* name;
+    SceneConfig scene;
+    PositionConfig task;
+  };
+  std::vector<Variant> variants(4);
+  variants[0].name = "paper";
+  variants[1].name = "fast walk";
+  variants[1].scene.keeper.max_forward_mm_s = variants[1].task.vx_max_mm_s = 250.0;
+  variants[1].scene.keeper.max_sideways_mm_s = variants[1].task.vy_max_mm_s = 150.0;
+  variants[1].task.vy_min_mm_s = -150.0;
+  variants[1].scene.keeper.max_turn_deg_s = variants[1].task.vtheta_max_deg_s = 90.0;
+  variants[1].task.vtheta_min_deg_s = -90.0;
+  variants[2].name = "percept source";
+  variants[2].task.observation_source = static_cast<int>(splkeeper::tasks::ObservationSource::kPercept);
+  variants[3].name = "exact percepts, true source";
+  variants[3].scene.perception.percept_noise_scale = 0.0;
+  variants[3].task.observation_source = static_cast<int>(splkeeper::tasks::ObservationSource::kTrue);
+  for (const Variant& v : variants) {
+    int terminations = 0, truncations = 0, walk_only = 0, not_walk_only = 0;
+    int held = 0;
+    std::int32_t level = 0;
+    expect_batch_equals_single_tasks<PositionTask>(
+        70, kPositionObservationSize, 60, 240,
+        [&](Rng& policy) {
+          if (held-- <= 0) {
+            level = static_cast<std::int32_t>(policy.uniform_int(5));
+            held = static_cast<int>(policy.uniform_int(4));
+          }
+          return level;
+        },
+        [&](const PositionTask& task) {
+          (task.scene().walk_only_ahead(task.frames_per_decision()) ? walk_only : not_walk_only) += 1;
+        },
+        &terminations, &truncations, v.scene, v.task, false);
+    EXPECT_GT(truncations, 100) << v.name;
+    EXPECT_GT(walk_only, 1000) << v.name << ": the walk lanes were hardly used";
+    EXPECT_GT(not_walk_only, 100) << v.name << ": the scalar physics was hardly used";
+    // In the paper's positioning most steps are plain walks.
+    if (&v == &variants[0]) {
+      EXPECT_GT(walk_only, 4 * not_walk_only);
+    }
   }
 }
 

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/lanes.hpp"
 #include "splkeeper/sim/params.hpp"
 
 namespace splkeeper::sim {
@@ -32,6 +33,22 @@ void visit_params(BallParams& p, V&& v) {
   v("post_restitution", p.post_restitution, 0.0, 1.0, "restitution off the goal posts");
   v("net_restitution", p.net_restitution, 0.0, 1.0, "restitution off the goal net");
   v("keeper_restitution", p.keeper_restitution, 0.0, 1.0, "restitution off the keeper");
+}
+
+// dt seconds of free rolling under `deceleration` (mm/s^2) on plain numbers, in place: the ball
+// covers |v| t - a t^2 / 2 along its direction, or its stop distance if it stops within dt.
+// Without branches, so that the ball model's prediction runs it in SIMD lanes; a ball at rest
+// stays where it is.
+SPLKEEPER_LANE_INLINE void roll_freely(double deceleration, double dt, double& x, double& y, double& vx, double& vy) {
+  const double speed = std::sqrt(vx * vx + vy * vy);
+  const double t_stop = speed / deceleration;
+  const bool stops = dt >= t_stop;  // also at rest
+  const double keep = stops ? 0.0 : 1.0 - deceleration * dt / (speed > 0.0 ? speed : 1.0);  // |v(dt)| / |v|
+  const double advance = stops ? 0.5 * t_stop : 0.5 * (1.0 + keep) * dt;
+  x += vx * advance;
+  y += vy * advance;
+  vx *= keep;
+  vy *= keep;
 }
 
 // Position (mm) and velocity (mm/s) of the ball in some plane frame.
@@ -86,19 +103,10 @@ class BallPhysics {
 
   // Advances a freely rolling ball by dt seconds in place.
   void advance(BallState& b, double dt) const {
-    const double speed2 = b.velocity.squared_norm();
-    if (speed2 <= 0.0) return;
-    const double speed = std::sqrt(speed2);
-    const double t_stop = speed / deceleration_;
-    if (dt >= t_stop) {
-      // Covers exactly the stop distance along the direction of motion.
-      b.position += b.velocity * (0.5 * t_stop);
-      b.velocity = {0.0, 0.0};
-      return;
-    }
-    const double keep = 1.0 - deceleration_ * dt / speed;  // |v(t)| / |v|
-    b.position += b.velocity * (0.5 * (1.0 + keep) * dt);
-    b.velocity = b.velocity * keep;
+    if (b.velocity.squared_norm() <= 0.0) return;
+    roll_freely(deceleration_, dt, b.position.x, b.position.y, b.velocity.x, b.velocity.y);
+    // A stopped ball's velocity is +0 whatever the sign it had.
+    if (b.velocity.x == 0.0 && b.velocity.y == 0.0) b.velocity = {0.0, 0.0};
   }
 
   // Whether a ball approaching the line x = line_x from larger x reaches it before stopping;

@@ -29,7 +29,13 @@ SPLKEEPER_LANE_INLINE double fast_atan2(double y, double x) {
   const double t = reduce ? (lo - kInvSqrt3 * hi) / (hi + kInvSqrt3 * lo) : lo / (hi == 0.0 ? 1.0 : hi);
   const double offset = reduce ? kPi / 6.0 : 0.0;
   const double t2 = t * t;
-  double a = offset + t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0 - t2 * (1.0 / 13.0)))))));
+  // t - t^3/3 + t^5/5 - ... - t^13/13, in Horner form.
+  double series = 1.0 / 11.0 - t2 * (1.0 / 13.0);
+  series = 1.0 / 9.0 - t2 * series;
+  series = 1.0 / 7.0 - t2 * series;
+  series = 1.0 / 5.0 - t2 * series;
+  series = 1.0 / 3.0 - t2 * series;
+  double a = offset + t * (1.0 - t2 * series);
   a = ay > ax ? 0.5 * kPi - a : a;
   // x < 0, or x = -0 (which matters only for y = 0: libm's atan2(+-0, -0) = +-pi). A compare
   // of doubles rather than logic on bools keeps SIMD lanes vectorisable.

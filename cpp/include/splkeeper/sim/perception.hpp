@@ -86,8 +86,8 @@ struct PerceptNoise {
   double r0, r1, r2;             // covariance, floored at 1 mm^2 per axis
 };
 
-SPLKEEPER_LANE_INLINE PerceptNoise percept_noise(const CameraFrameConstants& k, double rx, double ry, double kc, double ks,
-                                  double tan_lateral) {
+SPLKEEPER_LANE_INLINE PerceptNoise percept_noise(const CameraFrameConstants& k, double rx, double ry, double kc,
+                                                 double ks, double tan_lateral) {
   PerceptNoise n;
   const double d = std::sqrt(rx * rx + ry * ry);
   const double dc = d > 1.0 ? d : 1.0;
@@ -147,26 +147,18 @@ struct BallModelState {
 // samples (zero for exact percepts). Writes the percept (zx, zy), then predicts the model one
 // frame under the rolling model and fuses the percept.
 template <class M>
-SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, double bx, double by, double kx, double ky, double kc, double ks,
-                         double tan_lateral, double n1, double n2, double& zx, double& zy, M&& m) {
+SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, double bx, double by, double kx, double ky,
+                                        double kc, double ks, double tan_lateral, double n1, double n2, double& zx,
+                                        double& zy, M&& m) {
   // Percept: noise along the camera ray and across it.
   const PerceptNoise noise = percept_noise(k, bx - kx, by - ky, kc, ks, tan_lateral);
   const double r0 = noise.r0, r1 = noise.r1, r2 = noise.r2;
   zx = bx + noise.ux * (noise.radial_mm * n1) - noise.uy * (noise.lateral_mm * n2);
   zy = by + noise.uy * (noise.radial_mm * n1) + noise.ux * (noise.lateral_mm * n2);
 
-  // Predict: the estimate rolls one frame (BallPhysics::advance), P <- F P F^T + Q.
+  // Predict: the estimate rolls one frame under the rolling model, P <- F P F^T + Q.
   const double dt = k.frame_s;
-  const double speed2 = m.vx * m.vx + m.vy * m.vy;
-  const double speed = std::sqrt(speed2);
-  const double t_stop = speed / k.deceleration_mm_s2;
-  const bool stops = dt >= t_stop;  // also when at rest
-  const double keep = stops ? 0.0 : 1.0 - k.deceleration_mm_s2 * dt / (speed > 0.0 ? speed : 1.0);
-  const double advance = stops ? 0.5 * t_stop : 0.5 * (1.0 + keep) * dt;
-  m.x += m.vx * advance;
-  m.y += m.vy * advance;
-  m.vx *= keep;
-  m.vy *= keep;
+  roll_freely(k.deceleration_mm_s2, dt, m.x, m.y, m.vx, m.vy);
   m.p00 += dt * (2.0 * m.p02 + dt * m.p22) + k.q_pp;
   m.p01 += dt * (m.p03 + m.p12 + dt * m.p23);
   m.p11 += dt * (2.0 * m.p13 + dt * m.p33) + k.q_pp;
@@ -269,8 +261,9 @@ struct PerceptionState {
 // The frame-to-frame shift of a scene's memory and one `camera_frame`, on any storage: scalars
 // of one scene or lanes of many. Inputs as for `camera_frame`.
 template <class M, class R>
-SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, double bx, double by, double kx, double ky, double kc,
-                             double ks, double tan_lateral, double n1, double n2, M&& m, R&& memory) {
+SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, double bx, double by, double kx, double ky,
+                                            double kc, double ks, double tan_lateral, double n1, double n2, M&& m,
+                                            R&& memory) {
   memory.previous_estimate_x = m.x;
   memory.previous_estimate_y = m.y;
   memory.previous_estimate_vx = m.vx;

@@ -372,8 +372,8 @@ class PositionTask {
       const double radius = task.goal_radius(), factor = task.config_.angle_factor_deg;
       SPLKEEPER_LANE_LOOP
       for (int l = 0; l < n; ++l) {
-        const PositionStepValues v =
-            position_step_values(goal, radius, factor, sim::Pose2{{kx[l], ky[l]}, ktheta[l]}, {bx[l], by[l]}, {sx[l], sy[l]});
+        const sim::Pose2 keeper{{kx[l], ky[l]}, ktheta[l]};
+        const PositionStepValues v = position_step_values(goal, radius, factor, keeper, {bx[l], by[l]}, {sx[l], sy[l]});
         angle_error[l] = v.reward.angle_error_deg;
         distance_error[l] = v.reward.distance_error_mm;
         positioning[l] = v.reward.positioning;

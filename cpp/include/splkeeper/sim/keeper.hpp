@@ -152,10 +152,9 @@ SPLKEEPER_LANE_INLINE void walk_step(const KeeperParams& p, double dt, W&& w) {
   const double cm = 0.5 * (c + c1), sm = 0.5 * (s + s1);
   const double mean_x = 0.5 * (start_x + w.vx), mean_y = 0.5 * (start_y + w.vy);
   const double dx = (cm * mean_x - sm * mean_y) * dt, dy = (sm * mean_x + cm * mean_y) * dt;
-  // The heading stays within (-pi, pi]: one wrap suffices for small turns and is what
-  // normalize_angle gives there.
+  // The heading stays within (-pi, pi]; after a small turn one wrap does what normalize_angle does.
   double theta = w.theta + turn;
-  if (kSmallTurnsOnly) theta = theta > kPi ? theta - 2.0 * kPi : (theta <= -kPi ? theta + 2.0 * kPi : theta);
+  if constexpr (kSmallTurnsOnly) theta = wrap_angle_once(theta);
   else theta = normalize_angle(theta);
   w.x = moving ? w.x + dx : w.x;
   w.y = moving ? w.y + dy : w.y;

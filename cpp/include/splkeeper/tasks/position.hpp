@@ -98,7 +98,7 @@ struct PositionGeometry {
 
 // The observation's part of the geometry, given |R - G| and the direction of R seen from G (rad)
 // (which the reward needs too): fills alpha_gtr, alpha_rtp, alpha_rtb, the three distances,
-// goalie_ref and P, but not alpha_gtb.
+// goalie_ref and P, but not alpha_gtb. The keeper's heading lies in (-pi, pi], as Keeper keeps it.
 SPLKEEPER_LANE_INLINE void position_observation_geometry(sim::Vec2 goal_center, double goal_radius,
                                                          const sim::Pose2& keeper, sim::Vec2 ball, double dist_gtr,
                                                          double angle_gtr_rad, PositionGeometry& g) {
@@ -107,7 +107,7 @@ SPLKEEPER_LANE_INLINE void position_observation_geometry(sim::Vec2 goal_center, 
   g.dist_gtb_mm = gb.norm();
   g.dist_rtb_mm = rb.norm();
   g.alpha_gtr_deg = angle_gtr_rad * sim::kDegPerRad;
-  // Differences of two angles in (-pi, pi]: one wrap is normalize_angle.
+  // Differences of two angles in (-pi, pi]: one wrap does what normalize_angle does.
   g.alpha_rtb_deg = sim::wrap_angle_once(rb.angle() - keeper.theta) * sim::kDegPerRad;
   g.goalie_ref_mm = 0.5 * g.dist_gtb_mm < goal_radius ? 0.5 * g.dist_gtb_mm : goal_radius;
   const sim::Vec2 direction = g.dist_gtb_mm > 1e-9 ? gb * (1.0 / g.dist_gtb_mm) : sim::Vec2{1.0, 0.0};

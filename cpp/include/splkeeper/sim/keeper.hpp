@@ -102,16 +102,15 @@ inline constexpr double kSmallTurnRad = 0.05;
 // Moves `current` towards `target`, speeding up by at most `up` and slowing by at most `down`;
 // braking through zero switches to accelerating the other way, so it never overshoots zero.
 SPLKEEPER_LANE_INLINE double approach_velocity(double current, double target, double up, double down) {
-  // Speeding up: moving away from zero, or starting from it. (Selects of doubles rather than
-  // logic on bools, which keeps the lane loops vectorisable.)
-  const double limit = current > 0.0   ? (target > current ? up : down)
-                       : current < 0.0 ? (target < current ? up : down)
-                                       : (target != 0.0 ? up : down);
+  // Speeding up: the change has the sign of the velocity, or the walk starts from rest (a start
+  // from rest to rest changes nothing either way). Products of signs rather than logic on bools
+  // keep the lane loops short and vectorisable.
   const double wanted = target - current;
+  const double limit = (wanted * current > 0.0) | (current == 0.0) ? up : down;
   const double delta = wanted < -limit ? -limit : (limit < wanted ? limit : wanted);
   const double next = current + delta;
   // Only a braking step can cross zero, and it stops there.
-  return current > 0.0 ? (next < 0.0 ? 0.0 : next) : (current < 0.0 ? (next > 0.0 ? 0.0 : next) : next);
+  return next * current < 0.0 ? 0.0 : next;
 }
 
 // One walk step of dt seconds (the motion time is advanced by the caller): the velocity ramps

@@ -83,6 +83,12 @@ def check_count(name: str, value: Any, least: int) -> int:
     return int(value)
 
 
+def check_batch_size(num_envs: Any, max_episode_steps: Any) -> tuple[int, int]:
+    """A batch env's scene count and episode limit (None: no limit, passed to the core as 0)."""
+    count = check_count("num_envs", num_envs, 1)
+    return count, 0 if max_episode_steps is None else check_count("max_episode_steps", max_episode_steps, 0)
+
+
 def as_action_index(action: Any) -> int:
     """A single Discrete action as a Python int small enough for the core (which range-checks)."""
     if type(action) is int:

@@ -179,8 +179,7 @@ class CatchVectorEnv(_base.NativeVectorEnv):
         _base.check_render_mode(render_mode)
         self.render_mode = render_mode
         self.config, core_config = _catch_config(preset, config, config_file, reward, observation, catching_threshold_mm)
-        num_envs = _base.check_count("num_envs", num_envs, 1)
-        steps = 0 if max_episode_steps is None else _base.check_count("max_episode_steps", max_episode_steps, 0)
+        num_envs, steps = _base.check_batch_size(num_envs, max_episode_steps)
         self._core = _core.CatchBatch(num_envs, steps, core_config)
         self.num_envs = num_envs
         self.single_observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)

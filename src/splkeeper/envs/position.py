@@ -26,6 +26,11 @@ def _action_spaces(action_type: str, levels: int) -> spaces.Space:
     return spaces.MultiDiscrete([levels, levels, levels])
 
 
+def _position_config(preset, config, config_file, observation, ball_rolling, velocity_levels) -> tuple[dict, dict]:
+    overrides = {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels}
+    return _base.resolve_env_config("position", preset, config, config_file, overrides)
+
+
 def _check_action_type(action_type: str) -> None:
     if action_type not in ACTION_TYPES:
         raise ValueError(f"action_type = {action_type!r} must be one of {ACTION_TYPES}")
@@ -115,8 +120,9 @@ class PositionEnv(gym.Env):
         _check_action_type(action_type)
         self.render_mode = render_mode
         self.action_type = action_type
-        overrides = {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels}
-        self.config, core_config = _base.resolve_env_config("position", preset, config, config_file, overrides)
+        self.config, core_config = _position_config(
+            preset, config, config_file, observation, ball_rolling, velocity_levels
+        )
         self._core = _core.PositionCore(core_config, action_type == "discrete")
         self.velocity_levels = self._core.velocity_levels
         self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
@@ -190,11 +196,11 @@ class PositionVectorEnv(_base.NativeVectorEnv):
         _check_action_type(action_type)
         self.render_mode = render_mode
         self.action_type = action_type
-        overrides = {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels}
-        self.config, core_config = _base.resolve_env_config("position", preset, config, config_file, overrides)
+        self.config, core_config = _position_config(
+            preset, config, config_file, observation, ball_rolling, velocity_levels
+        )
         joint = action_type == "discrete"
-        num_envs = _base.check_count("num_envs", num_envs, 1)
-        steps = 0 if max_episode_steps is None else _base.check_count("max_episode_steps", max_episode_steps, 0)
+        num_envs, steps = _base.check_batch_size(num_envs, max_episode_steps)
         self._core = _core.PositionBatch(num_envs, steps, core_config, joint)
         self.num_envs = num_envs
         self.velocity_levels = self._core.velocity_levels

@@ -7,6 +7,7 @@
 // noise match the simulation up to collisions.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -49,6 +50,33 @@ SPLKEEPER_LANE_INLINE void roll_freely(double deceleration, double dt, double& x
   y += vy * advance;
   vx *= keep;
   vy *= keep;
+}
+
+// Where the straight path of a ball at (x, y) rolling at (vx, vy) ends after `horizon` s (or
+// at its stop, if sooner), in closed form and without branches; a ball at rest stays put.
+SPLKEEPER_LANE_INLINE void rolled_path_end(double deceleration, double horizon, double x, double y, double vx,
+                                           double vy, double& end_x, double& end_y) {
+  const double speed2 = vx * vx + vy * vy;
+  const bool rolling = speed2 > 0.0;
+  const double speed = std::sqrt(speed2);
+  const double t = std::min(horizon, speed / deceleration);
+  const double travel = speed * t - 0.5 * deceleration * t * t;
+  const double along = travel / (rolling ? speed : 1.0);
+  end_x = rolling ? x + vx * along : x;
+  end_y = rolling ? y + vy * along : y;
+}
+
+// 1 when a ball `gap` mm beyond the line x = line_x (gap = x - line_x), at lateral coordinate y
+// and velocity (vx, vy), rolls over the line before it stops, else 0; `offset` is then the
+// crossing's lateral coordinate. Compares squared quantities: the path gap |v| / -vx is at most
+// the stop distance |v|^2 / (2 a) when 2 a gap <= |v| (-vx), both sides non-negative: no square
+// root, one division. Without branches (a double, not a bool, keeps SIMD lanes vectorisable).
+SPLKEEPER_LANE_INLINE double x_line_reach(double deceleration, double gap, double y, double vx, double vy,
+                                          double& offset) {
+  const double lhs = 2.0 * deceleration * gap;
+  const double far = lhs * lhs > (vx * vx + vy * vy) * vx * vx ? 0.0 : 1.0;
+  offset = y + vy * (gap / (vx < 0.0 ? -vx : 1.0));
+  return gap < 0.0 ? 0.0 : (vx >= 0.0 ? 0.0 : far);
 }
 
 // Position (mm) and velocity (mm/s) of the ball in some plane frame.
@@ -110,15 +138,13 @@ class BallPhysics {
   }
 
   // Whether a ball approaching the line x = line_x from larger x reaches it before stopping;
-  // writes the crossing's y to *offset_mm. The same answer as crossing_of_x_line(...).valid, from
-  // squared quantities: path <= stop distance, i.e. gap |v| / -vx <= |v|^2 / (2 a), is
-  // 2 a gap <= |v| (-vx), and both sides are non-negative. No square root, one division.
+  // writes the crossing's y to *offset_mm. The same answer as crossing_of_x_line(...).valid
+  // (see x_line_reach).
   bool reaches_x_line(const BallState& b, double line_x, double* offset_mm) const {
-    const double gap = b.position.x - line_x;
-    if (gap < 0.0 || b.velocity.x >= 0.0) return false;
-    const double lhs = 2.0 * deceleration_ * gap;
-    if (lhs * lhs > b.velocity.squared_norm() * b.velocity.x * b.velocity.x) return false;
-    *offset_mm = b.position.y + b.velocity.y * (gap / -b.velocity.x);
+    double offset = 0.0;
+    if (x_line_reach(deceleration_, b.position.x - line_x, b.position.y, b.velocity.x, b.velocity.y, offset) == 0.0)
+      return false;
+    *offset_mm = offset;
     return true;
   }
 

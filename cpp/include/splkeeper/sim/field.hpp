@@ -1,7 +1,10 @@
 // SPL field geometry (SPL rules since 2020) in the field frame, mm.
 #pragma once
 
+#include <cmath>
+
 #include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/lanes.hpp"
 #include "splkeeper/sim/params.hpp"
 
 namespace splkeeper::sim {
@@ -56,15 +59,21 @@ struct Field {
   Vec2 goal_area_center() const { return {goal_line_x() + 0.5 * params.goal_area_depth_mm, 0.0}; }
   // True when a ball of the given radius is wholly over the own goal line inside the goal
   // (between the side nets, which hang from the posts' centres).
-  bool ball_in_goal(Vec2 p, double ball_radius) const {
-    return p.x < goal_line_x() - 0.5 * params.line_width_mm - ball_radius &&
-           p.x > goal_line_x() - params.goal_depth_mm && std::abs(p.y) < post_y();
-  }
+  bool ball_in_goal(Vec2 p, double ball_radius) const { return in_goal_at(p.x, p.y, ball_radius) != 0.0; }
   // True when a ball is wholly outside the field lines (and not in the goal).
-  bool ball_out(Vec2 p, double ball_radius) const {
+  bool ball_out(Vec2 p, double ball_radius) const { return out_at(p.x, p.y, ball_radius) != 0.0; }
+
+  // The two tests as 1 or 0 without branches, for SIMD lanes.
+  SPLKEEPER_LANE_INLINE double in_goal_at(double x, double y, double ball_radius) const {
+    return x < goal_line_x() - 0.5 * params.line_width_mm - ball_radius
+               ? (x > goal_line_x() - params.goal_depth_mm ? (std::abs(y) < post_y() ? 1.0 : 0.0) : 0.0)
+               : 0.0;
+  }
+  SPLKEEPER_LANE_INLINE double out_at(double x, double y, double ball_radius) const {
     const double margin = 0.5 * params.line_width_mm + ball_radius;
-    if (p.x < goal_line_x() - margin) return !ball_in_goal(p, ball_radius);
-    return p.x > -goal_line_x() + margin || std::abs(p.y) > 0.5 * params.width_mm + margin;
+    const double past_far_or_side =
+        x > -goal_line_x() + margin ? 1.0 : (std::abs(y) > 0.5 * params.width_mm + margin ? 1.0 : 0.0);
+    return x < goal_line_x() - margin ? 1.0 - in_goal_at(x, y, ball_radius) : past_far_or_side;
   }
 };
 

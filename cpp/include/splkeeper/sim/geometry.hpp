@@ -4,6 +4,7 @@
 // opponent goal; a robot frame has x forward, y left; angles are counter-clockwise in rad.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "splkeeper/sim/lanes.hpp"
@@ -105,6 +106,24 @@ struct RobotFrame {
   Vec2 to_field(Vec2 p) const { return p.rotated(cos_theta, sin_theta) + origin; }
   Vec2 direction_to_field(Vec2 d) const { return d.rotated(cos_theta, sin_theta); }
 };
+
+// Where the segment from (px, py) to (px + dx, py + dy) first enters the box |x| <= hx,
+// |y| <= hy (Liang-Barsky clipping against the two slabs): the segment parameter in [0, 1], or -1
+// when the segment misses the box. Without branches, for SIMD lanes.
+SPLKEEPER_LANE_INLINE double segment_box_entry(double px, double py, double dx, double dy, double hx, double hy) {
+  // A segment parallel to a slab is inside it throughout or never.
+  const bool x_flat = dx == 0.0, y_flat = dy == 0.0;
+  const double ax = (-hx - px) / (x_flat ? 1.0 : dx), bx = (hx - px) / (x_flat ? 1.0 : dx);
+  const double ay = (-hy - py) / (y_flat ? 1.0 : dy), by = (hy - py) / (y_flat ? 1.0 : dy);
+  double enter = 0.0, leave = 1.0;
+  enter = x_flat ? enter : std::max(enter, ax > bx ? bx : ax);
+  leave = x_flat ? leave : std::min(leave, ax > bx ? ax : bx);
+  enter = y_flat ? enter : std::max(enter, ay > by ? by : ay);
+  leave = y_flat ? leave : std::min(leave, ay > by ? ay : by);
+  const double miss = (x_flat ? (std::abs(px) > hx ? 1.0 : 0.0) : 0.0) +
+                      (y_flat ? (std::abs(py) > hy ? 1.0 : 0.0) : 0.0) + (enter > leave ? 1.0 : 0.0);
+  return miss != 0.0 ? -1.0 : enter;
+}
 
 // Closest point to p on the segment from a to b.
 inline Vec2 closest_point_on_segment(Vec2 p, Vec2 a, Vec2 b) {

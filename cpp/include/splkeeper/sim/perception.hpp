@@ -198,6 +198,18 @@ SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, double bx
   m.p33 -= k30 * c30 + k31 * c31;
 }
 
+// Where a ball now at (x, y) with velocity (vx, vy) was dt seconds ago under the rolling model
+// (decelerating at `deceleration` along its velocity): p - v dt - a_vec dt^2 / 2 with
+// a_vec = -deceleration v / |v|. A ball at rest stays put. Without branches, for SIMD lanes.
+SPLKEEPER_LANE_INLINE void rolled_back(double deceleration, double dt, double x, double y, double vx, double vy,
+                                       double& px, double& py) {
+  const double speed = std::sqrt(vx * vx + vy * vy);
+  const bool moving = speed > 0.0;
+  const double along = dt + 0.5 * deceleration * dt * dt / (moving ? speed : 1.0);
+  px = moving ? x - vx * along : x;
+  py = moving ? y - vy * along : y;
+}
+
 // The keeper's ball model: a Kalman filter over (x, y, vx, vy) in the field frame whose
 // prediction is the rolling model's mean motion.
 class BallModel {
@@ -325,8 +337,9 @@ class Perception {
   }
 
   // The two standard normal samples of a percept's noise (none drawn for exact percepts).
-  void draw_percept_noise(Rng& rng, double* n1, double* n2) const {
-    if (constants_.noise_scale == 0.0) {
+  void draw_percept_noise(Rng& rng, double* n1, double* n2) const { draw_percept_noise(constants_, rng, n1, n2); }
+  static void draw_percept_noise(const CameraFrameConstants& k, Rng& rng, double* n1, double* n2) {
+    if (k.noise_scale == 0.0) {
       *n1 = *n2 = 0.0;
       return;
     }
@@ -366,12 +379,10 @@ class Perception {
   // frame's filtered estimate, its difference to the current estimate is the filter's velocity
   // rather than the filter's noise, which at 1-2 m is as large as a frame's ball motion.
   Vec2 smoothed_previous_position(double deceleration) const {
-    const BallState b = estimate();
-    const double speed = b.velocity.norm();
-    const double dt = frame_period_s();
-    if (speed <= 0.0) return b.position;
-    // p(t - dt) = p - v dt + a_vec dt^2 / 2 with a_vec = -deceleration * v / |v|.
-    return b.position - b.velocity * (dt + 0.5 * deceleration * dt * dt / speed);
+    Vec2 p;
+    rolled_back(deceleration, frame_period_s(), state_.model.x, state_.model.y, state_.model.vx, state_.model.vy, p.x,
+                p.y);
+    return p;
   }
   // Last raw percept of the ball position, field frame.
   Vec2 last_percept() const { return state_.memory.last_percept; }

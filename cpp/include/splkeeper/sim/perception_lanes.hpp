@@ -77,12 +77,12 @@ class PerceptionLanes {
     frame_generic(k, c, n);
   }
 
- private:
-  // Raw column pointers, so that the loop sees plain arrays.
+  // Raw column pointers, so that a lane loop sees plain arrays (other lane loops run
+  // `perception_frame` on lane i through `model(i)` and `memory(i)`).
   struct Columns {
     double *x, *y, *vx, *vy, *p00, *p01, *p02, *p03, *p11, *p12, *p13, *p22, *p23, *p33;
     double *pex, *pey, *pevx, *pevy, *zx, *zy, *pzx, *pzy, *tx, *ty, *ptx, *pty;
-    const double *bx, *by, *kx, *ky, *kc, *ks, *tl, *n1, *n2;
+    double *bx, *by, *kx, *ky, *kc, *ks, *tl, *n1, *n2;  // the frame's inputs
   };
 
   // Lane i of the columns seen as a `BallModelState` and a `PerceptionMemoryRef`.
@@ -94,6 +94,24 @@ class PerceptionLanes {
     double &last_percept_x, &last_percept_y, &previous_percept_x, &previous_percept_y;
     double &last_true_x, &last_true_y, &previous_true_x, &previous_true_y;
   };
+  SPLKEEPER_LANE_INLINE static ModelRef model(const Columns& c, int i) {
+    return {c.x[i],   c.y[i],   c.vx[i],  c.vy[i],  c.p00[i], c.p01[i], c.p02[i],
+            c.p03[i], c.p11[i], c.p12[i], c.p13[i], c.p22[i], c.p23[i], c.p33[i]};
+  }
+  SPLKEEPER_LANE_INLINE static MemoryRef memory(const Columns& c, int i) {
+    return {c.pex[i], c.pey[i], c.pevx[i], c.pevy[i], c.zx[i], c.zy[i],
+            c.pzx[i], c.pzy[i], c.tx[i],   c.ty[i],   c.ptx[i], c.pty[i]};
+  }
+
+  Columns pointers() {
+    return {x_.data(),   y_.data(),   vx_.data(),  vy_.data(),  p00_.data(), p01_.data(), p02_.data(),
+            p03_.data(), p11_.data(), p12_.data(), p13_.data(), p22_.data(), p23_.data(), p33_.data(),
+            pex_.data(), pey_.data(), pevx_.data(), pevy_.data(), zx_.data(), zy_.data(), pzx_.data(),
+            pzy_.data(), tx_.data(), ty_.data(), ptx_.data(), pty_.data(), bx_.data(), by_.data(),
+            kx_.data(), ky_.data(), kc_.data(), ks_.data(), tl_.data(), n1_.data(), n2_.data()};
+  }
+
+ private:
 
   // The loop the compiler vectorises: lanes never alias one another.
   SPLKEEPER_LANE_INLINE static void frame_body(const CameraFrameConstants& k, const Columns& c,
@@ -102,10 +120,7 @@ class PerceptionLanes {
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
       perception_frame(kk, c.bx[i], c.by[i], c.kx[i], c.ky[i], c.kc[i], c.ks[i], c.tl[i], c.n1[i], c.n2[i],
-                       ModelRef{c.x[i], c.y[i], c.vx[i], c.vy[i], c.p00[i], c.p01[i], c.p02[i], c.p03[i], c.p11[i],
-                                c.p12[i], c.p13[i], c.p22[i], c.p23[i], c.p33[i]},
-                       MemoryRef{c.pex[i], c.pey[i], c.pevx[i], c.pevy[i], c.zx[i], c.zy[i], c.pzx[i], c.pzy[i],
-                                 c.tx[i], c.ty[i], c.ptx[i], c.pty[i]});
+                       model(c, i), memory(c, i));
     }
   }
 
@@ -116,14 +131,6 @@ class PerceptionLanes {
     frame_body(k, c, n);
   }
 #endif
-
-  Columns pointers() {
-    return {x_.data(),   y_.data(),   vx_.data(),  vy_.data(),  p00_.data(), p01_.data(), p02_.data(),
-            p03_.data(), p11_.data(), p12_.data(), p13_.data(), p22_.data(), p23_.data(), p33_.data(),
-            pex_.data(), pey_.data(), pevx_.data(), pevy_.data(), zx_.data(), zy_.data(), pzx_.data(),
-            pzy_.data(), tx_.data(), ty_.data(), ptx_.data(), pty_.data(), bx_.data(), by_.data(),
-            kx_.data(), ky_.data(), kc_.data(), ks_.data(), tl_.data(), n1_.data(), n2_.data()};
-  }
 
   std::vector<std::vector<double>*> columns() {
     return {&x_,   &y_,   &vx_,  &vy_,  &p00_, &p01_, &p02_, &p03_, &p11_, &p12_, &p13_, &p22_,

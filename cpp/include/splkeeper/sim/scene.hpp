@@ -55,6 +55,82 @@ enum SceneEvent : std::uint32_t {
   kEventBallHitNet = 1u << 5,
 };
 
+// The contact tests of a camera frame as plain functions (1 or 0, without branches), so that
+// the scene and the SIMD lanes of a batch env (`free_roll_frame`) share one definition.
+//
+// The bounding box of the path from (x0, y0) to (x1, y1) meets the goal's box (posts and net)
+// grown by `grow` (ball and post radii).
+SPLKEEPER_LANE_INLINE double goal_box_touched(const Field& field, double x0, double y0, double x1, double y1,
+                                              double grow) {
+  return std::min(x0, x1) < field.goal_line_x() + grow
+             ? (std::min(y0, y1) < field.post_y() + grow ? (std::max(y0, y1) > -field.post_y() - grow ? 1.0 : 0.0)
+                                                         : 0.0)
+             : 0.0;
+}
+// A ball at (x, y) is within `reach` of the goal's box: the goal's collisions must be tested.
+SPLKEEPER_LANE_INLINE double near_goal_at(const Field& field, double x, double y, double reach) {
+  return x < field.goal_line_x() + reach ? (std::abs(y) < field.post_y() + reach ? 1.0 : 0.0) : 0.0;
+}
+// A ball of radius r at (rel_x, rel_y) from the keeper's centre (field frame) overlaps the
+// footprint, the rectangle of half-depth hd and half-width hw at heading cosine c and sine s.
+SPLKEEPER_LANE_INLINE double footprint_touched(double rel_x, double rel_y, double c, double s, double hd, double hw,
+                                               double r) {
+  // The bounding square first, as a cheap rejection before the rotation in the scalar code.
+  const double bound = r + hd + hw;
+  const double outside = std::abs(rel_x) > bound ? 1.0 : (std::abs(rel_y) > bound ? 1.0 : 0.0);
+  const Vec2 local = Vec2{rel_x, rel_y}.rotated(c, -s);
+  const Vec2 d = local - Vec2{std::clamp(local.x, -hd, hd), std::clamp(local.y, -hw, hw)};
+  return outside != 0.0 ? 0.0 : (d.squared_norm() >= r * r ? 0.0 : 1.0);
+}
+
+// What a free-rolling camera frame (`free_roll_frame`) needs besides the scene's state: the
+// same for every scene of a config.
+struct FreeRollConstants {
+  Field field;
+  double deceleration_mm_s2, frame_s, ball_radius_mm;
+  double footprint_half_depth_mm, stand_half_width_mm;  // the standing keeper's footprint
+  double contact_half_depth_mm, contact_half_width_mm;  // and its box grown by the ball
+  double goal_grow_mm;                                  // the goal's box grown by ball and post
+  double near_goal_reach_mm;
+};
+
+// One camera frame of a scene whose keeper stands still (Scene::keeper_stands_still), on plain
+// numbers: keeper at (kx, ky) with heading cosine and sine (kc, ks), ball (x, y, vx, vy). Writes
+// the ball at the frame's end to (nx, ny, nvx, nvy) and that end's events (kEventBallOut,
+// kEventBallStopped, as a double). Returns 1 when the frame is a free roll, which is when the
+// scene's own frame does exactly this arithmetic: the ball rolls, no contact is possible along
+// its path (the scene's test), and at the frame's end the ball neither touches the footprint nor
+// lies near the goal. Otherwise returns 0, and the outputs mean nothing.
+SPLKEEPER_LANE_INLINE double free_roll_frame(const FreeRollConstants& k, double kx, double ky, double kc, double ks,
+                                             double x, double y, double vx, double vy, double& nx, double& ny,
+                                             double& nvx, double& nvy, double& events) {
+  const RobotFrame keeper{{kx, ky}, kc, ks};
+  // The scene's contact test: the path against the standing keeper's box and the goal's box.
+  double end_x, end_y;
+  rolled_path_end(k.deceleration_mm_s2, k.frame_s, x, y, vx, vy, end_x, end_y);
+  const Vec2 p = keeper.to_local({x, y}), d = keeper.to_local({end_x, end_y}) - p;
+  const double keeper_box = segment_box_entry(p.x, p.y, d.x, d.y, k.contact_half_depth_mm, k.contact_half_width_mm);
+  const double goal_box = goal_box_touched(k.field, x, y, end_x, end_y, k.goal_grow_mm);
+  // One sub-step of rolling (BallPhysics::advance: a stopped ball's velocity is +0).
+  nx = x;
+  ny = y;
+  nvx = vx;
+  nvy = vy;
+  roll_freely(k.deceleration_mm_s2, k.frame_s, nx, ny, nvx, nvy);
+  const bool stopped = std::abs(nvx) + std::abs(nvy) == 0.0;
+  nvx = stopped ? 0.0 : nvx;
+  nvy = stopped ? 0.0 : nvy;
+  const double touched = footprint_touched(nx - kx, ny - ky, kc, ks, k.footprint_half_depth_mm,
+                                           k.stand_half_width_mm, k.ball_radius_mm);
+  const double near_goal = near_goal_at(k.field, nx, ny, k.near_goal_reach_mm);
+  events = k.field.out_at(nx, ny, k.ball_radius_mm) * static_cast<double>(kEventBallOut) +
+           (stopped ? static_cast<double>(kEventBallStopped) : 0.0);
+  // A sum of 0/1 doubles rather than logic on bools keeps the lanes vectorisable.
+  const double obstacles = (vx * vx + vy * vy > 0.0 ? 0.0 : 1.0) + (keeper_box < 0.0 ? 0.0 : 1.0) + goal_box + touched +
+                           near_goal;
+  return obstacles == 0.0 ? 1.0 : 0.0;
+}
+
 class Scene {
  public:
   explicit Scene(const SceneConfig& config = {})
@@ -173,6 +249,61 @@ class Scene {
   double carpet_half_length_mm() const { return 0.5 * config_.field.length_mm + config_.field.border_strip_mm; }
   double carpet_half_width_mm() const { return 0.5 * config_.field.width_mm + config_.field.border_strip_mm; }
 
+  // Whether the keeper stands still on the carpet (standing, no velocity, no command): then a
+  // frame in which the ball rolls free of every contact is `free_roll_frame`, which the Catch
+  // batch env steps for many scenes at once in SIMD lanes.
+  bool keeper_stands_still() const {
+    const Vec2 p = keeper_.pose().position;
+    return keeper_.motion() == MotionState::kStanding && keeper_stationary() &&
+           std::abs(p.x) <= carpet_half_length_mm() && std::abs(p.y) <= carpet_half_width_mm();
+  }
+  FreeRollConstants free_roll_constants() const {
+    const double r = config_.ball.radius_mm;
+    const KeeperParams& kp = config_.keeper;
+    return {field_,
+            physics_.deceleration(),
+            frame_s_,
+            r,
+            kp.footprint_half_depth_mm,
+            kp.stand_half_width_mm,
+            kp.footprint_half_depth_mm + r,
+            kp.stand_half_width_mm + r,
+            goal_grow_mm(),
+            near_goal_reach_mm()};
+  }
+  // What a free-rolling frame changes, for frames stepped elsewhere.
+  struct FreeRollState {
+    BallState ball;
+    double time_s;
+    double keeper_motion_time_s;
+  };
+  FreeRollState free_roll_state() const { return {ball_, time_s_, keeper_.motion_time_s()}; }
+  void set_free_roll_state(const FreeRollState& s) {
+    ball_ = s.ball;
+    ball_stopped_ = ball_.velocity.squared_norm() == 0.0;
+    time_s_ = s.time_s;
+    WalkState w = keeper_.walk_state();
+    w.motion_time_s = s.keeper_motion_time_s;
+    keeper_.set_walk_state(w);
+  }
+
+  // The physical state alone, without perception and RNG: all that playing an outcome out
+  // (advance_unobserved) reads and changes.
+  struct PhysicalState {
+    BallState ball;
+    Keeper keeper;
+    double time_s;
+    bool touched_keeper, ball_stopped;
+  };
+  PhysicalState physical_state() const { return {ball_, keeper_, time_s_, touched_keeper_, ball_stopped_}; }
+  void set_physical_state(const PhysicalState& s) {
+    ball_ = s.ball;
+    keeper_ = s.keeper;
+    time_s_ = s.time_s;
+    touched_keeper_ = s.touched_keeper;
+    ball_stopped_ = s.ball_stopped;
+  }
+
   // Camera frames that make up a duration, at least one.
   int frames_for(double duration_s) const {
     return std::max(1, static_cast<int>(std::lround(duration_s / frame_s_)));
@@ -206,12 +337,10 @@ class Scene {
 
   // Where the ball's straight path (it rolls without turning) ends after `horizon` seconds.
   Vec2 path_end(double horizon) const {
-    const double speed2 = ball_.velocity.squared_norm();
-    if (speed2 <= 0.0) return ball_.position;
-    const double speed = std::sqrt(speed2);
-    const double t = std::min(horizon, physics_.stop_time(speed));
-    const double travel = speed * t - 0.5 * physics_.deceleration() * t * t;
-    return ball_.position + ball_.velocity * (travel / speed);
+    Vec2 end;
+    rolled_path_end(physics_.deceleration(), horizon, ball_.position.x, ball_.position.y, ball_.velocity.x,
+                    ball_.velocity.y, end.x, end.y);
+    return end;
   }
 
   // Fastest the keeper's centre can move before its next command: commands are fixed between
@@ -240,22 +369,8 @@ class Scene {
     const Vec2 p = frame.to_local(ball_.position), d = frame.to_local(end) - p;
     const KeeperParams& kp = config_.keeper;
     const double r = config_.ball.radius_mm;
-    const double half[2] = {kp.footprint_half_depth_mm + r,
-                            (keeper_.is_walking_capable() ? kp.stand_half_width_mm : kp.block_half_width_mm) + r};
-    const double start[2] = {p.x, p.y}, delta[2] = {d.x, d.y};
-    double enter = 0.0, leave = 1.0;  // Liang-Barsky clipping against the box's slabs
-    for (int axis = 0; axis < 2; ++axis) {
-      if (delta[axis] == 0.0) {
-        if (std::abs(start[axis]) > half[axis]) return -1.0;
-        continue;
-      }
-      double a = (-half[axis] - start[axis]) / delta[axis], b = (half[axis] - start[axis]) / delta[axis];
-      if (a > b) std::swap(a, b);
-      enter = std::max(enter, a);
-      leave = std::min(leave, b);
-      if (enter > leave) return -1.0;
-    }
-    return enter;
+    const double half_width = (keeper_.is_walking_capable() ? kp.stand_half_width_mm : kp.block_half_width_mm) + r;
+    return segment_box_entry(p.x, p.y, d.x, d.y, kp.footprint_half_depth_mm + r, half_width);
   }
 
   // The path segment comes within reach of the keeper's widest footprint.
@@ -274,11 +389,9 @@ class Scene {
 
   // The path's bounding box meets the goal's box (posts and net) grown by ball and post radii.
   bool goal_contact_possible(Vec2 end) const {
-    const double grow = config_.ball.radius_mm + config_.field.goal_post_radius_mm;
-    return std::min(ball_.position.x, end.x) < field_.goal_line_x() + grow &&
-           std::min(ball_.position.y, end.y) < field_.post_y() + grow &&
-           std::max(ball_.position.y, end.y) > -field_.post_y() - grow;
+    return goal_box_touched(field_, ball_.position.x, ball_.position.y, end.x, end.y, goal_grow_mm()) != 0.0;
   }
+  double goal_grow_mm() const { return config_.ball.radius_mm + config_.field.goal_post_radius_mm; }
 
   // A time within `horizon` during which no contact can happen: the whole horizon for an
   // obstacle the path does not approach, else the distance to its reach over the closing speed.
@@ -295,7 +408,7 @@ class Scene {
       t = std::min(t, gap / (speed + keeper_speed_bound() + 1e-9));
     }
     if (goal_contact_possible(end) && speed > 0.0) {
-      const double grow = config_.ball.radius_mm + config_.field.goal_post_radius_mm;
+      const double grow = goal_grow_mm();
       const double dx = std::max(0.0, ball_.position.x - (field_.goal_line_x() + grow));
       const double dy = std::max(0.0, std::abs(ball_.position.y) - (field_.post_y() + grow));
       t = std::min(t, std::sqrt(dx * dx + dy * dy) / speed);
@@ -320,10 +433,8 @@ class Scene {
     return events;
   }
 
-  bool near_goal() const {
-    const double reach = config_.ball.radius_mm + config_.field.goal_post_radius_mm + 1.0;
-    return ball_.position.x < field_.goal_line_x() + reach && std::abs(ball_.position.y) < field_.post_y() + reach;
-  }
+  bool near_goal() const { return near_goal_at(field_, ball_.position.x, ball_.position.y, near_goal_reach_mm()) != 0.0; }
+  double near_goal_reach_mm() const { return goal_grow_mm() + 1.0; }
 
   // Reflects the ball's velocity relative to a surface moving at `surface_velocity`.
   static void bounce(BallState& b, Vec2 normal, Vec2 surface_velocity, double restitution) {
@@ -366,15 +477,12 @@ class Scene {
     const double r = config_.ball.radius_mm;
     const double hd = config_.keeper.footprint_half_depth_mm, hw = keeper_.half_width_mm();
     const Vec2 rel = ball_.position - pose.position;
-    // Cheap rejection before any trigonometry.
-    const double bound = r + hd + hw;
-    if (std::abs(rel.x) > bound || std::abs(rel.y) > bound) return kEventNone;
     const double c = keeper_.frame().cos_theta, s = keeper_.frame().sin_theta;
+    if (footprint_touched(rel.x, rel.y, c, s, hd, hw, r) == 0.0) return kEventNone;
     const Vec2 local = rel.rotated(c, -s);
     const Vec2 closest{std::clamp(local.x, -hd, hd), std::clamp(local.y, -hw, hw)};
-    Vec2 d = local - closest;
-    double dist2 = d.squared_norm();
-    if (dist2 >= r * r) return kEventNone;
+    const Vec2 d = local - closest;
+    const double dist2 = d.squared_norm();
     Vec2 normal_local;
     Vec2 pushed;
     if (dist2 > 0.0) {

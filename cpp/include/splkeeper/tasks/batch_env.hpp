@@ -11,14 +11,21 @@
 // block's physics (plain walks in SIMD lanes, the rest scene by scene), then its perception in
 // SIMD lanes; the steps end in lanes too. Each scene sees the same operations in the same order
 // as alone, so the bits are a single env's.
+//
+// A task with `StepLanes` (Catch: CatchLanes) keeps the scenes whose next steps are simple in
+// those lanes across steps and steps them there; the others, and every reset, run on the task.
+// A lane holds its scene's state: `task(i)` writes it back first, so a caller always sees the
+// scene as it is.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "splkeeper/sim/perception_lanes.hpp"
 #include "splkeeper/sim/walk_lanes.hpp"
+#include "splkeeper/tasks/catch_lanes.hpp"
 #include "splkeeper/tasks/common.hpp"
 
 namespace splkeeper::tasks {
@@ -42,13 +49,28 @@ class BatchEnv {
     for (int i = 0; i < num_envs; ++i) tasks_.emplace_back(task_args...);
     elapsed_.assign(num_envs, 0);
     needs_reset_.assign(num_envs, 0);
+    in_lanes_.assign(num_envs, 0);
+    if constexpr (kHasStepLanes) {
+      if (num_envs > 0) step_lanes_.resize(num_envs, tasks_[0]);
+    }
   }
 
   int num_envs() const { return static_cast<int>(tasks_.size()); }
   int obs_size() const { return obs_size_; }
   int action_width() const { return tasks_.empty() ? 1 : tasks_[0].action_width(); }
-  Task& task(int i) { return tasks_[i]; }
-  const Task& task(int i) const { return tasks_[i]; }
+  // Task i with its scene up to date. The non-const form takes the scene out of the lanes, since
+  // the caller may change it.
+  Task& task(int i) {
+    leave_lanes(i);
+    return tasks_[i];
+  }
+  const Task& task(int i) const {
+    if constexpr (kHasStepLanes) {
+      // Logically const: the scene gets the state its lane holds for it, and the lane keeps it.
+      if (in_lanes_[i]) step_lanes_.release(i, const_cast<Task&>(tasks_[i]));
+    }
+    return tasks_[i];
+  }
 
   // Seeds scene i with the stream (seed, i).
   void seed(std::uint64_t seed) {
@@ -58,19 +80,87 @@ class BatchEnv {
   // Starts a new episode in every scene.
   void reset(float* observations) {
     for (int i = 0; i < num_envs(); ++i) {
+      leave_lanes(i);
       tasks_[i].reset(observations + static_cast<std::size_t>(i) * obs_size_);
       elapsed_[i] = 0;
       needs_reset_[i] = 0;
+      enter_lanes(i);
     }
   }
 
   // Steps every scene once; `actions` is (N x action_width).
   void step(const std::int32_t* actions, const BatchOutput& out) {
-    if constexpr (frames_in_lanes<Task>(0)) step_in_lanes(actions, out);
+    if constexpr (kHasStepLanes) step_with_step_lanes(actions, out);
+    else if constexpr (frames_in_lanes<Task>(0)) step_in_lanes(actions, out);
     else step_one_by_one(actions, out);
   }
 
  private:
+  template <class T>
+  static constexpr auto has_step_lanes(int) -> decltype(std::declval<typename T::StepLanes&>(), bool()) {
+    return true;
+  }
+  template <class T>
+  static constexpr bool has_step_lanes(long) { return false; }
+  static constexpr bool kHasStepLanes = has_step_lanes<Task>(0);
+  struct NoStepLanes {};
+  template <class T, bool kHas>
+  struct StepLanesOf {
+    using type = NoStepLanes;
+  };
+  template <class T>
+  struct StepLanesOf<T, true> {
+    using type = typename T::StepLanes;
+  };
+
+  // Scene i into its lane when its steps can run there, and back.
+  void enter_lanes(int i) {
+    if constexpr (kHasStepLanes) in_lanes_[i] = step_lanes_.adopt(i, tasks_[i]);
+  }
+  void leave_lanes(int i) {
+    if constexpr (kHasStepLanes) {
+      if (in_lanes_[i]) step_lanes_.release(i, tasks_[i]);
+    }
+    in_lanes_[i] = 0;
+  }
+
+  // One step of a task with StepLanes: the lanes find whose steps they take (free rolls here),
+  // the others leave the lanes; the lanes' noise is drawn, the lanes step, the others step on
+  // their tasks and come back to the lanes if they can.
+  void step_with_step_lanes(const std::int32_t* actions, const BatchOutput& out) {
+    const int n = num_envs(), width = action_width();
+    step_lanes_.roll(n);
+    on_tasks_.clear();
+    for (int i = 0; i < n; ++i) {
+      if (!needs_reset_[i] && in_lanes_[i] && step_lanes_.steps(i, actions + static_cast<std::size_t>(i) * width)) {
+        step_lanes_.draw_noise(i, tasks_[i]);
+        continue;
+      }
+      leave_lanes(i);
+      on_tasks_.push_back(i);
+    }
+    step_lanes_.perceive(n, out.observations);
+    for (int i = 0; i < n; ++i) {
+      if (!in_lanes_[i]) continue;
+      bool terminated = false, released = false;
+      const double reward = step_lanes_.finish(i, tasks_[i], out.observations + static_cast<std::size_t>(i) * obs_size_,
+                                               &terminated, &released);
+      if (released) in_lanes_[i] = 0;
+      finish_one(i, reward, terminated, out);
+    }
+    for (const int i : on_tasks_) {
+      if (needs_reset_[i]) {
+        reset_one(i, out);
+      } else {
+        bool terminated = false;
+        const double reward = tasks_[i].step(actions + static_cast<std::size_t>(i) * width,
+                                             out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
+        finish_one(i, reward, terminated, out);
+      }
+      if (!needs_reset_[i]) enter_lanes(i);
+    }
+  }
+
   template <class T>
   static constexpr auto frames_in_lanes(int) -> decltype(T::kFramesInLanes, bool()) { return T::kFramesInLanes; }
   template <class T>
@@ -192,6 +282,10 @@ class BatchEnv {
   std::vector<Task> tasks_;
   std::vector<int> elapsed_;
   std::vector<std::uint8_t> needs_reset_;
+  // Tasks with StepLanes: which scenes their lanes hold, and the scenes a step runs on the tasks.
+  typename StepLanesOf<Task, kHasStepLanes>::type step_lanes_;
+  std::vector<std::uint8_t> in_lanes_;
+  std::vector<int> on_tasks_;
   // Frame-by-frame stepping: the scenes stepped this step, and a block's walks and perception.
   static constexpr int kLaneBlock = 32;
   std::vector<int> active_;

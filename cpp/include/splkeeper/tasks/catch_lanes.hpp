@@ -1,0 +1,232 @@
+// The Catch batch env's SIMD lanes.
+//
+// Most catching steps are one camera frame in which the keeper stands and the ball rolls free
+// of the keeper and the goal (Scene::keeper_stands_still, sim::free_roll_frame). A scene in that
+// state lives in structure-of-arrays lanes across steps: the lanes, not the scene, hold its
+// ball, clocks and perception, so that such a step touches no scene but its RNG. A step runs two
+// lane loops over the whole batch (see lanes.hpp): `roll` finds each lane's frame and whether
+// it is a free roll, and, after the batch env has drawn the percept noise of the lanes that
+// step here, `perceive` commits the roll, runs the perception frame and writes the observation.
+// Every other step (a block, a possible contact, the end of an episode, a reset) hands the
+// scene its state back (`release`) and is stepped by the task itself; the scene then returns to
+// the lanes (`adopt`). Each scene sees the operations of its own step in its own order, so a
+// batch gives a single env's bits.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "splkeeper/sim/lanes.hpp"
+#include "splkeeper/sim/perception_lanes.hpp"
+#include "splkeeper/sim/scene.hpp"
+#include "splkeeper/tasks/catch.hpp"
+
+namespace splkeeper::tasks {
+
+class CatchLanes {
+ public:
+  // What the lane loops need besides the lanes: the same for every task of a batch.
+  struct Constants {
+    sim::FreeRollConstants roll;
+    sim::CameraFrameConstants camera;
+    double catching_threshold_mm;
+    int observation_source, previous_position;
+    int reward;  // CatchReward
+  };
+
+  int size() const { return static_cast<int>(bx_.size()); }
+
+  // Room for n lanes, for tasks built like `task`.
+  void resize(int n, const CatchTask& task) {
+    const sim::Scene& scene = task.scene();
+    const CatchConfig& config = task.config();
+    constants_.emplace(Constants{scene.free_roll_constants(), scene.perception().constants(),
+                                 config.catching_threshold_mm, config.observation_source, config.previous_position,
+                                 config.reward});
+    perception_.resize(n);
+    for (std::vector<double>* column : columns()) column->resize(static_cast<std::size_t>(n));
+  }
+
+  // Takes the state of a task's scene into lane i when its steps can run here (one frame per
+  // decision, the keeper standing still, no block yet); returns whether it did.
+  bool adopt(int i, const CatchTask& task) {
+    const sim::Scene& scene = task.scene();
+    if (task.frames_per_decision() != 1 || task.blocked() || !scene.keeper_stands_still()) return false;
+    const sim::Scene::FreeRollState s = scene.free_roll_state();
+    bx_[i] = s.ball.position.x;
+    by_[i] = s.ball.position.y;
+    bvx_[i] = s.ball.velocity.x;
+    bvy_[i] = s.ball.velocity.y;
+    time_[i] = s.time_s;
+    motion_time_[i] = s.keeper_motion_time_s;
+    perception_.load(i, scene.perception().state());
+    // The keeper's part of the perception input stays as it is while the keeper stands.
+    const sim::RobotFrame& keeper = scene.keeper().frame();
+    perception_.set_input(i, {s.ball.position.x, s.ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
+                              keeper.sin_theta, scene.perception().tan_lateral(false), 0.0, 0.0});
+    return true;
+  }
+
+  // Writes lane i's state back into the task's scene.
+  void release(int i, CatchTask& task) const {
+    sim::Scene& scene = task.scene();
+    scene.set_free_roll_state({{{bx_[i], by_[i]}, {bvx_[i], bvy_[i]}}, time_[i], motion_time_[i]});
+    perception_.store(i, scene.perception().state());
+  }
+
+  // Lanes [0, n): the next frame of each as a free roll (kept aside until `perceive`), whether it
+  // is one, the catching possibility before it, and whether the ball passes the keeper in it.
+  void roll(int n, bool allow_avx2 = true) {
+    const Columns c = pointers();
+#ifdef SPLKEEPER_LANES_AVX2
+    if (allow_avx2 && sim::lanes_have_avx2()) {
+      roll_avx2(*constants_, c, n);
+      return;
+    }
+#else
+    (void)allow_avx2;
+#endif
+    roll_generic(*constants_, c, n);
+  }
+
+  // Whether lane i's step with this action runs here: a stand through a free roll.
+  bool steps(int i, const std::int32_t* action) const { return free_[i] != 0.0 && action[0] != kActionBlock; }
+  // Draws the percept noise of lane i's frame from its scene's RNG (once, for a lane that steps
+  // here), with the batch's constants so that the scene's RNG is all this touches.
+  void draw_noise(int i, CatchTask& task) {
+    double n1, n2;
+    sim::Perception::draw_percept_noise(constants_->camera, task.scene().rng(), &n1, &n2);
+    perception_.set_noise(i, n1, n2);
+  }
+
+  // Lanes [0, n): commits each lane's roll, runs its perception frame and writes its
+  // observation to row i of `observations`. Lanes that do not step here compute numbers that
+  // mean nothing: the batch env releases them before and adopts them again after.
+  void perceive(int n, float* observations, bool allow_avx2 = true) {
+    const Columns c = pointers();
+    const Constants& k = *constants_;
+    with_observation_choice(k.observation_source, k.previous_position, [&](auto source, auto previous) {
+      constexpr int kSource = decltype(source)::value, kPrevious = decltype(previous)::value;
+#ifdef SPLKEEPER_LANES_AVX2
+      if (allow_avx2 && sim::lanes_have_avx2()) {
+        perceive_avx2<kSource, kPrevious>(k, c, n, observations);
+        return;
+      }
+#else
+      (void)allow_avx2;
+#endif
+      perceive_generic<kSource, kPrevious>(k, c, n, observations);
+    });
+  }
+
+  // The end of lane i's step after `perceive`. Usually the episode goes on: the task learns the
+  // catching possibility and the reward is standing's. When the frame ended the episode or the
+  // ball passed the keeper, the scene gets its state back and the task ends the step itself
+  // (*released is then true; the lane no longer holds the scene).
+  double finish(int i, CatchTask& task, float* obs, bool* terminated, bool* released) const {
+    const bool possible = possible_[i] != 0.0;
+    task.begin_step(possible);
+    if (events_[i] == 0.0 && passed_[i] == 0.0) {
+      *terminated = *released = false;
+      return CatchTask::stand_reward(constants_->reward, possible);
+    }
+    release(i, task);
+    *released = true;
+    return task.finish_stand(static_cast<std::uint32_t>(events_[i]), obs, terminated);
+  }
+
+ private:
+  struct Columns {
+    double *bx, *by, *bvx, *bvy, *time, *motion_time;
+    double *nvx, *nvy, *free, *possible, *events, *passed;
+    sim::PerceptionLanes::Columns perception;
+  };
+
+  // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
+  // so that the compiler sees that no lane's store moves a column.
+  SPLKEEPER_LANE_INLINE static void roll_body(const Constants& k, const Columns c, int n) {
+    const sim::FreeRollConstants roll = k.roll;
+    const double threshold = k.catching_threshold_mm;
+    // The rolled ball's position goes to the perception input, the frame's true ball.
+    double* const nx = c.perception.bx;
+    double* const ny = c.perception.by;
+    const double *const kx = c.perception.kx, *const ky = c.perception.ky;
+    const double *const kc = c.perception.kc, *const ks = c.perception.ks;
+    SPLKEEPER_LANE_LOOP
+    for (int i = 0; i < n; ++i) {
+      c.free[i] = sim::free_roll_frame(roll, kx[i], ky[i], kc[i], ks[i], c.bx[i], c.by[i], c.bvx[i], c.bvy[i], nx[i],
+                                       ny[i], c.nvx[i], c.nvy[i], c.events[i]);
+      // catching_possibility of the ball the action sees, in the robot frame.
+      const sim::RobotFrame keeper{{kx[i], ky[i]}, kc[i], ks[i]};
+      const sim::Vec2 p = keeper.to_local({c.bx[i], c.by[i]});
+      const sim::Vec2 v = keeper.direction_to_local({c.bvx[i], c.bvy[i]});
+      double offset;
+      const double reaches = sim::x_line_reach(roll.deceleration_mm_s2, p.x - 0.0, p.y, v.x, v.y, offset);
+      c.possible[i] = reaches != 0.0 ? (std::abs(offset) <= threshold ? 1.0 : 0.0) : 0.0;
+      c.passed[i] = keeper.to_local({nx[i], ny[i]}).x < 0.0 ? 1.0 : 0.0;
+    }
+  }
+
+  template <int kSource, int kPrevious>
+  SPLKEEPER_LANE_INLINE static void perceive_body(const Constants& k, const Columns c, int n, float* observations) {
+    const sim::CameraFrameConstants camera = k.camera;
+    const double frame_s = k.roll.frame_s, deceleration = k.roll.deceleration_mm_s2;
+    const sim::PerceptionLanes::Columns p = c.perception;
+    SPLKEEPER_LANE_LOOP
+    for (int i = 0; i < n; ++i) {
+      // The sub-step's order: the keeper's motion clock, the ball, the scene's clock.
+      c.motion_time[i] += frame_s;
+      c.bx[i] = p.bx[i];
+      c.by[i] = p.by[i];
+      c.bvx[i] = c.nvx[i];
+      c.bvy[i] = c.nvy[i];
+      c.time[i] += frame_s;
+      const auto model = sim::PerceptionLanes::model(p, i);
+      const auto memory = sim::PerceptionLanes::memory(p, i);
+      sim::perception_frame(camera, p.bx[i], p.by[i], p.kx[i], p.ky[i], p.kc[i], p.ks[i], p.tl[i], p.n1[i], p.n2[i],
+                            model, memory);
+      catch_observation<kSource, kPrevious>(
+          deceleration, frame_s, sim::RobotFrame{{p.kx[i], p.ky[i]}, p.kc[i], p.ks[i]}, model.x, model.y, model.vx,
+          model.vy, memory.previous_estimate_x, memory.previous_estimate_y, memory.last_percept_x,
+          memory.last_percept_y, memory.previous_percept_x, memory.previous_percept_y, memory.last_true_x,
+          memory.last_true_y, memory.previous_true_x, memory.previous_true_y,
+          observations + static_cast<std::ptrdiff_t>(i) * kCatchObservationSize);
+    }
+  }
+
+  static void roll_generic(const Constants& k, const Columns c, int n) { roll_body(k, c, n); }
+  template <int kSource, int kPrevious>
+  static void perceive_generic(const Constants& k, const Columns c, int n, float* observations) {
+    perceive_body<kSource, kPrevious>(k, c, n, observations);
+  }
+#ifdef SPLKEEPER_LANES_AVX2
+  SPLKEEPER_AVX2_TARGET static void roll_avx2(const Constants& k, const Columns c, int n) { roll_body(k, c, n); }
+  template <int kSource, int kPrevious>
+  SPLKEEPER_AVX2_TARGET static void perceive_avx2(const Constants& k, const Columns c, int n, float* observations) {
+    perceive_body<kSource, kPrevious>(k, c, n, observations);
+  }
+#endif
+
+  Columns pointers() {
+    return {bx_.data(),   by_.data(),   bvx_.data(),  bvy_.data(),     time_.data(),   motion_time_.data(),
+            nvx_.data(),  nvy_.data(),  free_.data(), possible_.data(), events_.data(), passed_.data(),
+            perception_.pointers()};
+  }
+  std::vector<std::vector<double>*> columns() {
+    return {&bx_, &by_, &bvx_, &bvy_, &time_, &motion_time_, &nvx_, &nvy_, &free_, &possible_, &events_, &passed_};
+  }
+
+  std::optional<Constants> constants_;
+  // The ball, the scene's clock and the keeper's motion clock (the scene's while in a lane).
+  std::vector<double> bx_, by_, bvx_, bvy_, time_, motion_time_;
+  // A frame in the making: the rolled ball's velocity (its position is the perception input),
+  // whether the frame is a free roll, the catching possibility before it, its end's events (a
+  // sum of SceneEvent flags) and whether the ball passed the keeper.
+  std::vector<double> nvx_, nvy_, free_, possible_, events_, passed_;
+  // The ball model and the perception memory, and the frame's inputs.
+  sim::PerceptionLanes perception_;
+};
+
+}  // namespace splkeeper::tasks

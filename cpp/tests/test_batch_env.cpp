@@ -150,6 +150,91 @@ TEST(BatchEnvTest, EveryEnvOfACatchBatchEqualsASingleTaskWithItsStream) {
   EXPECT_GT(truncations, 10);
 }
 
+TEST(BatchEnvTest, EveryEnvOfALargeCatchBatchEqualsASingleTaskInEveryLanePath) {
+  // 70 scenes with keeper-like actions (about one block a shot): most steps are free rolls in
+  // the lanes, the rest (blocks, contacts, ends, resets) run on the tasks. Every observation
+  // source, both previous positions, the outcome reward, exact percepts, and a decision period
+  // of three frames (no lanes at all).
+  struct Variant {
+    const char* name;
+    SceneConfig scene;
+    CatchConfig task;
+  };
+  std::vector<Variant> variants(6);
+  variants[0].name = "paper";
+  variants[1].name = "percept source, outcome reward";
+  variants[1].task.observation_source = static_cast<int>(splkeeper::tasks::ObservationSource::kPercept);
+  variants[1].task.reward = static_cast<int>(splkeeper::tasks::CatchReward::kOutcome);
+  variants[2].name = "true source, exact percepts";
+  variants[2].task.observation_source = static_cast<int>(splkeeper::tasks::ObservationSource::kTrue);
+  variants[2].scene.perception.percept_noise_scale = 0.0;
+  variants[3].name = "filtered previous estimate";
+  variants[3].task.previous_position = 1;
+  variants[4].name = "fast shots";
+  variants[4].task.shot_speed_min_mm_s = 2000.0;
+  variants[4].task.shot_speed_max_mm_s = 4000.0;
+  variants[5].name = "three frames a decision";
+  variants[5].task.decision_period_s = 0.1;
+  for (const Variant& v : variants) {
+    int terminations = 0, truncations = 0, free_rolls = 0, others = 0;
+    expect_batch_equals_single_tasks<CatchTask>(
+        70, kCatchObservationSize, 40, 300,
+        [](Rng& policy) { return policy.uniform() < 1.0 / 30.0 ? kActionBlock : kActionStand; },
+        [&](const CatchTask& task) {
+          const splkeeper::sim::Scene& scene = task.scene();
+          const splkeeper::sim::RobotFrame& f = scene.keeper().frame();
+          const splkeeper::sim::BallState& b = scene.ball();
+          double nx, ny, nvx, nvy, events;
+          const bool free = scene.keeper_stands_still() &&
+                            splkeeper::sim::free_roll_frame(scene.free_roll_constants(), f.origin.x, f.origin.y,
+                                                            f.cos_theta, f.sin_theta, b.position.x, b.position.y,
+                                                            b.velocity.x, b.velocity.y, nx, ny, nvx, nvy,
+                                                            events) != 0.0;
+          (free ? free_rolls : others) += 1;
+        },
+        &terminations, &truncations, v.scene, v.task);
+    EXPECT_GT(terminations, 300) << v.name;
+    EXPECT_GT(free_rolls, 5 * others) << v.name << ": the lanes were hardly used";
+  }
+}
+
+TEST(BatchEnvTest, ACatchBatchShowsEachSceneAsItIsAndStepsOnAfterwards) {
+  // The lanes hold most scenes between steps; task(i), const or not, shows scene i as a single
+  // task's, and the batch steps on as before either way.
+  const int n = 5;
+  BatchEnv<CatchTask> batch(n, kCatchObservationSize, 0, SceneConfig{}, CatchConfig{});
+  batch.seed(21);
+  std::vector<SingleEnv<CatchTask>> singles;
+  for (int i = 0; i < n; ++i) {
+    singles.emplace_back(kCatchObservationSize, 1 << 30, SceneConfig{}, CatchConfig{});
+    singles.back().task.seed(21, static_cast<std::uint64_t>(i));
+  }
+  Buffers buffers(n, kCatchObservationSize);
+  batch.reset(buffers.observations.data());
+  for (auto& s : singles) s.reset();
+  const std::vector<std::int32_t> actions(n, kActionStand);
+  for (int step = 0; step < 200; ++step) {
+    batch.step(actions.data(), buffers.output());
+    for (int i = 0; i < n; ++i) {
+      singles[i].step(&actions[i]);
+      ASSERT_EQ(std::memcmp(buffers.observations.data() + i * kCatchObservationSize, singles[i].obs.data(),
+                            sizeof(float) * kCatchObservationSize),
+                0)
+          << "env " << i << " step " << step;
+      if ((step + i) % 3 != 0) continue;
+      const splkeeper::sim::Scene& seen =
+          step % 2 == 0 ? static_cast<const BatchEnv<CatchTask>&>(batch).task(i).scene() : batch.task(i).scene();
+      const splkeeper::sim::Scene& alone = singles[i].task.scene();
+      ASSERT_EQ(std::memcmp(&seen.ball(), &alone.ball(), sizeof(splkeeper::sim::BallState)), 0)
+          << "env " << i << " step " << step;
+      ASSERT_EQ(seen.time_s(), alone.time_s());
+      ASSERT_EQ(std::memcmp(&seen.perception().state().model, &alone.perception().state().model,
+                            sizeof(splkeeper::sim::BallModelState)),
+                0);
+    }
+  }
+}
+
 TEST(BatchEnvTest, EveryEnvOfAPositionBatchEqualsASingleTaskWithItsStream) {
   PositionConfig config;
   config.ball_rolling = 1;

@@ -120,6 +120,8 @@ SPLKEEPER_LANE_INLINE double free_roll_frame(const FreeRollConstants& k, double 
   const bool stopped = std::abs(nvx) + std::abs(nvy) == 0.0;
   nvx = stopped ? 0.0 : nvx;
   nvy = stopped ? 0.0 : nvy;
+  // The path's test already keeps the ball out of the footprint's box but for the rounding
+  // between the path's end and the roll; the scene tests the end itself, and so do the lanes.
   const double touched = footprint_touched(nx - kx, ny - ky, kc, ks, k.footprint_half_depth_mm,
                                            k.stand_half_width_mm, k.ball_radius_mm);
   const double near_goal = near_goal_at(k.field, nx, ny, k.near_goal_reach_mm);

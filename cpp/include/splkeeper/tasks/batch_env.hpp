@@ -12,7 +12,7 @@
 // SIMD lanes; the steps end in lanes too. Each scene sees the same operations in the same order
 // as alone, so the bits are a single env's.
 //
-// A task with `StepLanes` (Catch: CatchLanes) keeps the scenes whose next steps are simple in
+// A task with `SceneLanes` (Catch: CatchLanes) keeps the scenes whose next steps are simple in
 // those lanes across steps and steps them there; the others, and every reset, run on the task.
 // A lane holds its scene's state: `task(i)` writes it back first, so a caller always sees the
 // scene as it is.
@@ -50,8 +50,8 @@ class BatchEnv {
     elapsed_.assign(num_envs, 0);
     needs_reset_.assign(num_envs, 0);
     in_lanes_.assign(num_envs, 0);
-    if constexpr (kHasStepLanes) {
-      if (num_envs > 0) step_lanes_.resize(num_envs, tasks_[0]);
+    if constexpr (kHasSceneLanes) {
+      if (num_envs > 0) scene_lanes_.resize(num_envs, tasks_[0]);
     }
   }
 
@@ -65,9 +65,9 @@ class BatchEnv {
     return tasks_[i];
   }
   const Task& task(int i) const {
-    if constexpr (kHasStepLanes) {
+    if constexpr (kHasSceneLanes) {
       // Logically const: the scene gets the state its lane holds for it, and the lane keeps it.
-      if (in_lanes_[i]) step_lanes_.release(i, const_cast<Task&>(tasks_[i]));
+      if (in_lanes_[i]) scene_lanes_.release(i, const_cast<Task&>(tasks_[i]));
     }
     return tasks_[i];
   }
@@ -90,60 +90,60 @@ class BatchEnv {
 
   // Steps every scene once; `actions` is (N x action_width).
   void step(const std::int32_t* actions, const BatchOutput& out) {
-    if constexpr (kHasStepLanes) step_with_step_lanes(actions, out);
+    if constexpr (kHasSceneLanes) step_with_scene_lanes(actions, out);
     else if constexpr (frames_in_lanes<Task>(0)) step_in_lanes(actions, out);
     else step_one_by_one(actions, out);
   }
 
  private:
   template <class T>
-  static constexpr auto has_step_lanes(int) -> decltype(std::declval<typename T::StepLanes&>(), bool()) {
+  static constexpr auto has_scene_lanes(int) -> decltype(std::declval<typename T::SceneLanes&>(), bool()) {
     return true;
   }
   template <class T>
-  static constexpr bool has_step_lanes(long) { return false; }
-  static constexpr bool kHasStepLanes = has_step_lanes<Task>(0);
-  struct NoStepLanes {};
+  static constexpr bool has_scene_lanes(long) { return false; }
+  static constexpr bool kHasSceneLanes = has_scene_lanes<Task>(0);
+  struct NoSceneLanes {};
   template <class T, bool kHas>
-  struct StepLanesOf {
-    using type = NoStepLanes;
+  struct SceneLanesOf {
+    using type = NoSceneLanes;
   };
   template <class T>
-  struct StepLanesOf<T, true> {
-    using type = typename T::StepLanes;
+  struct SceneLanesOf<T, true> {
+    using type = typename T::SceneLanes;
   };
 
   // Scene i into its lane when its steps can run there, and back.
   void enter_lanes(int i) {
-    if constexpr (kHasStepLanes) in_lanes_[i] = step_lanes_.adopt(i, tasks_[i]);
+    if constexpr (kHasSceneLanes) in_lanes_[i] = scene_lanes_.adopt(i, tasks_[i]);
   }
   void leave_lanes(int i) {
-    if constexpr (kHasStepLanes) {
-      if (in_lanes_[i]) step_lanes_.release(i, tasks_[i]);
+    if constexpr (kHasSceneLanes) {
+      if (in_lanes_[i]) scene_lanes_.release(i, tasks_[i]);
     }
     in_lanes_[i] = 0;
   }
 
-  // One step of a task with StepLanes: the lanes find whose steps they take (free rolls here),
+  // One step of a task with SceneLanes: the lanes find whose steps they take (free rolls here),
   // the others leave the lanes; the lanes' noise is drawn, the lanes step, the others step on
   // their tasks and come back to the lanes if they can.
-  void step_with_step_lanes(const std::int32_t* actions, const BatchOutput& out) {
+  void step_with_scene_lanes(const std::int32_t* actions, const BatchOutput& out) {
     const int n = num_envs(), width = action_width();
-    step_lanes_.roll(n);
+    scene_lanes_.roll(n);
     on_tasks_.clear();
     for (int i = 0; i < n; ++i) {
-      if (!needs_reset_[i] && in_lanes_[i] && step_lanes_.steps(i, actions + static_cast<std::size_t>(i) * width)) {
-        step_lanes_.draw_noise(i, tasks_[i]);
+      if (!needs_reset_[i] && in_lanes_[i] && scene_lanes_.steps(i, actions + static_cast<std::size_t>(i) * width)) {
+        scene_lanes_.draw_noise(i, tasks_[i]);
         continue;
       }
       leave_lanes(i);
       on_tasks_.push_back(i);
     }
-    step_lanes_.perceive(n, out.observations);
+    scene_lanes_.perceive(n, out.observations);
     for (int i = 0; i < n; ++i) {
       if (!in_lanes_[i]) continue;
       bool terminated = false, released = false;
-      const double reward = step_lanes_.finish(i, tasks_[i], out.observations + static_cast<std::size_t>(i) * obs_size_,
+      const double reward = scene_lanes_.finish(i, tasks_[i], out.observations + static_cast<std::size_t>(i) * obs_size_,
                                                &terminated, &released);
       if (released) in_lanes_[i] = 0;
       finish_one(i, reward, terminated, out);
@@ -282,8 +282,8 @@ class BatchEnv {
   std::vector<Task> tasks_;
   std::vector<int> elapsed_;
   std::vector<std::uint8_t> needs_reset_;
-  // Tasks with StepLanes: which scenes their lanes hold, and the scenes a step runs on the tasks.
-  typename StepLanesOf<Task, kHasStepLanes>::type step_lanes_;
+  // Tasks with SceneLanes: which scenes their lanes hold, and the scenes a step runs on the tasks.
+  typename SceneLanesOf<Task, kHasSceneLanes>::type scene_lanes_;
   std::vector<std::uint8_t> in_lanes_;
   std::vector<int> on_tasks_;
   // Frame-by-frame stepping: the scenes stepped this step, and a block's walks and perception.

@@ -29,6 +29,8 @@ def resolve_env_config(
 def reseed_core(env, seed: int | None, seed_core) -> None:
     """After `super().reset(seed=seed)`: seeds the core with the user's seed, or the first time
     with one drawn from Gymnasium's np_random; later unseeded resets continue the core's streams."""
+    if seed is None and env._seeded:
+        return  # the usual reset: nothing to seed, and np_random is not even looked up
     value = core_seed(seed, env.np_random, env._seeded)
     if value is not None:
         seed_core(value)

@@ -10,7 +10,8 @@ Measures, in one run and pinned to one core:
   and `catch_batch_stand_steps_per_s` with a keeper that never blocks. Position uses uniformly
   random actions;
 - one unwrapped env of each task stepped from Python, and Gymnasium's own `MountainCar-v0`
-  unwrapped, with the ratio of the two single-env rates.
+  unwrapped, their runs interleaved; the ratio is the median over repeats of the two envs'
+  rates in the same repeat, so that a change in a shared host's load falls on both.
 
 Targets (issue 2): Catch batch >= 5e6 steps/s, Position batch >= 2e6 steps/s, the unwrapped Catch
 env >= 3x MountainCar-v0. The last line is one JSON object with the figures.
@@ -21,6 +22,8 @@ env >= 3x MountainCar-v0. The last line is one JSON object with the figures.
 from __future__ import annotations
 
 import argparse
+import statistics
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -53,7 +56,8 @@ def batch_rate(env_id: str, num_envs: int, steps: int, repeats: int, actions: st
     return rate
 
 
-def single_rate(env: gym.Env, steps: int, repeats: int) -> float:
+def single_runner(env: gym.Env, steps: int):
+    """A run of `steps` random actions on one unwrapped env (resetting at episode ends)."""
     env.reset(seed=0)
     env.action_space.seed(0)
     actions = [int(env.action_space.sample()) for _ in range(64)]
@@ -66,9 +70,28 @@ def single_rate(env: gym.Env, steps: int, repeats: int) -> float:
                 reset()
         return steps
 
-    run()
-    rate, _ = median_rate(run, repeats)
-    return rate
+    run()  # warm-up
+    return run
+
+
+def single_rates(envs: dict[str, gym.Env], steps: int, repeats: int) -> tuple[dict[str, float], dict[str, float]]:
+    """Median steps/s of each unwrapped env, the envs' runs interleaved so that a change in the
+    host's load falls on all of them, and the median over repeats of each env's rate over
+    MountainCar's in the same repeat."""
+    runs = {name: single_runner(env, steps) for name, env in envs.items()}
+    rates: dict[str, list[float]] = {name: [] for name in envs}
+    for _ in range(repeats):
+        for name, run in runs.items():
+            start = time.perf_counter()
+            count = run()
+            rates[name].append(count / (time.perf_counter() - start))
+    medians = {name: statistics.median(r) for name, r in rates.items()}
+    ratios = {
+        name: statistics.median(a / b for a, b in zip(rates[name], rates["mountaincar"]))
+        for name in envs
+        if name != "mountaincar"
+    }
+    return medians, ratios
 
 
 def main() -> None:
@@ -98,15 +121,22 @@ def main() -> None:
             "splkeeper/Position-v0", args.num_envs, args.batch_steps // 4, args.repeats, "random"
         ),
     }
-    catch_single = single_rate(gym.make("splkeeper/Catch-v0").unwrapped, args.single_steps, args.repeats)
-    position_single = single_rate(gym.make("splkeeper/Position-v0").unwrapped, args.single_steps, args.repeats)
-    mountain_car = single_rate(gym.make("MountainCar-v0").unwrapped, args.single_steps, args.repeats)
+    singles, ratios = single_rates(
+        {
+            "catch": gym.make("splkeeper/Catch-v0").unwrapped,
+            "position": gym.make("splkeeper/Position-v0").unwrapped,
+            "mountaincar": gym.make("MountainCar-v0").unwrapped,
+        },
+        args.single_steps,
+        args.repeats,
+    )
+    mountain_car = singles["mountaincar"]
     figures.update(
-        catch_single_steps_per_s=catch_single,
-        position_single_steps_per_s=position_single,
+        catch_single_steps_per_s=singles["catch"],
+        position_single_steps_per_s=singles["position"],
         mountaincar_single_steps_per_s=mountain_car,
-        catch_single_vs_mountaincar_ratio=catch_single / mountain_car,
-        position_single_vs_mountaincar_ratio=position_single / mountain_car,
+        catch_single_vs_mountaincar_ratio=ratios["catch"],
+        position_single_vs_mountaincar_ratio=ratios["position"],
         # The batch figures over the same run's MountainCar: a shared host's load moves both, so
         # these compare runs made at different times better than the absolute figures do.
         catch_batch_vs_mountaincar_ratio=figures["catch_batch_steps_per_s"] / mountain_car,

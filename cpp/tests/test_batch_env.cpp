@@ -138,6 +138,14 @@ void expect_batch_equals_single_tasks(int n, int obs_size, int max_steps, int st
   }
 }
 
+// A named pair of configs a batch test runs through.
+template <class TaskConfig>
+struct Variant {
+  const char* name;
+  SceneConfig scene;
+  TaskConfig task;
+};
+
 TEST(BatchEnvTest, EveryEnvOfACatchBatchEqualsASingleTaskWithItsStream) {
   int terminations = 0, truncations = 0;
   // Blocks are rare so that episodes also reach the step limit.
@@ -155,12 +163,7 @@ TEST(BatchEnvTest, EveryEnvOfALargeCatchBatchEqualsASingleTaskInEveryLanePath) {
   // the lanes, the rest (blocks, contacts, ends, resets) run on the tasks. Every observation
   // source, both previous positions, the outcome reward, exact percepts, and a decision period
   // of three frames (no lanes at all).
-  struct Variant {
-    const char* name;
-    SceneConfig scene;
-    CatchConfig task;
-  };
-  std::vector<Variant> variants(6);
+  std::vector<Variant<CatchConfig>> variants(6);
   variants[0].name = "paper";
   variants[1].name = "percept source, outcome reward";
   variants[1].task.observation_source = static_cast<int>(splkeeper::tasks::ObservationSource::kPercept);
@@ -175,7 +178,7 @@ TEST(BatchEnvTest, EveryEnvOfALargeCatchBatchEqualsASingleTaskInEveryLanePath) {
   variants[4].task.shot_speed_max_mm_s = 4000.0;
   variants[5].name = "three frames a decision";
   variants[5].task.decision_period_s = 0.1;
-  for (const Variant& v : variants) {
+  for (const auto& v : variants) {
     int terminations = 0, truncations = 0, free_rolls = 0, others = 0;
     expect_batch_equals_single_tasks<CatchTask>(
         70, kCatchObservationSize, 40, 300,
@@ -257,12 +260,7 @@ TEST(BatchEnvTest, EveryEnvOfALargePositionBatchEqualsASingleTaskInEveryLanePath
   // walks (walk lanes); keepers near the ball, faster walks with wider turns, other observation
   // sources and exact percepts take the other paths. Commands are held for a few steps at a time
   // so that walks ramp up to speed.
-  struct Variant {
-    const char* name;
-    SceneConfig scene;
-    PositionConfig task;
-  };
-  std::vector<Variant> variants(4);
+  std::vector<Variant<PositionConfig>> variants(4);
   variants[0].name = "paper";
   variants[1].name = "fast walk";
   variants[1].scene.keeper.max_forward_mm_s = variants[1].task.vx_max_mm_s = 250.0;
@@ -275,7 +273,7 @@ TEST(BatchEnvTest, EveryEnvOfALargePositionBatchEqualsASingleTaskInEveryLanePath
   variants[3].name = "exact percepts, true source";
   variants[3].scene.perception.percept_noise_scale = 0.0;
   variants[3].task.observation_source = static_cast<int>(splkeeper::tasks::ObservationSource::kTrue);
-  for (const Variant& v : variants) {
+  for (const auto& v : variants) {
     int terminations = 0, truncations = 0, walk_only = 0, not_walk_only = 0;
     int held = 0;
     std::int32_t level = 0;

@@ -374,16 +374,6 @@ class Perception {
   // Filtered ball, field frame.
   BallState estimate() const { return {{state_.model.x, state_.model.y}, {state_.model.vx, state_.model.vy}}; }
   const BallState& previous_estimate() const { return state_.memory.previous_estimate; }
-  // Where the ball model now believes the ball was one frame ago: its current estimate rolled
-  // back one frame under the rolling model (a fixed-lag smoothed position). Unlike the previous
-  // frame's filtered estimate, its difference to the current estimate is the filter's velocity
-  // rather than the filter's noise, which at 1-2 m is as large as a frame's ball motion.
-  Vec2 smoothed_previous_position(double deceleration) const {
-    Vec2 p;
-    rolled_back(deceleration, frame_period_s(), state_.model.x, state_.model.y, state_.model.vx, state_.model.vy, p.x,
-                p.y);
-    return p;
-  }
   // Last raw percept of the ball position, field frame.
   Vec2 last_percept() const { return state_.memory.last_percept; }
   Vec2 previous_percept() const { return state_.memory.previous_percept; }

@@ -75,12 +75,9 @@ SPLKEEPER_LANE_INLINE double near_goal_at(const Field& field, double x, double y
 // footprint, the rectangle of half-depth hd and half-width hw at heading cosine c and sine s.
 SPLKEEPER_LANE_INLINE double footprint_touched(double rel_x, double rel_y, double c, double s, double hd, double hw,
                                                double r) {
-  // The bounding square first, as a cheap rejection before the rotation in the scalar code.
-  const double bound = r + hd + hw;
-  const double outside = std::abs(rel_x) > bound ? 1.0 : (std::abs(rel_y) > bound ? 1.0 : 0.0);
   const Vec2 local = Vec2{rel_x, rel_y}.rotated(c, -s);
   const Vec2 d = local - Vec2{std::clamp(local.x, -hd, hd), std::clamp(local.y, -hw, hw)};
-  return outside != 0.0 ? 0.0 : (d.squared_norm() >= r * r ? 0.0 : 1.0);
+  return d.squared_norm() >= r * r ? 0.0 : 1.0;
 }
 
 // What a free-rolling camera frame (`free_roll_frame`) needs besides the scene's state: the

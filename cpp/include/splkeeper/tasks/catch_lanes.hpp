@@ -36,8 +36,6 @@ class CatchLanes {
     int reward;  // CatchReward
   };
 
-  int size() const { return static_cast<int>(bx_.size()); }
-
   // Room for n lanes, for tasks built like `task`.
   void resize(int n, const CatchTask& task) {
     const sim::Scene& scene = task.scene();

@@ -36,7 +36,7 @@ bool same_scene_state(const Scene& a, const Scene& b) {
          same_bits(sa.keeper_motion_time_s, sb.keeper_motion_time_s) &&
          same_bits(a.perception().state().model, b.perception().state().model) &&
          same_bits(a.perception().state().memory, b.perception().state().memory) &&
-         a.ball_touched_keeper() == b.ball_touched_keeper();
+         a.ball_touched_keeper() == b.ball_touched_keeper() && same_bits(a.rng().state(), b.rng().state());
 }
 
 TEST(FreeRollFrameTest, AFreeRollIsTheScenesOwnFrameAndMostShotFramesAreFree) {
@@ -119,13 +119,13 @@ TEST_P(CatchLanesTest, EveryLaneStepsAsItsTaskAlone) {
         std::vector<char> here(n, 0);
         for (int i = 0; i < n; ++i) {
           here[i] = in_lanes[i] && lanes.steps(i, &kActionStand);
-          if (here[i]) {
-            lanes.draw_noise(i, laned[i]);
-          } else if (in_lanes[i]) {
+          lanes.set_stepping(i, here[i]);
+          if (!here[i] && in_lanes[i]) {
             lanes.release(i, laned[i]);  // before perceive, which runs every lane
             in_lanes[i] = 0;
           }
         }
+        lanes.draw_noise(n, allow_avx2);
         lanes.perceive(n, obs_laned.data(), allow_avx2);
         for (int i = 0; i < n; ++i) {
           bool t_alone = false, t_laned = false, released = true;

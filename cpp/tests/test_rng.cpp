@@ -7,10 +7,12 @@
 #include <vector>
 
 #include "splkeeper/sim/rng.hpp"
+#include "splkeeper/sim/rng_lanes.hpp"
 
 namespace {
 
 using splkeeper::sim::Rng;
+using splkeeper::sim::RngLanes;
 
 TEST(RngTest, SameSeedAndStreamGiveIdenticalSequences) {
   Rng a(42, 3), b(42, 3);
@@ -188,5 +190,60 @@ TEST(RngTest, UniformIntStaysInRangeAndHitsEveryValue) {
     }
   }
 }
+
+TEST(RngTest, AConversionOfTheTop53BitsIsExact) {
+  // unit_of builds the double from two halves; it must equal the plain conversion everywhere,
+  // including both ends of the range.
+  Rng r(8, 0);
+  for (const std::uint64_t bits : {std::uint64_t{0}, ~std::uint64_t{0}, std::uint64_t{1} << 11, std::uint64_t{0x7FF}}) {
+    ASSERT_EQ(Rng::unit_of(bits), static_cast<double>(bits >> 11) * 0x1.0p-53);
+  }
+  for (int i = 0; i < 100000; ++i) {
+    const std::uint64_t bits = r.next_u64();
+    ASSERT_EQ(Rng::unit_of(bits), static_cast<double>(bits >> 11) * 0x1.0p-53) << bits;
+  }
+}
+
+class RngLanesTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(RngLanesTest, EveryLaneDrawsWhatItsOwnGeneratorWould) {
+  // 37 streams (not a multiple of any vector width), a changing third of them idle each round,
+  // and enough rounds that many lanes miss the ziggurat's rectangles and draw again.
+  const bool allow_avx2 = GetParam();
+  const int n = 37, rounds = 600;
+  RngLanes lanes;
+  lanes.resize(n);
+  std::vector<Rng> alone;
+  for (int i = 0; i < n; ++i) {
+    alone.emplace_back(21, i);
+    lanes.load(i, alone[i]);
+  }
+  std::vector<double> take(n), first(n), second(n);
+  int drawn = 0, beyond_rectangles = 0;
+  for (int round = 0; round < rounds; ++round) {
+    for (int i = 0; i < n; ++i) take[i] = (i + round) % 3 != 0 ? 1.0 : 0.0;
+    lanes.normal_pairs(n, take.data(), first.data(), second.data(), allow_avx2);
+    for (int i = 0; i < n; ++i) {
+      if (take[i] == 0.0) continue;
+      Rng peek = alone[i];
+      double unused;
+      beyond_rectangles += !Rng::ziggurat_rectangle(peek.next_u64(), unused);
+      ASSERT_EQ(first[i], alone[i].normal()) << "lane " << i << " round " << round;
+      ASSERT_EQ(second[i], alone[i].normal()) << "lane " << i << " round " << round;
+      ++drawn;
+    }
+  }
+  // Idle lanes kept their state: every stream goes on as its generator does.
+  for (int i = 0; i < n; ++i) {
+    Rng back;
+    lanes.store(i, back);
+    ASSERT_EQ(back.next_u64(), alone[i].next_u64()) << "lane " << i;
+  }
+  EXPECT_GT(drawn, n * rounds / 2);
+  EXPECT_GT(beyond_rectangles, 100);  // about 2.7 % of first draws
+}
+
+INSTANTIATE_TEST_SUITE_P(InstructionSets, RngLanesTest, ::testing::Values(true, false),
+                         [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "Avx2" : "Baseline"; });
 
 }  // namespace

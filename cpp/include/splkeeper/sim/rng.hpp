@@ -8,6 +8,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+
+#include "splkeeper/sim/lanes.hpp"
 
 namespace splkeeper::sim {
 
@@ -17,10 +20,16 @@ enum class RngDomain : std::uint64_t { kScene = 0, kAgent = 1 };
 
 class Rng {
  public:
+  // The generator's four state words, for lanes that step many streams at once (RngLanes).
+  struct State {
+    std::uint64_t words[4];
+  };
+
   Rng() { seed(0, 0); }
   Rng(std::uint64_t seed_value, std::uint64_t stream, RngDomain domain = RngDomain::kScene) {
     seed(seed_value, stream, domain);
   }
+  explicit Rng(const State& s) { set_state(s); }
 
   // Re-seeds from a user seed and a stream index (e.g. the env index in a batch).
   void seed(std::uint64_t seed_value, std::uint64_t stream, RngDomain domain = RngDomain::kScene) {
@@ -30,20 +39,34 @@ class Rng {
   }
 
   // Uniform 64-bit integer.
-  std::uint64_t next_u64() {
-    const std::uint64_t result = rotl(state_[0] + state_[3], 23) + state_[0];
-    const std::uint64_t t = state_[1] << 17;
-    state_[2] ^= state_[0];
-    state_[3] ^= state_[1];
-    state_[1] ^= state_[2];
-    state_[0] ^= state_[3];
-    state_[2] ^= t;
-    state_[3] = rotl(state_[3], 45);
+  std::uint64_t next_u64() { return xoshiro_next(state_[0], state_[1], state_[2], state_[3]); }
+
+  // One step of xoshiro256++ on its four state words; returns the output. `RngLanes` runs it
+  // over many streams at once.
+  SPLKEEPER_LANE_INLINE static std::uint64_t xoshiro_next(std::uint64_t& s0, std::uint64_t& s1, std::uint64_t& s2,
+                                                          std::uint64_t& s3) {
+    const std::uint64_t result = rotl(s0 + s3, 23) + s0;
+    const std::uint64_t t = s1 << 17;
+    s2 ^= s0;
+    s3 ^= s1;
+    s1 ^= s2;
+    s0 ^= s3;
+    s2 ^= t;
+    s3 = rotl(s3, 45);
     return result;
   }
 
+  // Uniform in [0, 1) with the top 53 bits of a draw. The integer is split in two exact halves,
+  // each turned into a double through its bit pattern: the same value as a plain conversion, in
+  // operations that SIMD lanes have on every x86-64 instruction set.
+  SPLKEEPER_LANE_INLINE static double unit_of(std::uint64_t bits) {
+    const std::uint64_t top = bits >> 11;  // 53 bits
+    const double high = exact_double(top >> 26), low = exact_double(top & ((1ULL << 26) - 1));
+    return (high * 0x1.0p26 + low) * 0x1.0p-53;
+  }
+
   // Uniform in [0, 1) with 53 random bits.
-  double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
+  double uniform() { return unit_of(next_u64()); }
 
   // Uniform in [low, high).
   double uniform(double low, double high) { return low + (high - low) * uniform(); }
@@ -56,12 +79,32 @@ class Rng {
   // Standard normal sample: Marsaglia & Tsang's ziggurat with 128 layers in Doornik's form
   // (ZIGNOR); about 99 % of samples cost one 64-bit draw and a multiply.
   double normal() {
+    const std::uint64_t bits = next_u64();
+    double x;
+    return ziggurat_rectangle(bits, x) ? x : normal_after_miss(bits);
+  }
+
+  // The common case of a normal draw from 64 bits: whether they fall in a layer's rectangle,
+  // and the sample x if they do. Branch-free, so that `RngLanes` runs it over many streams.
+  static bool ziggurat_rectangle(std::uint64_t bits, double& x) {
+    const ZigguratTables& z = ziggurat_tables();
+    return ziggurat_rectangle(z.x, z.ratio, bits, x);
+  }
+  SPLKEEPER_LANE_INLINE static bool ziggurat_rectangle(const double* layer_x, const double* layer_ratio,
+                                                       std::uint64_t bits, double& x) {
+    const double u = 2.0 * unit_of(bits) - 1.0;
+    const std::uint64_t i = bits & 127u;
+    x = u * layer_x[i];
+    return std::abs(u) < layer_ratio[i];
+  }
+
+  // The rest of a normal draw whose first 64 bits missed the rectangles: the tail or a layer's
+  // wedge, then new draws until one is accepted.
+  double normal_after_miss(std::uint64_t bits) {
     const ZigguratTables& z = ziggurat_tables();
     for (;;) {
-      const std::uint64_t bits = next_u64();
-      const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;
+      const double u = 2.0 * unit_of(bits) - 1.0;
       const int i = static_cast<int>(bits & 127u);
-      if (std::abs(u) < z.ratio[i]) return u * z.x[i];
       if (i == 0) {
         // Tail beyond R (Marsaglia's exponential rejection).
         double a, b;
@@ -75,19 +118,18 @@ class Rng {
       const double f0 = std::exp(-0.5 * (z.x[i] * z.x[i] - x * x));
       const double f1 = std::exp(-0.5 * (z.x[i + 1] * z.x[i + 1] - x * x));
       if (f1 + uniform() * (f0 - f1) < 1.0) return x;
+      bits = next_u64();
+      double y;
+      if (ziggurat_rectangle(bits, y)) return y;
     }
   }
 
   // Normal sample with the given mean and standard deviation.
   double normal(double mean, double sigma) { return mean + sigma * normal(); }
 
- private:
-  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  static std::uint64_t splitmix64(std::uint64_t& x) {
-    std::uint64_t z = (x += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
+  State state() const { return {{state_[0], state_[1], state_[2], state_[3]}}; }
+  void set_state(const State& s) {
+    for (int k = 0; k < 4; ++k) state_[k] = s.words[k];
   }
 
   // Layer edges of the ziggurat, computed once.
@@ -108,6 +150,22 @@ class Rng {
   static const ZigguratTables& ziggurat_tables() {
     static const ZigguratTables tables;
     return tables;
+  }
+ private:
+  SPLKEEPER_LANE_INLINE static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  // An integer below 2^52 as a double, exactly: its bits under the exponent of 2^52, minus 2^52.
+  SPLKEEPER_LANE_INLINE static double exact_double(std::uint64_t v) {
+    const std::uint64_t pattern = v | 0x4330000000000000ULL;
+    double d;
+    std::memcpy(&d, &pattern, sizeof d);
+    return d - 0x1.0p52;
+  }
+
+  static std::uint64_t splitmix64(std::uint64_t& x) {
+    std::uint64_t z = (x += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
   }
 
   std::uint64_t state_[4];

@@ -156,6 +156,7 @@ class Scene {
   const Field& field() const { return field_; }
   const BallPhysics& physics() const { return physics_; }
   Rng& rng() { return rng_; }
+  const Rng& rng() const { return rng_; }
   const BallState& ball() const { return ball_; }
   const Keeper& keeper() const { return keeper_; }
   Keeper& keeper() { return keeper_; }

@@ -125,20 +125,21 @@ class BatchEnv {
   }
 
   // One step of a task with SceneLanes: the lanes find whose steps they take (free rolls here),
-  // the others leave the lanes; the lanes' noise is drawn, the lanes step, the others step on
-  // their tasks and come back to the lanes if they can.
+  // the others leave the lanes; the lanes draw their noise and step, the others step on their
+  // tasks and come back to the lanes if they can.
   void step_with_scene_lanes(const std::int32_t* actions, const BatchOutput& out) {
     const int n = num_envs(), width = action_width();
     scene_lanes_.roll(n);
     on_tasks_.clear();
     for (int i = 0; i < n; ++i) {
-      if (!needs_reset_[i] && in_lanes_[i] && scene_lanes_.steps(i, actions + static_cast<std::size_t>(i) * width)) {
-        scene_lanes_.draw_noise(i, tasks_[i]);
-        continue;
-      }
+      const bool stepping =
+          !needs_reset_[i] && in_lanes_[i] && scene_lanes_.steps(i, actions + static_cast<std::size_t>(i) * width);
+      scene_lanes_.set_stepping(i, stepping);
+      if (stepping) continue;
       leave_lanes(i);
       on_tasks_.push_back(i);
     }
+    scene_lanes_.draw_noise(n);
     scene_lanes_.perceive(n, out.observations);
     for (int i = 0; i < n; ++i) {
       if (!in_lanes_[i]) continue;

@@ -3,10 +3,10 @@
 // Most catching steps are one camera frame in which the keeper stands and the ball rolls free
 // of the keeper and the goal (Scene::keeper_stands_still, sim::free_roll_frame). A scene in that
 // state lives in structure-of-arrays lanes across steps: the lanes, not the scene, hold its
-// ball, clocks and perception, so that such a step touches no scene but its RNG. A step runs two
-// lane loops over the whole batch (see lanes.hpp): `roll` finds each lane's frame and whether
-// it is a free roll, and, after the batch env has drawn the percept noise of the lanes that
-// step here, `perceive` commits the roll, runs the perception frame and writes the observation.
+// ball, clocks, perception and RNG, so that such a step touches no scene. A step runs lane loops
+// over the whole batch (see lanes.hpp): `roll` finds each lane's frame and whether it is a free
+// roll; once the batch env has marked the lanes that step here, `draw_noise` draws their percept
+// noise, and `perceive` commits the roll, runs the perception frame and writes the observation.
 // Every other step (a block, a possible contact, the end of an episode, a reset) hands the
 // scene its state back (`release`) and is stepped by the task itself; the scene then returns to
 // the lanes (`adopt`). Each scene sees the operations of its own step in its own order, so a
@@ -20,6 +20,7 @@
 
 #include "splkeeper/sim/lanes.hpp"
 #include "splkeeper/sim/perception_lanes.hpp"
+#include "splkeeper/sim/rng_lanes.hpp"
 #include "splkeeper/sim/scene.hpp"
 #include "splkeeper/tasks/catch.hpp"
 
@@ -44,6 +45,7 @@ class CatchLanes {
                                  config.catching_threshold_mm, config.observation_source, config.previous_position,
                                  config.reward});
     perception_.resize(n);
+    rng_.resize(n);
     for (std::vector<double>* column : columns()) column->resize(static_cast<std::size_t>(n));
   }
 
@@ -60,6 +62,7 @@ class CatchLanes {
     time_[i] = s.time_s;
     motion_time_[i] = s.keeper_motion_time_s;
     perception_.load(i, scene.perception().state());
+    rng_.load(i, task.scene().rng());
     // The keeper's part of the perception input stays as it is while the keeper stands.
     const sim::RobotFrame& keeper = scene.keeper().frame();
     perception_.set_input(i, {s.ball.position.x, s.ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
@@ -72,6 +75,7 @@ class CatchLanes {
     sim::Scene& scene = task.scene();
     scene.set_free_roll_state({{{bx_[i], by_[i]}, {bvx_[i], bvy_[i]}}, time_[i], motion_time_[i]});
     perception_.store(i, scene.perception().state());
+    rng_.store(i, scene.rng());
   }
 
   // Lanes [0, n): the next frame of each as a free roll (kept aside until `perceive`), whether it
@@ -91,12 +95,14 @@ class CatchLanes {
 
   // Whether lane i's step with this action runs here: a stand through a free roll.
   bool steps(int i, const std::int32_t* action) const { return free_[i] != 0.0 && action[0] != kActionBlock; }
-  // Draws the percept noise of lane i's frame from its scene's RNG (once, for a lane that steps
-  // here), with the batch's constants so that the scene's RNG is all this touches.
-  void draw_noise(int i, CatchTask& task) {
-    double n1, n2;
-    sim::Perception::draw_percept_noise(constants_->camera, task.scene().rng(), &n1, &n2);
-    perception_.set_noise(i, n1, n2);
+  // Marks whether lane i steps here this step (every lane, each step, before `draw_noise`).
+  void set_stepping(int i, bool stepping) { stepping_[i] = stepping ? 1.0 : 0.0; }
+  // Draws the percept noise of the frames of the lanes in [0, n) that step here, from the RNG
+  // each holds for its scene, as `Perception::draw_percept_noise` does.
+  void draw_noise(int n, bool allow_avx2 = true) {
+    if (constants_->camera.noise_scale == 0.0) return;  // exact percepts: the noise stays zero
+    const sim::PerceptionLanes::Columns p = perception_.pointers();
+    rng_.normal_pairs(n, stepping_.data(), p.n1, p.n2, allow_avx2);
   }
 
   // Lanes [0, n): commits each lane's roll, runs its perception frame and writes its
@@ -213,7 +219,8 @@ class CatchLanes {
             perception_.pointers()};
   }
   std::vector<std::vector<double>*> columns() {
-    return {&bx_, &by_, &bvx_, &bvy_, &time_, &motion_time_, &nvx_, &nvy_, &free_, &possible_, &events_, &passed_};
+    return {&bx_,   &by_,       &bvx_,    &bvy_,   &time_,  &motion_time_, &nvx_,
+            &nvy_,  &free_,     &possible_, &events_, &passed_, &stepping_};
   }
 
   std::optional<Constants> constants_;
@@ -223,8 +230,10 @@ class CatchLanes {
   // whether the frame is a free roll, the catching possibility before it, its end's events (a
   // sum of SceneEvent flags) and whether the ball passed the keeper.
   std::vector<double> nvx_, nvy_, free_, possible_, events_, passed_;
-  // The ball model and the perception memory, and the frame's inputs.
+  std::vector<double> stepping_;  // 1 where the lane steps here this step
+  // The ball model and the perception memory, and the frame's inputs; the scene's RNG.
   sim::PerceptionLanes perception_;
+  sim::RngLanes rng_;
 };
 
 }  // namespace splkeeper::tasks

@@ -162,6 +162,13 @@ SPLKEEPER_LANE_INLINE void walk_step(const KeeperParams& p, double dt, W&& w) {
   w.sin_theta = moving ? s1 : s;
 }
 
+// A walk command (robot frame: mm/s, mm/s, rad/s) clipped to the walking limits.
+inline WalkVelocity clip_walk_command(const KeeperParams& p, WalkVelocity v) {
+  const double max_turn = p.max_turn_deg_s * kRadPerDeg;
+  return {std::clamp(v.x, -p.max_backward_mm_s, p.max_forward_mm_s),
+          std::clamp(v.y, -p.max_sideways_mm_s, p.max_sideways_mm_s), std::clamp(v.theta, -max_turn, max_turn)};
+}
+
 // Keeper pose, walk and motion state, advanced by the scene.
 class Keeper {
  public:
@@ -193,10 +200,7 @@ class Keeper {
   // Sets the walk command (robot frame), clipped to the walking limits. Ignored while blocking.
   void command(WalkVelocity v) {
     if (!is_walking_capable()) return;
-    commanded_.x = std::clamp(v.x, -params_.max_backward_mm_s, params_.max_forward_mm_s);
-    commanded_.y = std::clamp(v.y, -params_.max_sideways_mm_s, params_.max_sideways_mm_s);
-    const double max_turn = params_.max_turn_deg_s * kRadPerDeg;
-    commanded_.theta = std::clamp(v.theta, -max_turn, max_turn);
+    commanded_ = clip_walk_command(params_, v);
   }
 
   // Starts the block motion; the walk stops at once (the motion engine switches motions).

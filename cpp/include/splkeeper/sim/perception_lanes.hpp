@@ -62,19 +62,20 @@ class PerceptionLanes {
     tl_[i] = in.tan_lateral; n1_[i] = in.n1; n2_[i] = in.n2;
   }
 
-  // One camera frame in lanes [0, n). `allow_avx2 = false` keeps to the baseline instruction
-  // set (tests compare both).
-  void frame(const CameraFrameConstants& k, int n, bool allow_avx2 = true) {
+  // One camera frame in lanes [0, n), or in [first, first + count). `allow_avx2 = false` keeps
+  // to the baseline instruction set (tests compare both).
+  void frame(const CameraFrameConstants& k, int n, bool allow_avx2 = true) { frame(k, 0, n, allow_avx2); }
+  void frame(const CameraFrameConstants& k, int first, int count, bool allow_avx2 = true) {
     const Columns c = pointers();
 #ifdef SPLKEEPER_LANES_AVX2
     if (allow_avx2 && lanes_have_avx2()) {
-      frame_avx2(k, c, n);
+      frame_avx2(k, c, first, first + count);
       return;
     }
 #else
     (void)allow_avx2;
 #endif
-    frame_generic(k, c, n);
+    frame_generic(k, c, first, first + count);
   }
 
   // Raw column pointers, so that a lane loop sees plain arrays (other lane loops run
@@ -114,21 +115,22 @@ class PerceptionLanes {
  private:
 
   // The loop the compiler vectorises: lanes never alias one another.
-  SPLKEEPER_LANE_INLINE static void frame_body(const CameraFrameConstants& k, const Columns& c,
-                                          int n) {
+  SPLKEEPER_LANE_INLINE static void frame_body(const CameraFrameConstants& k, const Columns& c, int first, int end) {
     const CameraFrameConstants kk = k;
     SPLKEEPER_LANE_LOOP
-    for (int i = 0; i < n; ++i) {
+    for (int i = first; i < end; ++i) {
       perception_frame(kk, c.bx[i], c.by[i], c.kx[i], c.ky[i], c.kc[i], c.ks[i], c.tl[i], c.n1[i], c.n2[i],
                        model(c, i), memory(c, i));
     }
   }
 
-  static void frame_generic(const CameraFrameConstants& k, const Columns& c, int n) { frame_body(k, c, n); }
+  static void frame_generic(const CameraFrameConstants& k, const Columns& c, int first, int end) {
+    frame_body(k, c, first, end);
+  }
 
 #ifdef SPLKEEPER_LANES_AVX2
-  SPLKEEPER_AVX2_TARGET static void frame_avx2(const CameraFrameConstants& k, const Columns& c, int n) {
-    frame_body(k, c, n);
+  SPLKEEPER_AVX2_TARGET static void frame_avx2(const CameraFrameConstants& k, const Columns& c, int first, int end) {
+    frame_body(k, c, first, end);
   }
 #endif
 

@@ -32,22 +32,25 @@ class RngLanes {
   }
   void store(int i, Rng& rng) const { rng.set_state({{s0_[i], s1_[i], s2_[i], s3_[i]}}); }
 
-  // Two standard normals, one after the other, from each lane i in [0, n) with take[i] != 0,
-  // into first[i] and second[i]; the other lanes keep their state, and their outputs are
-  // overwritten with numbers that mean nothing.
+  // Two standard normals, one after the other, from each lane i in [0, n) (or in [begin, end))
+  // with take[i] != 0, into first[i] and second[i]; the other lanes keep their state, and their
+  // outputs are overwritten with numbers that mean nothing.
   void normal_pairs(int n, const double* take, double* first, double* second, bool allow_avx2 = true) {
+    normal_pairs(0, n, take, first, second, allow_avx2);
+  }
+  void normal_pairs(int begin, int end, const double* take, double* first, double* second, bool allow_avx2 = true) {
     const Columns c{s0_.data(), s1_.data(), s2_.data(), s3_.data(), redo_.data()};
 #ifdef SPLKEEPER_LANES_AVX2
     if (allow_avx2 && lanes_have_avx2()) {
-      pairs_avx2(c, n, take, first, second);
+      pairs_avx2(c, begin, end, take, first, second);
     } else {
-      pairs_generic(c, n, take, first, second);
+      pairs_generic(c, begin, end, take, first, second);
     }
 #else
     (void)allow_avx2;
-    pairs_generic(c, n, take, first, second);
+    pairs_generic(c, begin, end, take, first, second);
 #endif
-    for (int i = 0; i < n; ++i) {
+    for (int i = begin; i < end; ++i) {
       if (redo_[i] == 0.0) continue;
       Rng rng(Rng::State{{s0_[i], s1_[i], s2_[i], s3_[i]}});
       first[i] = rng.normal();
@@ -62,13 +65,13 @@ class RngLanes {
     double* redo;
   };
 
-  SPLKEEPER_LANE_INLINE static void pairs_body(const Columns c, int n, const double* take, double* first,
+  SPLKEEPER_LANE_INLINE static void pairs_body(const Columns c, int begin, int end, const double* take, double* first,
                                                double* second) {
     const Rng::ZigguratTables& tables = Rng::ziggurat_tables();
     const double* const layer_x = tables.x;
     const double* const layer_ratio = tables.ratio;
     SPLKEEPER_LANE_LOOP
-    for (int i = 0; i < n; ++i) {
+    for (int i = begin; i < end; ++i) {
       std::uint64_t s0 = c.s0[i], s1 = c.s1[i], s2 = c.s2[i], s3 = c.s3[i];
       double x1, x2;
       const bool hit1 = Rng::ziggurat_rectangle(layer_x, layer_ratio, Rng::xoshiro_next(s0, s1, s2, s3), x1);
@@ -87,13 +90,13 @@ class RngLanes {
       c.redo[i] = wanted - (commit ? 1.0 : 0.0);
     }
   }
-  static void pairs_generic(const Columns c, int n, const double* take, double* first, double* second) {
-    pairs_body(c, n, take, first, second);
+  static void pairs_generic(const Columns c, int begin, int end, const double* take, double* first, double* second) {
+    pairs_body(c, begin, end, take, first, second);
   }
 #ifdef SPLKEEPER_LANES_AVX2
-  SPLKEEPER_AVX2_TARGET static void pairs_avx2(const Columns c, int n, const double* take, double* first,
+  SPLKEEPER_AVX2_TARGET static void pairs_avx2(const Columns c, int begin, int end, const double* take, double* first,
                                                double* second) {
-    pairs_body(c, n, take, first, second);
+    pairs_body(c, begin, end, take, first, second);
   }
 #endif
 

@@ -130,6 +130,19 @@ SPLKEEPER_LANE_INLINE double free_roll_frame(const FreeRollConstants& k, double 
   return obstacles == 0.0 ? 1.0 : 0.0;
 }
 
+// Whether the next `frames` camera frames of a walking-capable keeper, with the ball resting
+// away from the goal at `distance_mm` from its centre, are a plain walk (Scene::walk_only_ahead):
+// small turns, and the keeper's reach plus the farthest its walk can carry it (the ramps move
+// each axis monotonically from the velocity v to the command c) stays a millimetre short of the
+// ball. 1 or 0, without branches, for the Position batch env's lanes.
+SPLKEEPER_LANE_INLINE double walk_only_at(double frame_s, double reach_mm, int frames, double vx, double vy,
+                                          double vtheta, double cx, double cy, double ctheta, double distance_mm) {
+  const double turn = std::max(std::abs(vtheta), std::abs(ctheta)) * frame_s;
+  const double bx = std::max(std::abs(vx), std::abs(cx)), by = std::max(std::abs(vy), std::abs(cy));
+  const double travel = std::sqrt(bx * bx + by * by) * frames * frame_s;
+  return (turn >= 0.8 * kSmallTurnRad ? 0.0 : 1.0) * (distance_mm > reach_mm + travel + 1.0 ? 1.0 : 0.0);
+}
+
 class Scene {
  public:
   explicit Scene(const SceneConfig& config = {})
@@ -220,17 +233,18 @@ class Scene {
   // is one sub-step in which only the keeper moves, which is what `WalkLanes` steps for many
   // scenes at once (with a millimetre to spare, so that every frame's own test agrees).
   bool walk_only_ahead(int frames) const {
-    if (!keeper_.is_walking_capable() || !ball_stopped_ || ball_.velocity.squared_norm() != 0.0 || near_goal())
-      return false;
+    if (!keeper_.is_walking_capable() || !ball_rests_away_from_goal()) return false;
     const WalkVelocity& v = keeper_.velocity();
     const WalkVelocity& c = keeper_.commanded();
-    if (std::max(std::abs(v.theta), std::abs(c.theta)) * frame_s_ >= 0.8 * kSmallTurnRad) return false;
-    // The ramps move each axis monotonically from the velocity to the command.
-    const double bx = std::max(std::abs(v.x), std::abs(c.x)), by = std::max(std::abs(v.y), std::abs(c.y));
-    const double travel = std::sqrt(bx * bx + by * by) * frames * frame_s_;
     const double distance = (ball_.position - keeper_.pose().position).norm();
-    return distance > keeper_reach_mm_ + travel + 1.0;
+    return walk_only_at(frame_s_, keeper_reach_mm_, frames, v.x, v.y, v.theta, c.x, c.y, c.theta, distance) != 0.0;
   }
+  // The ball is at rest and away from the goal: while the keeper keeps out of its reach, it stays.
+  bool ball_rests_away_from_goal() const {
+    return ball_stopped_ && ball_.velocity.squared_norm() == 0.0 && !near_goal();
+  }
+  // Farthest from the keeper's centre that the ball can touch its footprint (spread legs), mm.
+  double keeper_reach_mm() const { return keeper_reach_mm_; }
   // The events of each walk-only frame: a resting ball away from the goal can only lie out.
   std::uint32_t walk_only_events() const {
     return field_.ball_out(ball_.position, config_.ball.radius_mm) ? kEventBallOut : kEventNone;

@@ -44,30 +44,46 @@ class WalkLanes {
     s.time_s = time_[i];
   }
 
-  // One walk-only frame in lanes [0, n).
+  // Lane i's walk command (robot frame: mm/s, mm/s, rad/s), already clipped to the limits.
+  void set_command(int i, const WalkVelocity& v) {
+    cx_[i] = v.x;
+    cy_[i] = v.y;
+    ctheta_[i] = v.theta;
+  }
+
+  // One walk-only frame in lanes [0, n), or in [first, first + count).
   void frame(const Constants& k, int n, const KeeperOutputs& out, bool allow_avx2 = true) {
+    frame(k, 0, n, out, allow_avx2);
+  }
+  void frame(const Constants& k, int first, int count, const KeeperOutputs& out, bool allow_avx2 = true) {
     const Columns c = pointers();
 #ifdef SPLKEEPER_LANES_AVX2
     if (allow_avx2 && lanes_have_avx2()) {
-      frame_avx2(k, c, n, out);
+      frame_avx2(k, c, first, first + count, out);
       return;
     }
 #else
     (void)allow_avx2;
 #endif
-    frame_generic(k, c, n, out);
+    frame_generic(k, c, first, first + count, out);
   }
 
- private:
+  // Raw column pointers, for other lane loops over the same lanes.
   struct Columns {
     double *x, *y, *theta, *c, *s, *vx, *vy, *vtheta, *cx, *cy, *ctheta, *walking, *motion_time, *time;
   };
+  Columns pointers() {
+    return {x_.data(),  y_.data(),  theta_.data(),  c_.data(),  s_.data(),       vx_.data(),          vy_.data(),
+            vtheta_.data(), cx_.data(), cy_.data(), ctheta_.data(), walking_.data(), motion_time_.data(), time_.data()};
+  }
+
+ private:
   struct WalkRef {
     double &x, &y, &theta, &cos_theta, &sin_theta, &vx, &vy, &vtheta, &cx, &cy, &ctheta, &walking, &motion_time_s;
   };
 
   // Scene::substep for a walk-only frame: Keeper::advance, the carpet's bounds, the clock.
-  SPLKEEPER_LANE_INLINE static void frame_body(const Constants& k, const Columns& columns, int n,
+  SPLKEEPER_LANE_INLINE static void frame_body(const Constants& k, const Columns& columns, int first, int end,
                                                const KeeperOutputs& outputs) {
     // Local copies, so that the loop sees the pointers and constants as invariant.
     const Constants kk = k;
@@ -75,7 +91,7 @@ class WalkLanes {
     const KeeperOutputs out = outputs;
     const double dt = kk.frame_s, hl = kk.carpet_half_length_mm, hw = kk.carpet_half_width_mm;
     SPLKEEPER_LANE_LOOP
-    for (int i = 0; i < n; ++i) {
+    for (int i = first; i < end; ++i) {
       c.motion_time[i] += dt;
       walk_step<true>(kk.keeper, dt,
                       WalkRef{c.x[i], c.y[i], c.theta[i], c.c[i], c.s[i], c.vx[i], c.vy[i], c.vtheta[i], c.cx[i],
@@ -92,19 +108,15 @@ class WalkLanes {
     }
   }
 
-  static void frame_generic(const Constants& k, const Columns& c, int n, const KeeperOutputs& out) {
-    frame_body(k, c, n, out);
+  static void frame_generic(const Constants& k, const Columns& c, int first, int end, const KeeperOutputs& out) {
+    frame_body(k, c, first, end, out);
   }
 #ifdef SPLKEEPER_LANES_AVX2
-  SPLKEEPER_AVX2_TARGET static void frame_avx2(const Constants& k, const Columns& c, int n, const KeeperOutputs& out) {
-    frame_body(k, c, n, out);
+  SPLKEEPER_AVX2_TARGET static void frame_avx2(const Constants& k, const Columns& c, int first, int end,
+                                               const KeeperOutputs& out) {
+    frame_body(k, c, first, end, out);
   }
 #endif
-
-  Columns pointers() {
-    return {x_.data(),  y_.data(),  theta_.data(),  c_.data(),  s_.data(),       vx_.data(),          vy_.data(),
-            vtheta_.data(), cx_.data(), cy_.data(), ctheta_.data(), walking_.data(), motion_time_.data(), time_.data()};
-  }
   std::vector<std::vector<double>*> columns() {
     return {&x_, &y_, &theta_, &c_, &s_, &vx_, &vy_, &vtheta_, &cx_, &cy_, &ctheta_, &walking_, &motion_time_, &time_};
   }

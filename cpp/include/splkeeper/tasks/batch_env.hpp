@@ -5,17 +5,10 @@
 // false. Scene i draws its numbers from the stream (seed, i), so env 0 of a batch and a single
 // env with the same seed run identical episodes.
 //
-// A task that splits its step around its camera frames (`kFramesInLanes`: begin_step,
-// frames_this_step, and finish_step with its batch form finish_steps; every step has the same
-// number of frames) is stepped frame by frame across blocks of scenes: each frame runs the
-// block's physics (plain walks in SIMD lanes, the rest scene by scene), then its perception in
-// SIMD lanes; the steps end in lanes too. Each scene sees the same operations in the same order
-// as alone, so the bits are a single env's.
-//
-// A task with `SceneLanes` (Catch: CatchLanes) keeps the scenes whose next steps are simple in
-// those lanes across steps and steps them there; the others, and every reset, run on the task.
-// A lane holds its scene's state: `task(i)` writes it back first, so a caller always sees the
-// scene as it is.
+// A task with `SceneLanes` (Catch: CatchLanes, Position: PositionLanes) keeps the scenes whose
+// next steps are simple in those lanes across steps and steps them there; the others, and every
+// reset, run on the task. A lane holds its scene's state: `task(i)` writes it back first, so a
+// caller always sees the scene as it is.
 #pragma once
 
 #include <algorithm>
@@ -23,10 +16,9 @@
 #include <type_traits>
 #include <vector>
 
-#include "splkeeper/sim/perception_lanes.hpp"
-#include "splkeeper/sim/walk_lanes.hpp"
 #include "splkeeper/tasks/catch_lanes.hpp"
 #include "splkeeper/tasks/common.hpp"
+#include "splkeeper/tasks/position_lanes.hpp"
 
 namespace splkeeper::tasks {
 
@@ -91,7 +83,6 @@ class BatchEnv {
   // Steps every scene once; `actions` is (N x action_width).
   void step(const std::int32_t* actions, const BatchOutput& out) {
     if constexpr (kHasSceneLanes) step_with_scene_lanes(actions, out);
-    else if constexpr (frames_in_lanes<Task>(0)) step_in_lanes(actions, out);
     else step_one_by_one(actions, out);
   }
 
@@ -124,12 +115,12 @@ class BatchEnv {
     in_lanes_[i] = 0;
   }
 
-  // One step of a task with SceneLanes: the lanes find whose steps they take (free rolls here),
-  // the others leave the lanes; the lanes draw their noise and step, the others step on their
-  // tasks and come back to the lanes if they can.
+  // One step of a task with SceneLanes: the lanes find whose steps they take, the others leave
+  // the lanes; the lanes step, the others step on their tasks and come back to the lanes if
+  // they can.
   void step_with_scene_lanes(const std::int32_t* actions, const BatchOutput& out) {
     const int n = num_envs(), width = action_width();
-    scene_lanes_.roll(n);
+    scene_lanes_.prepare(n, actions, width);
     on_tasks_.clear();
     for (int i = 0; i < n; ++i) {
       const bool stepping =
@@ -139,8 +130,7 @@ class BatchEnv {
       leave_lanes(i);
       on_tasks_.push_back(i);
     }
-    scene_lanes_.draw_noise(n);
-    scene_lanes_.perceive(n, out.observations);
+    scene_lanes_.run(n, out.observations);
     for (int i = 0; i < n; ++i) {
       if (!in_lanes_[i]) continue;
       bool terminated = false, released = false;
@@ -162,11 +152,6 @@ class BatchEnv {
     }
   }
 
-  template <class T>
-  static constexpr auto frames_in_lanes(int) -> decltype(T::kFramesInLanes, bool()) { return T::kFramesInLanes; }
-  template <class T>
-  static constexpr bool frames_in_lanes(long) { return false; }
-
   void step_one_by_one(const std::int32_t* actions, const BatchOutput& out) {
     const int width = action_width();
     for (int i = 0; i < num_envs(); ++i) {
@@ -179,86 +164,6 @@ class BatchEnv {
                                            out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
       finish_one(i, reward, terminated, out);
     }
-  }
-
-  void step_in_lanes(const std::int32_t* actions, const BatchOutput& out) {
-    const int width = action_width();
-    active_.clear();
-    for (int i = 0; i < num_envs(); ++i) {
-      if (needs_reset_[i]) {
-        reset_one(i, out);
-        continue;
-      }
-      tasks_[i].begin_step(actions + static_cast<std::size_t>(i) * width);
-      active_.push_back(i);
-    }
-    // Blocks of scenes small enough that a block's scenes and lanes stay in cache over its frames.
-    const int total = static_cast<int>(active_.size());
-    if (lanes_.size() < kLaneBlock) {
-      lanes_.resize(kLaneBlock);
-      walk_lanes_.resize(kLaneBlock);
-    }
-    for (int first = 0; first < total; first += kLaneBlock)
-      step_block(active_.data() + first, std::min(kLaneBlock, total - first), out);
-  }
-
-  // One block: scenes whose frames are all walk-only (the usual case in positioning) first, their
-  // walk in lanes too; the others with their full physics one scene at a time.
-  void step_block(const int* block, int n, const BatchOutput& out) {
-    int scenes[kLaneBlock];
-    std::uint32_t events[kLaneBlock] = {};
-    const int frames = tasks_[block[0]].frames_this_step();
-    int walkers = 0, others = n;
-    for (int l = 0; l < n; ++l) {
-      const sim::Scene& scene = tasks_[block[l]].scene();
-      if (scene.walk_only_ahead(frames)) scenes[walkers++] = block[l];
-      else scenes[--others] = block[l];
-    }
-    for (int l = 0; l < n; ++l) lanes_.load(l, tasks_[scenes[l]].scene().perception().state());
-    for (int l = 0; l < walkers; ++l) {
-      const sim::Scene& scene = tasks_[scenes[l]].scene();
-      walk_lanes_.load(l, scene.walk_only_state());
-      lanes_.set_ball(l, scene.ball().position.x, scene.ball().position.y);
-      events[l] = scene.walk_only_events();
-    }
-    const sim::Scene& first = tasks_[scenes[0]].scene();
-    const sim::CameraFrameConstants& constants = first.perception().constants();
-    const sim::WalkLanes::Constants walk{first.keeper().params(),          first.frame_s(),
-                                         first.carpet_half_length_mm(),    first.carpet_half_width_mm(),
-                                         constants.tan_lateral_standing,   constants.tan_lateral_walking};
-    for (int f = 0; f < frames; ++f) {
-      for (int l = 0; l < walkers; ++l) {
-        sim::Scene& scene = tasks_[scenes[l]].scene();
-        double n1, n2;
-        scene.perception().draw_percept_noise(scene.rng(), &n1, &n2);
-        lanes_.set_noise(l, n1, n2);
-      }
-      walk_lanes_.frame(walk, walkers, lanes_.keeper_inputs());
-      for (int l = walkers; l < n; ++l) {
-        sim::Scene& scene = tasks_[scenes[l]].scene();
-        events[l] |= scene.physics_frame();
-        lanes_.set_input(l, scene.perception_input());
-      }
-      lanes_.frame(constants, n);
-    }
-    for (int l = 0; l < walkers; ++l) {
-      sim::Scene& scene = tasks_[scenes[l]].scene();
-      sim::Scene::WalkOnlyState state = scene.walk_only_state();
-      walk_lanes_.store(l, state);
-      scene.set_walk_only_state(state);
-    }
-    Task* finishing[kLaneBlock] = {};
-    float* observations[kLaneBlock] = {};
-    bool terminated[kLaneBlock] = {};
-    double rewards[kLaneBlock] = {};
-    for (int l = 0; l < n; ++l) {
-      const int i = scenes[l];
-      lanes_.store(l, tasks_[i].scene().perception().state());
-      finishing[l] = &tasks_[i];
-      observations[l] = out.observations + static_cast<std::size_t>(i) * obs_size_;
-    }
-    Task::finish_steps(finishing, n, events, observations, terminated, rewards);
-    for (int l = 0; l < n; ++l) finish_one(scenes[l], rewards[l], terminated[l], out);
   }
 
   void reset_one(int i, const BatchOutput& out) {
@@ -287,11 +192,6 @@ class BatchEnv {
   typename SceneLanesOf<Task, kHasSceneLanes>::type scene_lanes_;
   std::vector<std::uint8_t> in_lanes_;
   std::vector<int> on_tasks_;
-  // Frame-by-frame stepping: the scenes stepped this step, and a block's walks and perception.
-  static constexpr int kLaneBlock = 32;
-  std::vector<int> active_;
-  sim::PerceptionLanes lanes_;
-  sim::WalkLanes walk_lanes_;
   int obs_size_;
   int max_episode_steps_;
 };

@@ -78,6 +78,14 @@ class CatchLanes {
     rng_.store(i, scene.rng());
   }
 
+  // A batch env's step, for lanes [0, n): `prepare` before it marks the lanes that step here,
+  // `run` after (the actions are a free roll's to take: see `steps`).
+  void prepare(int n, const std::int32_t* /*actions*/, int /*width*/, bool allow_avx2 = true) { roll(n, allow_avx2); }
+  void run(int n, float* observations, bool allow_avx2 = true) {
+    draw_noise(n, allow_avx2);
+    perceive(n, observations, allow_avx2);
+  }
+
   // Lanes [0, n): the next frame of each as a free roll (kept aside until `perceive`), whether it
   // is one, the catching possibility before it, and whether the ball passes the keeper in it.
   void roll(int n, bool allow_avx2 = true) {

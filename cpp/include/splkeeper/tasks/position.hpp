@@ -183,6 +183,41 @@ SPLKEEPER_LANE_INLINE PositionStepValues position_step_values(sim::Vec2 goal_cen
   return v;
 }
 
+// Writes (alpha_GTR, alpha_RTP, alpha_RTB, dist_GTR, dist_RTB), clipped to Table II.
+SPLKEEPER_LANE_INLINE void write_position_observation(const double (&values)[kPositionObservationSize], float* obs) {
+  for (int i = 0; i < kPositionObservationSize; ++i)
+    obs[i] = std::clamp(static_cast<float>(values[i]), kPositionObservationLow[i], kPositionObservationHigh[i]);
+}
+
+// Command i of `levels` evenly spaced ones from low to high.
+inline double command_level(double low, double high, int levels, int i) {
+  const double f = static_cast<double>(i) / (levels - 1);
+  return low + f * (high - low);
+}
+
+// Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis action levels.
+inline sim::WalkVelocity position_command(const PositionConfig& c, const int levels[kPositionAxes]) {
+  const int n = c.velocity_levels;
+  return {command_level(c.vx_min_mm_s, c.vx_max_mm_s, n, levels[0]),
+          command_level(c.vy_min_mm_s, c.vy_max_mm_s, n, levels[1]),
+          command_level(c.vtheta_min_deg_s, c.vtheta_max_deg_s, n, levels[2]) * sim::kRadPerDeg};
+}
+
+// Splits a joint action index into per-axis levels (Vx major, Vtheta minor).
+inline void split_joint_action(int velocity_levels, int joint, int levels[kPositionAxes]) {
+  const int n = velocity_levels;
+  levels[2] = joint % n;
+  levels[1] = (joint / n) % n;
+  levels[0] = joint / (n * n);
+}
+
+// The per-axis levels of an action: one joint index, or one level per axis.
+inline void action_levels(const PositionConfig& c, bool joint_action, const std::int32_t* action,
+                          int levels[kPositionAxes]) {
+  if (joint_action) split_joint_action(c.velocity_levels, action[0], levels);
+  else for (int i = 0; i < kPositionAxes; ++i) levels[i] = action[i];
+}
+
 // What a step of the positioning task reports besides the reward.
 struct PositionStepInfo {
   PositionReward reward{};
@@ -191,9 +226,13 @@ struct PositionStepInfo {
   double dist_gtb_mm = 0.0;          // true ball distance from the goal centre
 };
 
+class PositionLanes;
+
 class PositionTask {
  public:
   static constexpr int kObservationSize = kPositionObservationSize;
+  // The batch env keeps the scenes whose steps are plain walks in these lanes.
+  using SceneLanes = PositionLanes;
 
   PositionTask(const sim::SceneConfig& scene_config, const PositionConfig& config, bool joint_action)
       : config_(config), scene_(scene_config), joint_action_(joint_action) {
@@ -217,18 +256,11 @@ class PositionTask {
   }
 
   // Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis action levels.
-  sim::WalkVelocity command_of(const int levels[kPositionAxes]) const {
-    const PositionConfig& c = config_;
-    return {level(c.vx_min_mm_s, c.vx_max_mm_s, levels[0]), level(c.vy_min_mm_s, c.vy_max_mm_s, levels[1]),
-            level(c.vtheta_min_deg_s, c.vtheta_max_deg_s, levels[2]) * sim::kRadPerDeg};
-  }
+  sim::WalkVelocity command_of(const int levels[kPositionAxes]) const { return position_command(config_, levels); }
 
   // Splits a joint action index into per-axis levels (Vx major, Vtheta minor).
   void split_joint(int joint, int levels[kPositionAxes]) const {
-    const int n = config_.velocity_levels;
-    levels[2] = joint % n;
-    levels[1] = (joint / n) % n;
-    levels[0] = joint / (n * n);
+    split_joint_action(config_.velocity_levels, joint, levels);
   }
 
   // Samples a new episode and writes the first observation.
@@ -272,38 +304,26 @@ class PositionTask {
     return finish_step(scene_.step_frames(frames_per_decision_), obs, terminated);
   }
 
-  // The halves of `step` around its camera frames, for batch envs that run the frames of many
-  // scenes together: the command, and the reward and observation after the frames' `events`.
-  static constexpr bool kFramesInLanes = true;
+  // The halves of `step` around its camera frames: the command, and the reward and observation
+  // after the frames' `events`.
   void begin_step(const std::int32_t* action) {
     int levels[kPositionAxes];
-    if (joint_action_) split_joint(action[0], levels);
-    else for (int i = 0; i < kPositionAxes; ++i) levels[i] = action[i];
+    action_levels(config_, joint_action_, action, levels);
     scene_.keeper().command(command_of(levels));
   }
-  int frames_this_step() const { return frames_per_decision_; }
   double finish_step(std::uint32_t events, float* obs, bool* terminated) {
-    return apply_step_values(step_values(), events, obs, terminated);
+    const PositionStepValues v = step_values();
+    record_step(v, events);
+    *terminated = info_.outcome != Outcome::kNone;
+    write_position_observation(v.observation, obs);
+    return v.reward.total;
   }
-
-  // finish_step for many tasks of one config at once, the geometry in SIMD lanes: task i's
-  // observation goes to obs[i], its reward to rewards[i].
-  static void finish_steps(PositionTask* const* tasks, int n, const std::uint32_t* events, float* const* obs,
-                           bool* terminated, double* rewards) {
-    for (int first = 0; first < n; first += StepLanes::kSize) {
-      const int count = std::min(StepLanes::kSize, n - first);
-      StepLanes lanes;
-      for (int l = 0; l < count; ++l) lanes.load(l, *tasks[first + l]);
-      lanes.run(*tasks[first], count);
-      for (int l = 0; l < count; ++l) {
-        const int i = first + l;
-        rewards[i] = tasks[i]->apply_step_values(lanes.values(l), events[i], obs[i], &terminated[i]);
-      }
-    }
-  }
+  // What finish_step records of a step without events whose frames and values ran elsewhere
+  // (PositionLanes), from the scene that step ended in.
+  void record_step_from_scene() { record_step(step_values(), sim::kEventNone); }
 
   // Writes (alpha_GTR, alpha_RTP, alpha_RTB, dist_GTR, dist_RTB), clipped to Table II.
-  void observe(float* obs) const { write_observation(step_values().observation, obs); }
+  void observe(float* obs) const { write_position_observation(step_values().observation, obs); }
 
  private:
   sim::Vec2 seen_ball() const {
@@ -320,80 +340,13 @@ class PositionTask {
                                 scene_.keeper().pose(), scene_.ball().position, seen_ball());
   }
 
-  double apply_step_values(const PositionStepValues& v, std::uint32_t events, float* obs, bool* terminated) {
+  void record_step(const PositionStepValues& v, std::uint32_t events) {
     info_.reward = v.reward;
     info_.ball_touched = scene_.ball_touched_keeper();
     info_.dist_gtb_mm = v.dist_gtb_mm;
     info_.outcome = (events & sim::kEventBallInGoal) ? Outcome::kGoal
                     : (events & sim::kEventBallOut)  ? Outcome::kWide
                                                      : Outcome::kNone;
-    *terminated = info_.outcome != Outcome::kNone;
-    write_observation(v.observation, obs);
-    return v.reward.total;
-  }
-
-  static void write_observation(const double (&values)[kPositionObservationSize], float* obs) {
-    for (int i = 0; i < kPositionObservationSize; ++i)
-      obs[i] = std::clamp(static_cast<float>(values[i]), kPositionObservationLow[i], kPositionObservationHigh[i]);
-  }
-
-  // position_step_values over structure-of-arrays lanes (see sim/lanes.hpp).
-  struct StepLanes {
-    static constexpr int kSize = 64;
-    // Inputs: keeper pose, true ball, seen ball. Outputs: reward terms, dist_GTB, observation.
-    double kx[kSize], ky[kSize], ktheta[kSize], bx[kSize], by[kSize], sx[kSize], sy[kSize];
-    double angle_error[kSize], distance_error[kSize], positioning[kSize], ball[kSize], total[kSize];
-    double dist_gtb[kSize], observation[kPositionObservationSize][kSize];
-
-    void load(int l, const PositionTask& task) {
-      const sim::Pose2& keeper = task.scene_.keeper().pose();
-      const sim::Vec2 true_ball = task.scene_.ball().position, seen = task.seen_ball();
-      kx[l] = keeper.position.x; ky[l] = keeper.position.y; ktheta[l] = keeper.theta;
-      bx[l] = true_ball.x; by[l] = true_ball.y; sx[l] = seen.x; sy[l] = seen.y;
-    }
-    PositionStepValues values(int l) const {
-      PositionStepValues v;
-      v.reward = {angle_error[l], distance_error[l], positioning[l], ball[l], total[l]};
-      v.dist_gtb_mm = dist_gtb[l];
-      for (int k = 0; k < kPositionObservationSize; ++k) v.observation[k] = observation[k][l];
-      return v;
-    }
-    void run(const PositionTask& task, int n) {
-#ifdef SPLKEEPER_LANES_AVX2
-      if (sim::lanes_have_avx2()) {
-        run_avx2(task, n);
-        return;
-      }
-#endif
-      run_generic(task, n);
-    }
-    SPLKEEPER_LANE_INLINE void run_body(const PositionTask& task, int n) {
-      const sim::Vec2 goal = task.scene_.field().goal_center();
-      const double radius = task.goal_radius(), factor = task.config_.angle_factor_deg;
-      SPLKEEPER_LANE_LOOP
-      for (int l = 0; l < n; ++l) {
-        const sim::Pose2 keeper{{kx[l], ky[l]}, ktheta[l]};
-        const PositionStepValues v = position_step_values(goal, radius, factor, keeper, {bx[l], by[l]}, {sx[l], sy[l]});
-        angle_error[l] = v.reward.angle_error_deg;
-        distance_error[l] = v.reward.distance_error_mm;
-        positioning[l] = v.reward.positioning;
-        ball[l] = v.reward.ball;
-        total[l] = v.reward.total;
-        dist_gtb[l] = v.dist_gtb_mm;
-        for (int k = 0; k < kPositionObservationSize; ++k) observation[k][l] = v.observation[k];
-      }
-    }
-    void run_generic(const PositionTask& task, int n) { run_body(task, n); }
-#ifdef SPLKEEPER_LANES_AVX2
-    SPLKEEPER_AVX2_TARGET void run_avx2(const PositionTask& task, int n) { run_body(task, n); }
-#endif
-  };
-
- private:
-  // Command i of `velocity_levels` evenly spaced ones from low to high.
-  double level(double low, double high, int i) const {
-    const double f = static_cast<double>(i) / (config_.velocity_levels - 1);
-    return low + f * (high - low);
   }
 
   PositionConfig config_;

@@ -238,6 +238,48 @@ TEST(BatchEnvTest, ACatchBatchShowsEachSceneAsItIsAndStepsOnAfterwards) {
   }
 }
 
+TEST(BatchEnvTest, APositionBatchShowsEachSceneAsItIsAndStepsOnAfterwards) {
+  // The lanes hold most scenes between steps; task(i), const or not, shows scene i and its last
+  // step's info as a single task's, and the batch steps on as before either way.
+  const int n = 5;
+  BatchEnv<PositionTask> batch(n, kPositionObservationSize, 0, SceneConfig{}, PositionConfig{}, false);
+  batch.seed(21);
+  std::vector<SingleEnv<PositionTask>> singles;
+  for (int i = 0; i < n; ++i) {
+    singles.emplace_back(kPositionObservationSize, 1 << 30, SceneConfig{}, PositionConfig{}, false);
+    singles.back().task.seed(21, static_cast<std::uint64_t>(i));
+  }
+  Buffers buffers(n, kPositionObservationSize);
+  batch.reset(buffers.observations.data());
+  for (auto& s : singles) s.reset();
+  Rng policy(2, 0);
+  std::vector<std::int32_t> actions(static_cast<std::size_t>(n) * kPositionAxes);
+  for (int step = 0; step < 150; ++step) {
+    if (step % 5 == 0) {
+      for (auto& a : actions) a = static_cast<std::int32_t>(policy.uniform_int(5));
+    }
+    batch.step(actions.data(), buffers.output());
+    for (int i = 0; i < n; ++i) {
+      singles[i].step(&actions[static_cast<std::size_t>(i) * kPositionAxes]);
+      ASSERT_EQ(std::memcmp(buffers.observations.data() + i * kPositionObservationSize, singles[i].obs.data(),
+                            sizeof(float) * kPositionObservationSize),
+                0)
+          << "env " << i << " step " << step;
+      if ((step + i) % 3 != 0) continue;
+      const PositionTask& seen =
+          step % 2 == 0 ? static_cast<const BatchEnv<PositionTask>&>(batch).task(i) : batch.task(i);
+      const PositionTask& alone = singles[i].task;
+      const splkeeper::sim::Scene::WalkOnlyState a = seen.scene().walk_only_state(), b = alone.scene().walk_only_state();
+      ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "env " << i << " step " << step;
+      ASSERT_EQ(std::memcmp(&seen.scene().perception().state().model, &alone.scene().perception().state().model,
+                            sizeof(splkeeper::sim::BallModelState)),
+                0);
+      ASSERT_EQ(seen.last_info().reward.total, alone.last_info().reward.total) << "env " << i << " step " << step;
+      ASSERT_EQ(seen.last_info().dist_gtb_mm, alone.last_info().dist_gtb_mm);
+    }
+  }
+}
+
 TEST(BatchEnvTest, EveryEnvOfAPositionBatchEqualsASingleTaskWithItsStream) {
   PositionConfig config;
   config.ball_rolling = 1;
@@ -256,11 +298,11 @@ TEST(BatchEnvTest, EveryEnvOfAPositionBatchEqualsASingleTaskWithItsStream) {
 }
 
 TEST(BatchEnvTest, EveryEnvOfALargePositionBatchEqualsASingleTaskInEveryLanePath) {
-  // 70 scenes: two full blocks of lanes and a partial one. Resting balls make most steps plain
-  // walks (walk lanes); keepers near the ball, faster walks with wider turns, other observation
-  // sources and exact percepts take the other paths. Commands are held for a few steps at a time
+  // 70 scenes: a full block of lanes (64) and a partial one. Resting balls make most steps plain
+  // walks (PositionLanes); keepers near the ball and faster walks with wider turns step on their
+  // tasks; other observation sources, exact percepts and one frame a decision vary the lanes. Commands are held for a few steps at a time
   // so that walks ramp up to speed.
-  std::vector<Variant<PositionConfig>> variants(4);
+  std::vector<Variant<PositionConfig>> variants(5);
   variants[0].name = "paper";
   variants[1].name = "fast walk";
   variants[1].scene.keeper.max_forward_mm_s = variants[1].task.vx_max_mm_s = 250.0;
@@ -273,6 +315,8 @@ TEST(BatchEnvTest, EveryEnvOfALargePositionBatchEqualsASingleTaskInEveryLanePath
   variants[3].name = "exact percepts, true source";
   variants[3].scene.perception.percept_noise_scale = 0.0;
   variants[3].task.observation_source = static_cast<int>(splkeeper::tasks::ObservationSource::kTrue);
+  variants[4].name = "one frame a decision";
+  variants[4].task.decision_period_s = 1.0 / 30.0;
   for (const auto& v : variants) {
     int terminations = 0, truncations = 0, walk_only = 0, not_walk_only = 0;
     int held = 0;
@@ -298,6 +342,35 @@ TEST(BatchEnvTest, EveryEnvOfALargePositionBatchEqualsASingleTaskInEveryLanePath
       EXPECT_GT(walk_only, 4 * not_walk_only);
     }
   }
+}
+
+// Seeds and resets a batch, steps it, then seeds and resets it again in the middle of its
+// episodes: the second run must repeat the first bit for bit (the lanes hold the scenes'
+// generators, and seeding must reach them).
+template <class Task, class... TaskArgs>
+void expect_reseeding_repeats_the_run(int obs_size, std::int32_t action, const TaskArgs&... args) {
+  const int n = 9, steps = 40;
+  BatchEnv<Task> batch(n, obs_size, 0, args...);
+  const std::vector<std::int32_t> actions(static_cast<std::size_t>(n) * batch.action_width(), action);
+  std::vector<std::vector<float>> runs;
+  for (int run = 0; run < 2; ++run) {
+    Buffers buffers(n, obs_size);
+    batch.seed(31);
+    batch.reset(buffers.observations.data());
+    std::vector<float> seen(buffers.observations);
+    for (int step = 0; step < steps; ++step) {
+      batch.step(actions.data(), buffers.output());
+      seen.insert(seen.end(), buffers.observations.begin(), buffers.observations.end());
+    }
+    runs.push_back(seen);
+  }
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  EXPECT_EQ(std::memcmp(runs[0].data(), runs[1].data(), sizeof(float) * runs[0].size()), 0);
+}
+
+TEST(BatchEnvTest, ReseedingABatchMidEpisodeRepeatsItsRun) {
+  expect_reseeding_repeats_the_run<CatchTask>(kCatchObservationSize, kActionStand, SceneConfig{}, CatchConfig{});
+  expect_reseeding_repeats_the_run<PositionTask>(kPositionObservationSize, 1, SceneConfig{}, PositionConfig{}, false);
 }
 
 TEST(BatchEnvTest, EnvsOfABatchRunDifferentEpisodes) {

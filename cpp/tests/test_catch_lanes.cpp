@@ -1,6 +1,6 @@
 // The Catch batch env's lanes: a free roll (sim::free_roll_frame) is exactly the scene's own
-// frame, the lanes step a free roll with the bits of the task stepped alone on the AVX2 path and
-// the baseline one, and a scene handed back by the lanes is the scene stepped alone.
+// frame, the lanes step a free roll with the bits of the task stepped alone on each instruction
+// set this CPU runs, and a scene handed back by the lanes is the scene stepped alone.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -10,6 +10,7 @@
 #include "splkeeper/sim/scene.hpp"
 #include "splkeeper/tasks/catch.hpp"
 #include "splkeeper/tasks/catch_lanes.hpp"
+#include "lane_isas.hpp"
 
 namespace {
 
@@ -87,10 +88,10 @@ TEST(FreeRollFrameTest, AFreeRollIsTheScenesOwnFrameAndMostShotFramesAreFree) {
   EXPECT_GT(free_frames, 10 * other_frames);
 }
 
-class CatchLanesTest : public ::testing::TestWithParam<bool> {};
+class CatchLanesTest : public ::testing::TestWithParam<splkeeper::sim::LaneIsa> {};
 
 TEST_P(CatchLanesTest, EveryLaneStepsAsItsTaskAlone) {
-  const bool allow_avx2 = GetParam();
+  const splkeeper::sim::LaneIsa isa = GetParam();
   const int n = 21;  // not a multiple of any vector width
   for (int source = 0; source < 3; ++source) {
     for (int previous = 0; previous < 2; ++previous) {
@@ -115,7 +116,7 @@ TEST_P(CatchLanesTest, EveryLaneStepsAsItsTaskAlone) {
         in_lanes[i] = lanes.adopt(i, laned[i]);
       }
       for (int step = 0; step < 40; ++step) {
-        lanes.roll(n, allow_avx2);
+        lanes.roll(n, isa);
         std::vector<char> here(n, 0);
         for (int i = 0; i < n; ++i) {
           here[i] = in_lanes[i] && lanes.steps(i, &kActionStand);
@@ -125,8 +126,8 @@ TEST_P(CatchLanesTest, EveryLaneStepsAsItsTaskAlone) {
             in_lanes[i] = 0;
           }
         }
-        lanes.draw_noise(n, allow_avx2);
-        lanes.perceive(n, obs_laned.data(), allow_avx2);
+        lanes.draw_noise(n, isa);
+        lanes.perceive(n, obs_laned.data(), isa);
         for (int i = 0; i < n; ++i) {
           bool t_alone = false, t_laned = false, released = true;
           float* row = &obs_laned[i * kCatchObservationSize];
@@ -185,7 +186,7 @@ TEST_P(CatchLanesTest, AScenePastItsBlockOrWithAMovingKeeperStaysOutOfTheLanes) 
   EXPECT_FALSE(lanes.adopt(0, three_frames));
 }
 
-INSTANTIATE_TEST_SUITE_P(InstructionSets, CatchLanesTest, ::testing::Values(true, false),
-                         [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "Avx2" : "Baseline"; });
+INSTANTIATE_TEST_SUITE_P(InstructionSets, CatchLanesTest, ::testing::ValuesIn(splkeeper_tests::lane_isas()),
+                         splkeeper_tests::lane_isa_test_name);
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Perception in SIMD lanes: every lane ends each frame with the same bits as the scene's own
-// Perception::frame, on the AVX2 path and the baseline one, for lane counts that do not fill
-// the last vector, with and without percept noise, and for the degenerate ray at the feet.
+// Perception::frame, on every instruction set (a CPU without one runs the next below), for lane
+// counts that do not fill the last vector, with and without percept noise, and for the
+// degenerate ray at the feet.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -15,6 +16,9 @@
 namespace {
 
 using splkeeper::sim::BallPhysics;
+constexpr splkeeper::sim::LaneIsa kAvx512 = splkeeper::sim::LaneIsa::kAvx512;
+constexpr splkeeper::sim::LaneIsa kAvx2 = splkeeper::sim::LaneIsa::kAvx2;
+constexpr splkeeper::sim::LaneIsa kBaseline = splkeeper::sim::LaneIsa::kBaseline;
 using splkeeper::sim::BallState;
 using splkeeper::sim::CameraFrameInput;
 using splkeeper::sim::Perception;
@@ -30,7 +34,7 @@ bool same_bits(const PerceptionState& a, const PerceptionState& b) { return std:
 struct Case {
   int lanes;
   double noise_scale;
-  bool allow_avx2;
+  splkeeper::sim::LaneIsa isa;
 };
 
 class PerceptionLanesTest : public ::testing::TestWithParam<Case> {};
@@ -71,7 +75,7 @@ TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
       scalar[i].frame(balls[i], keepers[i], walking, rng_scalar[i]);
       lanes.set_input(i, laned[i].frame_input(balls[i], keepers[i], walking, rng_laned[i]));
     }
-    lanes.frame(constants, c.lanes, c.allow_avx2);
+    lanes.frame(constants, c.lanes, c.isa);
     for (int i = 0; i < c.lanes; ++i) {
       lanes.store(i, laned[i].state());
       ASSERT_TRUE(same_bits(scalar[i].state(), laned[i].state())) << "lane " << i << ", frame " << frame;
@@ -87,8 +91,9 @@ TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(LaneCountsAndPaths, PerceptionLanesTest,
-                         ::testing::Values(Case{1, 1.0, true}, Case{37, 1.0, true}, Case{37, 1.0, false},
-                                           Case{64, 0.0, true}, Case{64, 2.5, false}));
+                         ::testing::Values(Case{1, 1.0, kAvx512}, Case{37, 1.0, kAvx512}, Case{37, 1.0, kAvx2},
+                                           Case{37, 1.0, kBaseline}, Case{64, 0.0, kAvx512},
+                                           Case{64, 2.5, kBaseline}, Case{71, 1.0, kAvx2}));
 
 TEST(PerceptionLanesTest, StoreReturnsWhatLoadTook) {
   Perception perception;

@@ -8,6 +8,7 @@
 
 #include "splkeeper/sim/rng.hpp"
 #include "splkeeper/sim/rng_lanes.hpp"
+#include "lane_isas.hpp"
 
 namespace {
 
@@ -204,12 +205,12 @@ TEST(RngTest, AConversionOfTheTop53BitsIsExact) {
   }
 }
 
-class RngLanesTest : public ::testing::TestWithParam<bool> {};
+class RngLanesTest : public ::testing::TestWithParam<splkeeper::sim::LaneIsa> {};
 
 TEST_P(RngLanesTest, EveryLaneDrawsWhatItsOwnGeneratorWould) {
   // 37 streams (not a multiple of any vector width), a changing third of them idle each round,
   // and enough rounds that many lanes miss the ziggurat's rectangles and draw again.
-  const bool allow_avx2 = GetParam();
+  const splkeeper::sim::LaneIsa isa = GetParam();
   const int n = 37, rounds = 600;
   RngLanes lanes;
   lanes.resize(n);
@@ -222,7 +223,7 @@ TEST_P(RngLanesTest, EveryLaneDrawsWhatItsOwnGeneratorWould) {
   int drawn = 0, beyond_rectangles = 0;
   for (int round = 0; round < rounds; ++round) {
     for (int i = 0; i < n; ++i) take[i] = (i + round) % 3 != 0 ? 1.0 : 0.0;
-    lanes.normal_pairs(n, take.data(), first.data(), second.data(), allow_avx2);
+    lanes.normal_pairs(n, take.data(), first.data(), second.data(), isa);
     for (int i = 0; i < n; ++i) {
       if (take[i] == 0.0) continue;
       Rng peek = alone[i];
@@ -243,7 +244,7 @@ TEST_P(RngLanesTest, EveryLaneDrawsWhatItsOwnGeneratorWould) {
   EXPECT_GT(beyond_rectangles, 100);  // about 2.7 % of first draws
 }
 
-INSTANTIATE_TEST_SUITE_P(InstructionSets, RngLanesTest, ::testing::Values(true, false),
-                         [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "Avx2" : "Baseline"; });
+INSTANTIATE_TEST_SUITE_P(InstructionSets, RngLanesTest, ::testing::ValuesIn(splkeeper_tests::lane_isas()),
+                         splkeeper_tests::lane_isa_test_name);
 
 }  // namespace

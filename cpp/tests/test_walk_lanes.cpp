@@ -1,6 +1,6 @@
 // Walk-only frames in SIMD lanes: each lane ends each frame with the bits of its scene stepped
-// alone (the keeper's walk, the carpet's bounds and the clock), on the AVX2 path and the baseline
-// one, through ramps, stops and starts, and at the carpet's edge.
+// alone (the keeper's walk, the carpet's bounds and the clock), on each instruction set this CPU
+// runs, through ramps, stops and starts, and at the carpet's edge.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -10,6 +10,7 @@
 #include "splkeeper/sim/rng.hpp"
 #include "splkeeper/sim/scene.hpp"
 #include "splkeeper/sim/walk_lanes.hpp"
+#include "lane_isas.hpp"
 
 namespace {
 
@@ -26,10 +27,10 @@ bool same_bits(const Scene::WalkOnlyState& a, const Scene::WalkOnlyState& b) {
   return std::memcmp(&a.walk, &b.walk, sizeof(a.walk)) == 0 && std::memcmp(&a.time_s, &b.time_s, sizeof(double)) == 0;
 }
 
-class WalkLanesTest : public ::testing::TestWithParam<bool> {};
+class WalkLanesTest : public ::testing::TestWithParam<splkeeper::sim::LaneIsa> {};
 
 TEST_P(WalkLanesTest, EveryLaneMatchesItsSceneSteppedAlone) {
-  const bool allow_avx2 = GetParam();
+  const splkeeper::sim::LaneIsa isa = GetParam();
   SceneConfig config;
   config.keeper.max_forward_mm_s = 300.0;  // faster than the paper's walk, to reach the carpet's edge
   config.keeper.max_sideways_mm_s = 200.0;
@@ -69,7 +70,7 @@ TEST_P(WalkLanesTest, EveryLaneMatchesItsSceneSteppedAlone) {
     }
     for (int frame = 0; frame < 6; ++frame) {
       for (int i = 0; i < n; ++i) EXPECT_EQ(alone[i].step_frames(1, false), laned[i].walk_only_events());
-      walk.frame(constants, n, inputs.keeper_inputs(), allow_avx2);
+      walk.frame(constants, n, inputs.keeper_inputs(), isa);
     }
     for (int i = 0; i < n; ++i) {
       Scene::WalkOnlyState state = laned[i].walk_only_state();
@@ -87,7 +88,8 @@ TEST_P(WalkLanesTest, EveryLaneMatchesItsSceneSteppedAlone) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(InstructionSets, WalkLanesTest, ::testing::Values(true, false));
+INSTANTIATE_TEST_SUITE_P(InstructionSets, WalkLanesTest, ::testing::ValuesIn(splkeeper_tests::lane_isas()),
+                         splkeeper_tests::lane_isa_test_name);
 
 TEST(WalkLanesTest, NotWalkOnlyNearTheBallOrWhileTheBallRolls) {
   SceneConfig config;

@@ -62,20 +62,13 @@ class PerceptionLanes {
     tl_[i] = in.tan_lateral; n1_[i] = in.n1; n2_[i] = in.n2;
   }
 
-  // One camera frame in lanes [0, n), or in [first, first + count). `allow_avx2 = false` keeps
-  // to the baseline instruction set (tests compare both).
-  void frame(const CameraFrameConstants& k, int n, bool allow_avx2 = true) { frame(k, 0, n, allow_avx2); }
-  void frame(const CameraFrameConstants& k, int first, int count, bool allow_avx2 = true) {
+  // One camera frame in lanes [0, n), or in [first, first + count), on the best instruction set
+  // up to `isa` (see lanes.hpp; tests compare them all).
+  void frame(const CameraFrameConstants& k, int n, LaneIsa isa = LaneIsa::kAvx512) { frame(k, 0, n, isa); }
+  void frame(const CameraFrameConstants& k, int first, int count, LaneIsa isa = LaneIsa::kAvx512) {
     const Columns c = pointers();
-#ifdef SPLKEEPER_LANES_AVX2
-    if (allow_avx2 && lanes_have_avx2()) {
-      frame_avx2(k, c, first, first + count);
-      return;
-    }
-#else
-    (void)allow_avx2;
-#endif
-    frame_generic(k, c, first, first + count);
+    const int end = first + count;
+    run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { frame_body(k, c, first, end); });
   }
 
   // Raw column pointers, so that a lane loop sees plain arrays (other lane loops run
@@ -123,16 +116,6 @@ class PerceptionLanes {
                        model(c, i), memory(c, i));
     }
   }
-
-  static void frame_generic(const CameraFrameConstants& k, const Columns& c, int first, int end) {
-    frame_body(k, c, first, end);
-  }
-
-#ifdef SPLKEEPER_LANES_AVX2
-  SPLKEEPER_AVX2_TARGET static void frame_avx2(const CameraFrameConstants& k, const Columns& c, int first, int end) {
-    frame_body(k, c, first, end);
-  }
-#endif
 
   std::vector<std::vector<double>*> columns() {
     return {&x_,   &y_,   &vx_,  &vy_,  &p00_, &p01_, &p02_, &p03_, &p11_, &p12_, &p13_, &p22_,

@@ -35,21 +35,13 @@ class RngLanes {
   // Two standard normals, one after the other, from each lane i in [0, n) (or in [begin, end))
   // with take[i] != 0, into first[i] and second[i]; the other lanes keep their state, and their
   // outputs are overwritten with numbers that mean nothing.
-  void normal_pairs(int n, const double* take, double* first, double* second, bool allow_avx2 = true) {
-    normal_pairs(0, n, take, first, second, allow_avx2);
+  void normal_pairs(int n, const double* take, double* first, double* second, LaneIsa isa = LaneIsa::kAvx512) {
+    normal_pairs(0, n, take, first, second, isa);
   }
-  void normal_pairs(int begin, int end, const double* take, double* first, double* second, bool allow_avx2 = true) {
+  void normal_pairs(int begin, int end, const double* take, double* first, double* second,
+                    LaneIsa isa = LaneIsa::kAvx512) {
     const Columns c{s0_.data(), s1_.data(), s2_.data(), s3_.data(), redo_.data()};
-#ifdef SPLKEEPER_LANES_AVX2
-    if (allow_avx2 && lanes_have_avx2()) {
-      pairs_avx2(c, begin, end, take, first, second);
-    } else {
-      pairs_generic(c, begin, end, take, first, second);
-    }
-#else
-    (void)allow_avx2;
-    pairs_generic(c, begin, end, take, first, second);
-#endif
+    run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { pairs_body(c, begin, end, take, first, second); });
     for (int i = begin; i < end; ++i) {
       if (redo_[i] == 0.0) continue;
       Rng rng(Rng::State{{s0_[i], s1_[i], s2_[i], s3_[i]}});
@@ -90,15 +82,6 @@ class RngLanes {
       c.redo[i] = wanted - (commit ? 1.0 : 0.0);
     }
   }
-  static void pairs_generic(const Columns c, int begin, int end, const double* take, double* first, double* second) {
-    pairs_body(c, begin, end, take, first, second);
-  }
-#ifdef SPLKEEPER_LANES_AVX2
-  SPLKEEPER_AVX2_TARGET static void pairs_avx2(const Columns c, int begin, int end, const double* take, double* first,
-                                               double* second) {
-    pairs_body(c, begin, end, take, first, second);
-  }
-#endif
 
   std::vector<std::uint64_t> s0_, s1_, s2_, s3_;
   std::vector<double> redo_;  // 1 where a lane missed the rectangles and draws again

@@ -51,21 +51,15 @@ class WalkLanes {
     ctheta_[i] = v.theta;
   }
 
-  // One walk-only frame in lanes [0, n), or in [first, first + count).
-  void frame(const Constants& k, int n, const KeeperOutputs& out, bool allow_avx2 = true) {
-    frame(k, 0, n, out, allow_avx2);
+  // One walk-only frame in lanes [0, n), or in [first, first + count), on the best instruction
+  // set up to `isa`.
+  void frame(const Constants& k, int n, const KeeperOutputs& out, LaneIsa isa = LaneIsa::kAvx512) {
+    frame(k, 0, n, out, isa);
   }
-  void frame(const Constants& k, int first, int count, const KeeperOutputs& out, bool allow_avx2 = true) {
+  void frame(const Constants& k, int first, int count, const KeeperOutputs& out, LaneIsa isa = LaneIsa::kAvx512) {
     const Columns c = pointers();
-#ifdef SPLKEEPER_LANES_AVX2
-    if (allow_avx2 && lanes_have_avx2()) {
-      frame_avx2(k, c, first, first + count, out);
-      return;
-    }
-#else
-    (void)allow_avx2;
-#endif
-    frame_generic(k, c, first, first + count, out);
+    const int end = first + count;
+    run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { frame_body(k, c, first, end, out); });
   }
 
   // Raw column pointers, for other lane loops over the same lanes.
@@ -107,16 +101,6 @@ class WalkLanes {
       out.tan_lateral[i] = c.walking[i] != 0.0 ? kk.tan_lateral_walking : kk.tan_lateral_standing;
     }
   }
-
-  static void frame_generic(const Constants& k, const Columns& c, int first, int end, const KeeperOutputs& out) {
-    frame_body(k, c, first, end, out);
-  }
-#ifdef SPLKEEPER_LANES_AVX2
-  SPLKEEPER_AVX2_TARGET static void frame_avx2(const Constants& k, const Columns& c, int first, int end,
-                                               const KeeperOutputs& out) {
-    frame_body(k, c, first, end, out);
-  }
-#endif
   std::vector<std::vector<double>*> columns() {
     return {&x_, &y_, &theta_, &c_, &s_, &vx_, &vy_, &vtheta_, &cx_, &cy_, &ctheta_, &walking_, &motion_time_, &time_};
   }

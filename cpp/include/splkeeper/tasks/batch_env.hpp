@@ -66,7 +66,11 @@ class BatchEnv {
 
   // Seeds scene i with the stream (seed, i).
   void seed(std::uint64_t seed) {
-    for (int i = 0; i < num_envs(); ++i) tasks_[i].seed(seed, static_cast<std::uint64_t>(i));
+    for (int i = 0; i < num_envs(); ++i) {
+      leave_lanes(i);  // a lane holds its scene's generator
+      tasks_[i].seed(seed, static_cast<std::uint64_t>(i));
+      if (!needs_reset_[i]) enter_lanes(i);
+    }
   }
 
   // Starts a new episode in every scene.

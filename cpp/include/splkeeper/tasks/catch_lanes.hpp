@@ -80,25 +80,20 @@ class CatchLanes {
 
   // A batch env's step, for lanes [0, n): `prepare` before it marks the lanes that step here,
   // `run` after (the actions are a free roll's to take: see `steps`).
-  void prepare(int n, const std::int32_t* /*actions*/, int /*width*/, bool allow_avx2 = true) { roll(n, allow_avx2); }
-  void run(int n, float* observations, bool allow_avx2 = true) {
-    draw_noise(n, allow_avx2);
-    perceive(n, observations, allow_avx2);
+  void prepare(int n, const std::int32_t* /*actions*/, int /*width*/, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
+    roll(n, isa);
+  }
+  void run(int n, float* observations, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
+    draw_noise(n, isa);
+    perceive(n, observations, isa);
   }
 
   // Lanes [0, n): the next frame of each as a free roll (kept aside until `perceive`), whether it
   // is one, the catching possibility before it, and whether the ball passes the keeper in it.
-  void roll(int n, bool allow_avx2 = true) {
+  void roll(int n, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
     const Columns c = pointers();
-#ifdef SPLKEEPER_LANES_AVX2
-    if (allow_avx2 && sim::lanes_have_avx2()) {
-      roll_avx2(*constants_, c, n);
-      return;
-    }
-#else
-    (void)allow_avx2;
-#endif
-    roll_generic(*constants_, c, n);
+    const Constants& k = *constants_;
+    sim::run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { roll_body(k, c, n); });
   }
 
   // Whether lane i's step with this action runs here: a stand through a free roll.
@@ -107,29 +102,21 @@ class CatchLanes {
   void set_stepping(int i, bool stepping) { stepping_[i] = stepping ? 1.0 : 0.0; }
   // Draws the percept noise of the frames of the lanes in [0, n) that step here, from the RNG
   // each holds for its scene, as `Perception::draw_percept_noise` does.
-  void draw_noise(int n, bool allow_avx2 = true) {
+  void draw_noise(int n, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
     if (constants_->camera.noise_scale == 0.0) return;  // exact percepts: the noise stays zero
     const sim::PerceptionLanes::Columns p = perception_.pointers();
-    rng_.normal_pairs(n, stepping_.data(), p.n1, p.n2, allow_avx2);
+    rng_.normal_pairs(n, stepping_.data(), p.n1, p.n2, isa);
   }
 
   // Lanes [0, n): commits each lane's roll, runs its perception frame and writes its
   // observation to row i of `observations`. Lanes that do not step here compute numbers that
   // mean nothing: the batch env releases them before and adopts them again after.
-  void perceive(int n, float* observations, bool allow_avx2 = true) {
+  void perceive(int n, float* observations, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
     const Columns c = pointers();
     const Constants& k = *constants_;
     with_observation_choice(k.observation_source, k.previous_position, [&](auto source, auto previous) {
       constexpr int kSource = decltype(source)::value, kPrevious = decltype(previous)::value;
-#ifdef SPLKEEPER_LANES_AVX2
-      if (allow_avx2 && sim::lanes_have_avx2()) {
-        perceive_avx2<kSource, kPrevious>(k, c, n, observations);
-        return;
-      }
-#else
-      (void)allow_avx2;
-#endif
-      perceive_generic<kSource, kPrevious>(k, c, n, observations);
+      sim::run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { perceive_body<kSource, kPrevious>(k, c, n, observations); });
     });
   }
 
@@ -207,19 +194,6 @@ class CatchLanes {
           observations + static_cast<std::ptrdiff_t>(i) * kCatchObservationSize);
     }
   }
-
-  static void roll_generic(const Constants& k, const Columns c, int n) { roll_body(k, c, n); }
-  template <int kSource, int kPrevious>
-  static void perceive_generic(const Constants& k, const Columns c, int n, float* observations) {
-    perceive_body<kSource, kPrevious>(k, c, n, observations);
-  }
-#ifdef SPLKEEPER_LANES_AVX2
-  SPLKEEPER_AVX2_TARGET static void roll_avx2(const Constants& k, const Columns c, int n) { roll_body(k, c, n); }
-  template <int kSource, int kPrevious>
-  SPLKEEPER_AVX2_TARGET static void perceive_avx2(const Constants& k, const Columns c, int n, float* observations) {
-    perceive_body<kSource, kPrevious>(k, c, n, observations);
-  }
-#endif
 
   Columns pointers() {
     return {bx_.data(),   by_.data(),   bvx_.data(),  bvy_.data(),     time_.data(),   motion_time_.data(),

@@ -93,7 +93,7 @@ class PositionLanes {
   // Lanes [0, n): the walk command of each lane's action (row i of `actions`, `width` numbers),
   // and whether the step is a plain walk. Actions of scenes outside the lanes are read too (they
   // are valid actions) and mean nothing.
-  void prepare(int n, const std::int32_t* actions, int width, bool allow_avx2 = true) {
+  void prepare(int n, const std::int32_t* actions, int width, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
     const Constants& k = *constants_;
     for (int i = 0; i < n; ++i) {
       int levels[kPositionAxes];
@@ -101,15 +101,7 @@ class PositionLanes {
       walk_.set_command(i, sim::clip_walk_command(k.keeper, position_command(k.config, levels)));
     }
     const Columns c = pointers();
-#ifdef SPLKEEPER_LANES_AVX2
-    if (allow_avx2 && sim::lanes_have_avx2()) {
-      plan_avx2(k, c, n);
-      return;
-    }
-#else
-    (void)allow_avx2;
-#endif
-    plan_generic(k, c, n);
+    sim::run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { plan_body(k, c, n); });
   }
 
   // Whether lane i's step runs here: a plain walk (its action was taken by `prepare`).
@@ -120,7 +112,7 @@ class PositionLanes {
   // Steps the lanes in [0, n) that step here: their frames, then their rewards and observations
   // (kept for `finish`). Lanes that do not step here compute numbers that mean nothing: the
   // batch env releases them before and adopts them again after.
-  void run(int n, float* /*observations*/, bool allow_avx2 = true) {
+  void run(int n, float* /*observations*/, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
     const Constants& k = *constants_;
     const sim::PerceptionLanes::Columns p = perception_.pointers();
     const bool noisy = k.camera.noise_scale != 0.0;  // exact percepts: the noise stays zero
@@ -128,21 +120,15 @@ class PositionLanes {
     for (int first = 0; first < n; first += kBlock) {
       const int count = std::min(kBlock, n - first);
       for (int f = 0; f < k.frames; ++f) {
-        if (noisy) rng_.normal_pairs(first, first + count, stepping_.data(), p.n1, p.n2, allow_avx2);
-        walk_.frame(k.walk, first, count, perception_.keeper_inputs(), allow_avx2);
-        perception_.frame(k.camera, first, count, allow_avx2);
+        if (noisy) rng_.normal_pairs(first, first + count, stepping_.data(), p.n1, p.n2, isa);
+        walk_.frame(k.walk, first, count, perception_.keeper_inputs(), isa);
+        perception_.frame(k.camera, first, count, isa);
       }
     }
     const Columns c = pointers();
     with_observation_source(k.config.observation_source, [&](auto source) {
       constexpr int kSource = decltype(source)::value;
-#ifdef SPLKEEPER_LANES_AVX2
-      if (allow_avx2 && sim::lanes_have_avx2()) {
-        values_avx2<kSource>(k, c, n);
-        return;
-      }
-#endif
-      values_generic<kSource>(k, c, n);
+      sim::run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { values_body<kSource>(k, c, n); });
     });
   }
 
@@ -214,19 +200,6 @@ class PositionLanes {
       c.obs4[i] = v.observation[4];
     }
   }
-
-  static void plan_generic(const Constants& k, const Columns c, int n) { plan_body(k, c, n); }
-  template <int kSource>
-  static void values_generic(const Constants& k, const Columns c, int n) {
-    values_body<kSource>(k, c, n);
-  }
-#ifdef SPLKEEPER_LANES_AVX2
-  SPLKEEPER_AVX2_TARGET static void plan_avx2(const Constants& k, const Columns c, int n) { plan_body(k, c, n); }
-  template <int kSource>
-  SPLKEEPER_AVX2_TARGET static void values_avx2(const Constants& k, const Columns c, int n) {
-    values_body<kSource>(k, c, n);
-  }
-#endif
 
   Columns pointers() {
     return {walk_.pointers(), perception_.pointers(), walk_only_.data(), reward_.data(), obs0_.data(),

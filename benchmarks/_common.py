@@ -39,7 +39,14 @@ def median_rate(run: Callable[[], int], repeats: int, min_seconds: float = 0.0) 
 
 
 def machine() -> dict:
-    return {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count()}
+    from splkeeper import _core
+
+    return {
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        "cpus": os.cpu_count(),
+        "lane_isa": _core.lane_isa(),  # the instruction set of the batch envs' SIMD lanes
+    }
 
 
 def emit(figures: dict) -> None:

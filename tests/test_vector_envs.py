@@ -297,3 +297,10 @@ def test_integer_action_dtypes_agree():
     b.reset(seed=2)
     actions = np.array([62, 0, 124])
     assert pickle.dumps(a.step(actions)) == pickle.dumps(b.step(actions.astype(np.int32)))
+
+
+def test_lanes_report_the_instruction_set_they_run_on():
+    # The benchmarks record it beside their figures; the same bits come out on every one.
+    from splkeeper import _core
+
+    assert _core.lane_isa() in {"avx512", "avx2", "baseline"}

@@ -1,6 +1,8 @@
 // The private extension module splkeeper._core; the package re-exports what users need.
 #include <nanobind/nanobind.h>
 
+#include "splkeeper/sim/lanes.hpp"
+
 namespace nb = nanobind;
 
 namespace splkeeper::bindings {
@@ -12,4 +14,7 @@ NB_MODULE(_core, m) {
   m.doc() = "splkeeper's C++ core: goal-scene simulator, tasks and SARSA(lambda) engine";
   splkeeper::bindings::bind_envs(m);
   splkeeper::bindings::bind_learn(m);
+  m.def(
+      "lane_isa", [] { return splkeeper::sim::lane_isa_name(splkeeper::sim::best_lane_isa()); },
+      "The instruction set the batch envs' SIMD lanes run on here: 'avx512', 'avx2' or 'baseline'.");
 }

@@ -64,7 +64,7 @@ TEST(FreeRollFrameTest, AFreeRollIsTheScenesOwnFrameAndMostShotFramesAreFree) {
       const double free = splkeeper::sim::free_roll_frame(k, f.origin.x, f.origin.y, f.cos_theta, f.sin_theta,
                                                           before.position.x, before.position.y, before.velocity.x,
                                                           before.velocity.y, nx, ny, nvx, nvy, events);
-      const std::uint32_t scene_events = scene.physics_frame();
+      const std::uint32_t scene_events = scene.step_frames(1, false);
       if (scene_events & splkeeper::sim::kEventBallTouchedKeeper) {
         ++contacts;
         EXPECT_EQ(free, 0.0) << "shot " << shot << " frame " << frame << ": a contact passed as a free roll";
@@ -143,7 +143,10 @@ TEST_P(CatchLanesTest, EveryLaneStepsAsItsTaskAlone) {
           ASSERT_EQ(t_laned, t_alone) << "scene " << i << " step " << step;
           ASSERT_EQ(std::memcmp(row, &obs_alone[i * kCatchObservationSize], sizeof(float) * kCatchObservationSize), 0)
               << "scene " << i << " step " << step << " source " << source;
-          ASSERT_EQ(laned[i].last_info().catching_possibility, alone[i].last_info().catching_possibility);
+          if (released) {
+            ASSERT_EQ(laned[i].last_info().catching_possibility, alone[i].last_info().catching_possibility);
+            ASSERT_EQ(laned[i].last_info().outcome, alone[i].last_info().outcome);
+          }
           if (t_alone) {
             alone[i].reset(&obs_alone[i * kCatchObservationSize]);
             if (!released) lanes.release(i, laned[i]);
@@ -151,10 +154,12 @@ TEST_P(CatchLanesTest, EveryLaneStepsAsItsTaskAlone) {
             released = true;
           }
           if (released) in_lanes[i] = lanes.adopt(i, laned[i]);
-          // Handing the state back at any time gives the scene stepped alone.
+          // Handing the state back at any time gives the scene stepped alone and its last step's info.
           if (in_lanes[i] && step % 7 == 3) {
             lanes.release(i, laned[i]);
             ASSERT_TRUE(same_scene_state(laned[i].scene(), alone[i].scene())) << "scene " << i << " step " << step;
+            ASSERT_EQ(laned[i].last_info().catching_possibility, alone[i].last_info().catching_possibility);
+            ASSERT_EQ(laned[i].last_info().blocked, alone[i].last_info().blocked);
           }
         }
       }

@@ -337,9 +337,8 @@ class Perception {
   }
 
   // The two standard normal samples of a percept's noise (none drawn for exact percepts).
-  void draw_percept_noise(Rng& rng, double* n1, double* n2) const { draw_percept_noise(constants_, rng, n1, n2); }
-  static void draw_percept_noise(const CameraFrameConstants& k, Rng& rng, double* n1, double* n2) {
-    if (k.noise_scale == 0.0) {
+  void draw_percept_noise(Rng& rng, double* n1, double* n2) const {
+    if (constants_.noise_scale == 0.0) {
       *n1 = *n2 = 0.0;
       return;
     }

@@ -49,9 +49,7 @@ class PerceptionLanes {
     r.previous_true = {ptx_[i], pty_[i]};
   }
 
-  // Inputs piece by piece, for lanes whose keeper comes from `WalkLanes`.
-  void set_ball(int i, double bx, double by) { bx_[i] = bx; by_[i] = by; }
-  void set_noise(int i, double n1, double n2) { n1_[i] = n1; n2_[i] = n2; }
+  // The keeper's part of the inputs, for lanes whose keeper comes from `WalkLanes`.
   struct KeeperInputs {
     double *kx, *ky, *kc, *ks, *tan_lateral;
   };

@@ -201,18 +201,10 @@ class Scene {
   std::uint32_t step_frames(int frames, bool perceive = true) {
     std::uint32_t events = kEventNone;
     for (int i = 0; i < frames; ++i) {
-      events |= physics_frame();
-      if (perceive) perception_.frame(perception_input());
+      events |= advance_frame();
+      if (perceive) perception_.frame(ball_, keeper_.frame(), keeper_.motion() == MotionState::kWalking, rng_);
     }
     return events;
-  }
-
-  // The two halves of a camera frame, for batch envs that run the perception of many scenes at
-  // once (`PerceptionLanes`): the physics, then what the perception frame needs (this draws the
-  // percept's noise, so call it once per frame, after the physics).
-  std::uint32_t physics_frame() { return advance_frame(); }
-  CameraFrameInput perception_input() {
-    return perception_.frame_input(ball_, keeper_.frame(), keeper_.motion() == MotionState::kWalking, rng_);
   }
 
   // Advances without perception by up to `max_duration_s`: in one piece as far as no contact

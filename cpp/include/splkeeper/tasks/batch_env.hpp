@@ -8,7 +8,7 @@
 // A task with `SceneLanes` (Catch: CatchLanes, Position: PositionLanes) keeps the scenes whose
 // next steps are simple in those lanes across steps and steps them there; the others, and every
 // reset, run on the task. A lane holds its scene's state: `task(i)` writes it back first, so a
-// caller always sees the scene as it is.
+// caller always sees the scene as it is. A task without lanes steps scene by scene.
 #pragma once
 
 #include <algorithm>

@@ -63,6 +63,7 @@ class CatchLanes {
     motion_time_[i] = s.keeper_motion_time_s;
     perception_.load(i, scene.perception().state());
     rng_.load(i, task.scene().rng());
+    stepped_[i] = 0.0;
     // The keeper's part of the perception input stays as it is while the keeper stands.
     const sim::RobotFrame& keeper = scene.keeper().frame();
     perception_.set_input(i, {s.ball.position.x, s.ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
@@ -70,12 +71,13 @@ class CatchLanes {
     return true;
   }
 
-  // Writes lane i's state back into the task's scene.
+  // Writes lane i's state back into the task's scene, and the last step's info into the task.
   void release(int i, CatchTask& task) const {
     sim::Scene& scene = task.scene();
     scene.set_free_roll_state({{{bx_[i], by_[i]}, {bvx_[i], bvy_[i]}}, time_[i], motion_time_[i]});
     perception_.store(i, scene.perception().state());
     rng_.store(i, scene.rng());
+    if (stepped_[i] != 0.0) task.begin_step(last_possible_[i] != 0.0);
   }
 
   // A batch env's step, for lanes [0, n): `prepare` before it marks the lanes that step here,
@@ -120,19 +122,22 @@ class CatchLanes {
     });
   }
 
-  // The end of lane i's step after `perceive`. Usually the episode goes on: the task learns the
-  // catching possibility and the reward is standing's. When the frame ended the episode or the
-  // ball passed the keeper, the scene gets its state back and the task ends the step itself
-  // (*released is then true; the lane no longer holds the scene).
-  double finish(int i, CatchTask& task, float* obs, bool* terminated, bool* released) const {
+  // The end of lane i's step after `perceive`. Usually the episode goes on and the reward is
+  // standing's; the lane keeps the step's catching possibility for the task's info, which it
+  // gets on release. When the frame ended the episode or the ball passed the keeper, the scene
+  // gets its state back and the task ends the step itself (*released is then true; the lane no
+  // longer holds the scene).
+  double finish(int i, CatchTask& task, float* obs, bool* terminated, bool* released) {
     const bool possible = possible_[i] != 0.0;
-    task.begin_step(possible);
     if (events_[i] == 0.0 && passed_[i] == 0.0) {
+      last_possible_[i] = possible_[i];
+      stepped_[i] = 1.0;
       *terminated = *released = false;
       return CatchTask::stand_reward(constants_->reward, possible);
     }
     release(i, task);
     *released = true;
+    task.begin_step(possible);
     return task.finish_stand(static_cast<std::uint32_t>(events_[i]), obs, terminated);
   }
 
@@ -202,7 +207,7 @@ class CatchLanes {
   }
   std::vector<std::vector<double>*> columns() {
     return {&bx_,   &by_,       &bvx_,    &bvy_,   &time_,  &motion_time_, &nvx_,
-            &nvy_,  &free_,     &possible_, &events_, &passed_, &stepping_};
+            &nvy_,  &free_,     &possible_, &events_, &passed_, &stepping_, &last_possible_, &stepped_};
   }
 
   std::optional<Constants> constants_;
@@ -213,6 +218,8 @@ class CatchLanes {
   // sum of SceneEvent flags) and whether the ball passed the keeper.
   std::vector<double> nvx_, nvy_, free_, possible_, events_, passed_;
   std::vector<double> stepping_;  // 1 where the lane steps here this step
+  // The catching possibility of the lane's last step, and 1 once it has stepped since adopted.
+  std::vector<double> last_possible_, stepped_;
   // The ball model and the perception memory, and the frame's inputs; the scene's RNG.
   sim::PerceptionLanes perception_;
   sim::RngLanes rng_;

@@ -301,24 +301,21 @@ class PositionTask {
   // Applies an action (one joint index, or one level per axis) for one decision period.
   double step(const std::int32_t* action, float* obs, bool* terminated) {
     begin_step(action);
-    return finish_step(scene_.step_frames(frames_per_decision_), obs, terminated);
-  }
-
-  // The halves of `step` around its camera frames: the command, and the reward and observation
-  // after the frames' `events`.
-  void begin_step(const std::int32_t* action) {
-    int levels[kPositionAxes];
-    action_levels(config_, joint_action_, action, levels);
-    scene_.keeper().command(command_of(levels));
-  }
-  double finish_step(std::uint32_t events, float* obs, bool* terminated) {
+    const std::uint32_t events = scene_.step_frames(frames_per_decision_);
     const PositionStepValues v = step_values();
     record_step(v, events);
     *terminated = info_.outcome != Outcome::kNone;
     write_position_observation(v.observation, obs);
     return v.reward.total;
   }
-  // What finish_step records of a step without events whose frames and values ran elsewhere
+
+  // The start of `step`: the keeper takes the action's walk command.
+  void begin_step(const std::int32_t* action) {
+    int levels[kPositionAxes];
+    action_levels(config_, joint_action_, action, levels);
+    scene_.keeper().command(command_of(levels));
+  }
+  // What `step` records of a step without events whose frames and values ran elsewhere
   // (PositionLanes), from the scene that step ended in.
   void record_step_from_scene() { record_step(step_values(), sim::kEventNone); }
 

@@ -133,9 +133,12 @@ TEST_P(CatchLanesTest, EveryLaneStepsAsItsTaskAlone) {
           float* row = &obs_laned[i * kCatchObservationSize];
           const double r_alone = alone[i].step(kActionStand, &obs_alone[i * kCatchObservationSize], &t_alone);
           double r_laned;
-          if (here[i]) {
+          if (here[i] && lanes.going_on()[i] != 0.0) {
             ++lane_steps;
-            r_laned = lanes.finish(i, laned[i], row, &t_laned, &released);
+            r_laned = lanes.rewards()[i];
+            released = false;
+          } else if (here[i]) {
+            r_laned = lanes.finish_ended(i, laned[i], row, &t_laned);
           } else {
             r_laned = laned[i].step(kActionStand, row, &t_laned);
           }

@@ -108,8 +108,8 @@ TEST_P(PositionLanesTest, EveryLaneStepsAsItsTaskAlone) {
         double r_laned;
         if (here[i]) {
           ++lane_steps;
-          r_laned = lanes.finish(i, laned[i], row, &t_laned, &released);
-          ASSERT_FALSE(released);
+          ASSERT_NE(lanes.going_on()[i], 0.0) << "a plain walk never ends an episode";
+          r_laned = lanes.rewards()[i];  // run wrote the observation
         } else {
           ++task_steps;
           r_laned = laned[i].step(action, row, &t_laned);

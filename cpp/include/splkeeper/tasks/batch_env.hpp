@@ -135,13 +135,17 @@ class BatchEnv {
       on_tasks_.push_back(i);
     }
     scene_lanes_.run(n, out.observations);
-    for (int i = 0; i < n; ++i) {
-      if (!in_lanes_[i]) continue;
-      bool terminated = false, released = false;
-      const double reward = scene_lanes_.finish(i, tasks_[i], out.observations + static_cast<std::size_t>(i) * obs_size_,
-                                               &terminated, &released);
-      if (released) in_lanes_[i] = 0;
-      finish_one(i, reward, terminated, out);
+    finish_lane_steps(n, out);
+    if constexpr (SceneLanesOf<Task, kHasSceneLanes>::type::kStepsCanEnd) {
+      const double* going_on = scene_lanes_.going_on();
+      for (int i = 0; i < n; ++i) {
+        if (!in_lanes_[i] || going_on[i] != 0.0) continue;
+        bool terminated = false;
+        const double reward = scene_lanes_.finish_ended(
+            i, tasks_[i], out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
+        in_lanes_[i] = 0;
+        finish_one(i, reward, terminated, out);
+      }
     }
     for (const int i : on_tasks_) {
       if (needs_reset_[i]) {
@@ -153,6 +157,38 @@ class BatchEnv {
         finish_one(i, reward, terminated, out);
       }
       if (!needs_reset_[i]) enter_lanes(i);
+    }
+  }
+
+  // finish_one for every lane whose step ran in the lanes and whose episode goes on, in one loop.
+  // The other scenes' outputs are written after, by their own ends of step.
+  void finish_lane_steps(int n, const BatchOutput& out) {
+    const Ends ends{scene_lanes_.going_on(), scene_lanes_.rewards(), elapsed_.data(), needs_reset_.data(),
+                    out.rewards,            out.terminated,         out.truncated,    out.outcomes};
+    const int max_steps = max_episode_steps_;
+    sim::run_lane_loop(sim::LaneIsa::kAvx512, [&]() SPLKEEPER_LANE_LAMBDA { finish_lanes_body(ends, n, max_steps); });
+  }
+  struct Ends {
+    const double *going_on, *rewards;
+    int* elapsed;
+    std::uint8_t* needs_reset;
+    double* out_rewards;
+    bool *out_terminated, *out_truncated;
+    std::int32_t* out_outcomes;
+  };
+  // The arrays come by value: byte stores may alias anything the loop reads through memory.
+  SPLKEEPER_LANE_INLINE static void finish_lanes_body(const Ends e, const int n, const int max_steps) {
+    SPLKEEPER_LANE_LOOP
+    for (int i = 0; i < n; ++i) {
+      const bool going = e.going_on[i] != 0.0;
+      const int steps = e.elapsed[i] + (going ? 1 : 0);
+      const bool truncated = max_steps > 0 && steps >= max_steps;
+      e.out_rewards[i] = e.rewards[i];
+      e.out_terminated[i] = false;
+      e.out_truncated[i] = truncated;
+      e.out_outcomes[i] = static_cast<std::int32_t>(Outcome::kNone);
+      e.elapsed[i] = steps;
+      e.needs_reset[i] = going ? static_cast<std::uint8_t>(truncated) : e.needs_reset[i];
     }
   }
 

@@ -122,22 +122,18 @@ class CatchLanes {
     });
   }
 
-  // The end of lane i's step after `perceive`. Usually the episode goes on and the reward is
-  // standing's; the lane keeps the step's catching possibility for the task's info, which it
-  // gets on release. When the frame ended the episode or the ball passed the keeper, the scene
-  // gets its state back and the task ends the step itself (*released is then true; the lane no
-  // longer holds the scene).
-  double finish(int i, CatchTask& task, float* obs, bool* terminated, bool* released) {
-    const bool possible = possible_[i] != 0.0;
-    if (events_[i] == 0.0 && passed_[i] == 0.0) {
-      last_possible_[i] = possible_[i];
-      stepped_[i] = 1.0;
-      *terminated = *released = false;
-      return CatchTask::stand_reward(constants_->reward, possible);
-    }
+  // After `perceive`: 1 for each lane whose step ran here and whose episode goes on, with its
+  // reward (standing's); the lane keeps the step's catching possibility for the task's info,
+  // which it gets on release.
+  const double* going_on() const { return going_.data(); }
+  const double* rewards() const { return reward_.data(); }
+  // A lane's step can end here otherwise: the frame ended the episode or the ball passed the
+  // keeper. Then the scene gets its state back, the task ends the step itself (`finish_ended`
+  // returns its reward), and the lane no longer holds the scene.
+  static constexpr bool kStepsCanEnd = true;
+  double finish_ended(int i, CatchTask& task, float* obs, bool* terminated) const {
     release(i, task);
-    *released = true;
-    task.begin_step(possible);
+    task.begin_step(possible_[i] != 0.0);
     return task.finish_stand(static_cast<std::uint32_t>(events_[i]), obs, terminated);
   }
 
@@ -145,6 +141,7 @@ class CatchLanes {
   struct Columns {
     double *bx, *by, *bvx, *bvy, *time, *motion_time;
     double *nvx, *nvy, *free, *possible, *events, *passed;
+    double *stepping, *going, *reward, *last_possible, *stepped;
     sim::PerceptionLanes::Columns perception;
   };
 
@@ -178,8 +175,16 @@ class CatchLanes {
     const sim::CameraFrameConstants camera = k.camera;
     const double frame_s = k.roll.frame_s, deceleration = k.roll.deceleration_mm_s2;
     const sim::PerceptionLanes::Columns p = c.perception;
+    // Standing's reward (CatchTask::stand_reward) as arithmetic: -1 or 1 times 1 or 0, plus 0 so
+    // that the outcome reward's zero is +0.
+    const double paper = k.reward == static_cast<int>(CatchReward::kPaper) ? 1.0 : 0.0;
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
+      const double going = c.stepping[i] * (c.events[i] == 0.0 ? 1.0 : 0.0) * (c.passed[i] == 0.0 ? 1.0 : 0.0);
+      c.going[i] = going;
+      c.reward[i] = (c.possible[i] != 0.0 ? -1.0 : 1.0) * paper + 0.0;
+      c.last_possible[i] = going != 0.0 ? c.possible[i] : c.last_possible[i];
+      c.stepped[i] = going != 0.0 ? 1.0 : c.stepped[i];
       // The sub-step's order: the keeper's motion clock, the ball, the scene's clock.
       c.motion_time[i] += frame_s;
       c.bx[i] = p.bx[i];
@@ -201,13 +206,15 @@ class CatchLanes {
   }
 
   Columns pointers() {
-    return {bx_.data(),   by_.data(),   bvx_.data(),  bvy_.data(),     time_.data(),   motion_time_.data(),
-            nvx_.data(),  nvy_.data(),  free_.data(), possible_.data(), events_.data(), passed_.data(),
-            perception_.pointers()};
+    return {bx_.data(),       by_.data(),       bvx_.data(),    bvy_.data(),     time_.data(),
+            motion_time_.data(), nvx_.data(),   nvy_.data(),    free_.data(),    possible_.data(),
+            events_.data(),   passed_.data(),   stepping_.data(), going_.data(), reward_.data(),
+            last_possible_.data(), stepped_.data(), perception_.pointers()};
   }
   std::vector<std::vector<double>*> columns() {
     return {&bx_,   &by_,       &bvx_,    &bvy_,   &time_,  &motion_time_, &nvx_,
-            &nvy_,  &free_,     &possible_, &events_, &passed_, &stepping_, &last_possible_, &stepped_};
+            &nvy_,  &free_,     &possible_, &events_, &passed_, &stepping_, &going_, &reward_, &last_possible_,
+            &stepped_};
   }
 
   std::optional<Constants> constants_;
@@ -218,6 +225,7 @@ class CatchLanes {
   // sum of SceneEvent flags) and whether the ball passed the keeper.
   std::vector<double> nvx_, nvy_, free_, possible_, events_, passed_;
   std::vector<double> stepping_;  // 1 where the lane steps here this step
+  std::vector<double> going_, reward_;  // see going_on()
   // The catching possibility of the lane's last step, and 1 once it has stepped since adopted.
   std::vector<double> last_possible_, stepped_;
   // The ball model and the perception memory, and the frame's inputs; the scene's RNG.

@@ -110,9 +110,9 @@ class PositionLanes {
   void set_stepping(int i, bool stepping) { stepping_[i] = stepping ? 1.0 : 0.0; }
 
   // Steps the lanes in [0, n) that step here: their frames, then their rewards and observations
-  // (kept for `finish`). Lanes that do not step here compute numbers that mean nothing: the
-  // batch env releases them before and adopts them again after.
-  void run(int n, float* /*observations*/, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
+  // (row i of `observations`). Lanes that do not step here compute numbers that mean nothing:
+  // the batch env releases them before and adopts them again after.
+  void run(int n, float* observations, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
     const Constants& k = *constants_;
     const sim::PerceptionLanes::Columns p = perception_.pointers();
     const bool noisy = k.camera.noise_scale != 0.0;  // exact percepts: the noise stays zero
@@ -130,17 +130,19 @@ class PositionLanes {
       constexpr int kSource = decltype(source)::value;
       sim::run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { values_body<kSource>(k, c, n); });
     });
+    for (int i = 0; i < n; ++i) {
+      if (stepping_[i] == 0.0) continue;
+      const double values[kPositionObservationSize] = {obs0_[i], obs1_[i], obs2_[i], obs3_[i], obs4_[i]};
+      write_position_observation(values, observations + static_cast<std::ptrdiff_t>(i) * kPositionObservationSize);
+      stepped_[i] = 1.0;
+    }
   }
 
-  // The end of lane i's step after `run`: writes its observation and returns its reward. A
-  // plain walk never ends an episode, so the scene stays in its lane.
-  double finish(int i, PositionTask& /*task*/, float* obs, bool* terminated, bool* released) {
-    const double values[kPositionObservationSize] = {obs0_[i], obs1_[i], obs2_[i], obs3_[i], obs4_[i]};
-    write_position_observation(values, obs);
-    stepped_[i] = 1.0;
-    *terminated = *released = false;
-    return reward_[i];
-  }
+  // After `run`: 1 for each lane whose step ran here and whose episode goes on, with its reward.
+  // A plain walk never ends an episode, so that is every lane that stepped here.
+  const double* going_on() const { return stepping_.data(); }
+  const double* rewards() const { return reward_.data(); }
+  static constexpr bool kStepsCanEnd = false;
 
  private:
   static constexpr int kBlock = 64;

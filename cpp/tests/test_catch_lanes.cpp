@@ -171,6 +171,51 @@ TEST_P(CatchLanesTest, EveryLaneStepsAsItsTaskAlone) {
   }
 }
 
+TEST_P(CatchLanesTest, WarmUpFramesInTheLanesAreTheResetsOwn) {
+  // Long warm-ups of fast, close shots: many balls reach the keeper or the goal before the first
+  // decision, so that scenes leave the lanes in the middle of their warm-up and step on alone.
+  const splkeeper::sim::LaneIsa isa = GetParam();
+  CatchConfig config;
+  config.frames_before_first_decision = 20;
+  config.ball_distance_min_mm = 400.0;
+  config.ball_distance_max_mm = 1200.0;
+  config.shot_speed_min_mm_s = 1500.0;
+  config.shot_speed_max_mm_s = 3000.0;
+  const int n = 43;
+  std::vector<CatchTask> alone, laned;
+  for (int i = 0; i < n; ++i) {
+    alone.emplace_back(SceneConfig{}, config);
+    laned.emplace_back(SceneConfig{}, config);
+    alone.back().seed(5, i);
+    laned.back().seed(5, i);
+  }
+  CatchLanes lanes;
+  lanes.resize(n, laned[0]);
+  std::vector<CatchTask*> starting;
+  for (auto& task : laned) starting.push_back(&task);
+  int touched = 0, untouched = 0;
+  for (int round = 0; round < 3; ++round) {
+    std::vector<float> obs_alone(n * kCatchObservationSize), obs_laned(n * kCatchObservationSize);
+    for (int i = 0; i < n; ++i) {
+      alone[i].reset(&obs_alone[i * kCatchObservationSize]);
+      laned[i].start_episode();
+    }
+    lanes.warm_up(starting.data(), n, isa);
+    for (int i = 0; i < n; ++i) {
+      laned[i].finish_reset(&obs_laned[i * kCatchObservationSize]);
+      ASSERT_TRUE(same_scene_state(laned[i].scene(), alone[i].scene())) << "scene " << i << " round " << round;
+      ASSERT_EQ(std::memcmp(&obs_laned[i * kCatchObservationSize], &obs_alone[i * kCatchObservationSize],
+                            sizeof(float) * kCatchObservationSize),
+                0);
+      ASSERT_EQ(laned[i].shot_on_target(), alone[i].shot_on_target());
+      ASSERT_EQ(laned[i].shot_crossing_y_mm(), alone[i].shot_crossing_y_mm());
+      (alone[i].scene().ball_touched_keeper() ? touched : untouched) += 1;
+    }
+  }
+  EXPECT_GT(touched, 5) << "no warm-up left the lanes";
+  EXPECT_GT(untouched, 30);
+}
+
 TEST_P(CatchLanesTest, AScenePastItsBlockOrWithAMovingKeeperStaysOutOfTheLanes) {
   (void)GetParam();
   CatchTask task(SceneConfig{}, CatchConfig{});

@@ -45,6 +45,11 @@ class BatchEnv {
     if constexpr (kHasSceneLanes) {
       if (num_envs > 0) scene_lanes_.resize(num_envs, tasks_[0]);
     }
+    if constexpr (kWarmUpInLanes) {
+      if (num_envs > 0) warm_up_lanes_.resize(num_envs, tasks_[0]);
+    }
+    all_.resize(num_envs);
+    for (int i = 0; i < num_envs; ++i) all_[i] = i;
   }
 
   int num_envs() const { return static_cast<int>(tasks_.size()); }
@@ -74,15 +79,7 @@ class BatchEnv {
   }
 
   // Starts a new episode in every scene.
-  void reset(float* observations) {
-    for (int i = 0; i < num_envs(); ++i) {
-      leave_lanes(i);
-      tasks_[i].reset(observations + static_cast<std::size_t>(i) * obs_size_);
-      elapsed_[i] = 0;
-      needs_reset_[i] = 0;
-      enter_lanes(i);
-    }
-  }
+  void reset(float* observations) { reset_scenes(all_, observations); }
 
   // Steps every scene once; `actions` is (N x action_width).
   void step(const std::int32_t* actions, const BatchOutput& out) {
@@ -98,6 +95,14 @@ class BatchEnv {
   template <class T>
   static constexpr bool has_scene_lanes(long) { return false; }
   static constexpr bool kHasSceneLanes = has_scene_lanes<Task>(0);
+  template <class T>
+  static constexpr auto warm_up_in_lanes(int) -> decltype(T::kWarmUpFramesInLanes, bool()) {
+    return T::kWarmUpFramesInLanes;
+  }
+  template <class T>
+  static constexpr bool warm_up_in_lanes(long) { return false; }
+  // Tasks whose episodes start with camera frames (CatchTask::start_episode) run them in lanes.
+  static constexpr bool kWarmUpInLanes = kHasSceneLanes && warm_up_in_lanes<Task>(0);
   struct NoSceneLanes {};
   template <class T, bool kHas>
   struct SceneLanesOf {
@@ -147,16 +152,44 @@ class BatchEnv {
         finish_one(i, reward, terminated, out);
       }
     }
+    resetting_.clear();
     for (const int i : on_tasks_) {
       if (needs_reset_[i]) {
-        reset_one(i, out);
-      } else {
-        bool terminated = false;
-        const double reward = tasks_[i].step(actions + static_cast<std::size_t>(i) * width,
-                                             out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
-        finish_one(i, reward, terminated, out);
+        resetting_.push_back(i);
+        continue;
       }
+      bool terminated = false;
+      const double reward = tasks_[i].step(actions + static_cast<std::size_t>(i) * width,
+                                           out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
+      finish_one(i, reward, terminated, out);
       if (!needs_reset_[i]) enter_lanes(i);
+    }
+    reset_scenes(resetting_, out.observations);
+    for (const int i : resetting_) reset_outputs(i, out);
+  }
+
+  // Starts new episodes in the scenes `ids`, each then back in the lanes if it can be. The
+  // frames between a task's kick and its first decision run in lanes too (kWarmUpInLanes).
+  void reset_scenes(const std::vector<int>& ids, float* observations) {
+    if constexpr (kWarmUpInLanes) {
+      starting_.clear();
+      for (const int i : ids) {
+        leave_lanes(i);
+        tasks_[i].start_episode();
+        starting_.push_back(&tasks_[i]);
+      }
+      warm_up_lanes_.warm_up(starting_.data(), static_cast<int>(starting_.size()));
+      for (const int i : ids) tasks_[i].finish_reset(observations + static_cast<std::size_t>(i) * obs_size_);
+    } else {
+      for (const int i : ids) {
+        leave_lanes(i);
+        tasks_[i].reset(observations + static_cast<std::size_t>(i) * obs_size_);
+      }
+    }
+    for (const int i : ids) {
+      elapsed_[i] = 0;
+      needs_reset_[i] = 0;
+      enter_lanes(i);
     }
   }
 
@@ -210,6 +243,10 @@ class BatchEnv {
     tasks_[i].reset(out.observations + static_cast<std::size_t>(i) * obs_size_);
     elapsed_[i] = 0;
     needs_reset_[i] = 0;
+    reset_outputs(i, out);
+  }
+  // What a step that resets scene i reports besides its first observation.
+  void reset_outputs(int i, const BatchOutput& out) {
     out.rewards[i] = 0.0;
     out.terminated[i] = out.truncated[i] = false;
     out.outcomes[i] = static_cast<std::int32_t>(Outcome::kNone);
@@ -231,7 +268,12 @@ class BatchEnv {
   // Tasks with SceneLanes: which scenes their lanes hold, and the scenes a step runs on the tasks.
   typename SceneLanesOf<Task, kHasSceneLanes>::type scene_lanes_;
   std::vector<std::uint8_t> in_lanes_;
-  std::vector<int> on_tasks_;
+  std::vector<int> on_tasks_, resetting_;
+  // Resets: lanes for the frames before the first decision (kWarmUpInLanes), the tasks starting
+  // episodes, and every scene's index.
+  std::conditional_t<kWarmUpInLanes, typename SceneLanesOf<Task, kHasSceneLanes>::type, NoSceneLanes> warm_up_lanes_;
+  std::vector<Task*> starting_;
+  std::vector<int> all_;
   int obs_size_;
   int max_episode_steps_;
 };

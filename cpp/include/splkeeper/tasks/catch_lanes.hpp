@@ -47,6 +47,8 @@ class CatchLanes {
     perception_.resize(n);
     rng_.resize(n);
     for (std::vector<double>* column : columns()) column->resize(static_cast<std::size_t>(n));
+    held_.resize(static_cast<std::size_t>(n));
+    scratch_observations_.resize(static_cast<std::size_t>(n) * kCatchObservationSize);
   }
 
   // Takes the state of a task's scene into lane i when its steps can run here (one frame per
@@ -88,6 +90,35 @@ class CatchLanes {
   void run(int n, float* observations, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
     draw_noise(n, isa);
     perceive(n, observations, isa);
+  }
+
+  // The frames between the kick and the first decision (CatchTask::warm_up_frames) of m tasks
+  // just past CatchTask::start_episode, task j's scene in lane j; these lanes hold no scene
+  // before or after. Each frame that is a free roll runs here; from its first other frame on, a
+  // scene steps on its own.
+  void warm_up(CatchTask* const* tasks, int m, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
+    if (m == 0) return;
+    const int frames = tasks[0]->warm_up_frames();
+    for (int j = 0; j < m; ++j) held_[j] = adopt(j, *tasks[j]);
+    for (int f = 0; f < frames; ++f) {
+      roll(m, isa);
+      for (int j = 0; j < m; ++j) {
+        const bool free = held_[j] && free_[j] != 0.0;
+        set_stepping(j, free);
+        if (held_[j] && !free) {
+          release(j, *tasks[j]);
+          held_[j] = 0;
+        }
+      }
+      draw_noise(m, isa);
+      perceive(m, scratch_observations_.data(), isa);
+      for (int j = 0; j < m; ++j) {
+        if (!held_[j]) tasks[j]->scene().step_frames(1);
+      }
+    }
+    for (int j = 0; j < m; ++j) {
+      if (held_[j]) release(j, *tasks[j]);
+    }
   }
 
   // Lanes [0, n): the next frame of each as a free roll (kept aside until `perceive`), whether it
@@ -228,6 +259,9 @@ class CatchLanes {
   std::vector<double> going_, reward_;  // see going_on()
   // The catching possibility of the lane's last step, and 1 once it has stepped since adopted.
   std::vector<double> last_possible_, stepped_;
+  // warm_up: which lanes hold their scenes, and the observations it has no use for.
+  std::vector<std::uint8_t> held_;
+  std::vector<float> scratch_observations_;
   // The ball model and the perception memory, and the frame's inputs; the scene's RNG.
   sim::PerceptionLanes perception_;
   sim::RngLanes rng_;

@@ -300,9 +300,10 @@ TEST(BatchEnvTest, EveryEnvOfAPositionBatchEqualsASingleTaskWithItsStream) {
 TEST(BatchEnvTest, EveryEnvOfALargePositionBatchEqualsASingleTaskInEveryLanePath) {
   // 70 scenes: a full block of lanes (64) and a partial one. Resting balls make most steps plain
   // walks (PositionLanes); keepers near the ball and faster walks with wider turns step on their
-  // tasks; other observation sources, exact percepts and one frame a decision vary the lanes. Commands are held for a few steps at a time
+  // tasks; other observation sources, exact percepts, one frame a decision and commands the
+  // keeper clips to its limits vary the lanes. Commands are held for a few steps at a time
   // so that walks ramp up to speed.
-  std::vector<Variant<PositionConfig>> variants(5);
+  std::vector<Variant<PositionConfig>> variants(6);
   variants[0].name = "paper";
   variants[1].name = "fast walk";
   variants[1].scene.keeper.max_forward_mm_s = variants[1].task.vx_max_mm_s = 250.0;
@@ -317,6 +318,13 @@ TEST(BatchEnvTest, EveryEnvOfALargePositionBatchEqualsASingleTaskInEveryLanePath
   variants[3].task.observation_source = static_cast<int>(splkeeper::tasks::ObservationSource::kTrue);
   variants[4].name = "one frame a decision";
   variants[4].task.decision_period_s = 1.0 / 30.0;
+  variants[5].name = "commands beyond the walking limits";
+  variants[5].task.vx_min_mm_s = -400.0;
+  variants[5].task.vx_max_mm_s = 600.0;
+  variants[5].task.vy_min_mm_s = -500.0;
+  variants[5].task.vy_max_mm_s = 500.0;
+  variants[5].task.vtheta_min_deg_s = -200.0;
+  variants[5].task.vtheta_max_deg_s = 200.0;
   for (const auto& v : variants) {
     int terminations = 0, truncations = 0, walk_only = 0, not_walk_only = 0;
     int held = 0;

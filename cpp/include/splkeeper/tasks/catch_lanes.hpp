@@ -64,7 +64,7 @@ class CatchLanes {
     time_[i] = s.time_s;
     motion_time_[i] = s.keeper_motion_time_s;
     perception_.load(i, scene.perception().state());
-    rng_.load(i, task.scene().rng());
+    rng_.load(i, scene.rng());
     stepped_[i] = 0.0;
     // The keeper's part of the perception input stays as it is while the keeper stands.
     const sim::RobotFrame& keeper = scene.keeper().frame();

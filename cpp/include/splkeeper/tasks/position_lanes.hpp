@@ -36,7 +36,6 @@ class PositionLanes {
     PositionConfig config;
     bool joint_action;
     int frames;  // camera frames per step
-    sim::KeeperParams keeper;
     sim::WalkLanes::Constants walk;
     sim::CameraFrameConstants camera;
     double keeper_reach_mm;
@@ -51,13 +50,22 @@ class PositionLanes {
     constants_.emplace(Constants{task.config(),
                                  task.joint_action(),
                                  task.frames_per_decision(),
-                                 scene.keeper().params(),
                                  {scene.keeper().params(), scene.frame_s(), scene.carpet_half_length_mm(),
                                   scene.carpet_half_width_mm(), camera.tan_lateral_standing, camera.tan_lateral_walking},
                                  camera,
                                  scene.keeper_reach_mm(),
                                  scene.field().goal_center(),
                                  task.goal_radius()});
+    // Each axis's commands, clipped to the walking limits: Keeper::command's values, once.
+    const PositionConfig& config = task.config();
+    for (int axis = 0; axis < kPositionAxes; ++axis) commands_[axis].resize(config.velocity_levels);
+    for (int level = 0; level < config.velocity_levels; ++level) {
+      const int levels[kPositionAxes] = {level, level, level};
+      const sim::WalkVelocity v = sim::clip_walk_command(scene.keeper().params(), position_command(config, levels));
+      commands_[0][level] = v.x;
+      commands_[1][level] = v.y;
+      commands_[2][level] = v.theta;
+    }
     walk_.resize(n);
     perception_.resize(n);
     rng_.resize(n);
@@ -98,7 +106,7 @@ class PositionLanes {
     for (int i = 0; i < n; ++i) {
       int levels[kPositionAxes];
       action_levels(k.config, k.joint_action, actions + static_cast<std::ptrdiff_t>(i) * width, levels);
-      walk_.set_command(i, sim::clip_walk_command(k.keeper, position_command(k.config, levels)));
+      walk_.set_command(i, {commands_[0][levels[0]], commands_[1][levels[1]], commands_[2][levels[2]]});
     }
     const Columns c = pointers();
     sim::run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { plan_body(k, c, n); });
@@ -212,6 +220,7 @@ class PositionLanes {
   }
 
   std::optional<Constants> constants_;
+  std::vector<double> commands_[kPositionAxes];  // per axis and level, clipped (mm/s, mm/s, rad/s)
   // The keeper's walk and the scene's clock; the ball model, perception memory and the frames'
   // inputs (the true ball among them: it rests while its scene is here); the scene's RNG.
   sim::WalkLanes walk_;

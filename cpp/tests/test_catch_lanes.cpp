@@ -10,9 +10,11 @@
 #include "splkeeper/sim/scene.hpp"
 #include "splkeeper/tasks/catch.hpp"
 #include "splkeeper/tasks/catch_lanes.hpp"
-#include "lane_isas.hpp"
+#include "lane_testing.hpp"
 
 namespace {
+
+using splkeeper_tests::same_bits;
 
 using splkeeper::sim::BallState;
 using splkeeper::sim::Pose2;
@@ -25,11 +27,6 @@ using splkeeper::tasks::CatchTask;
 using splkeeper::tasks::kActionBlock;
 using splkeeper::tasks::kActionStand;
 using splkeeper::tasks::kCatchObservationSize;
-
-template <class T>
-bool same_bits(const T& a, const T& b) {
-  return std::memcmp(&a, &b, sizeof(T)) == 0;
-}
 
 bool same_scene_state(const Scene& a, const Scene& b) {
   const Scene::FreeRollState sa = a.free_roll_state(), sb = b.free_roll_state();

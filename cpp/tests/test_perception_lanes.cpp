@@ -12,6 +12,7 @@
 #include "splkeeper/sim/perception.hpp"
 #include "splkeeper/sim/perception_lanes.hpp"
 #include "splkeeper/sim/rng.hpp"
+#include "lane_testing.hpp"
 
 namespace {
 
@@ -29,7 +30,7 @@ using splkeeper::sim::Pose2;
 using splkeeper::sim::Rng;
 using splkeeper::sim::RobotFrame;
 
-bool same_bits(const PerceptionState& a, const PerceptionState& b) { return std::memcmp(&a, &b, sizeof(a)) == 0; }
+using splkeeper_tests::same_bits;
 
 struct Case {
   int lanes;

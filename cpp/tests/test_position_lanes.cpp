@@ -12,9 +12,11 @@
 #include "splkeeper/sim/scene.hpp"
 #include "splkeeper/tasks/position.hpp"
 #include "splkeeper/tasks/position_lanes.hpp"
-#include "lane_isas.hpp"
+#include "lane_testing.hpp"
 
 namespace {
+
+using splkeeper_tests::same_bits;
 
 using splkeeper::sim::BallState;
 using splkeeper::sim::LaneIsa;
@@ -29,11 +31,6 @@ using splkeeper::tasks::PositionConfig;
 using splkeeper::tasks::PositionLanes;
 using splkeeper::tasks::PositionStepInfo;
 using splkeeper::tasks::PositionTask;
-
-template <class T>
-bool same_bits(const T& a, const T& b) {
-  return std::memcmp(&a, &b, sizeof(T)) == 0;
-}
 
 bool same_scene_state(const Scene& a, const Scene& b) {
   return same_bits(a.walk_only_state(), b.walk_only_state()) && same_bits(a.ball(), b.ball()) &&

@@ -8,7 +8,7 @@
 
 #include "splkeeper/sim/rng.hpp"
 #include "splkeeper/sim/rng_lanes.hpp"
-#include "lane_isas.hpp"
+#include "lane_testing.hpp"
 
 namespace {
 

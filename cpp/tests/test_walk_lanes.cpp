@@ -10,7 +10,7 @@
 #include "splkeeper/sim/rng.hpp"
 #include "splkeeper/sim/scene.hpp"
 #include "splkeeper/sim/walk_lanes.hpp"
-#include "lane_isas.hpp"
+#include "lane_testing.hpp"
 
 namespace {
 
@@ -23,9 +23,7 @@ using splkeeper::sim::SceneConfig;
 using splkeeper::sim::WalkLanes;
 using splkeeper::sim::WalkVelocity;
 
-bool same_bits(const Scene::WalkOnlyState& a, const Scene::WalkOnlyState& b) {
-  return std::memcmp(&a.walk, &b.walk, sizeof(a.walk)) == 0 && std::memcmp(&a.time_s, &b.time_s, sizeof(double)) == 0;
-}
+using splkeeper_tests::same_bits;
 
 class WalkLanesTest : public ::testing::TestWithParam<splkeeper::sim::LaneIsa> {};
 

@@ -1,9 +1,11 @@
-// The instruction sets the lane tests run on: the baseline and each SIMD build this CPU runs
-// (on a CPU without AVX-512, asking for it would only run the AVX2 build again).
+// What the lane tests share: the instruction sets they run on (the baseline and each SIMD build
+// this CPU runs; on a CPU without AVX-512, asking for it would only run the AVX2 build again),
+// and equality bit for bit.
 #pragma once
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -22,6 +24,12 @@ inline std::vector<splkeeper::sim::LaneIsa> lane_isas() {
 
 inline std::string lane_isa_test_name(const ::testing::TestParamInfo<splkeeper::sim::LaneIsa>& info) {
   return splkeeper::sim::lane_isa_name(info.param);
+}
+
+// The same bits: what a lane must hold for its scene (plain structs of numbers, no padding).
+template <class T>
+bool same_bits(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
 }
 
 }  // namespace splkeeper_tests

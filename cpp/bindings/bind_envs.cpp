@@ -119,7 +119,8 @@ using PositionBatch = tasks::BatchEnv<tasks::PositionTask>;
 
 template <class Batch>
 void check_batch_arrays(const Batch& env, const ObsArray& obs, const DoubleVector* rewards,
-                        const BoolVector* terminated, const BoolVector* truncated, const IntVector* outcomes) {
+                        const BoolVector* terminated, const BoolVector* truncated, const IntVector* outcomes,
+                        const BoolVector* ended) {
   const std::size_t n = env.num_envs();
   if (obs.shape(0) != n || obs.shape(1) != static_cast<std::size_t>(env.obs_size()))
     sim::fail("observations must have shape (", n, ", ", env.obs_size(), "), got (", obs.shape(0), ", ", obs.shape(1), ")");
@@ -130,20 +131,22 @@ void check_batch_arrays(const Batch& env, const ObsArray& obs, const DoubleVecto
   if (terminated) check_vector("terminated", terminated->shape(0));
   if (truncated) check_vector("truncated", truncated->shape(0));
   if (outcomes) check_vector("outcomes", outcomes->shape(0));
+  if (ended) check_vector("ended", ended->shape(0));
 }
 
 // Range-checks the actions (int32 or int64, as NumPy makes them) into the core's int32 layout,
-// then steps with the GIL released.
+// then steps with the GIL released. Marks in `ended` the scenes whose episodes ended with an
+// outcome and returns how many did (the Python side's info, without a pass of its own).
 template <class Batch, class Int>
-void batch_step(Batch& env, nb::ndarray<const Int, nb::c_contig, nb::device::cpu> actions, ObsArray obs,
-                DoubleVector rewards, BoolVector terminated, BoolVector truncated, IntVector outcomes,
-                std::int64_t num_actions) {
+int batch_step(Batch& env, nb::ndarray<const Int, nb::c_contig, nb::device::cpu> actions, ObsArray obs,
+               DoubleVector rewards, BoolVector terminated, BoolVector truncated, IntVector outcomes, BoolVector ended,
+               std::int64_t num_actions) {
   const std::size_t n = env.num_envs(), width = env.action_width();
   const bool shape_ok = width == 1 ? (actions.ndim() == 1 && actions.shape(0) == n) ||
                                          (actions.ndim() == 2 && actions.shape(0) == n && actions.shape(1) == 1)
                                    : actions.ndim() == 2 && actions.shape(0) == n && actions.shape(1) == width;
   if (!shape_ok) sim::fail("actions must have shape (", n, width == 1 ? "," : ", ", width == 1 ? "" : std::to_string(width), ")");
-  check_batch_arrays(env, obs, &rewards, &terminated, &truncated, &outcomes);
+  check_batch_arrays(env, obs, &rewards, &terminated, &truncated, &outcomes, &ended);
   thread_local std::vector<std::int32_t> converted;
   converted.resize(actions.size());
   const Int* a = actions.data();
@@ -154,6 +157,12 @@ void batch_step(Batch& env, nb::ndarray<const Int, nb::c_contig, nb::device::cpu
   }
   nb::gil_scoped_release release;
   env.step(converted.data(), {obs.data(), rewards.data(), terminated.data(), truncated.data(), outcomes.data()});
+  int count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    ended.data()[i] = outcomes.data()[i] != static_cast<std::int32_t>(tasks::Outcome::kNone);
+    count += ended.data()[i];
+  }
+  return count;
 }
 
 template <class Batch>
@@ -166,16 +175,17 @@ void bind_batch_common(nb::class_<Batch>& cls) {
       .def(
           "reset",
           [](Batch& env, ObsArray obs) {
-            check_batch_arrays(env, obs, nullptr, nullptr, nullptr, nullptr);
+            check_batch_arrays(env, obs, nullptr, nullptr, nullptr, nullptr, nullptr);
             nb::gil_scoped_release release;
             env.reset(obs.data());
           },
           nb::arg("observations"), "Starts a new episode in every scene; writes (N x obs_size) observations.")
       .def("step", &batch_step<Batch, std::int32_t>, nb::arg("actions"), nb::arg("observations"), nb::arg("rewards"),
-           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("num_actions"),
-           "Steps every scene once (next-step autoreset) into caller-owned arrays.")
+           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("ended"), nb::arg("num_actions"),
+           "Steps every scene once (next-step autoreset) into caller-owned arrays; marks in `ended` the "
+           "episodes that ended with an outcome and returns their count.")
       .def("step", &batch_step<Batch, std::int64_t>, nb::arg("actions"), nb::arg("observations"), nb::arg("rewards"),
-           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("num_actions"))
+           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("ended"), nb::arg("num_actions"))
       .def("scene_state", [](const Batch& env, int i) {
         if (i < 0 || i >= env.num_envs()) sim::fail("index = ", i, " is out of range [0, ", env.num_envs() - 1, "]");
         return scene_state(env.task(i).scene());

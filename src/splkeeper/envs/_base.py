@@ -145,14 +145,16 @@ class BatchBuffers:
         self.terminated = np.zeros(num_envs, dtype=np.bool_)
         self.truncated = np.zeros(num_envs, dtype=np.bool_)
         self.outcomes = np.zeros(num_envs, dtype=np.int32)
+        self.ended = np.zeros(num_envs, dtype=np.bool_)  # the episodes that ended with an outcome
 
     def step(self, core, actions: np.ndarray, num_actions: int):
-        core.step(actions, self.obs, self.rewards, self.terminated, self.truncated, self.outcomes, num_actions)
+        ended = core.step(
+            actions, self.obs, self.rewards, self.terminated, self.truncated, self.outcomes, self.ended, num_actions
+        )
         infos: dict[str, Any] = {}
-        ended = self.outcomes > 0
-        if ended.any():
+        if ended:
             infos["outcome"] = self.outcomes.copy()
-            infos["_outcome"] = ended
+            infos["_outcome"] = self.ended.copy()
         return self.obs.copy(), self.rewards.copy(), self.terminated.copy(), self.truncated.copy(), infos
 
 

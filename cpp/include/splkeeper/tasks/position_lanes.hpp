@@ -118,8 +118,9 @@ class PositionLanes {
   void set_stepping(int i, bool stepping) { stepping_[i] = stepping ? 1.0 : 0.0; }
 
   // Steps the lanes in [0, n) that step here: their frames, then their rewards and observations
-  // (row i of `observations`). Lanes that do not step here compute numbers that mean nothing:
-  // the batch env releases them before and adopts them again after.
+  // (row i of `observations`). Lanes that do not step here compute numbers that mean nothing,
+  // and write them to their rows too: the batch env releases them before, steps them on their
+  // tasks after (which writes their rows again), and adopts them again.
   void run(int n, float* observations, sim::LaneIsa isa = sim::LaneIsa::kAvx512) {
     const Constants& k = *constants_;
     const sim::PerceptionLanes::Columns p = perception_.pointers();
@@ -136,14 +137,8 @@ class PositionLanes {
     const Columns c = pointers();
     with_observation_source(k.config.observation_source, [&](auto source) {
       constexpr int kSource = decltype(source)::value;
-      sim::run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { values_body<kSource>(k, c, n); });
+      sim::run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { values_body<kSource>(k, c, n, observations); });
     });
-    for (int i = 0; i < n; ++i) {
-      if (stepping_[i] == 0.0) continue;
-      const double values[kPositionObservationSize] = {obs0_[i], obs1_[i], obs2_[i], obs3_[i], obs4_[i]};
-      write_position_observation(values, observations + static_cast<std::ptrdiff_t>(i) * kPositionObservationSize);
-      stepped_[i] = 1.0;
-    }
   }
 
   // After `run`: 1 for each lane whose step ran here and whose episode goes on, with its reward.
@@ -158,7 +153,7 @@ class PositionLanes {
   struct Columns {
     sim::WalkLanes::Columns walk;
     sim::PerceptionLanes::Columns perception;
-    double *walk_only, *reward, *obs0, *obs1, *obs2, *obs3, *obs4;
+    double *walk_only, *reward, *stepping, *stepped;
   };
 
   // Calls f with std::integral_constant<int, source> for a config's observation source.
@@ -189,7 +184,7 @@ class PositionLanes {
 
   // PositionTask::step_values of each lane: its keeper, the true ball and the ball it sees.
   template <int kSource>
-  SPLKEEPER_LANE_INLINE static void values_body(const Constants& k, const Columns c, int n) {
+  SPLKEEPER_LANE_INLINE static void values_body(const Constants& k, const Columns c, int n, float* observations) {
     const sim::Vec2 goal = k.goal_center;
     const double radius = k.goal_radius_mm, factor = k.config.angle_factor_deg;
     const sim::WalkLanes::Columns w = c.walk;
@@ -203,20 +198,17 @@ class PositionLanes {
       const PositionStepValues v =
           position_step_values(goal, radius, factor, sim::Pose2{{w.x[i], w.y[i]}, w.theta[i]}, ball, seen);
       c.reward[i] = v.reward.total;
-      c.obs0[i] = v.observation[0];
-      c.obs1[i] = v.observation[1];
-      c.obs2[i] = v.observation[2];
-      c.obs3[i] = v.observation[3];
-      c.obs4[i] = v.observation[4];
+      write_position_observation(v.observation, observations + static_cast<std::ptrdiff_t>(i) * kPositionObservationSize);
+      c.stepped[i] = c.stepping[i] != 0.0 ? 1.0 : c.stepped[i];
     }
   }
 
   Columns pointers() {
-    return {walk_.pointers(), perception_.pointers(), walk_only_.data(), reward_.data(), obs0_.data(),
-            obs1_.data(),     obs2_.data(),           obs3_.data(),      obs4_.data()};
+    return {walk_.pointers(), perception_.pointers(), walk_only_.data(), reward_.data(), stepping_.data(),
+            stepped_.data()};
   }
   std::vector<std::vector<double>*> columns() {
-    return {&walk_only_, &reward_, &obs0_, &obs1_, &obs2_, &obs3_, &obs4_, &stepping_, &stepped_};
+    return {&walk_only_, &reward_, &stepping_, &stepped_};
   }
 
   std::optional<Constants> constants_;
@@ -226,9 +218,8 @@ class PositionLanes {
   sim::WalkLanes walk_;
   sim::PerceptionLanes perception_;
   sim::RngLanes rng_;
-  // A step in the making: whether it is a plain walk, its reward and observation (before the
-  // clip to Table II).
-  std::vector<double> walk_only_, reward_, obs0_, obs1_, obs2_, obs3_, obs4_;
+  // A step in the making: whether it is a plain walk, and its reward.
+  std::vector<double> walk_only_, reward_;
   std::vector<double> stepping_;  // 1 where the lane steps here this step
   std::vector<double> stepped_;   // 1 once the lane has stepped since it was adopted
 };

@@ -1,10 +1,11 @@
 // What the lane tests share: the instruction sets they run on (the baseline and each SIMD build
 // this CPU runs; on a CPU without AVX-512, asking for it would only run the AVX2 build again),
-// and equality bit for bit.
+// seeded sets of tasks, and equality bit for bit.
 #pragma once
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstring>
 #include <ostream>
 #include <string>
@@ -24,6 +25,19 @@ inline std::vector<splkeeper::sim::LaneIsa> lane_isas() {
 
 inline std::string lane_isa_test_name(const ::testing::TestParamInfo<splkeeper::sim::LaneIsa>& info) {
   return splkeeper::sim::lane_isa_name(info.param);
+}
+
+// n tasks built alike, task i seeded with the stream (seed, i): made twice, the same scenes for
+// stepping alone and in lanes.
+template <class Task, class... Args>
+std::vector<Task> seeded_tasks(int n, std::uint64_t seed, const Args&... args) {
+  std::vector<Task> tasks;
+  tasks.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    tasks.emplace_back(args...);
+    tasks.back().seed(seed, static_cast<std::uint64_t>(i));
+  }
+  return tasks;
 }
 
 // The same bits: what a lane must hold for its scene (plain structs of numbers, no padding).

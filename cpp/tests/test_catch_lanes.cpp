@@ -15,6 +15,7 @@
 namespace {
 
 using splkeeper_tests::same_bits;
+using splkeeper_tests::seeded_tasks;
 
 using splkeeper::sim::BallState;
 using splkeeper::sim::Pose2;
@@ -95,13 +96,8 @@ TEST_P(CatchLanesTest, EveryLaneStepsAsItsTaskAlone) {
       CatchConfig config;
       config.observation_source = source;
       config.previous_position = previous;
-      std::vector<CatchTask> alone, laned;
-      for (int i = 0; i < n; ++i) {
-        alone.emplace_back(SceneConfig{}, config);
-        laned.emplace_back(SceneConfig{}, config);
-        alone.back().seed(3, i);
-        laned.back().seed(3, i);
-      }
+      std::vector<CatchTask> alone = seeded_tasks<CatchTask>(n, 3, SceneConfig{}, config);
+      std::vector<CatchTask> laned = seeded_tasks<CatchTask>(n, 3, SceneConfig{}, config);
       CatchLanes lanes;
       lanes.resize(n, laned[0]);
       std::vector<float> obs_alone(n * kCatchObservationSize), obs_laned(n * kCatchObservationSize);
@@ -179,13 +175,8 @@ TEST_P(CatchLanesTest, WarmUpFramesInTheLanesAreTheResetsOwn) {
   config.shot_speed_min_mm_s = 1500.0;
   config.shot_speed_max_mm_s = 3000.0;
   const int n = 43;
-  std::vector<CatchTask> alone, laned;
-  for (int i = 0; i < n; ++i) {
-    alone.emplace_back(SceneConfig{}, config);
-    laned.emplace_back(SceneConfig{}, config);
-    alone.back().seed(5, i);
-    laned.back().seed(5, i);
-  }
+  std::vector<CatchTask> alone = seeded_tasks<CatchTask>(n, 5, SceneConfig{}, config);
+  std::vector<CatchTask> laned = seeded_tasks<CatchTask>(n, 5, SceneConfig{}, config);
   CatchLanes lanes;
   lanes.resize(n, laned[0]);
   std::vector<CatchTask*> starting;

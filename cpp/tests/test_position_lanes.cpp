@@ -17,6 +17,7 @@
 namespace {
 
 using splkeeper_tests::same_bits;
+using splkeeper_tests::seeded_tasks;
 
 using splkeeper::sim::BallState;
 using splkeeper::sim::LaneIsa;
@@ -60,13 +61,8 @@ TEST_P(PositionLanesTest, EveryLaneStepsAsItsTaskAlone) {
     config.observation_source = static_cast<int>(c.source);
     SceneConfig scene_config;
     scene_config.perception.percept_noise_scale = c.noise_scale;
-    std::vector<PositionTask> alone, laned;
-    for (int i = 0; i < n; ++i) {
-      alone.emplace_back(scene_config, config, c.joint);
-      laned.emplace_back(scene_config, config, c.joint);
-      alone.back().seed(3, i);
-      laned.back().seed(3, i);
-    }
+    std::vector<PositionTask> alone = seeded_tasks<PositionTask>(n, 3, scene_config, config, c.joint);
+    std::vector<PositionTask> laned = seeded_tasks<PositionTask>(n, 3, scene_config, config, c.joint);
     PositionLanes lanes;
     lanes.resize(n, laned[0]);
     const int width = laned[0].action_width();

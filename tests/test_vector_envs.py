@@ -304,3 +304,14 @@ def test_lanes_report_the_instruction_set_they_run_on():
     from splkeeper import _core
 
     assert _core.lane_isa() in {"avx512", "avx2", "baseline"}
+
+
+@pytest.mark.parametrize("name", ["rewards", "terminated", "truncated", "outcomes", "ended"])
+def test_batch_core_refuses_output_arrays_of_the_wrong_length(name):
+    env = make_vec(CATCH, 4)
+    env.reset(seed=0)
+    b = env._buffers
+    arrays = dict(rewards=b.rewards, terminated=b.terminated, truncated=b.truncated, outcomes=b.outcomes, ended=b.ended)
+    arrays[name] = arrays[name][:3].copy()
+    with pytest.raises(ValueError, match=f"{name} must have shape \\(4,\\)"):
+        env._core.step(np.zeros(4, dtype=np.int64), b.obs, *arrays.values(), 2)

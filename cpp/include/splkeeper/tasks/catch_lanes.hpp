@@ -206,14 +206,12 @@ class CatchLanes {
     const sim::CameraFrameConstants camera = k.camera;
     const double frame_s = k.roll.frame_s, deceleration = k.roll.deceleration_mm_s2;
     const sim::PerceptionLanes::Columns p = c.perception;
-    // Standing's reward (CatchTask::stand_reward) as arithmetic: -1 or 1 times 1 or 0, plus 0 so
-    // that the outcome reward's zero is +0.
-    const double paper = k.reward == static_cast<int>(CatchReward::kPaper) ? 1.0 : 0.0;
+    const double paper = CatchTask::paper_reward_scale(k.reward);
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
       const double going = c.stepping[i] * (c.events[i] == 0.0 ? 1.0 : 0.0) * (c.passed[i] == 0.0 ? 1.0 : 0.0);
       c.going[i] = going;
-      c.reward[i] = (c.possible[i] != 0.0 ? -1.0 : 1.0) * paper + 0.0;
+      c.reward[i] = CatchTask::stand_reward(paper, c.possible[i] != 0.0);
       c.last_possible[i] = going != 0.0 ? c.possible[i] : c.last_possible[i];
       c.stepped[i] = going != 0.0 ? 1.0 : c.stepped[i];
       // The sub-step's order: the keeper's motion clock, the ball, the scene's clock.

@@ -1,0 +1,167 @@
+"""Golden trajectories: seeded runs of both tasks hash to fixed values.
+
+A refactoring must leave every seeded result bit-identical: single envs and batches, every
+observation source, both presets, the hand-coded keepers and a seeded 1000-episode training.
+A deliberate change of results updates the hash here, says why in its commit, and bumps the
+env's ``-vN`` where Gymnasium users see it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import splkeeper
+
+
+def _digest(*parts) -> str:
+    h = hashlib.sha256()
+    for part in parts:
+        if isinstance(part, np.ndarray):
+            h.update(np.ascontiguousarray(part).tobytes())
+        else:
+            h.update(json.dumps(part, sort_keys=True, default=str).encode())
+    return h.hexdigest()[:16]
+
+
+def _single_run(env_id: str, steps: int, seed: int, **kwargs) -> str:
+    env = gym.make(env_id, **kwargs)
+    rng = np.random.default_rng(seed)
+    h = hashlib.sha256()
+    obs, info = env.reset(seed=seed)
+    h.update(obs.tobytes())
+    for _ in range(steps):
+        action = _action(env.action_space, rng)
+        obs, reward, terminated, truncated, info = env.step(action)
+        h.update(obs.tobytes())
+        h.update(np.float64(reward).tobytes())
+        h.update(bytes([terminated, truncated]))
+        h.update(str(info.get("outcome")).encode())
+        if terminated or truncated:
+            obs, info = env.reset()
+            h.update(obs.tobytes())
+    env.close()
+    return h.hexdigest()[:16]
+
+
+def _action(space, rng):
+    if isinstance(space, gym.spaces.Discrete):
+        # Keeper-like catching: mostly stand, sometimes block.
+        if space.n == 2:
+            return int(rng.random() < 1 / 20)
+        return int(rng.integers(space.n))
+    return rng.integers(space.nvec).astype(np.int64)
+
+
+def _batch_run(env_id: str, num_envs: int, steps: int, seed: int, **kwargs) -> str:
+    envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+    rng = np.random.default_rng(seed)
+    h = hashlib.sha256()
+    obs, info = envs.reset(seed=seed)
+    h.update(obs.tobytes())
+    space = envs.single_action_space
+    for _ in range(steps):
+        if isinstance(space, gym.spaces.Discrete):
+            if space.n == 2:
+                actions = (rng.random(num_envs) < 1 / 20).astype(np.int64)
+            else:
+                actions = rng.integers(space.n, size=num_envs)
+        else:
+            actions = rng.integers(space.nvec, size=(num_envs, len(space.nvec)))
+        obs, rewards, terminated, truncated, info = envs.step(actions)
+        h.update(obs.tobytes())
+        h.update(np.asarray(rewards, dtype=np.float64).tobytes())
+        h.update(np.asarray(terminated, dtype=np.uint8).tobytes())
+        h.update(np.asarray(truncated, dtype=np.uint8).tobytes())
+        h.update(str(list(info.get("outcome", []))).encode())
+    envs.close()
+    return h.hexdigest()[:16]
+
+
+SINGLE = {
+    "catch-estimate": ("splkeeper/Catch-v0", {}),
+    "catch-percept": ("splkeeper/Catch-v0", {"observation": "percept"}),
+    "catch-true-outcome": ("splkeeper/Catch-v0", {"observation": "true", "reward": "outcome"}),
+    "catch-filtered-nao": ("splkeeper/Catch-v0", {"preset": "nao", "config": {"catch.previous_position": "filtered"}}),
+    "position-estimate": ("splkeeper/Position-v0", {}),
+    "position-percept-multi": ("splkeeper/Position-v0", {"observation": "percept", "action_type": "multidiscrete"}),
+    "position-true-rolling": ("splkeeper/Position-v0", {"observation": "true", "ball_rolling": True}),
+    "position-nao": ("splkeeper/Position-v0", {"preset": "nao"}),
+}
+
+GOLDEN_SINGLE = {
+    "catch-estimate": "9ca8679dbae68fef",
+    "catch-filtered-nao": "caceb54df493d593",
+    "catch-percept": "c9c001be80b5c23f",
+    "catch-true-outcome": "efa5e6713da772e3",
+    "position-estimate": "2505a739c8bb9da0",
+    "position-nao": "dca5478cc6770b0c",
+    "position-percept-multi": "842b213a0cf1d5ba",
+    "position-true-rolling": "abf058a2382bdb27",
+}
+
+GOLDEN_BATCH = {
+    "catch-estimate": "08d61c383cd69da4",
+    "catch-filtered-nao": "7287e352f31c05d2",
+    "catch-percept": "fab22b80c5db7ccb",
+    "catch-true-outcome": "f6c9e3dc448fd4ae",
+    "position-estimate": "316126b8310a8635",
+    "position-nao": "2f9ecbf3c6c6a793",
+    "position-percept-multi": "e55b4423489db508",
+    "position-true-rolling": "8bd5040907911d78",
+}
+
+
+@pytest.mark.parametrize("name", sorted(SINGLE))
+def test_single_env_trajectories_are_unchanged(name):
+    env_id, kwargs = SINGLE[name]
+    assert _single_run(env_id, 600, 11, **kwargs) == GOLDEN_SINGLE[name]
+
+
+@pytest.mark.parametrize("name", sorted(SINGLE))
+def test_batch_trajectories_are_unchanged(name):
+    env_id, kwargs = SINGLE[name]
+    assert _batch_run(env_id, 70, 120, 5, **kwargs) == GOLDEN_BATCH[name]
+
+
+NATIVE = {
+    "catch-sarsa-train": dict(task="catch", agent="sarsa", episodes=1000, seeds=2, seed=3),
+    "position-decentralized-train": dict(task="position", agent="sarsa_decentralized", episodes=150, seeds=2, seed=4),
+    "position-joint-train": dict(task="position", agent="sarsa", episodes=100, seeds=1, seed=5),
+    "catch-bhuman": dict(task="catch", agent="bhuman", episodes=300, seeds=2, seed=6),
+    "catch-model-based": dict(task="catch", agent="model_based", episodes=300, seeds=1, seed=7),
+    "position-bhuman": dict(task="position", agent="bhuman", episodes=100, seeds=1, seed=8),
+    "position-geometric": dict(task="position", agent="geometric", episodes=100, seeds=1, seed=9),
+}
+
+GOLDEN_NATIVE = {
+    "catch-bhuman": "4eb04656d0491a1e",
+    "catch-model-based": "c55dfc8bc1e2191c",
+    "catch-sarsa-train": "51352a3b0e677591",
+    "position-bhuman": "c4d11fa7e607fb5f",
+    "position-decentralized-train": "797948f2282c15c9",
+    "position-geometric": "3e910a40eb3d111d",
+    "position-joint-train": "a874b4f18a00bac1",
+}
+
+
+def _native_digest(name: str) -> str:
+    kwargs = dict(NATIVE[name])
+    run = splkeeper.run_native(kwargs.pop("task"), kwargs.pop("agent"), threads=2, **kwargs)
+    metrics = [run.metrics[k] for k in sorted(run.metrics)]
+    return _digest(run.episode_return, run.episode_length, *metrics, *run.weights)
+
+
+@pytest.mark.parametrize("name", sorted(NATIVE))
+def test_native_runs_and_trained_weights_are_unchanged(name):
+    assert _native_digest(name) == GOLDEN_NATIVE[name]
+
+
+if __name__ == "__main__":  # prints the table of current digests, to update the goldens
+    print({n: _single_run(*SINGLE[n][:1], 600, 11, **SINGLE[n][1]) for n in sorted(SINGLE)})
+    print({n: _batch_run(*SINGLE[n][:1], 70, 120, 5, **SINGLE[n][1]) for n in sorted(SINGLE)})
+    print({n: _native_digest(n) for n in sorted(NATIVE)})

@@ -7,6 +7,7 @@ import copy
 import sys
 from importlib import resources
 
+import numpy as np
 import pytest
 
 from splkeeper import config as cfg
@@ -219,8 +220,10 @@ def test_to_toml_round_trips_through_tomllib(preset, tmp_path):
 def test_to_toml_escapes_strings_and_refuses_other_types():
     text = cfg.to_toml({"catch": {"reward": 'pa"per\\x'}})
     assert tomllib.loads(text) == {"catch": {"reward": 'pa"per\\x'}}
-    with pytest.raises(ValueError, match="cannot be written as TOML"):
+    with pytest.raises(ValueError, match="ball.radius_mm .* cannot be written as TOML"):
         cfg.to_toml({"ball": {"radius_mm": [1, 2]}})
+    # NumPy scalars (e.g. from a sweep) are written as the plain numbers they are.
+    assert tomllib.loads(cfg.to_toml({"ball": {"radius_mm": np.float64(52.5)}})) == {"ball": {"radius_mm": 52.5}}
 
 
 @pytest.mark.parametrize(

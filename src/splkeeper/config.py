@@ -146,28 +146,22 @@ def check(config: Mapping[str, Mapping[str, Any]], task: str) -> None:
 
 
 def to_toml(config: Mapping[str, Mapping[str, Any]]) -> str:
-    """TOML text of a config (sections as tables), as written into run folders."""
-    lines: list[str] = []
+    """TOML text of a config (sections as tables, in SECTIONS order), as written into run folders."""
+    import tomli_w
+
+    ordered: Config = {}
     for section in SECTIONS:
         if section not in config:
             continue
-        lines.append(f"[{section}]")
+        ordered[section] = {}
         for key, value in config[section].items():
-            lines.append(f"{key} = {_toml_value(value)}")
-        lines.append("")
-    return "\n".join(lines)
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, int):
-        return str(value)
-    raise ValueError(f"config value {value!r} of type {type(value).__name__} cannot be written as TOML")
+            value = value.item() if isinstance(value, np.generic) else value
+            # A config value is a number, a boolean or a word; TOML's arrays and tables are not.
+            if not isinstance(value, (bool, int, float, str)):
+                raise ValueError(f"config value {section}.{key} = {value!r} of type {type(value).__name__} "
+                                 "cannot be written as TOML")
+            ordered[section][key] = value
+    return tomli_w.dumps(ordered)
 
 
 def _unflatten(overrides: Mapping[str, Any]) -> dict[str, Any]:

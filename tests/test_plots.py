@@ -133,10 +133,10 @@ def test_confidence_band_rejects_bad_input(values, kwargs, name):
         plots.confidence_band(values, **kwargs)
 
 
-def test_importing_plots_does_not_import_matplotlib():
+def test_importing_plots_does_not_import_matplotlib_or_scipy():
     code = (
         "import sys\n"
         "import splkeeper.plots\n"
-        "assert 'matplotlib' not in sys.modules\n"
+        "assert 'matplotlib' not in sys.modules and 'scipy' not in sys.modules\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -5,9 +5,7 @@ setting; the plot shows the mean across seeds and its 95 % confidence band,
 
     mean +- t_{(1 + level)/2, n - 1} * std / sqrt(n)       (std with n - 1 in the denominator),
 
-the usual Student-t interval for the mean of n runs. The t quantile is computed here, without
-scipy: the Student-t CDF is evaluated through the regularized incomplete beta function
-(Numerical Recipes' continued fraction, accurate to about 1e-12) and inverted by bisection.
+the usual Student-t interval for the mean of n runs, with the t quantile from scipy.stats.
 
 matplotlib is imported inside the functions, and only its object-oriented API with the Agg
 canvas is used (no pyplot, no global backend switch), so importing splkeeper stays fast and
@@ -28,86 +26,16 @@ from splkeeper._files import atomic_path
 __all__ = ["confidence_band", "moving_average", "plot_learning_curves", "student_t_quantile"]
 
 
-# ---------------------------------------------------------------------------------------
-# Student t quantile without scipy
-# ---------------------------------------------------------------------------------------
-
-
-def _betacf(a: float, b: float, x: float) -> float:
-    """Continued fraction of the incomplete beta function (modified Lentz's method)."""
-    tiny = 1e-300
-    qab, qap, qam = a + b, a + 1.0, a - 1.0
-    c, d = 1.0, 1.0 - qab * x / qap
-    d = 1.0 / (d if abs(d) > tiny else tiny)
-    h = d
-    for m in range(1, 10_000):
-        m2 = 2 * m
-        aa = m * (b - m) * x / ((qam + m2) * (a + m2))
-        d = 1.0 + aa * d
-        d = 1.0 / (d if abs(d) > tiny else tiny)
-        c = 1.0 + aa / c
-        c = c if abs(c) > tiny else tiny
-        h *= d * c
-        aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))
-        d = 1.0 + aa * d
-        d = 1.0 / (d if abs(d) > tiny else tiny)
-        c = 1.0 + aa / c
-        c = c if abs(c) > tiny else tiny
-        delta = d * c
-        h *= delta
-        if abs(delta - 1.0) < 1e-15:
-            break
-    return h
-
-
-def _regularized_beta(a: float, b: float, x: float) -> float:
-    """I_x(a, b), the regularized incomplete beta function, for 0 <= x <= 1."""
-    if x <= 0.0:
-        return 0.0
-    if x >= 1.0:
-        return 1.0
-    log_front = (math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b)
-                 + a * math.log(x) + b * math.log1p(-x))
-    front = math.exp(log_front)
-    if x < (a + 1.0) / (a + b + 2.0):  # where the continued fraction converges fast
-        return front * _betacf(a, b, x) / a
-    return 1.0 - front * _betacf(b, a, 1.0 - x) / b
-
-
-def _student_t_cdf(t: float, df: float) -> float:
-    """P(T <= t) for Student's t with ``df`` degrees of freedom."""
-    tail = 0.5 * _regularized_beta(df / 2.0, 0.5, df / (df + t * t))  # P(T > |t|)
-    return 1.0 - tail if t >= 0.0 else tail
-
-
 def student_t_quantile(p: float, df: float) -> float:
-    """The p-quantile of Student's t distribution with ``df`` > 0 degrees of freedom.
-
-    Exact to about 1e-10 (CDF through the incomplete beta function, inverted by bisection);
-    e.g. ``student_t_quantile(0.975, 1) = 12.7062``, ``(0.975, 2) = 4.3027``,
-    ``(0.975, 24) = 2.0639``.
-    """
+    """The p-quantile of Student's t distribution with ``df`` > 0 degrees of freedom, e.g.
+    ``student_t_quantile(0.975, 2) = 4.3027``."""
     if not (0.0 < p < 1.0):
         raise ValueError(f"p must lie in (0, 1), got {p!r}")
     if not (df > 0.0 and math.isfinite(df)):
         raise ValueError(f"df must be positive and finite, got {df!r}")
-    if p == 0.5:
-        return 0.0
-    if p < 0.5:
-        return -student_t_quantile(1.0 - p, df)
-    high = 1.0
-    while _student_t_cdf(high, df) < p:  # bracket: the tails of df = 1 are very heavy
-        high *= 2.0
-    low = 0.0
-    for _ in range(200):
-        mid = 0.5 * (low + high)
-        if _student_t_cdf(mid, df) < p:
-            low = mid
-        else:
-            high = mid
-        if high - low <= 1e-12 * max(1.0, high):
-            break
-    return 0.5 * (low + high)
+    from scipy.stats import t  # imported here: it takes longer than the rest of splkeeper.plots
+
+    return float(t.ppf(p, df))
 
 
 # ---------------------------------------------------------------------------------------

@@ -1,67 +1,58 @@
-"""A progress bar for native runs: episodes, live episodes/s and the recent mean reward."""
+"""The progress bar of native runs (tqdm): episodes, episodes per second, the recent mean reward."""
 
 from __future__ import annotations
 
-import contextlib
-import signal
+import os
 import sys
-import time
-from typing import Iterator, TextIO
+from typing import TextIO
+
+from tqdm import tqdm
+
+# A log file (not a terminal) gets a line every this many seconds, not a redraw per episode batch.
+LOG_INTERVAL_S = 5.0
 
 
 class ProgressBar:
-    """Redraws one line on a terminal (a line every few seconds elsewhere)."""
+    """The `progress` callback of `run_native` as a tqdm bar on `stream` (nothing when not
+    `enabled`). Used as a context manager, it ends its line however the run ends (Ctrl+C too)."""
 
-    def __init__(self, label: str, stream: TextIO | None = None, enabled: bool = True, width: int = 24):
+    def __init__(self, label: str, stream: TextIO | None = None, enabled: bool = True):
         self.label = label
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = enabled
-        self.width = width
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.start = time.perf_counter()
-        self.last_print = 0.0
-        self.last_done = 0
-        self.last_time = self.start
-        self.rate = 0.0
-        self.recent = float("nan")
+        self.bar: tqdm | None = None
 
     def __call__(self, done: int, total: int, recent_mean_reward: float) -> bool:
-        now = time.perf_counter()
-        if now > self.last_time:
-            self.rate = (done - self.last_done) / (now - self.last_time)
-        self.last_done, self.last_time = done, now
-        if recent_mean_reward == recent_mean_reward and done:  # not NaN
-            self.recent = recent_mean_reward
         if not self.enabled:
             return True
-        if self.tty or done >= total or now - self.last_print >= 5.0:
-            self.last_print = now
-            filled = int(self.width * done / max(total, 1))
-            bar = "#" * filled + "-" * (self.width - filled)
-            line = (
-                f"{self.label} [{bar}] {done}/{total} episodes | {self.rate:,.0f} ep/s | "
-                f"recent mean reward {self.recent:+.3f} | {now - self.start:.1f} s"
-            )
-            self.stream.write(("\r" + line) if self.tty else (line + "\n"))
-            if self.tty and done >= total:
-                self.stream.write("\n")
-            self.stream.flush()
+        if self.bar is None:
+            tty = bool(getattr(self.stream, "isatty", lambda: False)())
+            # A fixed size where a terminal reports none (a pseudo-terminal of size 0): tqdm would hide the bar.
+            shape = {"dynamic_ncols": True} if _sized(self.stream) else {"ncols": 80, "nrows": 24}
+            self.bar = tqdm(desc=self.label, total=total, unit=" ep", file=self.stream,
+                            mininterval=0.1 if tty else LOG_INTERVAL_S, **(shape if tty else {}))
+        if recent_mean_reward == recent_mean_reward and done:  # not NaN
+            self.bar.set_postfix_str(f"recent mean reward {recent_mean_reward:+.3f}", refresh=False)
+        self.bar.update(done - self.bar.n)
+        if done >= total:
+            self.close()
         return True
 
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
-@contextlib.contextmanager
-def sigterm_as_interrupt() -> Iterator[None]:
-    """Turns SIGTERM into KeyboardInterrupt so a stopped run can still write what it has."""
+    def __enter__(self) -> "ProgressBar":
+        return self
 
-    def handler(signum, frame):  # noqa: ARG001 - signal handler signature
-        raise KeyboardInterrupt(f"signal {signum}")
+    def __exit__(self, *exc) -> None:
+        self.close()
 
+
+def _sized(stream: TextIO) -> bool:
     try:
-        previous = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+        size = os.get_terminal_size(stream.fileno())
+    except (AttributeError, OSError, ValueError):
+        return False
+    return size.columns > 0 and size.lines > 0

@@ -20,7 +20,7 @@ from splkeeper.envs.catch import CatchEnv
 from splkeeper.envs.position import PositionEnv
 from splkeeper.experiments import metrics as metrics_lib
 from splkeeper.experiments import runs
-from splkeeper.experiments.progress import ProgressBar, sigterm_as_interrupt
+from splkeeper.experiments.progress import ProgressBar
 
 
 @dataclass
@@ -108,8 +108,9 @@ def train(
 ) -> Path:
     """Trains `spec`, writes runs/<name>/ and (by default) evaluates and plots; returns the folder.
 
-    A run stopped by Ctrl+C or SIGTERM keeps what it finished: its episodes, agents and a
-    run.json with status "interrupted"; then KeyboardInterrupt propagates.
+    A run stopped by KeyboardInterrupt (Ctrl+C; the `splkeeper` command turns SIGTERM into one
+    too) keeps what it finished: its episodes, agents and a run.json with status "interrupted";
+    then KeyboardInterrupt propagates.
     """
     out = stream if stream is not None else sys.stderr
     if spec.task not in LEARNED:
@@ -145,7 +146,7 @@ def train(
     started = time.perf_counter()
     interrupted: BaseException | None = None
     try:
-        with sigterm_as_interrupt():
+        with bar:
             result = run_native(
                 spec.task, spec.agent, config=resolved, settings=settings, episodes=spec.episodes, seeds=spec.seeds,
                 seed=spec.seed, max_episode_steps=steps, threads=spec.threads, learn=True, progress=bar,

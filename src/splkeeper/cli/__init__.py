@@ -1,0 +1,53 @@
+"""The `splkeeper` command: train, evaluate, compare, plot and render runs; reproduce the paper.
+
+    splkeeper train catch                      # 10 seeds x 1000 episodes into runs/<name>/
+    splkeeper evaluate runs/<name>             # learned keeper vs the hand-coded ones
+    splkeeper compare runs/a runs/b            # several runs, same scenarios, one table
+    splkeeper plot runs/<name>                 # learning curve (the paper's Fig. 5 / Fig. 6)
+    splkeeper render runs/<name>               # GIF of greedy episodes
+    splkeeper reproduce                        # both experiments of the paper, with a report
+    splkeeper presets --show paper             # the shipped presets, as TOML
+
+Every command has --help. Exit codes: 0 success; 1 a file could not be read or written; 2 bad
+usage or input ("error: ..." on stderr, naming the argument or value); 130 interrupted by
+Ctrl+C (SIGINT); 143 stopped by SIGTERM. A stopped training run keeps what it finished: its
+run.json says status "interrupted", episodes.csv holds the finished episodes and agents/ the
+agents learned so far.
+
+The package: `parser` (the arguments), `learner_flags` (the learner's flags and the settings
+they give), `commands` (one handler per command), `reports` (what `train` prints), `signals`
+(Ctrl+C and SIGTERM).
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Sequence
+
+__all__ = ["main"]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs one command; returns the exit code (see the module docstring)."""
+    from splkeeper.cli import commands, signals
+    from splkeeper.cli.parser import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, build_parser
+
+    parser = build_parser(about="\n\n".join(__doc__.split("\n\n")[:2]))
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    with signals.stop_signals_interrupt():
+        try:
+            return commands.HANDLERS[args.command](args)
+        except ValueError as error:
+            print(f"error: {error}", file=sys.stderr)
+            return EXIT_USAGE
+        except KeyboardInterrupt as error:
+            return signals.interrupted(error)
+        except BrokenPipeError:  # e.g. `splkeeper presets | head -1`
+            sys.stderr.close()
+            return EXIT_OK
+        except OSError as error:
+            print(f"error: {error}", file=sys.stderr)
+            return EXIT_FAILURE

@@ -243,3 +243,52 @@ def test_gap_closed_and_table_order():
     lines = table.splitlines()
     assert lines[0].startswith("| policy | decision_accuracy | save_rate |")
     assert lines[2].startswith("| learned | - | 25.0 % |") and lines[3].startswith("| model_based |")
+
+
+# Progress bar and report template ------------------------------------------------------------------
+
+
+def test_progress_bar_shows_episodes_and_recent_reward_and_quiet_shows_nothing():
+    import io
+
+    from splkeeper.experiments.progress import ProgressBar
+
+    stream = io.StringIO()
+    with ProgressBar("train catch/sarsa", stream=stream) as bar:
+        assert bar(50, 100, float("nan")) is True and bar(100, 100, 0.5) is True
+    text = stream.getvalue()
+    assert "train catch/sarsa" in text and "100/100" in text and "recent mean reward +0.500" in text
+    quiet = io.StringIO()
+    with ProgressBar("train catch/sarsa", stream=quiet, enabled=False) as bar:
+        assert bar(1, 2, 0.0) is True
+    assert quiet.getvalue() == ""
+
+
+def test_progress_bar_of_an_interrupted_run_ends_its_line():
+    import io
+
+    from splkeeper.experiments.progress import ProgressBar
+
+    stream = io.StringIO()
+    with pytest.raises(KeyboardInterrupt), ProgressBar("train position/sarsa", stream=stream) as bar:
+        bar(10, 100, 0.1)
+        raise KeyboardInterrupt
+    assert "10/100" in stream.getvalue() and stream.getvalue().endswith("\n")
+
+
+def test_the_report_template_ships_in_the_package_and_refuses_missing_figures():
+    from importlib import resources
+
+    import jinja2
+
+    from splkeeper.experiments import reproduce
+
+    template = resources.files("splkeeper.experiments").joinpath("templates", reproduce.REPORT_TEMPLATE)
+    assert template.is_file()
+    assert os.path.dirname(splkeeper.__file__) in str(template)  # the installed package, not the source tree
+    text = template.read_text(encoding="utf-8")
+    for figure in ("Fig. 5", "Fig. 6", "yet to be defined", "random -> geometric"):
+        assert figure in text, figure
+    # A figure the code does not supply is an error, never a blank in the report.
+    with pytest.raises(jinja2.UndefinedError):
+        reproduce.report_text({})

@@ -59,21 +59,8 @@ FIGURE_BASELINES = {"catch": ("always_stand", "model_based", "bhuman"),
 # Moving-average window of the figures: catching episodes are a few decisions long, so their
 # per-episode means are noisier than positioning's 200-decision ones.
 FIGURE_SMOOTH = {"catch": 25, "position": 10}
-
-PAPER_CATCH = (
-    "SARSA agent, epsilon-greedy exploration \"with a decay of 0.2\", 1000 episodes. \"A suitable way of "
-    "measuring the performance of the catching goalie is yet to be defined\"; Fig. 5 shows the mean reward "
-    "over each episode: \"In the first episodes this reward oscilates towards cero (two posible rewards at "
-    "each time step, 1 or -1), and as the algorithm iterates, this reward approximates to 1.\" No save figure "
-    "is given."
-)
-PAPER_POSITION = (
-    "Fig. 6 shows the mean reward over each episode (1000 episodes): \"Initial performance is low due to its "
-    "random decision making, which also introduces high variance. Later episodes improve performance "
-    "considerably, while also reducing performance variance [...] variance cannot be further reduced since "
-    "ranom initialization of the scene in each episode introduces a minimum variance\". No numbers are given."
-)
-
+# The report's text, in the package's templates/ folder (Jinja2).
+REPORT_TEMPLATE = "reproduce_report.md"
 
 def _utc(fmt: str = "%Y-%m-%dT%H:%M:%SZ") -> str:
     return time.strftime(fmt, time.gmtime())
@@ -238,15 +225,13 @@ def reproduce(
     figures["catch_exact"] = _catch_figures(catch_exact_dir, runs.read_json(catch_exact_dir / runs.SUMMARY_FILE))
     figures["timings_s"] = timings
     figures["decentralized_skipped"] = skipped_reason
-    total = time.perf_counter() - started
-    figures["total_s"] = total
-    text = _report(
-        folder=folder, command=command, seeds=seeds, episodes=episodes, eval_episodes=eval_episodes,
-        catch_dir=catch_dir, catch_exact_dir=catch_exact_dir, catch_summary=catch_summary, position_dirs=position_dirs,
-        position_summaries=position_summaries, comparison=comparison, figures=figures,
-        fig_catch=fig_catch, fig_position=fig_position, renders=renders, best_position=best_position,
-        skipped_reason=skipped_reason, timings=timings, total=total,
-    )
+    figures["total_s"] = time.perf_counter() - started
+    text = report_text(_report_values(
+        folder=folder, command=command, seeds=seeds, episodes=episodes, catch_dir=catch_dir,
+        catch_exact_dir=catch_exact_dir, catch_summary=catch_summary, position_dirs=position_dirs,
+        position_summaries=position_summaries, comparison=comparison, figures=figures, fig_catch=fig_catch,
+        fig_position=fig_position, renders=renders, best_position=best_position,
+    ))
     report = runs.atomic_write_text(folder / "report.md", text)
     runs.write_json(folder / "reproduce.json", figures)
     return {"report": report, "out": folder, "figures": figures, "summary_text": _summary_text(figures)}
@@ -357,206 +342,86 @@ def _training_table(summary: Mapping, learned_label: str) -> str:
     return format_table(["keeper", "mean reward per episode", "reward per step"], rows, markdown=True)
 
 
-def _report(*, folder, command, seeds, episodes, eval_episodes, catch_dir, catch_exact_dir, catch_summary, position_dirs,
-            position_summaries, comparison, figures, fig_catch, fig_position, renders, best_position,
-            skipped_reason, timings, total) -> str:
+def _report_values(*, folder, command, seeds, episodes, catch_dir, catch_exact_dir, catch_summary, position_dirs,
+                   position_summaries, comparison, figures, fig_catch, fig_position, renders, best_position) -> dict:
+    """What the report template states, computed: figures, tables and paths relative to `folder`."""
     c = figures["catch"]
-    window = c["learning"]["window"]
-    paper_budget = episodes >= PAPER_EPISODES and seeds >= PAPER_SEEDS
-    out: list[str] = []
-    w = out.append
-    w("# splkeeper reproduces the goalkeeper paper (Section V)")
-    w("")
-    w(f"Generated {_utc()} by `{command or 'splkeeper reproduce'}` (splkeeper {splkeeper.__version__}, Python "
-      f"{platform.python_version()}) in **{total:.1f} s** on {os.cpu_count()} cores ({_cpu_name()}).")
-    w("")
-    if paper_budget:
-        w(f"Budget as in the paper: {episodes} training episodes per run, {seeds} independent runs (seeds) per "
-          "experiment; the curves show the mean over seeds with a 95 % confidence band.")
-    else:
-        w(f"**Reduced budget: {episodes} episodes x {seeds} seeds** (a reproduction: {PAPER_EPISODES} episodes, "
-          f"as the paper, x {PAPER_SEEDS} seeds). The figures below are a smoke run, not a reproduction.")
-    w("")
-    w("## Summary")
-    w("")
-    w("| experiment | the paper | ours | acceptance |")
-    w("|---|---|---|---|")
-    w(f"| Catching (Fig. 5) | mean reward per episode rises from about 0 towards 1; no save metric | "
-      f"mean reward per episode {_num(c['learning']['first']['mean'])} (first {window}) -> "
-      f"{_num(c['last_mean_reward'])} (last {window}); per-step reward {_num(c['last_reward_per_step'])} = "
-      f"{_pct(c['share_of_model_based'])} of the model-based rule's {_num(c['model_based_last_reward_per_step'])}; "
-      f"save rate {_pct(c['save_rates']['learned'])} | **{'PASS' if c['accepted'] else 'FAIL'}** (per step >= "
-      f"{CATCH_PER_STEP_TARGET} or >= {100 * CATCH_RULE_SHARE_TARGET:.0f} % of the rule) |")
-    ce = figures["catch_exact"]
-    w(f"| Catching, exact percepts | as above | mean reward per episode {_num(ce['learning']['first']['mean'])} -> "
-      f"{_num(ce['last_mean_reward'])}; per-step reward {_num(ce['last_reward_per_step'])}, decision accuracy "
-      f"{_pct(ce['last_decision_accuracy'])} | **{'reaches' if ce['reaches_paper_level'] else 'below'}** the paper's "
-      f"level (per step >= {CATCH_PER_STEP_TARGET}) |")
-    for agent, p in figures["position"].items():
-        lf = p["learning"]
-        w(f"| Positioning (Fig. 6), {agent} | mean reward rises, its variance shrinks; no numbers | "
-          f"mean reward {_num(lf['first']['mean'])} -> {_num(p['last_mean_reward'])}, spread over episodes "
-          f"{_num(lf['first']['std_episodes'])} -> {_num(lf['last']['std_episodes'])}; "
-          f"{_pct(p['gap_closed'])} of the random -> geometric gap closed | "
-          f"**{'PASS' if p['accepted'] else 'FAIL'}** (>= {100 * POSITION_GAP_TARGET:.0f} %) |")
-    if skipped_reason:
-        w(f"| Positioning, sarsa_decentralized | | skipped: {skipped_reason} | |")
-    w("")
-    w(_position_verdict(figures["position"]).capitalize() + ".")
-    w("")
-    w(f"\"Last {window}\" figures are over the last {window} training episodes of every seed; each hand-coded "
-      "keeper is played on exactly those episodes (same shots, same starting scenes), so the learned and "
-      "the hand-coded figures are comparable. The evaluation tables use fresh scenarios, never trained on, and "
-      "greedy learned policies.")
-    w("")
-
-    # Catching ---------------------------------------------------------------------------------
-    w("## 1. Catching goalie (Section V.A, Fig. 5)")
-    w("")
-    w(f"**The paper.** {PAPER_CATCH}")
-    w("")
-    st = runs.read_json(catch_dir / runs.RUN_FILE)["settings"]
-    w(f"**Ours.** `{_rel(catch_dir, folder)}`: SARSA(lambda), {st['num_tilings']} tilings of tile coding, "
-      f"epsilon-greedy (start {st['epsilon_start']:g}, decay {st['epsilon_decay']:g} per episode), "
-      f"{episodes} episodes x {seeds} seeds. The reward is the paper's: +1 per decision that "
-      "agrees with the catching possibility, -1 otherwise.")
-    w("")
-    w(f"![Catching: mean reward per episode]({_rel(fig_catch, folder)})")
-    w("")
-    w(f"**With exact percepts** (`{_rel(catch_exact_dir, folder)}`, config `perception.percept_noise_scale = 0`; the "
-      f"ball model still filters them) the same learner {'reaches' if ce['reaches_paper_level'] else 'falls short of'} "
-      "the paper's level: per-step reward "
-      f"{_num(ce['last_reward_per_step'])} over the last {window} episodes (the model-based rule: "
-      f"{_num(ce['model_based_last_reward_per_step'])}), decision accuracy {_pct(ce['last_decision_accuracy'])}, "
-      f"and the mean reward per episode rises to {_num(ce['last_mean_reward'])}, towards 1 as in Fig. 5. With "
-      "B-Human's percept noise model (the default) the catcher is limited by what it can see: decision accuracy "
-      f"{_pct(c['last_decision_accuracy'])}, the model-based rule on the same estimate "
-      f"{_num(c['model_based_last_reward_per_step'])} per step.")
-    w("")
-    w(f"The curve rises from {_num(c['learning']['first']['mean'])} (first {window} episodes) to "
-      f"{_num(c['last_mean_reward'])} (last {window}). It does not reach 1 because the reward is judged on the "
-      "true ball while the keeper sees a filtered, noisy estimate, and because short episodes weigh as much as "
-      "long ones in a per-episode mean: the model-based rule, which knows the rolling model and sees the same "
-      f"estimate, gets {_num(c['model_based_last_mean_reward'])} per episode on the same episodes. The per-step "
-      "reward (total reward / total decisions) is the acceptance figure:")
-    w("")
-    w(_training_table(catch_summary, "sarsa (learned)"))
-    w("")
-    w(f"Per-step reward of the learned catcher: **{_num(c['last_reward_per_step'])}**, "
-      f"**{_pct(c['share_of_model_based'])}** of the model-based rule's {_num(c['model_based_last_reward_per_step'])} "
-      f"-> **{'PASS' if c['accepted'] else 'FAIL'}** (>= {CATCH_PER_STEP_TARGET} or >= "
-      f"{100 * CATCH_RULE_SHARE_TARGET:.0f} % of the rule).")
-    w("")
-    ev = catch_summary["evaluation"]
-    learned = ev["policies"]["learned"]
-    w(f"Evaluation on fresh scenarios: {ev['episodes']} shots x {ev['seeds']} seeds per keeper, the same shots for "
-      f"every row ({int(learned['shots_on_target'])} of {int(learned['shots'])} on target). The paper defines no "
-      "save metric; `save_rate` is the share of shots on target that were not conceded, `decision_accuracy` the "
-      "share of decisions agreeing with the catching possibility, `unnecessary_blocks` blocks that standing "
-      "would not have needed, `late_blocks` blocks of kicks crossing within the block's reach that still scored, "
-      "`out_of_reach_blocks` blocks of kicks that crossed beyond it and scored.")
-    w("")
-    w(policies_table("catch", ev["policies"], markdown=True, label="keeper"))
-    w("")
-    saves = ", ".join(f"{name} {_pct(v)}" for name, v in c["save_rates"].items() if name != "learned")
-    w(f"Save rate of the learned catcher: **{_pct(c['save_rates']['learned'])}**; hand-coded keepers: {saves}.")
+    catch_evaluation = catch_summary["evaluation"]
+    learned = catch_evaluation["policies"]["learned"]
     block = c["save_rates"].get("always_block")
-    if block is not None and abs(c["save_rates"]["learned"] - block) <= 0.01:
-        w("It equals the always-block keeper's: the catching keeper does not walk, so a block saves every shot on "
-          "target within its reach and no decision saves the others; the save rate measures reach here. The "
-          "decisions show in `decision_accuracy` and in the unnecessary and late blocks.")
-    w("")
-    if "catch" in renders:
-        r = renders["catch"]
-        outcomes = ", ".join(e["outcome"] for e in r["episodes"])
-        w(f"![Catching episodes]({_rel(r['path'], folder)})")
-        w("")
-        w(f"*{len(r['episodes'])} greedy episodes of seed 0's catcher ({outcomes}); the keeper turns orange when it "
-          "blocks.*")
-        w("")
-
-    # Positioning ------------------------------------------------------------------------------
-    w("## 2. Positioning goalie (Section V.B, Fig. 6)")
-    w("")
-    w(f"**The paper.** {PAPER_POSITION}")
-    w("")
-    agents_text = " and ".join(f"`{_rel(d, folder)}`" for d in position_dirs.values())
-    w(f"**Ours.** {agents_text}: SARSA(lambda) over the paper's five angles and distances and 125 walk "
-      "commands (5 levels per axis; `sarsa`: one learner over the joint commands, `sarsa_decentralized`: one "
-      f"learner per axis), {episodes} episodes x {seeds} seeds, the reward of equations (1)-(5).")
-    w("")
-    w(f"![Positioning: mean reward per episode]({_rel(fig_position, folder)})")
-    w("")
-    rows = []
+    position_rows = []
     for agent, p in figures["position"].items():
         lf = p["learning"]
-        rows.append([agent, _num(lf["first"]["mean"]), _num(p["last_mean_reward"]), _num(lf["first"]["std_episodes"]),
-                     _num(lf["last"]["std_episodes"]), _num(lf["first"]["std_seeds"]), _num(lf["last"]["std_seeds"]),
-                     _pct(p["gap_closed"])])
-    w(format_table(
-        ["agent", f"mean reward, first {window}", f"last {window}", "spread over episodes, first", "last",
-         "spread over seeds, first", "last", "random -> geometric gap closed"], rows, markdown=True))
-    w("")
-    w("Spread over episodes: standard deviation of the per-episode mean reward over all seeds' episodes of the "
-      "window (the variance of Fig. 6); over seeds: standard deviation of the seeds' window means. Like the "
-      "paper, the spread falls as the keeper learns but stays above zero: scenes start at random.")
-    w("")
-    w(f"The hand-coded keepers on the same last {window} training episodes:")
-    w("")
-    w(_training_table(position_summaries["sarsa"], "sarsa (learned)"))
-    w("")
-    for agent, p in figures["position"].items():
-        w(f"- **{agent}** closes **{_pct(p['gap_closed'])}** of the gap from the random keeper "
-          f"({_num(p['random_last_mean_reward'])}) to the geometric one ({_num(p['geometric_last_mean_reward'])}) "
-          f"-> **{'PASS' if p['accepted'] else 'FAIL'}** (>= {100 * POSITION_GAP_TARGET:.0f} %); on fresh "
-          f"scenarios (greedy): {_pct(p['evaluation_gap_closed'])}.")
-    w("")
+        position_rows.append([agent, _num(lf["first"]["mean"]), _num(p["last_mean_reward"]),
+                              _num(lf["first"]["std_episodes"]), _num(lf["last"]["std_episodes"]),
+                              _num(lf["first"]["std_seeds"]), _num(lf["last"]["std_seeds"]), _pct(p["gap_closed"])])
+    window = c["learning"]["window"]
     if comparison is not None:
-        w(f"Evaluation on fresh scenarios, every keeper on the same {comparison['episodes']} episodes x "
-          f"{comparison['seeds']} seeds (`splkeeper compare`):")
-        w("")
-        w(policies_table("position", {k: v["metrics"] for k, v in comparison["policies"].items()},
-                         markdown=True, label="keeper"))
+        position_evaluation = {"compared": True, "episodes": comparison["episodes"], "seeds": comparison["seeds"],
+                               "policies": {k: v["metrics"] for k, v in comparison["policies"].items()}}
     else:
         ev = position_summaries["sarsa"]["evaluation"]
-        w(f"Evaluation on fresh scenarios, {ev['episodes']} episodes x {ev['seeds']} seeds per keeper:")
-        w("")
-        w(policies_table("position", ev["policies"], markdown=True, label="keeper"))
-    w("")
-    w("`angle_error_deg` and `distance_error_mm` are equation (1)'s angle and the distance error at the end of "
-      "the episode; `reached_position_rate` the share of episodes in which both came within 10 deg and 100 mm, "
-      "`time_to_position_s` the median time until they did (over those episodes); "
-      "`balls_cleared` episodes in which the keeper pushed the ball at least 200 mm farther from the goal.")
-    w("")
+        position_evaluation = {"compared": False, "episodes": ev["episodes"], "seeds": ev["seeds"],
+                               "policies": ev["policies"]}
+    position_evaluation["table"] = policies_table("position", position_evaluation.pop("policies"), markdown=True,
+                                                  label="keeper")
+    catch_render = position_render = None
+    if "catch" in renders:
+        r = renders["catch"]
+        catch_render = {"path": _rel(r["path"], folder), "outcomes": [e["outcome"] for e in r["episodes"]]}
     if "position" in renders:
         r = renders["position"]
-        w(f"![Positioning episodes]({_rel(r['path'], folder)})")
-        w("")
         period = float(runs.read_config(position_dirs[best_position])["position"]["decision_period_s"])
-        w(f"*{len(r['episodes'])} greedy episodes of seed 0's {best_position} keeper, the first "
-          f"{POSITION_RENDER_STEPS} decisions ({POSITION_RENDER_STEPS * period:.0f} s) of each at "
-          f"{POSITION_RENDER_EVERY * POSITION_RENDER_FPS * period:.0f} x real time.*")
-        w("")
+        position_render = {"path": _rel(r["path"], folder), "episodes": len(r["episodes"]), "agent": best_position,
+                           "steps": POSITION_RENDER_STEPS, "seconds": POSITION_RENDER_STEPS * period,
+                           "speedup": POSITION_RENDER_EVERY * POSITION_RENDER_FPS * period}
+    timings = figures["timings_s"]
+    return {
+        "generated": _utc(), "command": command or "splkeeper reproduce", "version": splkeeper.__version__,
+        "python": platform.python_version(), "total_s": figures["total_s"], "cores": os.cpu_count(),
+        "cpu": _cpu_name(), "episodes": episodes, "seeds": seeds, "paper_episodes": PAPER_EPISODES,
+        "paper_seeds": PAPER_SEEDS, "paper_budget": episodes >= PAPER_EPISODES and seeds >= PAPER_SEEDS,
+        "window": window, "catch": c, "catch_exact": figures["catch_exact"], "position": figures["position"],
+        "skipped_reason": figures["decentralized_skipped"], "position_verdict": _position_verdict(figures["position"]),
+        "catch_per_step_target": CATCH_PER_STEP_TARGET,
+        "catch_rule_share_target_pct": f"{100 * CATCH_RULE_SHARE_TARGET:.0f}",
+        "position_gap_target_pct": f"{100 * POSITION_GAP_TARGET:.0f}",
+        "catch_run": _rel(catch_dir, folder), "catch_exact_run": _rel(catch_exact_dir, folder),
+        "catch_settings": runs.read_json(catch_dir / runs.RUN_FILE)["settings"],
+        "fig_catch": _rel(fig_catch, folder), "fig_position": _rel(fig_position, folder),
+        "catch_training_table": _training_table(catch_summary, "sarsa (learned)"),
+        "catch_evaluation": {
+            "episodes": catch_evaluation["episodes"], "seeds": catch_evaluation["seeds"],
+            "shots": int(learned["shots"]), "shots_on_target": int(learned["shots_on_target"]),
+            "table": policies_table("catch", catch_evaluation["policies"], markdown=True, label="keeper"),
+        },
+        "save_rate_is_reach": block is not None and abs(c["save_rates"]["learned"] - block) <= 0.01,
+        "catch_render": catch_render,
+        "position_runs": [_rel(d, folder) for d in position_dirs.values()],
+        "position_learning_table": format_table(
+            ["agent", f"mean reward, first {window}", f"last {window}", "spread over episodes, first", "last",
+             "spread over seeds, first", "last", "random -> geometric gap closed"], position_rows, markdown=True),
+        "position_training_table": _training_table(position_summaries["sarsa"], "sarsa (learned)"),
+        "position_evaluation": position_evaluation,
+        "position_render": position_render,
+        "runs_table": format_table(
+            ["run folder", "re-evaluate"],
+            [[f"`{_rel(d, folder)}`", f"`splkeeper evaluate {d}`"] for d in [catch_dir, *position_dirs.values()]],
+            markdown=True, numeric=False),
+        "timings_table": format_table(
+            ["stage (training includes its evaluation and plot)", "seconds"],
+            [[label, f"{seconds:.1f}"] for label, seconds in timings.items()] + [["total", f"{figures['total_s']:.1f}"]],
+            markdown=True),
+    }
 
-    # Differences and runs ---------------------------------------------------------------------
-    w("## Where this differs from the paper")
-    w("")
-    w("- The scene is splkeeper's simulator (constant-deceleration ball, NAO footprint per motion state, B-Human's "
-      "percept noise and a Kalman ball model), not SimRobot; the tasks' distributions follow Section V.")
-    w("- The learner's settings (tilings, step size, discount) are the project's tuned ones "
-      "(`splkeeper.agents.TASK_DEFAULTS`); the paper does not give its own.")
-    w("- The paper reports curves only; the acceptance figures and the hand-coded keepers are the project's, "
-      "so that \"learned\" can be read against something.")
-    if skipped_reason:
-        w(f"- `sarsa_decentralized` was not run: {skipped_reason}. `splkeeper reproduce --decentralized yes` "
-          "runs it.")
-    w("")
-    w("## Runs and timings")
-    w("")
-    rows = [[f"`{_rel(d, folder)}`", f"`splkeeper evaluate {d}`"] for d in [catch_dir, *position_dirs.values()]]
-    w(format_table(["run folder", "re-evaluate"], rows, markdown=True, numeric=False))
-    w("")
-    rows = [[label, f"{seconds:.1f}"] for label, seconds in timings.items()] + [["total", f"{total:.1f}"]]
-    w(format_table(["stage (training includes its evaluation and plot)", "seconds"], rows, markdown=True))
-    w("")
-    return "\n".join(out)
+
+def report_text(values: Mapping[str, Any]) -> str:
+    """The report: templates/reproduce_report.md (shipped in the package) filled with `values`."""
+    import jinja2
+
+    environment = jinja2.Environment(
+        loader=jinja2.PackageLoader("splkeeper.experiments", "templates"), undefined=jinja2.StrictUndefined,
+        trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True, autoescape=False,
+    )
+    environment.filters.update(num=_num, pct=_pct, verdict=lambda accepted: "PASS" if accepted else "FAIL")
+    return environment.get_template(REPORT_TEMPLATE).render(values)

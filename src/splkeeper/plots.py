@@ -5,7 +5,7 @@ setting; the plot shows the mean across seeds and its 95 % confidence band,
 
     mean +- t_{(1 + level)/2, n - 1} * std / sqrt(n)       (std with n - 1 in the denominator),
 
-the usual Student-t interval for the mean of n runs, with the t quantile from scipy.stats.
+the usual Student-t interval for the mean of n runs, with the t quantile from scipy.special.
 
 matplotlib is imported inside the functions, and only its object-oriented API with the Agg
 canvas is used (no pyplot, no global backend switch), so importing splkeeper stays fast and
@@ -33,9 +33,11 @@ def student_t_quantile(p: float, df: float) -> float:
         raise ValueError(f"p must lie in (0, 1), got {p!r}")
     if not (df > 0.0 and math.isfinite(df)):
         raise ValueError(f"df must be positive and finite, got {df!r}")
-    from scipy.stats import t  # imported here: it takes longer than the rest of splkeeper.plots
+    # scipy.special's inverse of the t CDF (what scipy.stats.t.ppf calls), imported here: it
+    # loads in about a third of scipy.stats' time, which `train` and `evaluate` would pay.
+    from scipy.special import stdtrit
 
-    return float(t.ppf(p, df))
+    return float(stdtrit(df, p))
 
 
 # ---------------------------------------------------------------------------------------

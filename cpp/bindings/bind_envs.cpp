@@ -70,9 +70,13 @@ nb::dict scene_state(const sim::Scene& scene) {
   d["keeper_vx_mm_s"] = keeper.velocity().x;
   d["keeper_vy_mm_s"] = keeper.velocity().y;
   d["keeper_vtheta_rad_s"] = keeper.velocity().theta;
-  d["keeper_half_width_mm"] = keeper.half_width_mm();
-  d["keeper_half_depth_mm"] = scene.config().keeper.footprint_half_depth_mm;
-  d["keeper_motion"] = std::string(sim::motion_name(keeper.motion()));
+  // The footprint of the motion table now, keeper frame.
+  const sim::Footprint footprint = keeper.footprint();
+  d["keeper_half_width_mm"] = footprint.half_width_mm;
+  d["keeper_half_depth_mm"] = footprint.half_depth_mm;
+  d["keeper_forward_offset_mm"] = footprint.forward_mm;
+  d["keeper_lateral_offset_mm"] = footprint.lateral_mm;
+  d["keeper_motion"] = std::string(keeper.state_name());
   d["estimate_x_mm"] = estimate.position.x;
   d["estimate_y_mm"] = estimate.position.y;
   d["estimate_vx_mm_s"] = estimate.velocity.x;

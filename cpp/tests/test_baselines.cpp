@@ -159,7 +159,7 @@ TEST(CatchBaselinesTest, BHumanCatchBlocksOnlyShotsBetweenTheFeetAndTheBlocksRea
   agents::BHumanCatch bhuman;
   const CatchRun run = run_catch(bhuman, true, 13);
   const double stand_max = bhuman.config().stand_max_offset_mm;
-  const double block_max = sim::SceneConfig{}.keeper.block_half_width_mm;
+  const double block_max = sim::SceneConfig{}.keeper.motions.block_half_width_mm;
   // With exact percepts the estimate's crossing is the true one up to a few mm of filter lag.
   constexpr double kToleranceMm = 20.0;
   ASSERT_FALSE(run.blocked_crossing_y_mm.empty());

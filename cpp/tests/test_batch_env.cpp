@@ -187,12 +187,10 @@ TEST(BatchEnvTest, EveryEnvOfALargeCatchBatchEqualsASingleTaskInEveryLanePath) {
           const splkeeper::sim::Scene& scene = task.scene();
           const splkeeper::sim::RobotFrame& f = scene.keeper().frame();
           const splkeeper::sim::BallState& b = scene.ball();
-          double nx, ny, nvx, nvy, events;
+          splkeeper::sim::BallState next;
+          double events;
           const bool free = scene.keeper_stands_still() &&
-                            splkeeper::sim::free_roll_frame(scene.free_roll_constants(), f.origin.x, f.origin.y,
-                                                            f.cos_theta, f.sin_theta, b.position.x, b.position.y,
-                                                            b.velocity.x, b.velocity.y, nx, ny, nvx, nvy,
-                                                            events) != 0.0;
+                            splkeeper::sim::free_roll_frame(scene.free_roll_constants(), f, b, next, events) != 0.0;
           (free ? free_rolls : others) += 1;
         },
         &terminations, &truncations, v.scene, v.task);

@@ -58,10 +58,10 @@ TEST(FreeRollFrameTest, AFreeRollIsTheScenesOwnFrameAndMostShotFramesAreFree) {
       ASSERT_TRUE(scene.keeper_stands_still());
       const BallState before = scene.ball();
       const splkeeper::sim::RobotFrame& f = scene.keeper().frame();
-      double nx, ny, nvx, nvy, events;
-      const double free = splkeeper::sim::free_roll_frame(k, f.origin.x, f.origin.y, f.cos_theta, f.sin_theta,
-                                                          before.position.x, before.position.y, before.velocity.x,
-                                                          before.velocity.y, nx, ny, nvx, nvy, events);
+      BallState next;
+      double events;
+      const double free = splkeeper::sim::free_roll_frame(k, f, before, next, events);
+      const double nx = next.position.x, ny = next.position.y, nvx = next.velocity.x, nvy = next.velocity.y;
       const std::uint32_t scene_events = scene.step_frames(1, false);
       if (scene_events & splkeeper::sim::kEventBallTouchedKeeper) {
         ++contacts;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 #include <cmath>
 
 #include "splkeeper/sim/geometry.hpp"
@@ -18,7 +19,8 @@ using splkeeper::sim::Keeper;
 using splkeeper::sim::KeeperParams;
 using splkeeper::sim::kPi;
 using splkeeper::sim::kRadPerDeg;
-using splkeeper::sim::MotionState;
+using splkeeper::sim::kMotionGenuflect;
+using splkeeper::sim::kMotionStand;
 using splkeeper::sim::Pose2;
 using splkeeper::sim::Rng;
 using splkeeper::sim::Vec2;
@@ -120,14 +122,14 @@ TEST(KeeperTest, ReachesTheCommandedSpeedAtTheAccelerationLimit) {
   keeper.advance(kDt);
   keeper.advance(kDt);
   EXPECT_DOUBLE_EQ(keeper.velocity().x, 60.0);
-  EXPECT_EQ(keeper.motion(), MotionState::kWalking);
+  EXPECT_TRUE(keeper.walking());
   // Braking at 1200 mm/s^2 stops it within 3 steps; then it stands.
   keeper.command({0.0, 0.0, 0.0});
   for (int i = 0; i < 3; ++i) keeper.advance(kDt);
   EXPECT_DOUBLE_EQ(keeper.velocity().x, 0.0);
   const double stopped_x = keeper.pose().position.x;
   keeper.advance(kDt);
-  EXPECT_EQ(keeper.motion(), MotionState::kStanding);
+  EXPECT_FALSE(keeper.walking());
   EXPECT_EQ(keeper.pose().position.x, stopped_x);
 }
 
@@ -209,67 +211,67 @@ TEST(KeeperTest, BlockSpreadsTheLegsThenLiesThenGetsUp) {
   const KeeperParams p;  // stand 80, block 200, spread 0.35 s, down 1.15 s, up 0.5 s
   Keeper keeper(p);
   keeper.place({{-4300.0, 0.0}, 0.0});
-  EXPECT_DOUBLE_EQ(keeper.half_width_mm(), p.stand_half_width_mm);
-  keeper.start_block();
-  EXPECT_EQ(keeper.motion(), MotionState::kBlocking);
-  EXPECT_DOUBLE_EQ(keeper.half_width_mm(), p.stand_half_width_mm);
+  EXPECT_DOUBLE_EQ(keeper.footprint().half_width_mm, p.motions.stand_half_width_mm);
+  keeper.start_motion(kMotionGenuflect);
+  EXPECT_STREQ(keeper.state_name(), "blocking");
+  EXPECT_DOUBLE_EQ(keeper.footprint().half_width_mm, p.motions.stand_half_width_mm);
   const double dt = 1e-3;
-  const double spread_end = p.block_spread_s, down_end = spread_end + p.block_down_s,
-               up_end = down_end + p.block_get_up_s;
-  const double extra = p.block_half_width_mm - p.stand_half_width_mm;
+  const double spread_end = p.motions.block_spread_s, down_end = spread_end + p.motions.block_down_s,
+               up_end = down_end + p.motions.block_get_up_s;
+  const double extra = p.motions.block_half_width_mm - p.motions.stand_half_width_mm;
   const double guard = 2.5 * dt;  // skip samples right at a transition
   int samples = 0;
   for (int i = 1; i * dt < up_end + 0.5; ++i) {
     keeper.advance(dt);
     const double t = i * dt;
-    const double w = keeper.half_width_mm();
-    ASSERT_GE(w, p.stand_half_width_mm - 1e-9);
-    ASSERT_LE(w, p.block_half_width_mm + 1e-9);
+    const double w = keeper.footprint().half_width_mm;
+    ASSERT_GE(w, p.motions.stand_half_width_mm - 1e-9);
+    ASSERT_LE(w, p.motions.block_half_width_mm + 1e-9);
     double expected;
-    MotionState state;
+    std::string state;
     if (t < spread_end) {
-      expected = p.stand_half_width_mm + extra * t / p.block_spread_s;
-      state = MotionState::kBlocking;
+      expected = p.motions.stand_half_width_mm + extra * t / p.motions.block_spread_s;
+      state = "blocking";
     } else if (t < down_end) {
-      expected = p.block_half_width_mm;
-      state = MotionState::kDown;
+      expected = p.motions.block_half_width_mm;
+      state = "down";
     } else if (t < up_end) {
-      expected = p.block_half_width_mm - extra * (t - down_end) / p.block_get_up_s;
-      state = MotionState::kGettingUp;
+      expected = p.motions.block_half_width_mm - extra * (t - down_end) / p.motions.block_get_up_s;
+      state = "getting_up";
     } else {
-      expected = p.stand_half_width_mm;
-      state = MotionState::kStanding;
+      expected = p.motions.stand_half_width_mm;
+      state = "standing";
     }
     const bool near_transition = std::abs(t - spread_end) < guard || std::abs(t - down_end) < guard ||
                                  std::abs(t - up_end) < guard;
     if (near_transition) continue;
     ++samples;
     ASSERT_NEAR(w, expected, 0.01) << "t = " << t;
-    ASSERT_EQ(keeper.motion(), state) << "t = " << t;
-    ASSERT_EQ(keeper.is_walking_capable(), state == MotionState::kStanding) << "t = " << t;
+    ASSERT_EQ(keeper.state_name(), state) << "t = " << t;
+    ASSERT_EQ(keeper.is_walking_capable(), state == "standing") << "t = " << t;
   }
   EXPECT_GT(samples, 2000);
   // Half-way through the spread the legs are half-way open.
   Keeper half(p);
   half.place({{-4300.0, 0.0}, 0.0});
-  half.start_block();
-  half.advance(0.5 * p.block_spread_s);
-  EXPECT_NEAR(half.half_width_mm(), 0.5 * (p.stand_half_width_mm + p.block_half_width_mm), 1e-9);
+  half.start_motion(kMotionGenuflect);
+  half.advance(0.5 * p.motions.block_spread_s);
+  EXPECT_NEAR(half.footprint().half_width_mm, 0.5 * (p.motions.stand_half_width_mm + p.motions.block_half_width_mm), 1e-9);
 }
 
 TEST(KeeperTest, BlockLastsItsTotalTimeWhateverTheStepLength) {
   const KeeperParams p;
-  const double total = p.block_spread_s + p.block_down_s + p.block_get_up_s;  // 2 s
+  const double total = p.motions.block_spread_s + p.motions.block_down_s + p.motions.block_get_up_s;  // 2 s
   auto time_to_stand = [&p](double dt) {
     Keeper keeper(p);
     keeper.place({{-4300.0, 0.0}, 0.0});
-    keeper.start_block();
+    keeper.start_motion(kMotionGenuflect);
     int steps = 0;
     while (!keeper.is_walking_capable() && steps < 100000) {
       keeper.advance(dt);
       ++steps;
     }
-    EXPECT_DOUBLE_EQ(keeper.half_width_mm(), p.stand_half_width_mm) << "dt " << dt;
+    EXPECT_DOUBLE_EQ(keeper.footprint().half_width_mm, p.motions.stand_half_width_mm) << "dt " << dt;
     return steps * dt;
   };
   for (double dt : {1.0 / 120.0, 1.0 / 30.0, 0.1}) {
@@ -288,8 +290,8 @@ TEST(KeeperTest, WalkStopsAndCommandsHaveNoEffectWhileBlocking) {
   keeper.place({{-4300.0, 100.0}, 0.2});
   keeper.command({60.0, 40.0, 0.3});
   for (int i = 0; i < 30; ++i) keeper.advance(kDt);
-  ASSERT_EQ(keeper.motion(), MotionState::kWalking);
-  keeper.start_block();
+  ASSERT_TRUE(keeper.walking());
+  keeper.start_motion(kMotionGenuflect);
   EXPECT_DOUBLE_EQ(keeper.velocity().x, 0.0);
   EXPECT_DOUBLE_EQ(keeper.velocity().y, 0.0);
   EXPECT_DOUBLE_EQ(keeper.velocity().theta, 0.0);
@@ -307,19 +309,19 @@ TEST(KeeperTest, WalkStopsAndCommandsHaveNoEffectWhileBlocking) {
   }
   // A second block cannot start while the first runs.
   const double t = keeper.motion_time_s();
-  const MotionState m = keeper.motion();
-  keeper.start_block();
-  EXPECT_EQ(keeper.motion(), m);
+  const std::string m = keeper.state_name();
+  keeper.start_motion(kMotionGenuflect);
+  EXPECT_EQ(keeper.state_name(), m);
   EXPECT_EQ(keeper.motion_time_s(), t);
   // After the motion the keeper is up and can walk again.
   for (int i = 0; i < 6; ++i) keeper.advance(kDt);
   keeper.command({0.0, 0.0, 0.0});
   keeper.advance(kDt);
   EXPECT_TRUE(keeper.is_walking_capable());
-  EXPECT_DOUBLE_EQ(keeper.half_width_mm(), keeper.params().stand_half_width_mm);
+  EXPECT_DOUBLE_EQ(keeper.footprint().half_width_mm, keeper.params().motions.stand_half_width_mm);
   keeper.command({60.0, 0.0, 0.0});
   for (int i = 0; i < 20; ++i) keeper.advance(kDt);
-  EXPECT_EQ(keeper.motion(), MotionState::kWalking);
+  EXPECT_TRUE(keeper.walking());
   EXPECT_GT((keeper.pose().position - at_block.position).norm(), 5.0);
 }
 
@@ -329,7 +331,7 @@ TEST(KeeperTest, WalkCommandGivenWhileBlockingIsIgnored) {
   // UnobservedJumpDoesNotLetAKeeperWalkThroughTheBall).
   Keeper keeper;
   keeper.place({{-4300.0, 0.0}, 0.0});
-  keeper.start_block();
+  keeper.start_motion(kMotionGenuflect);
   keeper.advance(0.5);
   keeper.command({60.0, 40.0, 0.3});  // sent while the keeper lies on the ground
   EXPECT_EQ(keeper.commanded().x, 0.0);
@@ -337,7 +339,7 @@ TEST(KeeperTest, WalkCommandGivenWhileBlockingIsIgnored) {
   EXPECT_EQ(keeper.commanded().theta, 0.0);
   for (int i = 0; i < 3 * 60; ++i) keeper.advance(kDt);  // up again after 2 s, then 1.5 s more
   EXPECT_TRUE(keeper.is_walking_capable());
-  EXPECT_EQ(keeper.motion(), MotionState::kStanding);
+  EXPECT_STREQ(keeper.state_name(), "standing");
   EXPECT_EQ(keeper.pose().position.x, -4300.0);
   EXPECT_EQ(keeper.pose().position.y, 0.0);
 }
@@ -351,7 +353,7 @@ TEST(KeeperTest, PlaceStandsTheKeeperStillWithANormalisedHeading) {
   EXPECT_NEAR(keeper.frame().cos_theta, std::cos(0.25), 1e-15);
   EXPECT_EQ(keeper.velocity().x, 0.0);
   EXPECT_EQ(keeper.commanded().x, 0.0);
-  EXPECT_EQ(keeper.motion(), MotionState::kStanding);
+  EXPECT_STREQ(keeper.state_name(), "standing");
   keeper.advance(kDt);
   EXPECT_EQ(keeper.pose().position.x, -4000.0);  // no leftover command
 }
@@ -369,7 +371,7 @@ TEST(KeeperTest, ClampPositionKeepsTheFrameOrigin) {
 TEST(KeeperTest, CheckKeeperRefusesABlockNarrowerThanTheStance) {
   KeeperParams p;
   EXPECT_NO_THROW(check_keeper(p));
-  p.block_half_width_mm = 50.0;
+  p.motions.block_half_width_mm = 50.0;
   EXPECT_THROW(check_keeper(p), std::invalid_argument);
   KeeperParams q;
   q.max_turn_deg_s = -1.0;

@@ -22,7 +22,8 @@ using splkeeper::sim::kEventBallStopped;
 using splkeeper::sim::kEventBallTouchedKeeper;
 using splkeeper::sim::kEventNone;
 using splkeeper::sim::kPi;
-using splkeeper::sim::MotionState;
+using splkeeper::sim::kMotionGenuflect;
+using splkeeper::sim::kMotionStand;
 using splkeeper::sim::Pose2;
 using splkeeper::sim::Rng;
 using splkeeper::sim::Scene;
@@ -65,7 +66,7 @@ ShotRun shoot_at_keeper(double lateral_mm, double block_lead_s, double speed = 1
   scene.seed(1, 0);
   scene.place({{-3300.0, lateral_mm}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
   if (block_lead_s >= 0.0) {
-    scene.keeper().start_block();
+    scene.keeper().start_motion(kMotionGenuflect);
     if (block_lead_s > 0.0) scene.step_frames(scene.frames_for(block_lead_s));
   }
   scene.kick({-speed, 0.0});
@@ -124,7 +125,7 @@ TEST(SceneTest, BlockTooLateForABallAlreadyInTheGoal) {
   Scene scene(exact_config());
   scene.place({{-4100.0, 180.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
   scene.kick({-1800.0, 0.0});
-  scene.keeper().start_block();
+  scene.keeper().start_motion(kMotionGenuflect);
   const ShotRun run = run_scene(scene, 4.0);
   EXPECT_FALSE(run.events & kEventBallTouchedKeeper);
   EXPECT_TRUE(run.events & kEventBallInGoal);
@@ -302,7 +303,7 @@ TEST(SceneTest, UnobservedJumpsPlayShotsOutLikeFrameStepping) {
     const Vec2 d = target - ball;
     frames.place({ball, {0.0, 0.0}}, keeper);
     frames.kick(d * (rng.uniform(300.0, 2000.0) / d.norm()));
-    if (rng.uniform() < 0.5) frames.keeper().start_block();
+    if (rng.uniform() < 0.5) frames.keeper().start_motion(kMotionGenuflect);
     Scene jumps = frames;
     const std::uint32_t a = play_out(frames, false, 15.0), b = play_out(jumps, true, 15.0);
     agree += a == b && frames.ball_touched_keeper() == jumps.ball_touched_keeper();
@@ -319,7 +320,7 @@ TEST(SceneTest, UnobservedPlayOutOfASaveLeavesTheKeeperWithinAFewFrames) {
   Scene scene(exact_config());
   scene.place({{-2500.0, 0.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
   scene.kick({-1500.0, 0.0});
-  scene.keeper().start_block();
+  scene.keeper().start_motion(kMotionGenuflect);
   int calls = 0;
   while (scene.time_s() < 15.0 && !scene.ball_touched_keeper()) {
     scene.advance_unobserved(15.0 - scene.time_s());
@@ -344,7 +345,7 @@ TEST(SceneTest, UnobservedJumpDoesNotLetAKeeperWalkThroughTheBall) {
   for (bool jumps : {false, true}) {
     Scene scene(exact_config());
     scene.place({{-3900.0, 0.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
-    scene.keeper().start_block();
+    scene.keeper().start_motion(kMotionGenuflect);
     scene.keeper().command({60.0, 0.0, 0.0});
     if (jumps) {
       while (scene.time_s() < 15.0) scene.advance_unobserved(15.0 - scene.time_s());
@@ -403,7 +404,7 @@ TEST(SceneTest, TimeAdvancesInCameraFrames) {
   scene.place({{-3000.0, 0.0}, {0.0, 0.0}}, Pose2{{-4300.0, 0.0}, 0.0});
   scene.step_frames(15);
   EXPECT_NEAR(scene.time_s(), 0.5, 1e-12);
-  EXPECT_EQ(scene.keeper().motion(), MotionState::kStanding);
+  EXPECT_EQ(scene.keeper().motion(), kMotionStand);
 }
 
 }  // namespace
@@ -416,7 +417,7 @@ TEST(SceneTest, VeryFastShotDoesNotTunnelThroughABlockingKeeper) {
     scene.seed(3, 0);
     const splkeeper::sim::Pose2 keeper{{-4200.0, 0.0}, 0.0};
     scene.place({{-2200.0, 0.0}, {0.0, 0.0}}, keeper);
-    scene.keeper().start_block();
+    scene.keeper().start_motion(kMotionGenuflect);
     scene.kick({-speed, 0.0});
     std::uint32_t events = 0;
     for (int frame = 0; frame < 30; ++frame) events |= scene.step_frames(1, false);

@@ -104,7 +104,7 @@ class ModelBasedCatch : public HandCodedKeeper<ModelBasedCatch, tasks::CatchTask
 };
 
 // Thresholds of B-Human's catch trigger (B-Human code release, keeper behaviour). The block's
-// reach is not a parameter here: it is the keeper's own block_half_width_mm (scene config).
+// reach is not a parameter here: it is the keeper's own genuflect (its motion table).
 struct BHumanCatchConfig {
   // The shot counts as going towards the own goal when the segment from the estimated ball to
   // where 1 s of its current velocity takes it crosses the goal mouth. Velocity times this
@@ -180,8 +180,9 @@ class BHumanCatch : public HandCodedKeeper<BHumanCatch, tasks::CatchTask> {
     d.crossing_y_mm = c.offset_mm;
     d.triggered = d.towards_goal && c.valid && c.time_s >= config_.min_time_to_keeper_s &&
                   c.time_s <= config_.max_time_to_keeper_s && d.ball_distance_mm < config_.max_ball_distance_mm;
-    const double y = std::abs(c.offset_mm);
-    d.block = d.triggered && y > config_.stand_max_offset_mm && y <= scene.config().keeper.block_half_width_mm;
+    const sim::Footprint& block = scene.keeper().motions().bounds(sim::kMotionGenuflect);
+    d.block = d.triggered && std::abs(c.offset_mm) > config_.stand_max_offset_mm &&
+              std::abs(c.offset_mm - block.lateral_mm) <= block.half_width_mm;
     return d;
   }
 

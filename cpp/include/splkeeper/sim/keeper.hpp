@@ -1,17 +1,19 @@
-// The goalkeeper: omnidirectional walk under velocity and acceleration limits, and the block
-// motion (the paper's "throw": spread legs, no side) as a timed state machine.
+// The goalkeeper: omnidirectional walk under velocity and acceleration limits, and the motions of
+// its table (sim/motions.hpp) as a timed state machine.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "splkeeper/sim/geometry.hpp"
 #include "splkeeper/sim/lanes.hpp"
+#include "splkeeper/sim/motions.hpp"
 #include "splkeeper/sim/params.hpp"
 
 namespace splkeeper::sim {
 
-// Walking limits, motion timings and footprint. Defaults are the paper preset (Table III speeds,
+// Walking limits and the motions' values. Defaults are the paper preset (Table III speeds,
 // B-Human acceleration limits and genuflect timing).
 struct KeeperParams {
   double max_forward_mm_s = 60.0;
@@ -26,14 +28,7 @@ struct KeeperParams {
   double decel_sideways_mm_s2 = 960.0;
   double accel_turn_deg_s2 = 360.0;
   double decel_turn_deg_s2 = 720.0;
-  // Footprint: a rectangle around the pose, half-depth along the heading, half-width across.
-  double footprint_half_depth_mm = 50.0;
-  double stand_half_width_mm = 80.0;   // feet apart while standing or walking
-  double block_half_width_mm = 200.0;  // legs fully spread
-  // Block motion timing (B-Human genuflect: about 0.35 s to full block, about 2 s until up).
-  double block_spread_s = 0.35;  // from start to fully spread legs; the width grows linearly
-  double block_down_s = 1.15;    // lying with spread legs
-  double block_get_up_s = 0.5;   // getting up; the width shrinks back linearly
+  MotionParams motions;  // footprints and timings of the motion table
 };
 
 template <class V>
@@ -48,34 +43,15 @@ void visit_params(KeeperParams& p, V&& v) {
   v("decel_sideways_mm_s2", p.decel_sideways_mm_s2, 1.0, 1e5, "sideways braking limit, mm/s^2");
   v("accel_turn_deg_s2", p.accel_turn_deg_s2, 1.0, 1e5, "turn acceleration limit, deg/s^2");
   v("decel_turn_deg_s2", p.decel_turn_deg_s2, 1.0, 1e5, "turn braking limit, deg/s^2");
-  v("footprint_half_depth_mm", p.footprint_half_depth_mm, 1.0, 500.0, "footprint half-depth along the heading, mm");
-  v("stand_half_width_mm", p.stand_half_width_mm, 1.0, 1000.0, "footprint half-width standing, mm");
-  v("block_half_width_mm", p.block_half_width_mm, 1.0, 2000.0, "footprint half-width with legs spread, mm");
-  v("block_spread_s", p.block_spread_s, 0.0, 5.0, "time from block start to full spread, s");
-  v("block_down_s", p.block_down_s, 0.0, 30.0, "time lying with spread legs, s");
-  v("block_get_up_s", p.block_get_up_s, 0.0, 30.0, "time to get up after a block, s");
+  visit_params(p.motions, v);
 }
 
 // Refuses keeper parameters that contradict each other.
 inline void check_keeper(KeeperParams& p) {
   check_params("keeper", p);
-  if (p.block_half_width_mm < p.stand_half_width_mm)
-    fail("keeper.block_half_width_mm = ", p.block_half_width_mm, " is smaller than keeper.stand_half_width_mm = ",
-         p.stand_half_width_mm);
-}
-
-// What the keeper's body is doing.
-enum class MotionState { kStanding = 0, kWalking = 1, kBlocking = 2, kDown = 3, kGettingUp = 4 };
-
-inline const char* motion_name(MotionState m) {
-  switch (m) {
-    case MotionState::kStanding: return "standing";
-    case MotionState::kWalking: return "walking";
-    case MotionState::kBlocking: return "blocking";
-    case MotionState::kDown: return "down";
-    case MotionState::kGettingUp: return "getting_up";
-  }
-  return "unknown";
+  if (p.motions.block_half_width_mm < p.motions.stand_half_width_mm)
+    fail("keeper.block_half_width_mm = ", p.motions.block_half_width_mm,
+         " is smaller than keeper.stand_half_width_mm = ", p.motions.stand_half_width_mm);
 }
 
 // Walk velocity in the robot frame: x forward, y left (mm/s), turn (rad/s).
@@ -172,20 +148,27 @@ inline WalkVelocity clip_walk_command(const KeeperParams& p, WalkVelocity v) {
 // Keeper pose, walk and motion state, advanced by the scene.
 class Keeper {
  public:
-  explicit Keeper(const KeeperParams& params = {}) : params_(params) {}
+  explicit Keeper(const KeeperParams& params = {})
+      : Keeper(params, std::make_shared<const MotionTable>(params.motions)) {}
+  Keeper(const KeeperParams& params, std::shared_ptr<const MotionTable> motions)
+      : params_(params), motions_(std::move(motions)) {}
 
   const KeeperParams& params() const { return params_; }
+  const MotionTable& motions() const { return *motions_; }
   const Pose2& pose() const { return pose_; }
   // The robot frame at the current pose (heading cosine and sine cached).
   const RobotFrame& frame() const { return frame_; }
   const WalkVelocity& commanded() const { return commanded_; }
   const WalkVelocity& velocity() const { return velocity_; }
-  MotionState motion() const { return motion_; }
-  // Time spent in the current motion state, s.
+  // The motion (a row of the table) and the phase in it.
+  int motion() const { return motion_; }
+  const MotionPhase& phase() const { return (*motions_)[motion_].phases[phase_]; }
+  bool walking() const { return walking_; }
+  // The phase's name, or kWalkingStateName while walking.
+  const char* state_name() const { return walking_ ? kWalkingStateName : phase().name.c_str(); }
+  // Time spent in the current phase (or walking or standing still), s.
   double motion_time_s() const { return motion_time_s_; }
-  bool is_walking_capable() const {
-    return motion_ == MotionState::kStanding || motion_ == MotionState::kWalking;
-  }
+  bool is_walking_capable() const { return phase().can_walk; }
 
   // Places the keeper standing still at a pose.
   void place(const Pose2& pose) {
@@ -193,59 +176,47 @@ class Keeper {
     pose_.theta = normalize_angle(pose.theta);
     frame_ = RobotFrame::of(pose_);
     commanded_ = velocity_ = {};
-    motion_ = MotionState::kStanding;
+    motion_ = kMotionStand;
+    phase_ = 0;
+    walking_ = false;
     motion_time_s_ = 0.0;
   }
 
-  // Sets the walk command (robot frame), clipped to the walking limits. Ignored while blocking.
+  // Sets the walk command (robot frame), clipped to the walking limits. Ignored in a motion.
   void command(WalkVelocity v) {
     if (!is_walking_capable()) return;
     commanded_ = clip_walk_command(params_, v);
   }
 
-  // Starts the block motion; the walk stops at once (the motion engine switches motions).
-  void start_block() {
-    if (!is_walking_capable()) return;
-    motion_ = MotionState::kBlocking;
+  // Starts a motion (a row of the table) where the phase allows; the walk stops at once (the
+  // motion engine switches motions).
+  void start_motion(int motion) {
+    if (!phase().can_act) return;
+    motion_ = motion;
+    phase_ = 0;
+    walking_ = false;
     motion_time_s_ = 0.0;
     commanded_ = velocity_ = {};
   }
 
-  // Footprint half-width at the current motion state, mm.
-  double half_width_mm() const {
-    const double stand = params_.stand_half_width_mm, spread = params_.block_half_width_mm;
-    switch (motion_) {
-      case MotionState::kBlocking:
-        return params_.block_spread_s > 0.0
-                   ? stand + (spread - stand) * std::min(1.0, motion_time_s_ / params_.block_spread_s)
-                   : spread;
-      case MotionState::kDown: return spread;
-      case MotionState::kGettingUp:
-        return params_.block_get_up_s > 0.0
-                   ? spread - (spread - stand) * std::min(1.0, motion_time_s_ / params_.block_get_up_s)
-                   : stand;
-      default: return stand;
-    }
+  // The footprint now, keeper frame: linear over the phase from its start to its end.
+  Footprint footprint() const {
+    const MotionPhase& p = phase();
+    return p.duration_s > 0.0 ? interpolate(p.start, p.end, std::min(1.0, motion_time_s_ / p.duration_s)) : p.end;
   }
 
   // Advances walk and motion by dt seconds.
   void advance(double dt) {
     motion_time_s_ += dt;
-    // A long step may pass through several motion phases.
-    for (;;) {
-      if (motion_ == MotionState::kBlocking && motion_time_s_ >= params_.block_spread_s)
-        next_motion(MotionState::kDown, params_.block_spread_s);
-      else if (motion_ == MotionState::kDown && motion_time_s_ >= params_.block_down_s)
-        next_motion(MotionState::kGettingUp, params_.block_down_s);
-      else if (motion_ == MotionState::kGettingUp && motion_time_s_ >= params_.block_get_up_s)
-        next_motion(MotionState::kStanding, params_.block_get_up_s);
-      else
-        break;
+    // A long step may pass through several phases; after the last the keeper stands.
+    for (double duration = phase().duration_s; motion_time_s_ >= duration; duration = phase().duration_s) {
+      motion_time_s_ -= duration;
+      if (++phase_ == static_cast<int>((*motions_)[motion_].phases.size())) motion_ = kMotionStand, phase_ = 0;
     }
     if (!is_walking_capable()) return;
     // Standing still stays standing still (what walk_step would compute, without the work).
-    if (motion_ == MotionState::kStanding && velocity_.x == 0.0 && velocity_.y == 0.0 && velocity_.theta == 0.0 &&
-        commanded_.x == 0.0 && commanded_.y == 0.0 && commanded_.theta == 0.0)
+    if (!walking_ && velocity_.x == 0.0 && velocity_.y == 0.0 && velocity_.theta == 0.0 && commanded_.x == 0.0 &&
+        commanded_.y == 0.0 && commanded_.theta == 0.0)
       return;
     WalkState w = walk_state();
     walk_step<false>(params_, dt, w);
@@ -255,15 +226,15 @@ class Keeper {
   // The walk's state as plain numbers (for the lanes of a batch env), and back.
   WalkState walk_state() const {
     return {pose_.position.x, pose_.position.y, pose_.theta, frame_.cos_theta, frame_.sin_theta, velocity_.x,
-            velocity_.y, velocity_.theta, commanded_.x, commanded_.y, commanded_.theta,
-            motion_ == MotionState::kWalking ? 1.0 : 0.0, motion_time_s_};
+            velocity_.y, velocity_.theta, commanded_.x, commanded_.y, commanded_.theta, walking_ ? 1.0 : 0.0,
+            motion_time_s_};
   }
   void set_walk_state(const WalkState& w) {
     pose_ = {{w.x, w.y}, w.theta};
     frame_ = {pose_.position, w.cos_theta, w.sin_theta};
     velocity_ = {w.vx, w.vy, w.vtheta};
     commanded_ = {w.cx, w.cy, w.ctheta};
-    motion_ = w.walking != 0.0 ? MotionState::kWalking : MotionState::kStanding;
+    walking_ = w.walking != 0.0;
     motion_time_s_ = w.motion_time_s;
   }
 
@@ -278,17 +249,14 @@ class Keeper {
   }
 
  private:
-  void next_motion(MotionState next, double duration) {
-    motion_ = next;
-    motion_time_s_ -= duration;
-  }
-
   KeeperParams params_;
+  std::shared_ptr<const MotionTable> motions_;
   Pose2 pose_;
   RobotFrame frame_;
   WalkVelocity commanded_;
   WalkVelocity velocity_;
-  MotionState motion_ = MotionState::kStanding;
+  int motion_ = kMotionStand, phase_ = 0;
+  bool walking_ = false;
   double motion_time_s_ = 0.0;
 };
 

@@ -8,12 +8,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <utility>
 
 #include "splkeeper/sim/ball.hpp"
 #include "splkeeper/sim/field.hpp"
 #include "splkeeper/sim/geometry.hpp"
 #include "splkeeper/sim/keeper.hpp"
+#include "splkeeper/sim/motions.hpp"
 #include "splkeeper/sim/params.hpp"
 #include "splkeeper/sim/perception.hpp"
 #include "splkeeper/sim/rng.hpp"
@@ -71,13 +73,17 @@ SPLKEEPER_LANE_INLINE double goal_box_touched(const Field& field, double x0, dou
 SPLKEEPER_LANE_INLINE double near_goal_at(const Field& field, double x, double y, double reach) {
   return x < field.goal_line_x() + reach ? (std::abs(y) < field.post_y() + reach ? 1.0 : 0.0) : 0.0;
 }
-// A ball of radius r at (rel_x, rel_y) from the keeper's centre (field frame) overlaps the
-// footprint, the rectangle of half-depth hd and half-width hw at heading cosine c and sine s.
-SPLKEEPER_LANE_INLINE double footprint_touched(double rel_x, double rel_y, double c, double s, double hd, double hw,
-                                               double r) {
-  const Vec2 local = Vec2{rel_x, rel_y}.rotated(c, -s);
-  const Vec2 d = local - Vec2{std::clamp(local.x, -hd, hd), std::clamp(local.y, -hw, hw)};
+// A ball of radius r at `local` (keeper frame) overlaps the footprint.
+SPLKEEPER_LANE_INLINE double footprint_touched(Vec2 local, const Footprint& f, double r) {
+  const Vec2 q = local - Vec2{f.forward_mm, f.lateral_mm};
+  const Vec2 d = q - Vec2{std::clamp(q.x, -f.half_depth_mm, f.half_depth_mm),
+                          std::clamp(q.y, -f.half_width_mm, f.half_width_mm)};
   return d.squared_norm() >= r * r ? 0.0 : 1.0;
+}
+// Where the segment from p by d (keeper frame) first enters the box: the segment parameter in
+// [0, 1], or -1 when it misses (segment_box_entry).
+SPLKEEPER_LANE_INLINE double footprint_entry(Vec2 p, Vec2 d, const Footprint& box) {
+  return segment_box_entry(p.x - box.forward_mm, p.y - box.lateral_mm, d.x, d.y, box.half_depth_mm, box.half_width_mm);
 }
 
 // What a free-rolling camera frame (`free_roll_frame`) needs besides the scene's state: the
@@ -85,42 +91,34 @@ SPLKEEPER_LANE_INLINE double footprint_touched(double rel_x, double rel_y, doubl
 struct FreeRollConstants {
   Field field;
   double deceleration_mm_s2, frame_s, ball_radius_mm;
-  double footprint_half_depth_mm, stand_half_width_mm;  // the standing keeper's footprint
-  double contact_half_depth_mm, contact_half_width_mm;  // and its box grown by the ball
-  double goal_grow_mm;                                  // the goal's box grown by ball and post
+  Footprint standing;   // the standing keeper's footprint (MotionTable::standing)
+  double goal_grow_mm;  // the goal's box grown by ball and post
   double near_goal_reach_mm;
 };
 
-// One camera frame of a scene whose keeper stands still (Scene::keeper_stands_still), on plain
-// numbers: keeper at (kx, ky) with heading cosine and sine (kc, ks), ball (x, y, vx, vy). Writes
-// the ball at the frame's end to (nx, ny, nvx, nvy) and that end's events (kEventBallOut,
-// kEventBallStopped, as a double). Returns 1 when the frame is a free roll, which is when the
-// scene's own frame does exactly this arithmetic: the ball rolls, no contact is possible along
-// its path (the scene's test), and at the frame's end the ball neither touches the footprint nor
-// lies near the goal. Otherwise returns 0, and the outputs mean nothing.
-SPLKEEPER_LANE_INLINE double free_roll_frame(const FreeRollConstants& k, double kx, double ky, double kc, double ks,
-                                             double x, double y, double vx, double vy, double& nx, double& ny,
-                                             double& nvx, double& nvy, double& events) {
-  const RobotFrame keeper{{kx, ky}, kc, ks};
+// One camera frame of a scene whose keeper stands still (Scene::keeper_stands_still) at `keeper`
+// with the ball at `ball`. Writes the ball at the frame's end to `next` and that end's events
+// (kEventBallOut, kEventBallStopped, as a double). Returns 1 when the frame is a free roll, which
+// is when the scene's own frame does exactly this arithmetic: the ball rolls, no contact is
+// possible along its path (the scene's test), and at the frame's end the ball neither touches the
+// footprint nor lies near the goal. Otherwise returns 0, and the outputs mean nothing.
+SPLKEEPER_LANE_INLINE double free_roll_frame(const FreeRollConstants& k, const RobotFrame& keeper,
+                                             const BallState& ball, BallState& next, double& events) {
+  const double x = ball.position.x, y = ball.position.y, vx = ball.velocity.x, vy = ball.velocity.y;
   // The scene's contact test: the path against the standing keeper's box and the goal's box.
   double end_x, end_y;
   rolled_path_end(k.deceleration_mm_s2, k.frame_s, x, y, vx, vy, end_x, end_y);
   const Vec2 p = keeper.to_local({x, y}), d = keeper.to_local({end_x, end_y}) - p;
-  const double keeper_box = segment_box_entry(p.x, p.y, d.x, d.y, k.contact_half_depth_mm, k.contact_half_width_mm);
+  const double keeper_box = footprint_entry(p, d, k.standing.grown(k.ball_radius_mm));
   const double goal_box = goal_box_touched(k.field, x, y, end_x, end_y, k.goal_grow_mm);
   // One sub-step of rolling (BallPhysics::advance: a stopped ball's velocity is +0).
-  nx = x;
-  ny = y;
-  nvx = vx;
-  nvy = vy;
+  double nx = x, ny = y, nvx = vx, nvy = vy;
   roll_freely(k.deceleration_mm_s2, k.frame_s, nx, ny, nvx, nvy);
   const bool stopped = std::abs(nvx) + std::abs(nvy) == 0.0;
-  nvx = stopped ? 0.0 : nvx;
-  nvy = stopped ? 0.0 : nvy;
+  next = {{nx, ny}, {stopped ? 0.0 : nvx, stopped ? 0.0 : nvy}};
   // The path's test already keeps the ball out of the footprint's box but for the rounding
   // between the path's end and the roll; the scene tests the end itself, and so do the lanes.
-  const double touched = footprint_touched(nx - kx, ny - ky, kc, ks, k.footprint_half_depth_mm,
-                                           k.stand_half_width_mm, k.ball_radius_mm);
+  const double touched = footprint_touched(keeper.to_local({nx, ny}), k.standing, k.ball_radius_mm);
   const double near_goal = near_goal_at(k.field, nx, ny, k.near_goal_reach_mm);
   events = k.field.out_at(nx, ny, k.ball_radius_mm) * static_cast<double>(kEventBallOut) +
            (stopped ? static_cast<double>(kEventBallStopped) : 0.0);
@@ -146,16 +144,18 @@ SPLKEEPER_LANE_INLINE double walk_only_at(double frame_s, double reach_mm, int f
 class Scene {
  public:
   explicit Scene(const SceneConfig& config = {})
+      : Scene(config, std::make_shared<const MotionTable>(config.keeper.motions)) {}
+  // A scene whose keeper makes the motions of `motions` (the standard table by default).
+  Scene(const SceneConfig& config, std::shared_ptr<const MotionTable> motions)
       : config_(config),
         field_{config.field},
         physics_(config.ball.rolling_deceleration_mm_s2),
-        keeper_(config.keeper),
+        keeper_(config.keeper, std::move(motions)),
         perception_(config.perception, config.ball.rolling_deceleration_mm_s2) {
     frame_s_ = perception_.frame_period_s();
     const double gx = field_.goal_line_x(), py = field_.post_y();
-    const KeeperParams& kp = config.keeper;
-    // Farthest point of the widest footprint from the keeper's centre, plus the ball.
-    keeper_reach_mm_ = config.ball.radius_mm + std::hypot(kp.footprint_half_depth_mm, kp.block_half_width_mm);
+    // Farthest point of any footprint from the keeper's centre, plus the ball.
+    keeper_reach_mm_ = config.ball.radius_mm + keeper_.motions().reach_mm();
     posts_[0] = {gx, -py};
     posts_[1] = {gx, py};
     // Net: side nets from the posts to the back, and the back net (segments a -> b).
@@ -202,7 +202,7 @@ class Scene {
     std::uint32_t events = kEventNone;
     for (int i = 0; i < frames; ++i) {
       events |= advance_frame();
-      if (perceive) perception_.frame(ball_, keeper_.frame(), keeper_.motion() == MotionState::kWalking, rng_);
+      if (perceive) perception_.frame(ball_, keeper_.frame(), keeper_.walking(), rng_);
     }
     return events;
   }
@@ -235,7 +235,7 @@ class Scene {
   bool ball_rests_away_from_goal() const {
     return ball_stopped_ && ball_.velocity.squared_norm() == 0.0 && !near_goal();
   }
-  // Farthest from the keeper's centre that the ball can touch its footprint (spread legs), mm.
+  // Farthest from the keeper's centre that the ball can touch any footprint, mm.
   double keeper_reach_mm() const { return keeper_reach_mm_; }
   // The events of each walk-only frame: a resting ball away from the goal can only lie out.
   std::uint32_t walk_only_events() const {
@@ -260,22 +260,12 @@ class Scene {
   // batch env steps for many scenes at once in SIMD lanes.
   bool keeper_stands_still() const {
     const Vec2 p = keeper_.pose().position;
-    return keeper_.motion() == MotionState::kStanding && keeper_stationary() &&
+    return keeper_.motion() == kMotionStand && !keeper_.walking() && keeper_stationary() &&
            std::abs(p.x) <= carpet_half_length_mm() && std::abs(p.y) <= carpet_half_width_mm();
   }
   FreeRollConstants free_roll_constants() const {
-    const double r = config_.ball.radius_mm;
-    const KeeperParams& kp = config_.keeper;
-    return {field_,
-            physics_.deceleration(),
-            frame_s_,
-            r,
-            kp.footprint_half_depth_mm,
-            kp.stand_half_width_mm,
-            kp.footprint_half_depth_mm + r,
-            kp.stand_half_width_mm + r,
-            goal_grow_mm(),
-            near_goal_reach_mm()};
+    return {field_,         physics_.deceleration(), frame_s_, config_.ball.radius_mm, keeper_.motions().standing(),
+            goal_grow_mm(), near_goal_reach_mm()};
   }
   // What a free-rolling frame changes, for frames stepped elsewhere.
   struct FreeRollState {
@@ -359,7 +349,7 @@ class Scene {
   }
 
   // Whether the keeper keeps its pose until its next command: standing with no velocity and no
-  // command, or in the block motion (which ends standing still).
+  // command, or in a motion (which ends standing still).
   bool keeper_stationary() const {
     if (!keeper_.is_walking_capable()) return true;
     const WalkVelocity& v = keeper_.velocity();
@@ -368,15 +358,12 @@ class Scene {
   }
 
   // Where the path segment from the ball to `end` first enters the box that holds every ball
-  // touching a stationary keeper's footprint (its widest over the motion, grown by the ball's
-  // radius, in the keeper's frame): the segment parameter in [0, 1], or -1 when it misses.
+  // touching a stationary keeper's footprint (the motion's bounds grown by the ball's radius, in
+  // the keeper's frame): the segment parameter in [0, 1], or -1 when it misses.
   double stationary_keeper_entry(Vec2 end) const {
     const RobotFrame& frame = keeper_.frame();
     const Vec2 p = frame.to_local(ball_.position), d = frame.to_local(end) - p;
-    const KeeperParams& kp = config_.keeper;
-    const double r = config_.ball.radius_mm;
-    const double half_width = (keeper_.is_walking_capable() ? kp.stand_half_width_mm : kp.block_half_width_mm) + r;
-    return segment_box_entry(p.x, p.y, d.x, d.y, kp.footprint_half_depth_mm + r, half_width);
+    return footprint_entry(p, d, keeper_.motions().bounds(keeper_.motion()).grown(config_.ball.radius_mm));
   }
 
   // The path segment comes within reach of the keeper's widest footprint.
@@ -479,13 +466,14 @@ class Scene {
 
   // The footprint is an oriented rectangle; the ball is a circle pushed out of it.
   std::uint32_t collide_with_keeper() {
-    const Pose2& pose = keeper_.pose();
+    const RobotFrame& frame = keeper_.frame();
     const double r = config_.ball.radius_mm;
-    const double hd = config_.keeper.footprint_half_depth_mm, hw = keeper_.half_width_mm();
-    const Vec2 rel = ball_.position - pose.position;
-    const double c = keeper_.frame().cos_theta, s = keeper_.frame().sin_theta;
-    if (footprint_touched(rel.x, rel.y, c, s, hd, hw, r) == 0.0) return kEventNone;
-    const Vec2 local = rel.rotated(c, -s);
+    const Footprint f = keeper_.footprint();
+    const double hd = f.half_depth_mm, hw = f.half_width_mm;
+    if (footprint_touched(frame.to_local(ball_.position), f, r) == 0.0) return kEventNone;
+    // In the frame of the footprint's centre.
+    const Vec2 centre{f.forward_mm, f.lateral_mm};
+    const Vec2 local = frame.to_local(ball_.position) - centre;
     const Vec2 closest{std::clamp(local.x, -hd, hd), std::clamp(local.y, -hw, hw)};
     const Vec2 d = local - closest;
     const double dist2 = d.squared_norm();
@@ -507,8 +495,8 @@ class Scene {
         pushed = {local.x, normal_local.y * (hw + r)};
       }
     }
-    ball_.position = pose.position + pushed.rotated(c, s);
-    bounce(ball_, normal_local.rotated(c, s), keeper_.field_velocity(), config_.ball.keeper_restitution);
+    ball_.position = frame.to_field(pushed + centre);
+    bounce(ball_, frame.direction_to_field(normal_local), keeper_.field_velocity(), config_.ball.keeper_restitution);
     touched_keeper_ = true;
     ball_stopped_ = false;
     return kEventBallTouchedKeeper;

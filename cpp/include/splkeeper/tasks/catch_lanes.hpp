@@ -188,10 +188,11 @@ class CatchLanes {
     const double *const kc = c.perception.kc, *const ks = c.perception.ks;
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
-      c.free[i] = sim::free_roll_frame(roll, kx[i], ky[i], kc[i], ks[i], c.bx[i], c.by[i], c.bvx[i], c.bvy[i], nx[i],
-                                       ny[i], c.nvx[i], c.nvy[i], c.events[i]);
-      // catching_possibility of the ball the action sees, in the robot frame.
       const sim::RobotFrame keeper{{kx[i], ky[i]}, kc[i], ks[i]};
+      sim::BallState next;
+      c.free[i] = sim::free_roll_frame(roll, keeper, {{c.bx[i], c.by[i]}, {c.bvx[i], c.bvy[i]}}, next, c.events[i]);
+      nx[i] = next.position.x, ny[i] = next.position.y, c.nvx[i] = next.velocity.x, c.nvy[i] = next.velocity.y;
+      // catching_possibility of the ball the action sees, in the robot frame.
       const sim::Vec2 p = keeper.to_local({c.bx[i], c.by[i]});
       const sim::Vec2 v = keeper.direction_to_local({c.bvx[i], c.bvy[i]});
       double offset;

@@ -60,8 +60,9 @@ struct EpisodeMetrics<CatchTask> {
     out[6] = info.blocked && needed;
     out[7] = info.blocked && !needed;
     // Reach of the spread legs for the ball's centre, at the keeper's y-axis.
-    const double reach = task.scene().config().keeper.block_half_width_mm + task.scene().config().ball.radius_mm;
-    const bool within_reach = std::abs(task.shot_crossing_y_mm()) <= reach;
+    const sim::Footprint block = task.scene().keeper().motions().bounds(sim::kMotionGenuflect);
+    const double reach = block.half_width_mm + task.scene().config().ball.radius_mm;
+    const bool within_reach = std::abs(task.shot_crossing_y_mm() - block.lateral_mm) <= reach;
     out[8] = info.blocked && o == Outcome::kGoal && within_reach;
     out[9] = info.blocked && o == Outcome::kGoal && !within_reach;
     out[10] = block_time_s;

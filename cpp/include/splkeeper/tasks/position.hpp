@@ -280,7 +280,8 @@ class PositionTask {
                          rng.uniform(-0.5 * fp.goal_area_width_mm, 0.5 * fp.goal_area_width_mm)};
       keeper.theta = rng.uniform(-config_.keeper_heading_max_deg, config_.keeper_heading_max_deg) * sim::kRadPerDeg;
       const bool in_field = ball.x > field.goal_line_x() + r && std::abs(ball.y) < 0.5 * fp.width_mm - r;
-      const double clearance = scene_.config().keeper.stand_half_width_mm + scene_.config().keeper.footprint_half_depth_mm + r;
+      const sim::Footprint& feet = scene_.keeper().motions().standing();
+      const double clearance = feet.half_width_mm + feet.half_depth_mm + r;
       if ((in_field && (ball - keeper.position).norm() > clearance) || attempt >= 32) break;
     }
     scene_.place({ball, {0.0, 0.0}}, keeper);

@@ -130,6 +130,55 @@ def test_keeper_colour_shows_the_motion_state(motion):
     assert close(centre_right, render.KEEPER_COLOURS[motion])
 
 
+@pytest.mark.parametrize("theta", [0.0, 0.7, -2.0])
+def test_keeper_footprint_is_drawn_at_its_offsets(theta):
+    # A footprint lying 300 mm to the keeper's left (a dive's): drawn there, not around the keeper.
+    state = dict(STATE, keeper_theta_rad=theta, keeper_half_width_mm=250.0, keeper_half_depth_mm=80.0,
+                 keeper_lateral_offset_mm=300.0, keeper_forward_offset_mm=40.0)
+    img = render.render_frame(FIELD, state, width_px=640)
+    kx, ky = STATE["keeper_x_mm"], STATE["keeper_y_mm"]
+    heading = (math.cos(theta), math.sin(theta))
+    left = (-heading[1], heading[0])
+    colour = render.KEEPER_COLOURS["standing"]
+
+    def at(forward: float, lateral: float) -> np.ndarray:
+        return pixel(img, kx + forward * heading[0] + lateral * left[0],
+                     ky + forward * heading[1] + lateral * left[1], width_px=640)
+
+    assert close(at(40.0, 500.0), colour)  # inside: centre 300 + 200 to the left
+    assert close(at(100.0, 100.0), colour)  # front edge at 40 + 80 = 120 mm
+    assert not close(at(0.0, -150.0), colour, tol=60)  # the right side is free
+    assert not close(at(40.0, 620.0), colour, tol=60)  # beyond the left edge at 550 mm
+
+
+def test_every_state_of_the_cores_motion_table_has_a_colour():
+    from splkeeper import _core
+
+    names = {_core.KEEPER_WALKING_STATE}
+    for motion in _core.motion_table():
+        names.update(phase["name"] for phase in motion["phases"])
+    assert names == set(render.KEEPER_MOTIONS)
+
+
+def test_scene_state_exports_the_footprint_the_renderer_draws():
+    import gymnasium as gym
+
+    import splkeeper  # noqa: F401  (registers the envs)
+
+    env = gym.make("splkeeper/Catch-v0", render_mode="rgb_array")
+    env.reset(seed=3)
+    state = env.unwrapped.scene_state()
+    table = {m["name"]: m for m in splkeeper._core.motion_table()}
+    stand = table["stand"]["phases"][0]["start"]
+    assert state["keeper_motion"] == "standing"
+    assert state["keeper_half_width_mm"] == stand["half_width_mm"]
+    assert state["keeper_half_depth_mm"] == stand["half_depth_mm"]
+    assert state["keeper_lateral_offset_mm"] == stand["lateral_offset_mm"]
+    assert state["keeper_forward_offset_mm"] == stand["forward_offset_mm"]
+    assert env.render().shape[2] == 3
+    env.close()
+
+
 def test_motion_colour_families():
     blue, orange, yellow = ("standing", "walking"), ("blocking", "down"), ("getting_up",)
     for m in blue:

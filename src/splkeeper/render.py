@@ -53,9 +53,6 @@ RGB = tuple[int, int, int]
 VIEWS = ("goal", "field")
 """Names accepted by ``render_frame(view=...)``."""
 
-KEEPER_MOTIONS = ("standing", "walking", "blocking", "down", "getting_up")
-"""Values accepted for ``state["keeper_motion"]``."""
-
 KEEPER_COLOURS: dict[str, RGB] = {
     "standing": (35, 85, 215),  # blue: upright, can still move
     "walking": (75, 135, 245),  # lighter blue
@@ -63,7 +60,11 @@ KEEPER_COLOURS: dict[str, RGB] = {
     "down": (200, 105, 25),  # darker orange: lying after a block
     "getting_up": (240, 215, 40),  # yellow: helpless until standing again
 }
-"""Fill colour of the keeper footprint by motion state."""
+"""Fill colour of the keeper footprint by motion state (the phases of the core's motion table,
+``splkeeper._core.motion_table()``, and ``walking``)."""
+
+KEEPER_MOTIONS = tuple(KEEPER_COLOURS)
+"""Values accepted for ``state["keeper_motion"]``."""
 
 BALL_COLOUR: RGB = (255, 95, 0)
 """Fill of the ball (red-orange, unlike the amber of a blocking keeper); white rim."""
@@ -114,6 +115,7 @@ _STATE_REQUIRED = (
     "keeper_half_width_mm",
     "keeper_half_depth_mm",
 )
+_FOOTPRINT_OFFSETS = ("keeper_forward_offset_mm", "keeper_lateral_offset_mm")
 
 
 # ---------------------------------------------------------------------------------------
@@ -365,20 +367,24 @@ def _darker(colour: RGB, factor: float = 0.55) -> RGB:
     return tuple(int(v * factor) for v in colour)  # type: ignore[return-value]
 
 
-def _draw_keeper(c: _Canvas, x: float, y: float, theta: float, half_width: float,
-                 half_depth: float, motion: str) -> None:
+def _draw_keeper(c: _Canvas, x: float, y: float, theta: float, footprint: Sequence[float],
+                 motion: str) -> None:
+    """The footprint (half-depth, half-width, forward and lateral offset of its centre in the
+    keeper frame, mm) and the heading arrow from the keeper's centre (x, y)."""
+    half_depth, half_width, forward, lateral = footprint
     ux, uy = math.cos(theta), math.sin(theta)  # heading
     nx, ny = -uy, ux  # left of the heading
+    cx, cy = x + forward * ux + lateral * nx, y + forward * uy + lateral * ny
     corners = [
-        (x + sx * half_depth * ux + sy * half_width * nx,
-         y + sx * half_depth * uy + sy * half_width * ny)
+        (cx + sx * half_depth * ux + sy * half_width * nx,
+         cy + sx * half_depth * uy + sy * half_width * ny)
         for sx, sy in ((1, 1), (1, -1), (-1, -1), (-1, 1))
     ]
     colour = KEEPER_COLOURS[motion]
     c.polygon(corners, colour, _darker(colour), 1.0)
     # Heading arrow: reaches beyond the footprint so it reads even for a thin keeper.
     mm_per_px = 1.0 / c.vp.px_per_mm
-    length = max(half_depth + 180.0, 14.0 * mm_per_px)
+    length = max(max(forward, 0.0) + half_depth + 180.0, 14.0 * mm_per_px)
     head = max(70.0, 5.0 * mm_per_px)
     tip = (x + length * ux, y + length * uy)
     base = (tip[0] - head * ux, tip[1] - head * uy)
@@ -486,7 +492,9 @@ def render_frame(field: Mapping[str, float], state: Mapping[str, object], *,
             ``ball_x_mm``, ``ball_y_mm``, ``keeper_x_mm``, ``keeper_y_mm``,
             ``keeper_theta_rad`` (heading), ``keeper_half_width_mm`` (across the heading),
             ``keeper_half_depth_mm`` (along it) and ``keeper_motion`` (one of
-            ``KEEPER_MOTIONS``). Optional, skipped when absent or NaN:
+            ``KEEPER_MOTIONS``). Optional: ``keeper_forward_offset_mm`` and
+            ``keeper_lateral_offset_mm``, the footprint's centre in the keeper frame (x along
+            the heading, y to its left; 0 when absent). Optional, skipped when absent or NaN:
             ``ball_stop_x_mm``/``ball_stop_y_mm`` (predicted stop point, drawn as a dashed
             path from the ball ending in a cross) and ``estimate_x_mm``/``estimate_y_mm``
             (the keeper's ball estimate, a magenta ring). ``ball_vx_mm_s``,
@@ -532,9 +540,10 @@ def render_frame(field: Mapping[str, float], state: Mapping[str, object], *,
     stop = _optional_point(state, "ball_stop_x_mm", "ball_stop_y_mm")
     if stop is not None:
         _draw_ball_path(c, ball, stop)
+    footprint = (values["keeper_half_depth_mm"], values["keeper_half_width_mm"],
+                 *(_state_number(state, key) if key in state else 0.0 for key in _FOOTPRINT_OFFSETS))
     _draw_keeper(c, values["keeper_x_mm"], values["keeper_y_mm"], values["keeper_theta_rad"],
-                 values["keeper_half_width_mm"], values["keeper_half_depth_mm"],
-                 str(motion))
+                 footprint, str(motion))
     estimate = _optional_point(state, "estimate_x_mm", "estimate_y_mm")
     if estimate is not None:
         radius = c.px(1.8 * f["ball_radius_mm"], min_px=4.0)

@@ -151,7 +151,7 @@ class Keeper {
   explicit Keeper(const KeeperParams& params = {})
       : Keeper(params, std::make_shared<const MotionTable>(params.motions)) {}
   Keeper(const KeeperParams& params, std::shared_ptr<const MotionTable> motions)
-      : params_(params), motions_(std::move(motions)) {}
+      : params_(params), motions_(std::move(motions)), phase_data_(&(*motions_)[kMotionStand].phases[0]) {}
 
   const KeeperParams& params() const { return params_; }
   const MotionTable& motions() const { return *motions_; }
@@ -162,7 +162,7 @@ class Keeper {
   const WalkVelocity& velocity() const { return velocity_; }
   // The motion (a row of the table) and the phase in it.
   int motion() const { return motion_; }
-  const MotionPhase& phase() const { return (*motions_)[motion_].phases[phase_]; }
+  const MotionPhase& phase() const { return *phase_data_; }
   bool walking() const { return walking_; }
   // The phase's name, or kWalkingStateName while walking.
   const char* state_name() const { return walking_ ? kWalkingStateName : phase().name.c_str(); }
@@ -176,8 +176,7 @@ class Keeper {
     pose_.theta = normalize_angle(pose.theta);
     frame_ = RobotFrame::of(pose_);
     commanded_ = velocity_ = {};
-    motion_ = kMotionStand;
-    phase_ = 0;
+    enter(kMotionStand, 0);
     walking_ = false;
     motion_time_s_ = 0.0;
   }
@@ -192,8 +191,7 @@ class Keeper {
   // motion engine switches motions).
   void start_motion(int motion) {
     if (!phase().can_act) return;
-    motion_ = motion;
-    phase_ = 0;
+    enter(motion, 0);
     walking_ = false;
     motion_time_s_ = 0.0;
     commanded_ = velocity_ = {};
@@ -202,6 +200,7 @@ class Keeper {
   // The footprint now, keeper frame: linear over the phase from its start to its end.
   Footprint footprint() const {
     const MotionPhase& p = phase();
+    if (p.duration_s == kUntilNextMotion) return p.start;  // what the line below gives, without the work
     return p.duration_s > 0.0 ? interpolate(p.start, p.end, std::min(1.0, motion_time_s_ / p.duration_s)) : p.end;
   }
 
@@ -211,7 +210,8 @@ class Keeper {
     // A long step may pass through several phases; after the last the keeper stands.
     for (double duration = phase().duration_s; motion_time_s_ >= duration; duration = phase().duration_s) {
       motion_time_s_ -= duration;
-      if (++phase_ == static_cast<int>((*motions_)[motion_].phases.size())) motion_ = kMotionStand, phase_ = 0;
+      if (phase_ + 1 < static_cast<int>((*motions_)[motion_].phases.size())) enter(motion_, phase_ + 1);
+      else enter(kMotionStand, 0);
     }
     if (!is_walking_capable()) return;
     // Standing still stays standing still (what walk_step would compute, without the work).
@@ -249,8 +249,15 @@ class Keeper {
   }
 
  private:
+  void enter(int motion, int phase) {
+    motion_ = motion;
+    phase_ = phase;
+    phase_data_ = &(*motions_)[motion].phases[phase];
+  }
+
   KeeperParams params_;
   std::shared_ptr<const MotionTable> motions_;
+  const MotionPhase* phase_data_;  // (*motions_)[motion_].phases[phase_], which motions_ keeps alive
   Pose2 pose_;
   RobotFrame frame_;
   WalkVelocity commanded_;

@@ -172,6 +172,40 @@ TEST(MotionTableTest, EachPhasesFootprintMovesLinearlyAndTheContactTestFollowsIt
   }
 }
 
+TEST(MotionTableTest, UnobservedJumpsSeeTheOffsetFootprint) {
+  // Contact-free jumps bound the keeper by its motion's box, offsets included: playing dives out
+  // with them ends as frame stepping does, up to the rare contact in another sub-step (as often
+  // as with the symmetric genuflect: 33 and 32 of 5000 shots).
+  const auto dive = table_with_dive_left();
+  splkeeper::sim::Rng rng(7, 0);
+  const int shots = 500;
+  int agree = 0, touched = 0;
+  for (int i = 0; i < shots; ++i) {
+    Scene frames(SceneConfig{}, dive);
+    frames.seed(1, static_cast<std::uint64_t>(i));
+    const Pose2 keeper{{rng.uniform(-4400.0, -4000.0), rng.uniform(-400.0, 400.0)}, rng.uniform(-0.5, 0.5)};
+    const Vec2 ball{rng.uniform(-3500.0, -2000.0), rng.uniform(-1500.0, 1500.0)};
+    const Vec2 d = Vec2{-4500.0, rng.uniform(-1500.0, 1500.0)} - ball;
+    frames.place({ball, {0.0, 0.0}}, keeper);
+    frames.kick(d * (rng.uniform(500.0, 2000.0) / d.norm()));
+    frames.keeper().start_motion(kMotionDiveLeft);
+    Scene jumps = frames;
+    const auto play_out = [](Scene& scene, bool jump) {
+      while (scene.time_s() < 15.0) {
+        const std::uint32_t e = jump ? scene.advance_unobserved(15.0 - scene.time_s()) : scene.step_frames(1, false);
+        for (std::uint32_t end : {kEventBallInGoal, splkeeper::sim::kEventBallOut, splkeeper::sim::kEventBallStopped})
+          if (e & end) return end;
+      }
+      return 0u;
+    };
+    const std::uint32_t a = play_out(frames, false), b = play_out(jumps, true);
+    agree += a == b && frames.ball_touched_keeper() == jumps.ball_touched_keeper();
+    touched += frames.ball_touched_keeper();
+  }
+  EXPECT_GE(agree, shots * 98 / 100);
+  EXPECT_GT(touched, shots / 20);
+}
+
 TEST(MotionTableTest, TheGenuflectRowIsThePapersBlock) {
   KeeperParams p;
   p.motions.block_spread_s = 0.25;

@@ -1,6 +1,7 @@
 """The Python SARSA(lambda) facade (`splkeeper.agents.SarsaLambda`): the agent loop over Discrete
 and MultiDiscrete action spaces (joint and decentralized), determinism per seed, observation
-bounds, refusal of bad inputs and settings, learning, and the exploration schedule."""
+bounds, refusal of bad inputs and settings, learning, the exploration schedule, and the tuned
+learner of a splkeeper env (`SarsaLambda.for_env`)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pytest
 from gymnasium import spaces
 
 import splkeeper
-from splkeeper.agents import SarsaLambda, SarsaSettings
+from splkeeper.agents import SarsaLambda, SarsaSettings, run_native, task_settings
 
 CATCH = "splkeeper/Catch-v0"
 POSITION = "splkeeper/Position-v0"
@@ -25,18 +26,24 @@ def features_of(num_tilings: int, tiles: list[int]) -> int:
     return num_tilings * int(np.prod([t + 1 for t in tiles]))
 
 
-def play(env: gym.Env, agent: SarsaLambda, episodes: int, seed: int, max_steps: int = 300) -> list:
-    """Runs the classic agent loop; returns every action taken, in order."""
+def play(
+    env: gym.Env, agent: SarsaLambda, episodes: int, seed: int, max_steps: int = 300, seed_each: bool = False,
+    returns: list | None = None,
+) -> list:
+    """Runs the classic agent loop; returns every action taken, in order. With `seed_each`, episode
+    e is the env reset with seed + e; `returns` receives each episode's (return, length)."""
     actions = []
     obs, _ = env.reset(seed=seed)
     for episode in range(episodes):
         if episode:
-            obs, _ = env.reset()
+            obs, _ = env.reset(seed=seed + episode if seed_each else None)
         action = agent.start(obs)
+        total = 0.0
         for t in range(max_steps):
             assert env.action_space.contains(action)
             actions.append(np.array(action).tolist())
             obs, reward, terminated, truncated, _ = env.step(action)
+            total += reward
             if terminated:
                 agent.end(reward)
                 break
@@ -44,6 +51,8 @@ def play(env: gym.Env, agent: SarsaLambda, episodes: int, seed: int, max_steps: 
                 agent.truncate(reward, obs)
                 break
             action = agent.step(reward, obs)
+        if returns is not None:
+            returns.append((total, t + 1))
     return actions
 
 
@@ -490,3 +499,54 @@ def test_exploration_rate_matches_epsilon():
     for _ in range(3000):
         counts[agent.step(0.0, [0.5, 0.5])] += 1
     assert np.all(np.abs(counts / 3000 - 1 / 3) < 0.04)
+
+
+# --------------------------------------------------------------------------------------------
+# The tuned learner of a splkeeper env
+# --------------------------------------------------------------------------------------------
+
+
+def test_for_env_gives_the_tasks_tuned_learner_wrapped_or_not():
+    catch = gym.make(CATCH)
+    agent = SarsaLambda.for_env(catch, seed=3)
+    assert agent.settings == task_settings("catch") and agent.seed == 3 and agent.action_type == "discrete"
+    assert SarsaLambda.for_env(catch.unwrapped).settings == task_settings("catch")
+    tuned = SarsaLambda.for_env(catch, alpha=0.3, **{"lambda": 0.2})
+    assert (tuned.settings.alpha, tuned.settings.lambda_, tuned.settings.num_tilings) == (0.3, 0.2, 48)
+    multi = SarsaLambda.for_env(gym.make(POSITION, action_type="multidiscrete"))
+    assert multi.decentralized and multi.settings == task_settings("position")
+    joint = SarsaLambda.for_env(gym.make(POSITION))
+    assert not joint.decentralized and joint.action_levels == [125]
+
+
+def test_for_env_refuses_other_envs_naming_them():
+    with pytest.raises(ValueError, match=r"env = CartPole-v1 is not a single splkeeper env"):
+        SarsaLambda.for_env(gym.make("CartPole-v1"))
+    from splkeeper.envs.catch import CatchVectorEnv
+
+    with pytest.raises(ValueError, match=r"env = CatchVectorEnv is not a single splkeeper env"):
+        SarsaLambda.for_env(CatchVectorEnv(num_envs=2))
+    unit = np.ones(4, dtype=np.float32)
+    rescaled = gym.wrappers.RescaleObservation(gym.make(CATCH), -unit, unit)
+    with pytest.raises(ValueError, match="observation_space"):
+        SarsaLambda.for_env(rescaled)
+    with pytest.raises(ValueError, match="unknown SARSA"):
+        SarsaLambda.for_env(gym.make(CATCH), alphaa=0.1)
+
+
+def test_for_env_learns_catch_to_97_percent_of_the_model_based_rule():
+    """1000 episodes in the classic loop; the last 100 earn >= 97 % of the rule's reward per step
+    on the same shots: episode e is the env reset with seed first + e, which is the first episode
+    of the native run with that seed, where the rule plays it."""
+    first, episodes = 1000, 1000
+    env = gym.make(CATCH)
+    returns: list = []
+    play(env, SarsaLambda.for_env(env, seed=0), episodes, seed=first, seed_each=True, returns=returns)
+    last = np.array(returns[-100:])
+    rule_return = rule_length = 0.0
+    for episode in range(episodes - 100, episodes):
+        rule = run_native("catch", "model_based", episodes=1, seeds=1, seed=first + episode)
+        rule_return += float(rule.episode_return.sum())
+        rule_length += float(rule.episode_length.sum())
+    learned = last[:, 0].sum() / last[:, 1].sum()
+    assert learned >= 0.97 * (rule_return / rule_length), (learned, rule_return / rule_length)

@@ -382,6 +382,16 @@ void bind_learn(nb::module_& m) {
       "Runs an agent on a task for episodes x seeds natively (seeds in parallel threads); returns per-episode "
       "arrays (seeds x episodes), metrics (seeds x episodes x K) with their names, and per-seed weights.");
 
+  m.def("learner_settings", &learner_settings_declaration,
+        "The learner settings as the core declares them: a list of dicts with key, kind (number, integer, bool, "
+        "word, per_dimension, matrix, list), default, range (text), choices (words) and help.");
+  m.def(
+      "check_learner_settings",
+      [](nb::dict settings, bool together) { read_learner_settings(std::move(settings), together); },
+      nb::arg("settings"), nb::arg("together") = true,
+      "Refuses (ValueError naming the setting) an unknown key, a wrong type or a value out of range; with "
+      "together, also settings that contradict each other.");
+
   nb::class_<SarsaLambdaCore>(m, "SarsaLambdaCore", "Feature coder and SARSA(lambda) learner(s) for the Python facade.")
       .def(nb::init<std::vector<double>, std::vector<double>, std::vector<int>, bool, nb::dict, std::uint64_t>(),
            nb::arg("low"), nb::arg("high"), nb::arg("levels"), nb::arg("decentralized"), nb::arg("settings"),

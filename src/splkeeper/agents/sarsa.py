@@ -14,7 +14,8 @@ The classic agent loop over the native engine::
         action = agent.step(reward, obs)
 
 Features are computed over the observation's bounds (from the space, or `low`/`high` when the
-space is unbounded); values outside clip to them.
+space is unbounded); values outside clip to them. For splkeeper's own envs,
+``splkeeper.SarsaLambda.for_env(env)`` gives the learner with the task's tuned settings.
 """
 
 from __future__ import annotations
@@ -28,7 +29,24 @@ from gymnasium import spaces
 
 from splkeeper import _core
 from splkeeper.agents.io import read_agent_file, write_agent_file
-from splkeeper.agents.settings import SarsaSettings
+from splkeeper.agents.settings import SarsaSettings, task_settings
+
+
+def _task_of(env: Any) -> str:
+    """The splkeeper task ("catch", "position") of a single env, wrapped or not."""
+    from splkeeper.envs.catch import CatchEnv
+    from splkeeper.envs.position import PositionEnv
+
+    base = getattr(env, "unwrapped", env)
+    for task, env_class in (("catch", CatchEnv), ("position", PositionEnv)):
+        if isinstance(base, env_class):
+            return task
+    spec = getattr(base, "spec", None) or getattr(env, "spec", None)
+    name = spec.id if spec is not None else type(base).__name__
+    raise ValueError(
+        f"env = {name} is not a single splkeeper env (splkeeper/Catch-v0 or splkeeper/Position-v0), so no tuned "
+        "settings exist for it; use SarsaLambda(env.observation_space, env.action_space, ...) and choose them"
+    )
 
 
 def _bounds(
@@ -64,6 +82,8 @@ class SarsaLambda:
         **settings: any field of :class:`~splkeeper.agents.settings.SarsaSettings` (``alpha``,
             ``gamma``, ``lambda_`` or ``lambda``, ``num_tilings``, ``tiles_per_dim``, ``epsilon_start``,
             ...), e.g. ``SarsaLambda(obs_space, act_space, alpha=0.2, num_tilings=16)``.
+
+    For splkeeper's envs :meth:`for_env` gives the learner with the task's tuned settings.
     """
 
     def __init__(
@@ -118,6 +138,21 @@ class SarsaLambda:
             self._low, self._high, core_levels, self.decentralized, self.settings.to_dict(), self.seed
         )
         self._joint_multi = self.action_type == "multidiscrete" and not self.decentralized
+
+    @classmethod
+    def for_env(cls, env: Any, seed: int = 0, **overrides: Any) -> "SarsaLambda":
+        """The learner tuned for a splkeeper env (as made by `gymnasium.make`, or unwrapped): the
+        task's settings (:data:`~splkeeper.agents.settings.TASK_DEFAULTS`) with `overrides`
+        applied, over the env's spaces; with Position's MultiDiscrete actions one learner per
+        velocity axis. Any other env raises ValueError naming it."""
+        task = _task_of(env)
+        base = env.unwrapped
+        if env.observation_space != base.observation_space:
+            raise ValueError(
+                f"env's observation_space = {env.observation_space!r} is not the {task} task's "
+                f"{base.observation_space!r}: the tuned settings are for the task's own observations"
+            )
+        return cls(env.observation_space, env.action_space, seed=seed, settings=task_settings(task, overrides))
 
     # The agent loop -------------------------------------------------------------------------
 

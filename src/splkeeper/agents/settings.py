@@ -1,105 +1,118 @@
-"""Settings of the SARSA(lambda) learner, with documented defaults.
+"""Settings of the SARSA(lambda) learner, made from the core's declaration.
 
-The same settings drive the Python facade (:class:`splkeeper.SarsaLambda`) and the native
-trainer. `TASK_DEFAULTS` holds the settings tuned for the paper's two tasks.
+Each setting's key, kind, default, range and help is declared once, in the C++ core
+(``cpp/include/splkeeper/learn/settings.hpp``), and exported as ``_core.learner_settings()``.
+From it this module makes :class:`SarsaSettings`, the command-line flags
+(:func:`add_cli_arguments`, :func:`settings_from_cli`) and the settings table of
+``docs/learner_settings.md`` (:func:`settings_markdown`). The same settings drive the Python
+facade (:class:`splkeeper.SarsaLambda`) and the native trainer. `TASK_DEFAULTS` holds the
+settings tuned for the paper's two tasks.
 """
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
-from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
-FEATURES = ("tile", "rbf")
-TRACES = ("replacing", "accumulating")
-EXPLORATIONS = ("epsilon_greedy", "softmax")
+from splkeeper import _core
+
+# The declaration: dicts with key, kind, default, range, choices and help, in the order users read.
+DECLARATION: tuple[dict[str, Any], ...] = tuple(_core.learner_settings())
+
+_TYPES = {
+    "number": float,
+    "integer": int,
+    "bool": bool,
+    "word": str,
+    "per_dimension": int | list[int],
+    "matrix": list[list[float]] | None,
+    "list": list[float] | None,
+}
+# Flags older than the generated ones; every other flag is --<key with dashes>.
+_HISTORIC_FLAGS = {"num_tilings": "tilings", "epsilon_start": "epsilon", "temperature_start": "temperature"}
+_METAVARS = {"number": "X", "integer": "N", "per_dimension": "N[,N...]", "list": "X,X,...", "matrix": "X,X,...;X,X,..."}
 
 
-@dataclass
-class SarsaSettings:
-    """SARSA(lambda) with linear function approximation over tile-coded or RBF features."""
+def _field_name(key: str) -> str:
+    """The Python name of a core key: `lambda` is a keyword, so its field is `lambda_`."""
+    return "lambda_" if key == "lambda" else key
 
-    features: str = "tile"
-    """feature coder: "tile" (tile coding, Sutton's tiles3 style) or "rbf" (Gaussian RBFs on a grid)"""
-    num_tilings: int = 8
-    """tile coding: offset tilings, i.e. active features per state"""
-    tiles_per_dim: int | list[int] = 8
-    """tile coding: tiles across each observation dimension's bounds (one int for all, or a list)"""
-    memory_size: int = 0
-    """tile coding: entries of the hashed feature table; 0 indexes every tile exactly"""
-    rbf_centers: int | list[int] = 6
-    """RBF: centres along each dimension (one int for all, or a list)"""
-    rbf_width_factor: float = 1.0
-    """RBF: standard deviation as a multiple of the centre spacing"""
-    rbf_cutoff_sigmas: float = 3.0
-    """RBF: centres farther than this many standard deviations are not evaluated"""
-    rbf_normalize: bool = False
-    """RBF: divide the features by their sum"""
-    alpha: float = 0.1
-    """step size per unit of active features (each update uses alpha / sum of squared features)"""
-    gamma: float = 0.99
-    """discount factor per decision"""
-    lambda_: float = 0.9
-    """eligibility trace decay (key "lambda" in dicts)"""
-    trace: str = "replacing"
-    """eligibility traces: "replacing" or "accumulating\""""
-    clear_other_actions: bool = False
-    """replacing traces: clear the other actions' traces of the visited features"""
-    exploration: str = "epsilon_greedy"
-    """"epsilon_greedy" or "softmax" (Boltzmann)"""
-    epsilon_start: float = 0.2
-    """epsilon of the first episode"""
-    epsilon_decay: float = 0.995
-    """factor applied to epsilon after every episode"""
-    epsilon_min: float = 0.0
-    """floor of the decayed epsilon"""
-    temperature_start: float = 1.0
-    """softmax temperature of the first episode (units of reward)"""
-    temperature_decay: float = 0.995
-    """factor applied to the temperature after every episode"""
-    temperature_min: float = 0.01
-    """floor of the decayed temperature"""
-    initial_weight: float = 0.0
-    """starting value of every weight (> 0 is optimistic)"""
-    trace_threshold: float = 1e-4
-    """traces that decay below this are dropped"""
-    max_traces: int = 0
-    """most live traces; 0 chooses from gamma, lambda and trace_threshold"""
-    transform: list[list[float]] | None = None
-    """rows of a matrix M: features are computed on M @ obs instead of obs (None: identity)"""
-    transform_low: list[float] | None = None
-    """with transform: lower bounds of M @ obs, one per row"""
-    transform_high: list[float] | None = None
-    """with transform: upper bounds of M @ obs, one per row"""
 
-    def to_dict(self) -> dict[str, Any]:
-        """The settings as the core's dict (key "lambda" for lambda_)."""
-        out = dataclasses.asdict(self)
-        out["lambda"] = out.pop("lambda_")
-        return out
+def flag_of(key: str) -> str:
+    """The command-line flag of a setting, e.g. ``--tilings`` for num_tilings, ``--trace-threshold``."""
+    return "--" + _HISTORIC_FLAGS.get(key, key).replace("_", "-")
 
-    @classmethod
-    def from_dict(cls, values: Mapping[str, Any] | None = None, **overrides: Any) -> "SarsaSettings":
-        """Settings from a dict and keyword overrides; an unknown key raises ValueError."""
-        merged = dict(values or {})
-        merged.update(overrides)
-        if "lambda" in merged:
-            merged["lambda_"] = merged.pop("lambda")
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(merged) - known)
-        if unknown:
-            names = sorted(k if k != "lambda_" else "lambda" for k in known)
-            raise ValueError(f"unknown SARSA(lambda) setting {unknown[0]!r} (known settings: {', '.join(names)})")
-        settings = cls(**merged)
-        settings.check()
-        return settings
 
-    def check(self) -> None:
-        """Refuses words the core does not know; numeric ranges are checked by the core."""
-        for name, allowed in (("features", FEATURES), ("trace", TRACES), ("exploration", EXPLORATIONS)):
-            value = getattr(self, name)
-            if value not in allowed:
-                raise ValueError(f"{name} = {value!r} must be one of {allowed}")
+def _kind_text(setting: Mapping[str, Any]) -> str:
+    """E.g. "number in (0, 1]", "word: tile, rbf", "bool"."""
+    if setting["choices"] is not None:
+        return "word: " + ", ".join(setting["choices"])
+    kind = {"per_dimension": "per-dimension integers"}.get(setting["kind"], setting["kind"])
+    return f"{kind} in {setting['range']}" if setting["kind"] in ("number", "integer", "per_dimension") else kind
+
+
+def _to_dict(self) -> dict[str, Any]:
+    """The settings as the core's dict (key "lambda" for lambda_)."""
+    out = dataclasses.asdict(self)
+    out["lambda"] = out.pop("lambda_")
+    return out
+
+
+def _from_dict(cls, values: Mapping[str, Any] | None = None, **overrides: Any):
+    """Settings from a dict and keyword overrides; an unknown key or a bad value raises ValueError."""
+    merged = dict(values or {})
+    merged.update(overrides)
+    if "lambda" in merged:
+        merged["lambda_"] = merged.pop("lambda")
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(merged) - known)
+    if unknown:
+        names = sorted(setting["key"] for setting in DECLARATION)
+        raise ValueError(f"unknown SARSA(lambda) setting {unknown[0]!r} (known settings: {', '.join(names)})")
+    settings = cls(**merged)
+    settings.check()
+    return settings
+
+
+def _check(self) -> None:
+    """Refuses, naming the setting, a wrong type, an unknown word, a value out of its range, and
+    settings that contradict each other (the core's checks; observation-sized ones wait for the
+    observation)."""
+    _core.check_learner_settings(self.to_dict())
+
+
+def _docstring() -> str:
+    lines = [
+        "SARSA(lambda) with linear function approximation over tile-coded or RBF features.",
+        "",
+        "Settings (as the core declares them; the dict key of lambda_ is \"lambda\"):",
+        "",
+    ]
+    for setting in DECLARATION:
+        lines.append(f"    {_field_name(setting['key'])} ({_kind_text(setting)}; default {setting['default']!r}):")
+        lines.append(f"        {setting['help']}")
+    return "\n".join(lines) + "\n"
+
+
+SarsaSettings = dataclasses.make_dataclass(
+    "SarsaSettings",
+    [
+        (
+            _field_name(setting["key"]),
+            _TYPES[setting["kind"]],
+            dataclasses.field(default=setting["default"], metadata=setting),
+        )
+        for setting in DECLARATION
+    ],
+    namespace={
+        "to_dict": _to_dict,
+        "from_dict": classmethod(_from_dict),
+        "check": _check,
+        "__doc__": _docstring(),
+        "__module__": __name__,
+    },
+)
 
 
 # Settings tuned for the paper's tasks (1000 episodes x 10 seeds, paper preset; see the README's
@@ -135,4 +148,163 @@ def task_settings(task: str, overrides: Mapping[str, Any] | None = None) -> Sars
     return SarsaSettings.from_dict(TASK_DEFAULTS[task], **dict(overrides or {}))
 
 
-__all__ = ["SarsaSettings", "TASK_DEFAULTS", "task_settings"]
+# Command line -------------------------------------------------------------------------------
+
+
+def _parse_number(text: str) -> float:
+    return float(text)
+
+
+def _parse_per_dimension(text: str) -> int | list[int]:
+    values = [int(part) for part in text.split(",")]
+    return values[0] if len(values) == 1 and "," not in text else values
+
+
+def _parse_list(text: str) -> list[float]:
+    return [float(part) for part in text.split(",")]
+
+
+def _parse_matrix(text: str) -> list[list[float]]:
+    return [_parse_list(row) for row in text.split(";")]
+
+
+_PARSERS: dict[str, Callable[[str], Any]] = {
+    "number": _parse_number,
+    "integer": int,
+    "per_dimension": _parse_per_dimension,
+    "list": _parse_list,
+    "matrix": _parse_matrix,
+}
+_KIND_NAMES = {
+    "number": "a number",
+    "integer": "an integer",
+    "per_dimension": "an integer or integers separated by commas",
+    "list": "numbers separated by commas",
+    "matrix": "rows of numbers separated by commas, rows by semicolons",
+}
+
+
+def _check_alone(key: str, value: Any) -> None:
+    """The core's checks of one setting on its own (type, word, range)."""
+    _core.check_learner_settings({key: value}, together=False)
+
+
+def _cli_type(setting: Mapping[str, Any]) -> Callable[[str], Any]:
+    """An argparse type: parses the flag's text for the setting's kind and checks it in the core."""
+    key, kind = setting["key"], setting["kind"]
+
+    def parse(text: str) -> Any:
+        try:
+            value = _PARSERS[kind](text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"agent setting {key} = {text!r} must be {_KIND_NAMES[kind]}"
+            ) from None
+        try:
+            _check_alone(key, value)
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+        return value
+
+    parse.__name__ = kind  # argparse names the type in some messages
+    return parse
+
+
+def add_cli_arguments(group: argparse._ActionsContainer) -> None:
+    """Adds one flag per learner setting to an argparse parser or group: help and range from
+    the declaration, values parsed and checked on their own (argparse names the flag on a bad one).
+    Every flag defaults to None: a setting the user did not give (see :func:`settings_from_cli`)."""
+    for setting in DECLARATION:
+        key, kind = setting["key"], setting["kind"]
+        common = {"dest": _field_name(key), "default": None}
+        if kind == "bool":
+            group.add_argument(
+                flag_of(key), action=argparse.BooleanOptionalAction, help=setting["help"], **common
+            )
+        elif kind == "word":
+            group.add_argument(flag_of(key), choices=setting["choices"], help=setting["help"], **common)
+        else:
+            bounds = f"; in {setting['range']}" if kind in ("number", "integer", "per_dimension") else ""
+            group.add_argument(
+                flag_of(key), type=_cli_type(setting), metavar=_METAVARS[kind], help=setting["help"] + bounds, **common
+            )
+
+
+def _flag_text(value: Any) -> str:
+    """A value as it is written on the command line."""
+    if isinstance(value, list):
+        return (";" if value and isinstance(value[0], list) else ",").join(_flag_text(v) for v in value)
+    return str(value)
+
+
+def settings_from_cli(args: argparse.Namespace) -> dict[str, Any]:
+    """The learner settings given on the command line (flags of :func:`add_cli_arguments`), under the
+    core's keys; each is checked on its own, so a ValueError names the flag and its value."""
+    given: dict[str, Any] = {}
+    for setting in DECLARATION:
+        key = setting["key"]
+        value = getattr(args, _field_name(key), None)
+        if value is None:
+            continue
+        try:
+            _check_alone(key, value)
+        except ValueError as error:
+            raise ValueError(f"{flag_of(key)} {_flag_text(value)}: {error}") from None
+        given[key] = value
+    return given
+
+
+# Docs ---------------------------------------------------------------------------------------
+
+
+def settings_markdown() -> str:
+    """docs/learner_settings.md: every setting as the core declares it, and the tasks' tunings."""
+
+    def code(value: Any) -> str:
+        return "" if value is None else f"`{value}`"
+
+    lines = [
+        "# Learner settings",
+        "",
+        "The settings of the SARSA(lambda) learner (`splkeeper.SarsaLambda`, `splkeeper.agents.SarsaSettings`,",
+        "`splkeeper train`). Generated from the core's declaration (`cpp/include/splkeeper/learn/settings.hpp`)",
+        "by `splkeeper.agents.settings.settings_markdown()`; do not edit by hand.",
+        "",
+        "| Setting | Flag | Kind | Default | Meaning |",
+        "|---------|------|------|---------|---------|",
+    ]
+    for setting in DECLARATION:
+        key, kind = setting["key"], setting["kind"]
+        flag = f"`{flag_of(key)}`" + (f" / `--no-{flag_of(key)[2:]}`" if kind == "bool" else "")
+        lines.append(
+            f"| `{key}` | {flag} | {_kind_text(setting)} | {code(setting['default'])} | {setting['help']} |"
+        )
+    lines += [
+        "",
+        "Per-dimension integers take one value for every observation dimension or one per dimension",
+        "(`--tiles-per-dim 4,6,4,6`); a matrix is written row by row (`--transform '1,0;1,-1'`).",
+        "",
+        "## Tuned per task",
+        "",
+        "`splkeeper.agents.TASK_DEFAULTS`, which `splkeeper train` and `SarsaLambda.for_env` start from;",
+        "settings not listed take the defaults above.",
+        "",
+        "| Task | Settings |",
+        "|------|----------|",
+    ]
+    for task, tuned in TASK_DEFAULTS.items():
+        values = ", ".join(f"`{'lambda' if name == 'lambda_' else name} = {value}`" for name, value in tuned.items())
+        lines.append(f"| {task} | {values} |")
+    return "\n".join(lines) + "\n"
+
+
+__all__ = [
+    "DECLARATION",
+    "SarsaSettings",
+    "TASK_DEFAULTS",
+    "add_cli_arguments",
+    "flag_of",
+    "settings_from_cli",
+    "settings_markdown",
+    "task_settings",
+]

@@ -21,6 +21,8 @@ namespace splkeeper::learn {
 
 // Largest observation dimension the coders accept; their per-call scratch lives on the stack.
 inline constexpr int kMaxFeatureDims = 32;
+// Most offset tilings a TileCoder takes (2^12, so a power of two shifts by at most 12).
+inline constexpr int kMaxTilings = 4096;
 
 namespace detail {
 
@@ -176,7 +178,7 @@ class TileCoder {
       detail::throw_invalid("TileCoderConfig.tiles_per_dim.size()", config_.tiles_per_dim.size(),
                             "equal to low.size()");
     }
-    if (config_.num_tilings < 1 || config_.num_tilings > 4096) {
+    if (config_.num_tilings < 1 || config_.num_tilings > kMaxTilings) {
       detail::throw_invalid("TileCoderConfig.num_tilings", config_.num_tilings, "in [1, 4096]");
     }
     const auto n = static_cast<std::int64_t>(config_.num_tilings);

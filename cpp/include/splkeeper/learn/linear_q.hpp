@@ -126,38 +126,25 @@ class LinearQ {
   template <bool kAccumulate>
   static void add_four_rows(const double* r0, const double* r1, const double* r2,
                             const double* r3, std::size_t num_actions, double* out) {
-    std::size_t a = 0;
-    for (; a + 4 <= num_actions; a += 4) {
-      double x0 = (r0[a] + r1[a]) + (r2[a] + r3[a]);
-      double x1 = (r0[a + 1] + r1[a + 1]) + (r2[a + 1] + r3[a + 1]);
-      double x2 = (r0[a + 2] + r1[a + 2]) + (r2[a + 2] + r3[a + 2]);
-      double x3 = (r0[a + 3] + r1[a + 3]) + (r2[a + 3] + r3[a + 3]);
-      if (kAccumulate) {
-        x0 = out[a] + x0;
-        x1 = out[a + 1] + x1;
-        x2 = out[a + 2] + x2;
-        x3 = out[a + 3] + x3;
-      }
-      out[a] = x0;
-      out[a + 1] = x1;
-      out[a + 2] = x2;
-      out[a + 3] = x3;
-    }
-    for (; a < num_actions; ++a) {
-      const double x = (r0[a] + r1[a]) + (r2[a] + r3[a]);
-      out[a] = kAccumulate ? out[a] + x : x;
-    }
+    write_row<kAccumulate>(num_actions, out,
+                           [=](std::size_t a) { return (r0[a] + r1[a]) + (r2[a] + r3[a]); });
   }
 
   // out = v * r, or out += v * r with kAccumulate (num_actions entries each).
   template <bool kAccumulate>
   static void add_scaled_row(const double* r, double v, std::size_t num_actions, double* out) {
+    write_row<kAccumulate>(num_actions, out, [=](std::size_t a) { return v * r[a]; });
+  }
+
+  // out[a] = value(a), or out[a] += value(a) with kAccumulate, for a < num_actions.
+  template <bool kAccumulate, class Value>
+  static void write_row(std::size_t num_actions, double* out, Value value) {
     std::size_t a = 0;
     for (; a + 4 <= num_actions; a += 4) {
-      double x0 = v * r[a];
-      double x1 = v * r[a + 1];
-      double x2 = v * r[a + 2];
-      double x3 = v * r[a + 3];
+      double x0 = value(a);
+      double x1 = value(a + 1);
+      double x2 = value(a + 2);
+      double x3 = value(a + 3);
       if (kAccumulate) {
         x0 = out[a] + x0;
         x1 = out[a + 1] + x1;
@@ -169,7 +156,7 @@ class LinearQ {
       out[a + 2] = x2;
       out[a + 3] = x3;
     }
-    for (; a < num_actions; ++a) out[a] = kAccumulate ? out[a] + v * r[a] : v * r[a];
+    for (; a < num_actions; ++a) out[a] = kAccumulate ? out[a] + value(a) : value(a);
   }
 
   std::uint32_t num_features_;

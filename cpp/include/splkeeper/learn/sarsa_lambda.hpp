@@ -29,6 +29,7 @@
 
 #include "splkeeper/learn/features.hpp"
 #include "splkeeper/learn/linear_q.hpp"
+#include "splkeeper/learn/settings.hpp"
 #include "splkeeper/sim/rng.hpp"
 
 namespace splkeeper::learn {
@@ -74,106 +75,6 @@ inline int first_max(const double* q, int n) {
 }
 
 }  // namespace detail
-
-// How a visit raises the eligibility of the visited (feature, action) pairs.
-enum class TraceType {
-  // z <- phi_i when |phi_i| >= |z| (z = 1 for binary features; Singh & Sutton 1996).
-  kReplacing,
-  // z <- z + phi_i (the classic trace; can exceed 1 on revisits).
-  kAccumulating,
-};
-
-// The behaviour policy of the learner.
-enum class Exploration {
-  // A uniformly random action with probability epsilon, else greedy.
-  kEpsilonGreedy,
-  // Boltzmann: P(a) proportional to exp(Q(s, a) / temperature).
-  kSoftmax,
-};
-
-// Settings of SarsaLambda; validate() lists the accepted ranges.
-struct SarsaConfig {
-  // Step size per unit of active features; each update uses alpha / sum_i phi_i^2. In (0, 1].
-  double alpha = 0.1;
-  // Discount factor per step. In [0, 1].
-  double gamma = 0.99;
-  // Trace decay per step (SARSA(0) at 0, Monte-Carlo-like at 1). In [0, 1].
-  double lambda = 0.9;
-  // Replacing (default) or accumulating eligibility traces.
-  TraceType trace = TraceType::kReplacing;
-  // Replacing only: zero the traces of the other actions at the visited features (Singh & Sutton).
-  bool clear_other_actions = false;
-  // epsilon-greedy (default) or softmax exploration.
-  Exploration exploration = Exploration::kEpsilonGreedy;
-  // Exploration probability of the first episode. In [0, 1].
-  double epsilon_start = 0.2;
-  // Factor applied to epsilon after every finished episode. In (0, 1].
-  double epsilon_decay = 0.995;
-  // Floor of the decayed epsilon. In [0, epsilon_start].
-  double epsilon_min = 0.0;
-  // Softmax temperature of the first episode, in units of Q (reward). > 0.
-  double temperature_start = 1.0;
-  // Factor applied to the temperature after every finished episode. In (0, 1].
-  double temperature_decay = 0.995;
-  // Floor of the decayed temperature, units of Q. In (0, temperature_start].
-  double temperature_min = 0.01;
-  // Every weight's starting value (> 0 is optimistic and drives early exploration). Finite.
-  double initial_weight = 0.0;
-  // Traces whose magnitude decays below this are dropped (they no longer matter). In [0, 1).
-  double trace_threshold = 1e-4;
-  // Most live traces; 0 = automatic, 2 * max_active * (steps a unit trace survives the
-  // threshold), capped at the number of weights. When full, the smallest trace is evicted.
-  std::uint32_t max_traces = 0;
-};
-
-// Throws std::invalid_argument naming the first field outside its range, e.g.
-// "SarsaConfig.gamma = 1.5 must be in [0, 1]".
-inline void validate(const SarsaConfig& c) {
-  auto in_unit = [](double v) { return v >= 0.0 && v <= 1.0; };
-  if (!(c.alpha > 0.0 && c.alpha <= 1.0)) {
-    detail::throw_invalid("SarsaConfig.alpha", c.alpha, "in (0, 1]");
-  }
-  if (!in_unit(c.gamma)) detail::throw_invalid("SarsaConfig.gamma", c.gamma, "in [0, 1]");
-  if (!in_unit(c.lambda)) detail::throw_invalid("SarsaConfig.lambda", c.lambda, "in [0, 1]");
-  if (c.trace != TraceType::kReplacing && c.trace != TraceType::kAccumulating) {
-    detail::throw_invalid("SarsaConfig.trace", static_cast<int>(c.trace),
-                          "kReplacing or kAccumulating");
-  }
-  if (c.clear_other_actions && c.trace != TraceType::kReplacing) {
-    detail::throw_invalid("SarsaConfig.clear_other_actions", "true",
-                          "false with accumulating traces (clearing is for replacing traces)");
-  }
-  if (c.exploration != Exploration::kEpsilonGreedy && c.exploration != Exploration::kSoftmax) {
-    detail::throw_invalid("SarsaConfig.exploration", static_cast<int>(c.exploration),
-                          "kEpsilonGreedy or kSoftmax");
-  }
-  if (!in_unit(c.epsilon_start)) {
-    detail::throw_invalid("SarsaConfig.epsilon_start", c.epsilon_start, "in [0, 1]");
-  }
-  if (!(c.epsilon_decay > 0.0 && c.epsilon_decay <= 1.0)) {
-    detail::throw_invalid("SarsaConfig.epsilon_decay", c.epsilon_decay, "in (0, 1]");
-  }
-  if (!(c.epsilon_min >= 0.0 && c.epsilon_min <= c.epsilon_start)) {
-    detail::throw_invalid("SarsaConfig.epsilon_min", c.epsilon_min, "in [0, epsilon_start]");
-  }
-  if (!(std::isfinite(c.temperature_start) && c.temperature_start > 0.0)) {
-    detail::throw_invalid("SarsaConfig.temperature_start", c.temperature_start,
-                          "finite and > 0");
-  }
-  if (!(c.temperature_decay > 0.0 && c.temperature_decay <= 1.0)) {
-    detail::throw_invalid("SarsaConfig.temperature_decay", c.temperature_decay, "in (0, 1]");
-  }
-  if (!(c.temperature_min > 0.0 && c.temperature_min <= c.temperature_start)) {
-    detail::throw_invalid("SarsaConfig.temperature_min", c.temperature_min,
-                          "in (0, temperature_start]");
-  }
-  if (!std::isfinite(c.initial_weight)) {
-    detail::throw_invalid("SarsaConfig.initial_weight", c.initial_weight, "finite");
-  }
-  if (!(c.trace_threshold >= 0.0 && c.trace_threshold < 1.0)) {
-    detail::throw_invalid("SarsaConfig.trace_threshold", c.trace_threshold, "in [0, 1)");
-  }
-}
 
 // One SARSA(lambda) learner over num_actions discrete actions, driven through the RL-Glue loop
 // start -> step ... -> end | truncate. Learning never allocates after construction.

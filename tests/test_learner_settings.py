@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -105,6 +106,8 @@ def test_dict_round_trip_keeps_the_core_keys():
     as_dict = settings.to_dict()
     assert set(as_dict) == set(KEYS) and as_dict["lambda"] == 0.4
     assert SarsaSettings.from_dict(as_dict) == settings
+    # Sweeps send settings to worker processes.
+    assert pickle.loads(pickle.dumps(settings)) == settings
 
 
 @pytest.mark.parametrize(

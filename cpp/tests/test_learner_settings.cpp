@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "splkeeper/learn/features.hpp"
@@ -112,6 +113,17 @@ TEST(LearnerSettingsTest, ValuesJustBeyondARangeAreRefusedNamingTheSettingAndVal
     }
   }
   EXPECT_GE(checked, 25);
+}
+
+TEST(LearnerSettingsTest, TheLearnersRangesAreTheTextbooks) {
+  // Discount and trace decay are probabilities per step, step sizes and decay factors positive.
+  const std::vector<std::pair<std::string, double>> refused = {
+      {"alpha", 1.5},         {"gamma", 1.01},          {"lambda", -0.1},           {"epsilon_start", 2.0},
+      {"epsilon_decay", 0.0}, {"temperature_start", 0.0}, {"temperature_decay", 1.2}, {"temperature_min", 0.0},
+      {"trace_threshold", 1.0}, {"num_tilings", 0.0},    {"rbf_width_factor", 0.0}};
+  for (const auto& [key, value] : refused) {
+    EXPECT_NE(refusal(with(LearnerSettings{}, key, value)).find(key + " = "), std::string::npos) << key;
+  }
 }
 
 TEST(LearnerSettingsTest, ClosedEndsOfEveryRangeAreAccepted) {

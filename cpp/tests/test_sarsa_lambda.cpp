@@ -643,49 +643,16 @@ void expect_invalid_config(const SarsaConfig& config, const std::string& expecte
 }
 
 TEST(SarsaLambdaTest, InvalidConfigIsRefusedNamingTheField) {
+  // Every declared range and cross-check: test_learner_settings.cpp; the learner applies them.
   SarsaConfig c;
   c.alpha = 0.0;
-  expect_invalid_config(c, "alpha = 0");
-  c = SarsaConfig{};
-  c.alpha = 1.5;
-  expect_invalid_config(c, "alpha = 1.5");
-  c = SarsaConfig{};
-  c.gamma = 1.01;
-  expect_invalid_config(c, "gamma = 1.01");
-  c = SarsaConfig{};
-  c.lambda = -0.1;
-  expect_invalid_config(c, "lambda = -0.1");
-  c = SarsaConfig{};
-  c.epsilon_start = 2.0;
-  expect_invalid_config(c, "epsilon_start = 2");
-  c = SarsaConfig{};
-  c.epsilon_decay = 0.0;
-  expect_invalid_config(c, "epsilon_decay = 0");
+  expect_invalid_config(c, "agent setting alpha = 0 is out of range (0, 1]");
   c = SarsaConfig{};
   c.epsilon_min = 0.5;
   expect_invalid_config(c, "epsilon_min = 0.5");
   c = SarsaConfig{};
-  c.temperature_start = 0.0;
-  expect_invalid_config(c, "temperature_start = 0");
-  c = SarsaConfig{};
-  c.temperature_decay = 1.2;
-  expect_invalid_config(c, "temperature_decay = 1.2");
-  c = SarsaConfig{};
-  c.temperature_min = 0.0;
-  expect_invalid_config(c, "temperature_min = 0");
-  c = SarsaConfig{};
-  c.initial_weight = std::nan("");
-  expect_invalid_config(c, "initial_weight = nan");
-  c = SarsaConfig{};
-  c.trace_threshold = 1.0;
-  expect_invalid_config(c, "trace_threshold = 1");
-  c = SarsaConfig{};
   c.max_traces = 2;
   expect_invalid_config(c, "max_traces = 2");
-  c = SarsaConfig{};
-  c.trace = TraceType::kAccumulating;
-  c.clear_other_actions = true;
-  expect_invalid_config(c, "clear_other_actions");
   try {
     DecentralizedSarsa agent(16, 4, {3, 0}, SarsaConfig{});
     ADD_FAILURE() << "no exception for a 0-level axis";

@@ -48,7 +48,9 @@ def _kind_text(setting: Mapping[str, Any]) -> str:
     """E.g. "number in (0, 1]", "word: tile, rbf", "bool"."""
     if setting["choices"] is not None:
         return "word: " + ", ".join(setting["choices"])
-    kind = {"per_dimension": "per-dimension integers"}.get(setting["kind"], setting["kind"])
+    kind = {"per_dimension": "per-dimension integers", "list": "list of numbers", "matrix": "matrix of numbers"}.get(
+        setting["kind"], setting["kind"]
+    )
     return f"{kind} in {setting['range']}" if setting["kind"] in ("number", "integer", "per_dimension") else kind
 
 
@@ -261,7 +263,7 @@ def settings_markdown() -> str:
     """docs/learner_settings.md: every setting as the core declares it, and the tasks' tunings."""
 
     def code(value: Any) -> str:
-        return "" if value is None else f"`{value}`"
+        return "none" if value is None else f"`{value}`"
 
     lines = [
         "# Learner settings",
@@ -282,7 +284,8 @@ def settings_markdown() -> str:
     lines += [
         "",
         "Per-dimension integers take one value for every observation dimension or one per dimension",
-        "(`--tiles-per-dim 4,6,4,6`); a matrix is written row by row (`--transform '1,0;1,-1'`).",
+        "(`--tiles-per-dim 4,6,4,6`); a matrix is written row by row (`--transform '1,0;1,-1'`). A value",
+        "that starts with a minus sign joins its flag with `=` (`--transform-low=-60,0`).",
         "",
         "## Tuned per task",
         "",

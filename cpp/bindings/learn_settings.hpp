@@ -52,7 +52,8 @@ class SettingsReader {
       field.clear();
       for (nb::handle row : sequence(key, v, "a list of rows")) {
         std::vector<double> values;
-        for (nb::handle x : sequence(key, row, "a row: a list of numbers")) values.push_back(checked_number(key, x, range));
+        for (nb::handle x : sequence(key, row, "a row: a list of numbers"))
+          values.push_back(checked_number(key, x, range));
         field.push_back(std::move(values));
       }
     }
@@ -187,6 +188,7 @@ struct SettingsExporter {
   }
 };
 
+// The declaration of every learner setting, in visit_settings' order (_core.learner_settings()).
 inline nb::list learner_settings_declaration() {
   learn::LearnerSettings defaults;
   SettingsExporter exporter;
@@ -235,7 +237,8 @@ inline LearnerSetup learner_setup_from(nb::dict settings, std::vector<double> lo
   s.rbf.centres_per_dim = per_dimension("rbf_centers", s.rbf_centers, dims);
   s.tiles.low = s.rbf.low = low;
   s.tiles.high = s.rbf.high = high;
-  if (s.features == learn::FeatureKind::kTile) return {learn::FeatureCoder(learn::TileCoder(s.tiles)), transform, s.sarsa};
+  if (s.features == learn::FeatureKind::kTile)
+    return {learn::FeatureCoder(learn::TileCoder(s.tiles)), transform, s.sarsa};
   return {learn::FeatureCoder(learn::RbfFeatures(s.rbf)), transform, s.sarsa};
 }
 

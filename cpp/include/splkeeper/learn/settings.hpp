@@ -93,6 +93,8 @@ struct Range {
   }
 };
 
+// Ranges several settings share: probabilities, per-episode decay factors, positive reals, any
+// finite number, uint32 counts and grid sizes per dimension.
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 inline constexpr Range kUnitInterval{0.0, 1.0};
 inline constexpr Range kDecayFactor{0.0, 1.0, Range::kOpen};
@@ -168,7 +170,7 @@ void visit_settings(SarsaConfig& c, V&& v) {
   v("temperature_min", c.temperature_min, kPositive,
     "floor of the decayed temperature, units of Q (at most temperature_start)");
   v("initial_weight", c.initial_weight, kAnyNumber,
-    "starting value of every weight (> 0 is optimistic and drives early exploration)");
+    "starting value of every weight, units of Q (> 0 is optimistic and drives early exploration)");
   v("trace_threshold", c.trace_threshold, Range{0.0, 1.0, Range::kClosed, Range::kOpen},
     "traces whose magnitude decays below this are dropped");
   v("max_traces", c.max_traces, kUint32,
@@ -193,8 +195,10 @@ void visit_settings(LearnerSettings& s, V&& v) {
   visit_settings(s.sarsa, v);
   v("transform", s.transform, kAnyNumber,
     "rows of a matrix M: features are computed on M x instead of the observation x (none: identity)");
-  v("transform_low", s.transform_low, kAnyNumber, "with transform: lower bounds of M x, one per row");
-  v("transform_high", s.transform_high, kAnyNumber, "with transform: upper bounds of M x, one per row");
+  v("transform_low", s.transform_low, kAnyNumber,
+    "with transform: lower bounds of M x, one per row, in the units of M x");
+  v("transform_high", s.transform_high, kAnyNumber,
+    "with transform: upper bounds of M x, one per row, in the units of M x");
 }
 
 // Throws std::invalid_argument("agent setting <key> = <value> <complaint>").

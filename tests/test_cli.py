@@ -235,7 +235,7 @@ def test_no_command_prints_help_and_exits_2():
         (["train", "catch", "--seeds", "two"], "--seeds"),
         (["train", "catch", "--agent", "sarsa_decentralized"], "--agent sarsa_decentralized"),
         (["train", "catch", "--agent-set", "no_such_setting=1"], "no_such_setting"),
-        (["train", "catch", "--alpha", "-1"], "--alpha -1"),
+        (["train", "catch", "--alpha", "-1"], "argument --alpha: agent setting alpha = -1"),
         (["train", "catch", "--agent-set", "trace_threshold=5"], "--agent-set trace_threshold=5"),
         (["train", "position", "--tiles-per-dim", "3,3"], "--tiles-per-dim 3,3"),
         # Each fine alone, refused together: both named.

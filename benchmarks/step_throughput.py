@@ -121,22 +121,30 @@ def main() -> None:
             "splkeeper/Position-v0", args.num_envs, args.batch_steps // 4, args.repeats, "random"
         ),
     }
-    singles, ratios = single_rates(
-        {
-            "catch": gym.make("splkeeper/Catch-v0").unwrapped,
-            "position": gym.make("splkeeper/Position-v0").unwrapped,
-            "mountaincar": gym.make("MountainCar-v0").unwrapped,
-        },
-        args.single_steps,
-        args.repeats,
+    envs = {
+        "catch": gym.make("splkeeper/Catch-v0").unwrapped,
+        "position": gym.make("splkeeper/Position-v0").unwrapped,
+        "position_multidiscrete": gym.make("splkeeper/Position-v0", action_type="multidiscrete").unwrapped,
+        "mountaincar": gym.make("MountainCar-v0").unwrapped,
+    }
+    runs = {f"{name}_int": (env, False) for name, env in envs.items() if name != "position_multidiscrete"}
+    runs.update({f"{name}_numpy": (env, True) for name, env in envs.items()})
+    rates = single_rates(runs, args.single_steps, args.repeats)
+    for name in envs:
+        figures[f"{name}_single_numpy_steps_per_s"] = statistics.median(rates[f"{name}_numpy"])
+    for name in ("catch", "position", "mountaincar"):
+        figures[f"{name}_single_steps_per_s"] = statistics.median(rates[f"{name}_int"])
+        figures[f"{name}_single_numpy_over_int"] = median_ratio(rates[f"{name}_numpy"], rates[f"{name}_int"])
+    for name in ("catch", "position"):
+        figures[f"{name}_single_vs_mountaincar_ratio"] = median_ratio(rates[f"{name}_int"], rates["mountaincar_int"])
+        figures[f"{name}_single_numpy_vs_mountaincar_numpy_ratio"] = median_ratio(
+            rates[f"{name}_numpy"], rates["mountaincar_numpy"]
+        )
+    figures["position_multidiscrete_single_numpy_vs_mountaincar_numpy_ratio"] = median_ratio(
+        rates["position_multidiscrete_numpy"], rates["mountaincar_numpy"]
     )
-    mountain_car = singles["mountaincar"]
+    mountain_car = figures["mountaincar_single_steps_per_s"]
     figures.update(
-        catch_single_steps_per_s=singles["catch"],
-        position_single_steps_per_s=singles["position"],
-        mountaincar_single_steps_per_s=mountain_car,
-        catch_single_vs_mountaincar_ratio=ratios["catch"],
-        position_single_vs_mountaincar_ratio=ratios["position"],
         # The batch figures over the same run's MountainCar: a shared host's load moves both, so
         # these compare runs made at different times better than the absolute figures do.
         catch_batch_vs_mountaincar_ratio=figures["catch_batch_steps_per_s"] / mountain_car,
@@ -146,13 +154,15 @@ def main() -> None:
         "catch_batch_steps_per_s": 5e6,
         "position_batch_steps_per_s": 2e6,
         "catch_single_vs_mountaincar_ratio": 3.0,
+        "catch_single_numpy_vs_mountaincar_numpy_ratio": 3.0,
+        "catch_single_numpy_over_int": 0.9,
+        "position_single_numpy_over_int": 0.9,
     }
     for name, target in targets.items():
-        print(f"{name:40s} {figures[name]:>14,.1f}   target >= {target:,.1f}   {'ok' if figures[name] >= target else 'BELOW'}")
-    for name in ("catch_batch_random_steps_per_s", "catch_batch_stand_steps_per_s", "catch_single_steps_per_s", "position_single_steps_per_s",
-                 "mountaincar_single_steps_per_s", "position_single_vs_mountaincar_ratio",
-                 "catch_batch_vs_mountaincar_ratio", "position_batch_vs_mountaincar_ratio"):
-        print(f"{name:40s} {figures[name]:>14,.1f}")
+        print(f"{name:48s} {figures[name]:>14,.2f}   target >= {target:,.2f}   {'ok' if figures[name] >= target else 'BELOW'}")
+    for name, value in figures.items():
+        if name.endswith(("_steps_per_s", "_ratio", "_over_int")) and name not in targets:
+            print(f"{name:48s} {value:>14,.2f}")
     figures["targets"] = targets
     emit(figures)
 

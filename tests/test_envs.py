@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import pickle
+import re
 
 import gymnasium as gym
 import numpy as np
@@ -18,6 +19,9 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.wrappers import HumanRendering
 
 import splkeeper
+from splkeeper import _core
+from splkeeper.agents import native
+from splkeeper.envs import catch, position
 from splkeeper.envs.catch import CatchEnv
 from splkeeper.envs.position import PositionEnv
 
@@ -382,7 +386,7 @@ def test_catch_episodes_end_with_outcome_only_at_the_end():
         assert info["outcome"] in OUTCOMES
         assert info["blocked"] is False
         seen.add(info["outcome"])
-    assert seen == OUTCOMES
+    assert seen == OUTCOMES == set(_core.task_spec("catch")["outcomes"]), "the spec lists every way a shot ends"
 
 
 @pytest.mark.parametrize("cost", [None, 0.25])
@@ -743,7 +747,7 @@ def test_position_episode_ends():
                 break
         if terminated:
             outcomes.add(info["outcome"])
-    assert outcomes == {"goal", "wide"}
+    assert outcomes == {"goal", "wide"} == set(_core.task_spec("position")["outcomes"])
     # A ball at rest in front of a standing keeper: truncation at 200 steps (40 s) through make.
     env = gym.make(POSITION)
     env.reset(seed=0)
@@ -929,3 +933,158 @@ def test_config_file_is_applied(env_id, tmp_path):
     assert env.unwrapped.config["ball"]["radius_mm"] == 60.0
     env.reset(seed=0)
     env.step(0)
+
+
+# --------------------------------------------------------------------------------------------
+# Task specs: declared once in the core; spaces, refusals, outcome names and docs follow them
+# --------------------------------------------------------------------------------------------
+
+SPEC_VARIANTS = [
+    pytest.param(CATCH, {}, id="catch"),
+    pytest.param(POSITION, {}, id="position-joint"),
+    pytest.param(POSITION, {"action_type": "multidiscrete"}, id="position-axes"),
+    pytest.param(POSITION, {"velocity_levels": 3}, id="position-joint-3-levels"),
+    pytest.param(POSITION, {"action_type": "multidiscrete", "velocity_levels": 7}, id="position-axes-7-levels"),
+]
+
+
+def core_spec(env_id: str, kwargs: dict) -> dict:
+    """The core's spec of an env's task under the env's arguments."""
+    if env_id == CATCH:
+        return _core.task_spec("catch")
+    levels = kwargs.get("velocity_levels")
+    config = {} if levels is None else {"position": {"velocity_levels": levels}}
+    return _core.task_spec("position", config, kwargs.get("action_type", "discrete") == "discrete")
+
+
+@pytest.mark.parametrize("env_id,kwargs", SPEC_VARIANTS)
+def test_env_spaces_equal_the_core_spec(env_id, kwargs):
+    spec = core_spec(env_id, kwargs)
+    env = gym.make(env_id, **kwargs)
+    vec = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point", **kwargs)
+    for core in (env.unwrapped._core, vec.unwrapped._core):
+        assert core.spec == spec
+    observation, action = spec["observation"], spec["action"]
+    box = gym.spaces.Box(np.array(observation["low"], np.float32), np.array(observation["high"], np.float32))
+    assert env.observation_space == vec.single_observation_space == box
+    assert len(observation["names"]) == len(observation["units"]) == box.shape[0]
+    if action["kind"] == "discrete":
+        expected = gym.spaces.Discrete(action["sizes"][0])
+    else:
+        expected = gym.spaces.MultiDiscrete(list(action["sizes"]))
+    assert env.action_space == vec.single_action_space == expected
+    assert gym.spec(env_id).max_episode_steps == spec["max_episode_steps"]
+    assert vec.unwrapped.spec.max_episode_steps == spec["max_episode_steps"]
+    # The sizes a user asks for: levels**3 joint indices or levels per axis (Table III's split).
+    if env_id == POSITION:
+        n = kwargs.get("velocity_levels", 5)
+        assert action["sizes"] == ((n**3,) if action["kind"] == "discrete" else (n, n, n))
+
+
+@pytest.mark.parametrize("env_id,kwargs", SPEC_VARIANTS)
+def test_every_action_of_the_space_steps_and_the_next_is_refused(env_id, kwargs):
+    env = gym.make(env_id, **kwargs).unwrapped
+    env.reset(seed=3)
+    sizes = core_spec(env_id, kwargs)["action"]["sizes"]
+    last = np.array(sizes) - 1
+    assert env.action_space.contains(last if len(sizes) > 1 else int(last[0]))
+    env.step(last if len(sizes) > 1 else int(last[0]))
+    env.reset()
+    for axis in range(len(sizes)):
+        beyond = last.copy()
+        beyond[axis] += 1
+        with pytest.raises(ValueError, match="action"):
+            env.step(beyond if len(sizes) > 1 else int(beyond[0]))
+
+
+@pytest.mark.parametrize(
+    "env_id,kwargs,action,message",
+    [
+        pytest.param(CATCH, {}, 2, r"^action = 2 is out of range \[0, 1\] \(stand, block\)$", id="catch-2"),
+        pytest.param(CATCH, {}, np.int64(-1), r"^action = -1 is out of range \[0, 1\]", id="catch-numpy-negative"),
+        pytest.param(CATCH, {}, np.array(7), r"^action = 7 is out of range", id="catch-0d-array"),
+        pytest.param(POSITION, {}, np.int64(125), r"^action = 125 is out of range \[0, 124\]$", id="position-joint"),
+        pytest.param(POSITION, {"velocity_levels": 3}, 27, r"^action = 27 is out of range \[0, 26\]$", id="position-3"),
+        pytest.param(POSITION, {"action_type": "multidiscrete"}, np.array([0, 5, 0]),
+                     r"^action\[1\] \(vy level\) = 5 is out of range \[0, 4\]$", id="position-axes"),
+        pytest.param(POSITION, {"action_type": "multidiscrete"}, [-1, 0, 0],
+                     r"^action\[0\] \(vx level\) = -1 is out of range", id="position-axes-list"),
+        pytest.param(CATCH, {}, "1", r"^action must be integer indices, got dtype <U1$", id="catch-str"),
+        pytest.param(CATCH, {}, 0.5, r"^action must be integer indices, got dtype float64", id="catch-fraction"),
+        pytest.param(CATCH, {}, np.array([0, 1]), r"^action must have shape \(\), got \(2,\)$", id="catch-vector"),
+        pytest.param(POSITION, {"action_type": "multidiscrete"}, 3, r"^action must have shape \(3,\), got \(\)$",
+                     id="position-axes-scalar"),
+        pytest.param(CATCH, {}, 2**70, r"^action = 1180591620717411303424 is out of range", id="catch-beyond-int64"),
+    ],
+)
+def test_unknown_and_wrong_kind_actions_are_refused_naming_them(env_id, kwargs, action, message):
+    env = gym.make(env_id, **kwargs).unwrapped
+    env.reset(seed=0)
+    before = env.scene_state()
+    with pytest.raises(ValueError, match=message):
+        env.step(action)
+    assert env.scene_state() == before, "a refused action must not advance the scene"
+
+
+def test_private_single_cores_refuse_unknown_actions():
+    """The cores know their own action sizes: a call that skips the envs' checks is refused too."""
+    catch_core = gym.make(CATCH).unwrapped._core
+    catch_core.reset()
+    with pytest.raises(ValueError, match=r"^action = 2 is out of range"):
+        catch_core.step(2)
+    axes = gym.make(POSITION, action_type="multidiscrete", velocity_levels=4).unwrapped._core
+    axes.reset()
+    with pytest.raises(ValueError, match=r"^action\[2\] \(vtheta level\) = 4 is out of range \[0, 3\]$"):
+        axes.step(0, 0, 4)
+    with pytest.raises(ValueError, match=r"^levels\[1\] \(vy level\) = -1"):
+        axes.command_of(0, -1, 0)
+    joint = gym.make(POSITION, velocity_levels=4).unwrapped._core
+    joint.reset()
+    with pytest.raises(ValueError, match=r"^action = 64 is out of range \[0, 63\]$"):
+        joint.step(64, 0, 0)
+
+
+@pytest.mark.parametrize("env_id,kwargs", SPEC_VARIANTS)
+def test_numpy_actions_step_as_the_same_ints(env_id, kwargs):
+    """What `action_space.sample()` and Stable-Baselines3 hand an env (NumPy scalars, 0-d arrays,
+    int64 arrays) steps exactly as the Python ints do."""
+    reference, other = gym.make(env_id, **kwargs), gym.make(env_id, **kwargs)
+    reference.reset(seed=4)
+    other.reset(seed=4)
+    other.action_space.seed(4)
+    for step in range(40):
+        action = other.action_space.sample()
+        variant = [action, np.asarray(action), action.astype(np.int32) if isinstance(action, np.ndarray) else
+                   np.int32(action)][step % 3]
+        plain = action.tolist() if isinstance(action, np.ndarray) and action.ndim else int(action)
+        a, b = reference.step(plain), other.step(variant)
+        assert pickle.dumps(a) == pickle.dumps(b)
+        if a[2] or a[3]:
+            reference.reset()
+            other.reset()
+
+
+def test_outcome_names_come_from_the_core():
+    assert catch.OUTCOMES is _core.OUTCOMES and position.OUTCOMES is _core.OUTCOMES
+    assert native.OUTCOMES is _core.OUTCOMES
+    assert _core.OUTCOMES[0] == "none", "code 0 is an episode without an outcome (cut by the time limit)"
+    for task in ("catch", "position"):
+        assert set(_core.task_spec(task)["outcomes"]) <= set(_core.OUTCOMES[1:])
+        assert native.MAX_EPISODE_STEPS[task] == _core.task_spec(task)["max_episode_steps"]
+
+
+@pytest.mark.parametrize("env_cls,task", [(CatchEnv, "catch"), (PositionEnv, "position")])
+def test_docstring_tables_state_the_spec(env_cls, task):
+    """The env's spec sheet (its docstring) states the core's observation names, bounds, units and
+    time limit."""
+    spec = _core.task_spec(task)
+    observation = spec["observation"]
+    rows = [line.strip().strip("|").split("|") for line in env_cls.__doc__.splitlines()
+            if re.match(r"\s*\|\s*\d+\s*\|", line)]
+    assert len(rows) == len(observation["names"])
+    for i, (num, name, low, high, unit) in enumerate(rows):
+        assert int(num) == i
+        assert name.strip().startswith(observation["names"][i] + ":"), name
+        assert float(low) == observation["low"][i] and float(high) == observation["high"][i], (low, high)
+        assert unit.strip() == observation["units"][i]
+    assert f"`max_episode_steps` ({spec['max_episode_steps']} steps" in " ".join(env_cls.__doc__.split())

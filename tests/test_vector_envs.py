@@ -314,4 +314,30 @@ def test_batch_core_refuses_output_arrays_of_the_wrong_length(name):
     arrays = dict(rewards=b.rewards, terminated=b.terminated, truncated=b.truncated, outcomes=b.outcomes, ended=b.ended)
     arrays[name] = arrays[name][:3].copy()
     with pytest.raises(ValueError, match=f"{name} must have shape \\(4,\\)"):
-        env._core.step(np.zeros(4, dtype=np.int64), b.obs, *arrays.values(), 2)
+        env._core.step(np.zeros(4, dtype=np.int64), b.obs, *arrays.values())
+
+
+@pytest.mark.parametrize(
+    "env_id,kwargs,actions,message",
+    [
+        pytest.param(CATCH, {}, [0, 2, 0], r"^actions\[1\] = 2 is out of range \[0, 1\] \(stand, block\)$", id="catch"),
+        pytest.param(CATCH, {}, [0, 0, -1], r"^actions\[2\] = -1 is out of range \[0, 1\]", id="catch-negative"),
+        pytest.param(POSITION, {"velocity_levels": 3}, [0, 27, 0], r"^actions\[1\] = 27 is out of range \[0, 26\]$",
+                     id="position-joint"),
+        pytest.param(POSITION, {"action_type": "multidiscrete"}, [[0, 0, 0], [0, 0, 0], [0, 0, 5]],
+                     r"^actions\[2\]\[2\] \(vtheta level\) = 5 is out of range \[0, 4\]$", id="position-axes"),
+    ],
+)
+def test_batch_refuses_actions_the_task_does_not_know_naming_them(env_id, kwargs, actions, message):
+    """Through the vector env and through the private core, which takes no action count from its
+    caller: the core checks against its own spec, for both integer widths NumPy makes."""
+    vec = make_vec(env_id, 3, **kwargs)
+    vec.reset(seed=0)
+    b = vec._buffers
+    for dtype in (np.int64, np.int32):
+        with pytest.raises(ValueError, match=message):
+            vec.step(np.array(actions, dtype=dtype))
+        with pytest.raises(ValueError, match=message):
+            vec._core.step(np.array(actions, dtype=dtype), b.obs, b.rewards, b.terminated, b.truncated, b.outcomes, b.ended)
+    obs, *_ = vec.step(np.zeros(vec.action_space.shape, dtype=np.int64))
+    assert vec.observation_space.contains(obs)

@@ -83,10 +83,50 @@ nb::dict scene_state(const sim::Scene& scene) {
   return d;
 }
 
-constexpr const char* kOutcomeNames[] = {"none", "saved", "goal", "wide", "stopped"};
+// A tuple of `n` items f(0), ..., f(n - 1).
+template <class F>
+nb::tuple tuple_of(int n, F&& f) {
+  nb::list items;
+  for (int i = 0; i < n; ++i) items.append(f(i));
+  return nb::steal<nb::tuple>(PyList_AsTuple(items.ptr()));
+}
 
-void check_action(const char* name, std::int64_t value, std::int64_t n) {
-  if (value < 0 || value >= n) sim::fail(name, " = ", value, " is out of range [0, ", n - 1, "]");
+// A task's spec as Python data (the envs build their spaces from it).
+nb::dict spec_dict(const tasks::TaskSpec& spec) {
+  const tasks::ObservationSpec& o = spec.observation;
+  nb::dict observation;
+  observation["names"] = tuple_of(o.size, [&](int i) { return o.names[i]; });
+  observation["units"] = tuple_of(o.size, [&](int i) { return o.units[i]; });
+  observation["low"] = tuple_of(o.size, [&](int i) { return o.low[i]; });
+  observation["high"] = tuple_of(o.size, [&](int i) { return o.high[i]; });
+  const tasks::ActionSpec& a = spec.action;
+  nb::dict action;
+  action["kind"] = tasks::kActionKindNames[static_cast<int>(a.kind)];
+  action["sizes"] = tuple_of(a.width, [&](int i) { return a.sizes[i]; });
+  action["names"] = tuple_of(a.width, [&](int i) { return a.names[i]; });
+  action["choices"] = tuple_of(a.choices ? a.sizes[0] : 0, [&](int i) { return a.choices[i]; });
+  nb::dict d;
+  d["name"] = spec.name;
+  d["observation"] = observation;
+  d["action"] = action;
+  d["outcomes"] = tuple_of(spec.num_outcomes, [&](int i) { return tasks::outcome_name(spec.outcomes[i]); });
+  d["max_episode_steps"] = spec.max_episode_steps;
+  return d;
+}
+
+// Refuses an action (spec.width numbers) the task does not know, naming the argument `name`,
+// its row in a batch (or -1) and the number; the core then trusts it.
+template <class Int>
+void check_action(const tasks::ActionSpec& spec, const char* name, std::int64_t row, const Int* action) {
+  const int k = tasks::first_bad_action_number(spec, action);
+  if (k < 0) return;
+  std::string where = name;
+  if (row >= 0) where += "[" + std::to_string(row) + "]";
+  if (spec.width > 1) where += "[" + std::to_string(k) + "] (" + spec.names[k] + ")";
+  std::string choices;
+  for (int i = 0; spec.choices && i < spec.sizes[0]; ++i) choices += (i ? ", " : " (") + std::string(spec.choices[i]);
+  sim::fail(where, " = ", static_cast<long long>(action[k]), " is out of range [0, ", spec.sizes[k] - 1, "]",
+            choices.empty() ? "" : choices + ")");
 }
 
 // One scene of a task, for gymnasium.Env. The env's observation array is attached once, so
@@ -94,11 +134,12 @@ void check_action(const char* name, std::int64_t value, std::int64_t n) {
 template <class Task>
 struct SingleEnv {
   Task task;
+  tasks::TaskSpec spec;
   float obs[8] = {};
   ObsVector attached;  // keeps the Python array alive while the core writes into it
 
   template <class... Args>
-  explicit SingleEnv(const Args&... args) : task(args...) {}
+  explicit SingleEnv(const Args&... args) : task(args...), spec(task.spec()) {}
 
   void attach(ObsVector out) {
     if (out.shape(0) != static_cast<std::size_t>(Task::kObservationSize))
@@ -114,8 +155,20 @@ struct SingleEnv {
 
 using CatchSingle = SingleEnv<tasks::CatchTask>;
 using PositionSingle = SingleEnv<tasks::PositionTask>;
-using CatchBatch = tasks::BatchEnv<tasks::CatchTask>;
-using PositionBatch = tasks::BatchEnv<tasks::PositionTask>;
+
+// N scenes of a task with the task's spec, which every step checks its actions against.
+template <class Task>
+struct BatchCore : tasks::BatchEnv<Task> {
+  tasks::TaskSpec spec;
+
+  template <class... Args>
+  BatchCore(int num_envs, int max_episode_steps, const Args&... args)
+      : tasks::BatchEnv<Task>(num_envs, Task::kObservationSize, max_episode_steps, args...),
+        spec(this->task(0).spec()) {}
+};
+
+using CatchBatch = BatchCore<tasks::CatchTask>;
+using PositionBatch = BatchCore<tasks::PositionTask>;
 
 template <class Batch>
 void check_batch_arrays(const Batch& env, const ObsArray& obs, const DoubleVector* rewards,
@@ -134,13 +187,13 @@ void check_batch_arrays(const Batch& env, const ObsArray& obs, const DoubleVecto
   if (ended) check_vector("ended", ended->shape(0));
 }
 
-// Range-checks the actions (int32 or int64, as NumPy makes them) into the core's int32 layout,
-// then steps with the GIL released. Marks in `ended` the scenes whose episodes ended with an
-// outcome and returns how many did (the Python side's info, without a pass of its own).
+// Range-checks the actions (int32 or int64, as NumPy makes them) against the task's spec into
+// the core's int32 layout, then steps with the GIL released. Marks in `ended` the scenes whose
+// episodes ended with an outcome and returns how many did (the Python side's info, without a
+// pass of its own).
 template <class Batch, class Int>
 int batch_step(Batch& env, nb::ndarray<const Int, nb::c_contig, nb::device::cpu> actions, ObsArray obs,
-               DoubleVector rewards, BoolVector terminated, BoolVector truncated, IntVector outcomes, BoolVector ended,
-               std::int64_t num_actions) {
+               DoubleVector rewards, BoolVector terminated, BoolVector truncated, IntVector outcomes, BoolVector ended) {
   const std::size_t n = env.num_envs(), width = env.action_width();
   const bool shape_ok = width == 1 ? (actions.ndim() == 1 && actions.shape(0) == n) ||
                                          (actions.ndim() == 2 && actions.shape(0) == n && actions.shape(1) == 1)
@@ -150,11 +203,8 @@ int batch_step(Batch& env, nb::ndarray<const Int, nb::c_contig, nb::device::cpu>
   thread_local std::vector<std::int32_t> converted;
   converted.resize(actions.size());
   const Int* a = actions.data();
-  for (std::size_t i = 0; i < converted.size(); ++i) {
-    if (a[i] < 0 || a[i] >= num_actions)
-      sim::fail("actions[", i / width, "] = ", static_cast<long long>(a[i]), " is out of range [0, ", num_actions - 1, "]");
-    converted[i] = static_cast<std::int32_t>(a[i]);
-  }
+  for (std::size_t i = 0; i < n; ++i) check_action(env.spec.action, "actions", static_cast<std::int64_t>(i), a + i * width);
+  for (std::size_t i = 0; i < converted.size(); ++i) converted[i] = static_cast<std::int32_t>(a[i]);
   nb::gil_scoped_release release;
   env.step(converted.data(), {obs.data(), rewards.data(), terminated.data(), truncated.data(), outcomes.data()});
   int count = 0;
@@ -181,26 +231,31 @@ void bind_batch_common(nb::class_<Batch>& cls) {
           },
           nb::arg("observations"), "Starts a new episode in every scene; writes (N x obs_size) observations.")
       .def("step", &batch_step<Batch, std::int32_t>, nb::arg("actions"), nb::arg("observations"), nb::arg("rewards"),
-           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("ended"), nb::arg("num_actions"),
+           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("ended"),
            "Steps every scene once (next-step autoreset) into caller-owned arrays; marks in `ended` the "
            "episodes that ended with an outcome and returns their count.")
       .def("step", &batch_step<Batch, std::int64_t>, nb::arg("actions"), nb::arg("observations"), nb::arg("rewards"),
-           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("ended"), nb::arg("num_actions"))
+           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("ended"))
       .def("scene_state", [](const Batch& env, int i) {
         if (i < 0 || i >= env.num_envs()) sim::fail("index = ", i, " is out of range [0, ", env.num_envs() - 1, "]");
         return scene_state(env.task(i).scene());
       }, nb::arg("index"))
-      .def("field", [](const Batch& env) { return field_dict(env.task(0).scene()); });
+      .def("field", [](const Batch& env) { return field_dict(env.task(0).scene()); })
+      .def_prop_ro("spec", [](const Batch& env) { return spec_dict(env.spec); });
 }
 
 }  // namespace
 
 void bind_envs(nb::module_& m) {
-  m.attr("OUTCOMES") = nb::make_tuple("none", "saved", "goal", "wide", "stopped");
-  m.attr("CATCH_OBSERVATION_LOW") = nb::make_tuple(0.f, 0.f, 0.f, 0.f);
-  m.attr("CATCH_OBSERVATION_HIGH") = nb::make_tuple(2750.f, 2750.f, 1500.f, 1500.f);
-  m.attr("POSITION_OBSERVATION_LOW") = nb::make_tuple(-90.f, -120.f, -120.f, 0.f, 0.f);
-  m.attr("POSITION_OBSERVATION_HIGH") = nb::make_tuple(90.f, 120.f, 120.f, 1500.f, 1500.f);
+  m.attr("OUTCOMES") = tuple_of(tasks::kOutcomeCount, [](int i) { return tasks::kOutcomeNames[i]; });
+  m.attr("ACTION_KINDS") = tuple_of(static_cast<int>(std::size(tasks::kActionKindNames)), [](int i) { return tasks::kActionKindNames[i]; });
+
+  m.def("task_spec", [](const std::string& task, nb::dict config, bool joint_action) {
+    if (task == "catch") return spec_dict(tasks::catch_spec());
+    if (task != "position") sim::fail("task = '", task, "' must be 'catch' or 'position'");
+    return spec_dict(tasks::position_spec(position_config_from(config), joint_action));
+  }, nb::arg("task"), nb::arg("config") = nb::dict(), nb::arg("joint_action") = true,
+        "The spec of a task (observation names, units, bounds; actions; outcomes; time limit) under a config.");
 
   m.def("config_schema", []() {
     nb::dict d;
@@ -234,7 +289,7 @@ void bind_envs(nb::module_& m) {
         return e.task.catching_possibility_now();
       }, "Starts an episode; writes the observation into the attached array; returns the catching possibility.")
       .def("step", [](CatchSingle& e, std::int64_t action) {
-        check_action("action", action, tasks::kCatchNumActions);
+        check_action(e.spec.action, "action", -1, &action);
         bool terminated = false;
         const double reward = e.task.step(static_cast<int>(action), e.obs, &terminated);
         e.publish();
@@ -243,7 +298,7 @@ void bind_envs(nb::module_& m) {
         // The episode's facts come with its last step, saving the caller a second call.
         nb::dict end;
         end["catching_possibility"] = info.catching_possibility;
-        end["outcome"] = kOutcomeNames[static_cast<int>(info.outcome)];
+        end["outcome"] = tasks::outcome_name(info.outcome);
         end["blocked"] = info.blocked;
         end["block_needed"] = e.task.block_needed();
         end["shot_on_target"] = e.task.shot_on_target();
@@ -254,6 +309,7 @@ void bind_envs(nb::module_& m) {
       .def("catching_possibility_now", [](const CatchSingle& e) { return e.task.catching_possibility_now(); })
       .def("scene_state", [](const CatchSingle& e) { return scene_state(e.task.scene()); })
       .def("field", [](const CatchSingle& e) { return field_dict(e.task.scene()); })
+      .def_prop_ro("spec", [](const CatchSingle& e) { return spec_dict(e.spec); })
       .def_prop_ro("decision_period_s", [](const CatchSingle& e) {
         return e.task.scene().frames_for(e.task.config().decision_period_s) * e.task.scene().frame_s();
       });
@@ -270,19 +326,10 @@ void bind_envs(nb::module_& m) {
         e.publish();
       })
       .def("step", [](PositionSingle& e, std::int64_t vx, std::int64_t vy, std::int64_t vtheta) {
-        const int n = e.task.config().velocity_levels;
-        std::int32_t action[3];
-        if (e.task.joint_action()) {
-          check_action("action", vx, static_cast<std::int64_t>(n) * n * n);
-          action[0] = static_cast<std::int32_t>(vx);
-        } else {
-          check_action("action[0] (vx level)", vx, n);
-          check_action("action[1] (vy level)", vy, n);
-          check_action("action[2] (vtheta level)", vtheta, n);
-          action[0] = static_cast<std::int32_t>(vx);
-          action[1] = static_cast<std::int32_t>(vy);
-          action[2] = static_cast<std::int32_t>(vtheta);
-        }
+        const std::int64_t given[tasks::kPositionAxes] = {vx, vy, vtheta};
+        check_action(e.spec.action, "action", -1, given);
+        std::int32_t action[tasks::kPositionAxes];
+        for (int i = 0; i < tasks::kPositionAxes; ++i) action[i] = static_cast<std::int32_t>(given[i]);
         bool terminated = false;
         const double reward = e.task.step(action, e.obs, &terminated);
         e.publish();
@@ -309,10 +356,10 @@ void bind_envs(nb::module_& m) {
         return d;
       })
       .def("field", [](const PositionSingle& e) { return field_dict(e.task.scene()); })
+      .def_prop_ro("spec", [](const PositionSingle& e) { return spec_dict(e.spec); })
       .def("command_of", [](const PositionSingle& e, int vx, int vy, int vtheta) {
-        const int n = e.task.config().velocity_levels;
-        check_action("vx", vx, n); check_action("vy", vy, n); check_action("vtheta", vtheta, n);
-        const int levels[3] = {vx, vy, vtheta};
+        const int levels[tasks::kPositionAxes] = {vx, vy, vtheta};
+        check_action(tasks::position_spec(e.task.config(), false).action, "levels", -1, levels);
         const sim::WalkVelocity v = e.task.command_of(levels);
         return nb::make_tuple(v.x, v.y, v.theta * sim::kDegPerRad);
       }, "Walk command (mm/s, mm/s, deg/s) of per-axis levels.")
@@ -325,8 +372,7 @@ void bind_envs(nb::module_& m) {
   catch_batch.def("__init__", [](CatchBatch* self, int num_envs, int max_episode_steps, nb::dict config) {
     if (num_envs < 1) sim::fail("num_envs = ", num_envs, " must be >= 1");
     if (max_episode_steps < 0) sim::fail("max_episode_steps = ", max_episode_steps, " must be >= 0");
-    new (self) CatchBatch(num_envs, tasks::kCatchObservationSize, max_episode_steps, scene_config_from(config),
-                          catch_config_from(config));
+    new (self) CatchBatch(num_envs, max_episode_steps, scene_config_from(config), catch_config_from(config));
   }, nb::arg("num_envs"), nb::arg("max_episode_steps"), nb::arg("config"));
   bind_batch_common(catch_batch);
 
@@ -335,8 +381,8 @@ void bind_envs(nb::module_& m) {
                                     bool joint_action) {
     if (num_envs < 1) sim::fail("num_envs = ", num_envs, " must be >= 1");
     if (max_episode_steps < 0) sim::fail("max_episode_steps = ", max_episode_steps, " must be >= 0");
-    new (self) PositionBatch(num_envs, tasks::kPositionObservationSize, max_episode_steps, scene_config_from(config),
-                             position_config_from(config), joint_action);
+    new (self) PositionBatch(num_envs, max_episode_steps, scene_config_from(config), position_config_from(config),
+                             joint_action);
   }, nb::arg("num_envs"), nb::arg("max_episode_steps"), nb::arg("config"), nb::arg("joint_action"));
   position_batch.def_prop_ro("velocity_levels", [](const PositionBatch& b) { return b.task(0).config().velocity_levels; });
   bind_batch_common(position_batch);

@@ -428,4 +428,21 @@ TEST(CatchTaskTest, SeededTasksReplayTheSameEpisodes) {
   EXPECT_NE(play(8), play(9));
 }
 
+TEST(CatchTaskTest, SpecNamesTheTwoDecisionsAndTheFourOutcomes) {
+  const splkeeper::tasks::TaskSpec spec = CatchTask::spec();
+  ASSERT_EQ(spec.action.width, 1);
+  ASSERT_EQ(spec.action.sizes[0], 2);
+  EXPECT_STREQ(spec.action.choices[kActionStand], "stand");
+  EXPECT_STREQ(spec.action.choices[kActionBlock], "block");
+  const int block = kActionBlock, two = 2, minus_one = -1;
+  EXPECT_EQ(splkeeper::tasks::first_bad_action_number(spec.action, &block), -1);
+  EXPECT_EQ(splkeeper::tasks::first_bad_action_number(spec.action, &two), 0);
+  EXPECT_EQ(splkeeper::tasks::first_bad_action_number(spec.action, &minus_one), 0);
+  ASSERT_EQ(spec.observation.size, kCatchObservationSize);
+  EXPECT_STREQ(spec.observation.names[1], "x-1");
+  // Every way a shot ends, and only those: "none" is the code of an episode cut by the time limit.
+  ASSERT_EQ(spec.num_outcomes, 4);
+  for (int i = 0; i < spec.num_outcomes; ++i) EXPECT_NE(spec.outcomes[i], Outcome::kNone) << i;
+}
+
 }  // namespace

@@ -18,6 +18,9 @@ using splkeeper::sim::Pose2;
 using splkeeper::sim::Rng;
 using splkeeper::sim::SceneConfig;
 using splkeeper::sim::Vec2;
+using splkeeper::tasks::ActionKind;
+using splkeeper::tasks::ActionSpec;
+using splkeeper::tasks::first_bad_action_number;
 using splkeeper::tasks::kPositionAxes;
 using splkeeper::tasks::kPositionObservationHigh;
 using splkeeper::tasks::kPositionObservationLow;
@@ -26,6 +29,7 @@ using splkeeper::tasks::ObservationSource;
 using splkeeper::tasks::Outcome;
 using splkeeper::tasks::PositionConfig;
 using splkeeper::tasks::PositionTask;
+using splkeeper::tasks::TaskSpec;
 
 constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 constexpr double kGoalRadius = 750.0;  // half the 1500 mm goal mouth
@@ -65,18 +69,15 @@ template <class Check>
 void random_rollouts(PositionTask& task, int episodes, int steps_per_episode, std::uint64_t seed, Check check) {
   Rng policy(seed, 7);
   float obs[kPositionObservationSize];
-  const int n = task.config().velocity_levels;
+  const ActionSpec spec = task.spec().action;
   for (int episode = 0; episode < episodes; ++episode) {
     task.reset(obs);
     expect_observation_in_table_two(obs);
     bool terminated = false;
     for (int step = 0; step < steps_per_episode && !terminated; ++step) {
       std::int32_t action[kPositionAxes];
-      if (task.joint_action()) {
-        action[0] = static_cast<std::int32_t>(policy.uniform_int(static_cast<std::uint32_t>(task.num_joint_actions())));
-      } else {
-        for (auto& a : action) a = static_cast<std::int32_t>(policy.uniform_int(static_cast<std::uint32_t>(n)));
-      }
+      for (int i = 0; i < spec.width; ++i)
+        action[i] = static_cast<std::int32_t>(policy.uniform_int(static_cast<std::uint32_t>(spec.sizes[i])));
       const double reward = task.step(action, obs, &terminated);
       check(reward, obs);
       if (::testing::Test::HasFatalFailure()) return;
@@ -176,9 +177,33 @@ TEST(PositionTaskTest, CommandLevelsAreTableThree) {
     EXPECT_DOUBLE_EQ(task.scene().keeper().commanded().y, vy[level]) << level;
     EXPECT_NEAR(task.scene().keeper().commanded().theta * kDegPerRad, vtheta_deg[level], 1e-9) << level;
   }
-  EXPECT_EQ(task.num_joint_actions(), 125);
   EXPECT_EQ(task.action_width(), 3);
   EXPECT_EQ(PositionTask(SceneConfig{}, PositionConfig{}, true).action_width(), 1);
+}
+
+TEST(PositionTaskTest, SpecFollowsTheActionLayoutAndVelocityLevels) {
+  PositionConfig config;
+  config.velocity_levels = 4;
+  const TaskSpec joint = PositionTask(SceneConfig{}, config, true).spec();
+  EXPECT_EQ(joint.action.kind, ActionKind::kDiscrete);
+  EXPECT_EQ(joint.action.width, 1);
+  EXPECT_EQ(joint.action.sizes[0], 4 * 4 * 4);
+  const TaskSpec axes = PositionTask(SceneConfig{}, config, false).spec();
+  EXPECT_EQ(axes.action.kind, ActionKind::kMultiDiscrete);
+  ASSERT_EQ(axes.action.width, kPositionAxes);
+  for (int i = 0; i < kPositionAxes; ++i) EXPECT_EQ(axes.action.sizes[i], 4) << i;
+  // Every action a spec admits steps the task; the first number past a size is refused.
+  const std::int32_t last[kPositionAxes] = {3, 3, 3}, past[kPositionAxes] = {3, 4, 0};
+  EXPECT_EQ(first_bad_action_number(axes.action, last), -1);
+  EXPECT_EQ(first_bad_action_number(axes.action, past), 1);
+  const std::int32_t joint_past[1] = {64}, negative[1] = {-1};
+  EXPECT_EQ(first_bad_action_number(joint.action, joint_past), 0);
+  EXPECT_EQ(first_bad_action_number(joint.action, negative), 0);
+  // Goals and balls out of the field end an episode; the ball is never caught.
+  ASSERT_EQ(joint.num_outcomes, 2);
+  EXPECT_EQ(joint.outcomes[0], Outcome::kGoal);
+  EXPECT_EQ(joint.outcomes[1], Outcome::kWide);
+  EXPECT_EQ(joint.observation.size, kPositionObservationSize);
 }
 
 TEST(PositionTaskTest, JointActionIndexDecodesToPerAxisLevels) {

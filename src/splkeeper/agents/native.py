@@ -25,7 +25,8 @@ LEARNED: dict[str, tuple[str, ...]] = {
     "catch": ("sarsa",),
     "position": ("sarsa", "sarsa_decentralized"),
 }
-MAX_EPISODE_STEPS = {"catch": 300, "position": 200}
+# Each task's time limit (decisions) and the outcome names by code, from the core's task specs.
+MAX_EPISODE_STEPS = {task: _core.task_spec(task)["max_episode_steps"] for task in BASELINES}
 OUTCOMES = _core.OUTCOMES
 
 

@@ -2,6 +2,7 @@
 
 from gymnasium.envs.registration import register, registry
 
+from splkeeper.envs import catch, position
 from splkeeper.envs.catch import CatchEnv, CatchVectorEnv
 from splkeeper.envs.position import PositionEnv, PositionVectorEnv
 
@@ -14,14 +15,14 @@ def _register() -> None:
             id="splkeeper/Catch-v0",
             entry_point="splkeeper.envs.catch:CatchEnv",
             vector_entry_point="splkeeper.envs.catch:CatchVectorEnv",
-            max_episode_steps=300,
+            max_episode_steps=catch.SPEC["max_episode_steps"],
         )
     if "splkeeper/Position-v0" not in registry:
         register(
             id="splkeeper/Position-v0",
             entry_point="splkeeper.envs.position:PositionEnv",
             vector_entry_point="splkeeper.envs.position:PositionVectorEnv",
-            max_episode_steps=200,
+            max_episode_steps=position.SPEC["max_episode_steps"],
         )
 
 

@@ -2,28 +2,62 @@
 
 from __future__ import annotations
 
+from operator import index as _index
 from typing import Any, Mapping
 
 import numpy as np
+from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
 
+from splkeeper import _core
 from splkeeper import config as config_lib
 
 RENDER_MODES = ("rgb_array",)
+# The action kinds of the core's task specs, which are also PositionEnv's `action_type` words.
+DISCRETE, MULTIDISCRETE = _core.ACTION_KINDS
 
 
-def resolve_env_config(
+def spaces_of(spec: Mapping[str, Any]) -> tuple[spaces.Box, spaces.Space]:
+    """(observation space, action space) of a task spec exported by the core."""
+    observation, action = spec["observation"], spec["action"]
+    box = spaces.Box(np.array(observation["low"], np.float32), np.array(observation["high"], np.float32), dtype=np.float32)
+    if action["kind"] == DISCRETE:
+        return box, spaces.Discrete(action["sizes"][0])
+    return box, spaces.MultiDiscrete(list(action["sizes"]))
+
+
+def start_single(env, core) -> None:
+    """What a single env's construction does once its core exists: spaces from the core's spec,
+    the observation array the core writes into, the render rate, the episode flags."""
+    env._core = core
+    env.observation_space, env.action_space = spaces_of(core.spec)
+    env.metadata = dict(env.metadata, render_fps=round(1.0 / core.decision_period_s))
+    env._obs = np.zeros(env.observation_space.shape, dtype=np.float32)
+    core.attach(env._obs)
+    env._ended = False  # a terminal state was reached: step() needs a reset() first
+    env._seeded = False
+    env._last_reward = 0.0
+
+
+def configure(
+    env,
     task: str,
-    preset: str,
-    config: Mapping[str, Any] | None,
-    config_file: str | None,
     task_overrides: Mapping[str, Any],
-) -> tuple[dict, dict]:
-    """(resolved config with words, config for the core) of an env's arguments."""
+    render_mode: str | None = None,
+    preset: str = "paper",
+    config: Mapping[str, Any] | None = None,
+    config_file: str | None = None,
+) -> dict:
+    """Checks and keeps on `env` the arguments every env takes (see the envs' Arguments) and the
+    resolved config (`env.config`, with words); returns the config for the core. The task's own
+    arguments come as `task_overrides` (None: the preset's value)."""
+    check_render_mode(render_mode)
+    env.render_mode = render_mode
     merged = config_lib.resolve(preset, config_file, config)
     overrides = {f"{task}.{key}": value for key, value in task_overrides.items() if value is not None}
-    merged = config_lib.merge(merged, overrides)
-    return merged, config_lib.to_core(merged, task)
+    env.config = config_lib.merge(merged, overrides)
+    return config_lib.to_core(env.config, task)
 
 
 def reseed_core(env, seed: int | None, seed_core) -> None:
@@ -92,12 +126,17 @@ def check_batch_size(num_envs: Any, max_episode_steps: Any) -> tuple[int, int]:
 
 
 def as_action_index(action: Any) -> int:
-    """A single Discrete action as a Python int small enough for the core (which range-checks)."""
-    if type(action) is int:
-        if 0 <= action < 2**62:
-            return action
-        raise ValueError(f"action = {action} is out of range for an action index")
-    return int(as_int_actions(action, (), name="action"))
+    """A single Discrete action as a Python int that fits the core's int64 (the core checks it
+    against the task's actions). Ints and NumPy integers, scalars or 0-d arrays (what
+    `action_space.sample()` and Stable-Baselines3 give), take one `operator.index`; anything else
+    (whole floats, bools, refusals) goes through `as_int_actions`."""
+    try:
+        action = _index(action)
+    except TypeError:
+        return int(as_int_actions(action, (), name="action"))
+    if -(2**63) <= action < 2**63:
+        return action
+    raise ValueError(f"action = {action} is out of range for an action index")
 
 
 def as_int_actions(actions: Any, shape: tuple[int, ...], name: str = "actions") -> np.ndarray:
@@ -147,10 +186,8 @@ class BatchBuffers:
         self.outcomes = np.zeros(num_envs, dtype=np.int32)
         self.ended = np.zeros(num_envs, dtype=np.bool_)  # the episodes that ended with an outcome
 
-    def step(self, core, actions: np.ndarray, num_actions: int):
-        ended = core.step(
-            actions, self.obs, self.rewards, self.terminated, self.truncated, self.outcomes, self.ended, num_actions
-        )
+    def step(self, core, actions: np.ndarray):
+        ended = core.step(actions, self.obs, self.rewards, self.terminated, self.truncated, self.outcomes, self.ended)
         infos: dict[str, Any] = {}
         if ended:
             infos["outcome"] = self.outcomes.copy()
@@ -159,11 +196,19 @@ class BatchBuffers:
 
 
 class NativeVectorEnv(VectorEnv):
-    """What the tasks' batch envs share: reseeding, stepping the native batch into preallocated
-    buffers, rendering every scene. Subclasses set `_core`, `_buffers`, `_action_shape` (the
-    shape actions must have) and `_num_actions` (actions per entry, for the core's range check)."""
+    """What the tasks' batch envs share: spaces from the core's spec, reseeding, stepping the
+    native batch into preallocated buffers, rendering every scene. Subclasses call `_start`."""
 
     _seeded = False
+
+    def _start(self, core) -> None:
+        self._core = core
+        self.num_envs = core.num_envs
+        self.single_observation_space, self.single_action_space = spaces_of(core.spec)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._buffers = BatchBuffers(self.num_envs, core.obs_size)
+        self._action_shape = (self.num_envs, *self.single_action_space.shape)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         check_seed(seed)
@@ -174,7 +219,7 @@ class NativeVectorEnv(VectorEnv):
 
     def step(self, actions):
         actions = as_int_actions(actions, self._action_shape)
-        return self._buffers.step(self._core, actions, self._num_actions)
+        return self._buffers.step(self._core, actions)
 
     def render(self):
         if self.render_mode is None:

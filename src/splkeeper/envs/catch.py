@@ -2,26 +2,28 @@
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from gymnasium.error import ResetNeeded
-from gymnasium.vector.utils import batch_space
 
 from splkeeper import _core
 from splkeeper.envs import _base
 
-OBSERVATION_LOW = np.array(_core.CATCH_OBSERVATION_LOW, dtype=np.float32)
-OBSERVATION_HIGH = np.array(_core.CATCH_OBSERVATION_HIGH, dtype=np.float32)
-ACTION_STAND, ACTION_BLOCK = 0, 1
-OUTCOMES = _core.OUTCOMES
+SPEC = _core.task_spec("catch")  # observation names, units and bounds; actions; outcomes; time limit
+OBSERVATION_LOW = np.array(SPEC["observation"]["low"], dtype=np.float32)
+OBSERVATION_HIGH = np.array(SPEC["observation"]["high"], dtype=np.float32)
+OUTCOMES = _core.OUTCOMES  # outcome names by code (info["outcome"] of the vector env)
 
 
-def _catch_config(preset, config, config_file, reward, observation, catching_threshold_mm) -> tuple[dict, dict]:
+def _configure(
+    env, reward: str | None = None, observation: str | None = None, catching_threshold_mm: float | None = None,
+    **common: Any,
+) -> dict:
+    """The config for the core of a Catch env's arguments (see `CatchEnv`'s Arguments), kept on `env`."""
     overrides = {"reward": reward, "observation_source": observation, "catching_threshold_mm": catching_threshold_mm}
-    return _base.resolve_env_config("catch", preset, config, config_file, overrides)
+    return _base.configure(env, "catch", overrides, **common)
 
 
 class CatchEnv(gym.Env):
@@ -95,29 +97,9 @@ class CatchEnv(gym.Env):
 
     metadata = {"render_modes": list(_base.RENDER_MODES), "render_fps": 30}
 
-    def __init__(
-        self,
-        render_mode: str | None = None,
-        preset: str = "paper",
-        config: Mapping[str, Any] | None = None,
-        config_file: str | None = None,
-        reward: str | None = None,
-        observation: str | None = None,
-        catching_threshold_mm: float | None = None,
-    ):
-        _base.check_render_mode(render_mode)
-        self.render_mode = render_mode
-        self.config, core_config = _catch_config(preset, config, config_file, reward, observation, catching_threshold_mm)
-        self._core = _core.CatchCore(core_config)
-        self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
-        self.action_space = spaces.Discrete(2)
-        self.metadata = dict(self.metadata, render_fps=round(1.0 / self._core.decision_period_s))
-        self._obs = np.zeros(4, dtype=np.float32)
-        self._core.attach(self._obs)
-        self._ended = False  # a terminal state was reached: step() needs a reset() first
-        self._seeded = False
-        self._last_reward = 0.0
-        self._last_outcome = "none"
+    def __init__(self, render_mode: str | None = None, **arguments: Any):
+        _base.start_single(self, _core.CatchCore(_configure(self, render_mode=render_mode, **arguments)))
+        self._last_outcome: str | None = None  # the ended episode's, for the caption
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         _base.check_seed(seed)
@@ -125,14 +107,13 @@ class CatchEnv(gym.Env):
         _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
         possible = self._core.reset()
         self._ended = False
-        self._last_reward, self._last_outcome = 0.0, "none"
+        self._last_reward, self._last_outcome = 0.0, None
         return self._obs.copy(), {"catching_possibility": possible}
 
     def step(self, action):
         if self._ended:
             raise ResetNeeded("step() called after the episode ended; call reset() first")
-        action = _base.as_action_index(action)
-        reward, terminated, extra = self._core.step(action)
+        reward, terminated, extra = self._core.step(_base.as_action_index(action))
         # Each step's info holds the catching possibility; the last one also the episode's facts.
         info = extra if terminated else {"catching_possibility": extra}
         self._last_reward = reward
@@ -148,7 +129,7 @@ class CatchEnv(gym.Env):
     def render(self):
         def caption(state: dict) -> str:
             text = f"t={state['time_s']:.2f}s  r={self._last_reward:+.0f}  {state['keeper_motion']}"
-            return text + (f"  {self._last_outcome}" if self._last_outcome != "none" else "")
+            return text + (f"  {self._last_outcome}" if self._last_outcome else "")
 
         return _base.render_single(self, caption)
 
@@ -165,28 +146,7 @@ class CatchVectorEnv(_base.NativeVectorEnv):
     metadata = dict(_base.VECTOR_METADATA, render_fps=30)
 
     def __init__(
-        self,
-        num_envs: int = 1,
-        max_episode_steps: int | None = 300,
-        render_mode: str | None = None,
-        preset: str = "paper",
-        config: Mapping[str, Any] | None = None,
-        config_file: str | None = None,
-        reward: str | None = None,
-        observation: str | None = None,
-        catching_threshold_mm: float | None = None,
+        self, num_envs: int = 1, max_episode_steps: int | None = SPEC["max_episode_steps"], **arguments: Any
     ):
-        _base.check_render_mode(render_mode)
-        self.render_mode = render_mode
-        self.config, core_config = _catch_config(preset, config, config_file, reward, observation, catching_threshold_mm)
-        num_envs, steps = _base.check_batch_size(num_envs, max_episode_steps)
-        self._core = _core.CatchBatch(num_envs, steps, core_config)
-        self.num_envs = num_envs
-        self.single_observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
-        self.single_action_space = spaces.Discrete(2)
-        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._buffers = _base.BatchBuffers(self.num_envs, 4)
-        self._action_shape = (self.num_envs,)
-        self._num_actions = 2
-        self._seeded = False
+        core_config = _configure(self, **arguments)
+        self._start(_core.CatchBatch(*_base.check_batch_size(num_envs, max_episode_steps), core_config))

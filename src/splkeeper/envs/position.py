@@ -2,38 +2,40 @@
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from gymnasium.error import ResetNeeded
-from gymnasium.vector.utils import batch_space
 
 from splkeeper import _core
 from splkeeper.envs import _base
 
-OBSERVATION_LOW = np.array(_core.POSITION_OBSERVATION_LOW, dtype=np.float32)
-OBSERVATION_HIGH = np.array(_core.POSITION_OBSERVATION_HIGH, dtype=np.float32)
-OBSERVATION_NAMES = ("alpha_GTR_deg", "alpha_RTP_deg", "alpha_RTB_deg", "dist_GTR_mm", "dist_RTB_mm")
-ACTION_TYPES = ("discrete", "multidiscrete")
-OUTCOMES = _core.OUTCOMES
+# The spec under the default config (an env's own, `env.unwrapped._core.spec`, follows its
+# velocity_levels and action_type): observation names, units and bounds; actions; outcomes.
+SPEC = _core.task_spec("position")
+OBSERVATION_LOW = np.array(SPEC["observation"]["low"], dtype=np.float32)
+OBSERVATION_HIGH = np.array(SPEC["observation"]["high"], dtype=np.float32)
+OBSERVATION_NAMES = SPEC["observation"]["names"]
+ACTION_TYPES = _core.ACTION_KINDS
+OUTCOMES = _core.OUTCOMES  # outcome names by code
 
 
-def _action_spaces(action_type: str, levels: int) -> spaces.Space:
-    if action_type == "discrete":
-        return spaces.Discrete(levels**3)
-    return spaces.MultiDiscrete([levels, levels, levels])
-
-
-def _position_config(preset, config, config_file, observation, ball_rolling, velocity_levels) -> tuple[dict, dict]:
-    overrides = {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels}
-    return _base.resolve_env_config("position", preset, config, config_file, overrides)
-
-
-def _check_action_type(action_type: str) -> None:
+def _configure(
+    env,
+    action_type: str = _base.DISCRETE,
+    observation: str | None = None,
+    ball_rolling: bool | None = None,
+    velocity_levels: int | None = None,
+    **common: Any,
+) -> tuple[dict, bool]:
+    """The config for the core of a Position env's arguments (see `PositionEnv`'s Arguments), kept
+    on `env`, and whether the action is one joint index."""
     if action_type not in ACTION_TYPES:
         raise ValueError(f"action_type = {action_type!r} must be one of {ACTION_TYPES}")
+    env.action_type = action_type
+    overrides = {"observation_source": observation, "ball_rolling": ball_rolling, "velocity_levels": velocity_levels}
+    return _base.configure(env, "position", overrides, **common), action_type == _base.DISCRETE
 
 
 class PositionEnv(gym.Env):
@@ -105,34 +107,10 @@ class PositionEnv(gym.Env):
 
     metadata = {"render_modes": list(_base.RENDER_MODES), "render_fps": 5}
 
-    def __init__(
-        self,
-        render_mode: str | None = None,
-        preset: str = "paper",
-        config: Mapping[str, Any] | None = None,
-        config_file: str | None = None,
-        action_type: str = "discrete",
-        observation: str | None = None,
-        ball_rolling: bool | None = None,
-        velocity_levels: int | None = None,
-    ):
-        _base.check_render_mode(render_mode)
-        _check_action_type(action_type)
-        self.render_mode = render_mode
-        self.action_type = action_type
-        self.config, core_config = _position_config(
-            preset, config, config_file, observation, ball_rolling, velocity_levels
-        )
-        self._core = _core.PositionCore(core_config, action_type == "discrete")
+    def __init__(self, render_mode: str | None = None, **arguments: Any):
+        _base.start_single(self, _core.PositionCore(*_configure(self, render_mode=render_mode, **arguments)))
         self.velocity_levels = self._core.velocity_levels
-        self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
-        self.action_space = _action_spaces(action_type, self.velocity_levels)
-        self.metadata = dict(self.metadata, render_fps=round(1.0 / self._core.decision_period_s))
-        self._obs = np.zeros(5, dtype=np.float32)
-        self._core.attach(self._obs)
-        self._ended = False  # a terminal state was reached: step() needs a reset() first
-        self._seeded = False
-        self._last_reward = 0.0
+        self._joint = self.action_type == _base.DISCRETE
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         _base.check_seed(seed)
@@ -146,12 +124,12 @@ class PositionEnv(gym.Env):
     def step(self, action):
         if self._ended:
             raise ResetNeeded("step() called after the episode ended; call reset() first")
-        if self.action_type == "discrete":
-            action = _base.as_action_index(action)
-            reward, terminated, outcome = self._core.step(action, 0, 0)
+        if self._joint:
+            reward, terminated, outcome = self._core.step(_base.as_action_index(action), 0, 0)
         else:
-            levels = _base.as_int_actions(action, (3,), name="action")
-            reward, terminated, outcome = self._core.step(int(levels[0]), int(levels[1]), int(levels[2]))
+            # tolist(): the levels as Python ints in one call, for the binding's int arguments.
+            levels = _base.as_int_actions(action, self.action_space.shape, name="action").tolist()
+            reward, terminated, outcome = self._core.step(*levels)
         info = self._core.step_info()
         if terminated:
             info["outcome"] = OUTCOMES[outcome]
@@ -180,35 +158,8 @@ class PositionVectorEnv(_base.NativeVectorEnv):
     metadata = dict(_base.VECTOR_METADATA, render_fps=5)
 
     def __init__(
-        self,
-        num_envs: int = 1,
-        max_episode_steps: int | None = 200,
-        render_mode: str | None = None,
-        preset: str = "paper",
-        config: Mapping[str, Any] | None = None,
-        config_file: str | None = None,
-        action_type: str = "discrete",
-        observation: str | None = None,
-        ball_rolling: bool | None = None,
-        velocity_levels: int | None = None,
+        self, num_envs: int = 1, max_episode_steps: int | None = SPEC["max_episode_steps"], **arguments: Any
     ):
-        _base.check_render_mode(render_mode)
-        _check_action_type(action_type)
-        self.render_mode = render_mode
-        self.action_type = action_type
-        self.config, core_config = _position_config(
-            preset, config, config_file, observation, ball_rolling, velocity_levels
-        )
-        joint = action_type == "discrete"
-        num_envs, steps = _base.check_batch_size(num_envs, max_episode_steps)
-        self._core = _core.PositionBatch(num_envs, steps, core_config, joint)
-        self.num_envs = num_envs
+        core_config, joint = _configure(self, **arguments)
+        self._start(_core.PositionBatch(*_base.check_batch_size(num_envs, max_episode_steps), core_config, joint))
         self.velocity_levels = self._core.velocity_levels
-        self.single_observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
-        self.single_action_space = _action_spaces(action_type, self.velocity_levels)
-        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._action_shape = (self.num_envs,) if joint else (self.num_envs, 3)
-        self._num_actions = self.velocity_levels**3 if joint else self.velocity_levels
-        self._buffers = _base.BatchBuffers(self.num_envs, 5)
-        self._seeded = False

@@ -130,7 +130,7 @@ class CatchLanes {
   }
 
   // Whether lane i's step with this action runs here: a stand through a free roll.
-  bool steps(int i, const std::int32_t* action) const { return free_[i] != 0.0 && action[0] != kActionBlock; }
+  bool steps(int i, const std::int32_t* action) const { return free_[i] != 0.0 && action[0] == kActionStand; }
   // Marks whether lane i steps here this step (every lane, each step, before `draw_noise`).
   void set_stepping(int i, bool stepping) { stepping_[i] = stepping ? 1.0 : 0.0; }
   // Draws the percept noise of the frames of the lanes in [0, n) that step here, from the RNG

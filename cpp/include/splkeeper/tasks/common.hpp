@@ -33,16 +33,11 @@ enum class Outcome : int {
   kStopped = 4,  // the ball came to rest in the field without touching the keeper
 };
 
-inline const char* outcome_name(Outcome o) {
-  switch (o) {
-    case Outcome::kNone: return "none";
-    case Outcome::kSaved: return "saved";
-    case Outcome::kGoal: return "goal";
-    case Outcome::kWide: return "wide";
-    case Outcome::kStopped: return "stopped";
-  }
-  return "unknown";
-}
+// Outcome names, indexed by the Outcome code (the codes the batch envs and metrics report).
+inline constexpr const char* kOutcomeNames[] = {"none", "saved", "goal", "wide", "stopped"};
+inline constexpr int kOutcomeCount = static_cast<int>(sizeof(kOutcomeNames) / sizeof(kOutcomeNames[0]));
+
+constexpr const char* outcome_name(Outcome o) { return kOutcomeNames[static_cast<int>(o)]; }
 
 // Outcome implied by a step's events, or kNone while the ball is still in play.
 inline Outcome outcome_from_events(std::uint32_t events, bool touched_keeper) {

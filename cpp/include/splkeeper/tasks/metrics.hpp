@@ -26,7 +26,7 @@ struct EpisodeMetrics<CatchTask> {
   static constexpr const char* kNames[kCount] = {
       "decision_accuracy",  // fraction of decisions that agreed with the catching possibility
       "outcome",            // Outcome code (1 saved, 2 goal, 3 wide, 4 stopped; 0 cut by the time limit)
-      "saved", "goal",      // 0/1
+      outcome_name(Outcome::kSaved), outcome_name(Outcome::kGoal),  // 0/1
       "shot_on_target",     // 0/1: the kick, ignoring the keeper, crosses the goal mouth
       "blocked",            // 0/1
       "block_needed",       // 0/1: standing would have conceded (when blocked)
@@ -74,7 +74,7 @@ struct EpisodeMetrics<PositionTask> {
   static constexpr int kCount = 9;
   static constexpr const char* kNames[kCount] = {
       "outcome",                  // Outcome code (2 goal, 3 out of the field, 0 otherwise)
-      "goal",                     // 0/1: the ball went into the own goal
+      outcome_name(Outcome::kGoal),  // 0/1: the ball went into the own goal
       "final_angle_error_deg",    // equation (1) at the end
       "final_distance_error_mm",  // |dist_GTR - goalieRef| at the end
       "mean_angle_error_deg",

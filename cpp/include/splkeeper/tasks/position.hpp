@@ -7,11 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 
 #include "splkeeper/sim/geometry.hpp"
 #include "splkeeper/sim/params.hpp"
 #include "splkeeper/sim/scene.hpp"
 #include "splkeeper/tasks/common.hpp"
+#include "splkeeper/tasks/spec.hpp"
 
 namespace splkeeper::tasks {
 
@@ -76,11 +78,37 @@ inline void check_position_config(PositionConfig& c) {
   ordered("ball_speed_min_mm_s", c.ball_speed_min_mm_s, "ball_speed_max_mm_s", c.ball_speed_max_mm_s);
 }
 
-// Observation bounds (Table II): alpha_GTR, alpha_RTP, alpha_RTB (deg), dist_GTR, dist_RTB (mm).
+// The spec. Observation (Table II): the relations of goal centre G, keeper R and ball B.
 inline constexpr int kPositionObservationSize = 5;
+inline constexpr const char* kPositionObservationNames[kPositionObservationSize] = {
+    "alpha_GTR", "alpha_RTP", "alpha_RTB", "dist_GTR", "dist_RTB"};
+inline constexpr const char* kPositionObservationUnits[kPositionObservationSize] = {"deg", "deg", "deg", "mm", "mm"};
 inline constexpr float kPositionObservationLow[kPositionObservationSize] = {-90.f, -120.f, -120.f, 0.f, 0.f};
 inline constexpr float kPositionObservationHigh[kPositionObservationSize] = {90.f, 120.f, 120.f, 1500.f, 1500.f};
-inline constexpr int kPositionAxes = 3;  // Vx, Vy, Vtheta
+// Actions (Table III): a velocity level per axis, or one joint index of all three (Vx major).
+inline constexpr int kPositionAxes = 3;
+inline constexpr const char* kPositionAxisNames[kPositionAxes] = {"vx level", "vy level", "vtheta level"};
+inline constexpr Outcome kPositionOutcomes[] = {Outcome::kGoal, Outcome::kWide};
+
+inline TaskSpec position_spec(const PositionConfig& c, bool joint_action) {
+  const int n = c.velocity_levels;
+  ActionSpec action;
+  if (joint_action) {
+    action.sizes[0] = n * n * n;
+    action.names[0] = "joint level index";
+  } else {
+    action.kind = ActionKind::kMultiDiscrete;
+    action.width = kPositionAxes;
+    for (int i = 0; i < kPositionAxes; ++i) {
+      action.sizes[i] = n;
+      action.names[i] = kPositionAxisNames[i];
+    }
+  }
+  const ObservationSpec observation{kPositionObservationSize, kPositionObservationNames, kPositionObservationUnits,
+                                    kPositionObservationLow, kPositionObservationHigh};
+  // 200 decisions: 40 s at the paper's 0.2 s decision period.
+  return {"position", observation, action, kPositionOutcomes, static_cast<int>(std::size(kPositionOutcomes)), 200};
+}
 
 // The relations of goal centre G, keeper R (heading theta) and ball B that the observation and
 // the reward are made of. Angles in degrees, distances in mm.
@@ -244,8 +272,8 @@ class PositionTask {
   const sim::Scene& scene() const { return scene_; }
   void seed(std::uint64_t seed, std::uint64_t stream) { scene_.seed(seed, stream); }
   bool joint_action() const { return joint_action_; }
+  TaskSpec spec() const { return position_spec(config_, joint_action_); }
   int action_width() const { return joint_action_ ? 1 : kPositionAxes; }
-  int num_joint_actions() const { return config_.velocity_levels * config_.velocity_levels * config_.velocity_levels; }
   const PositionStepInfo& last_info() const { return info_; }
   double start_dist_gtb_mm() const { return start_dist_gtb_mm_; }
   double goal_radius() const { return scene_.field().goal_radius(); }

@@ -10,11 +10,16 @@ Measures, in one run and pinned to one core:
   and `catch_batch_stand_steps_per_s` with a keeper that never blocks. Position uses uniformly
   random actions;
 - one unwrapped env of each task stepped from Python, and Gymnasium's own `MountainCar-v0`
-  unwrapped, their runs interleaved; the ratio is the median over repeats of the two envs'
-  rates in the same repeat, so that a change in a shared host's load falls on both.
+  unwrapped, each fed the same random actions twice: as Python ints (`*_single_steps_per_s`)
+  and as the NumPy integers `action_space.sample()` gives, which Stable-Baselines3 hands an env
+  too (`*_single_numpy_steps_per_s`: np.int64 scalars, and Position's MultiDiscrete np.int64
+  arrays in `position_multidiscrete_single_numpy_steps_per_s`). Their runs are interleaved; a
+  ratio is the median over repeats of the two rates in the same repeat, so that a change in a
+  shared host's load falls on both.
 
-Targets (issue 2): Catch batch >= 5e6 steps/s, Position batch >= 2e6 steps/s, the unwrapped Catch
-env >= 3x MountainCar-v0. The last line is one JSON object with the figures.
+Targets (issues 2 and 10): Catch batch >= 5e6 steps/s, Position batch >= 2e6 steps/s, the
+unwrapped Catch env >= 3x MountainCar-v0 with ints and with NumPy actions, and NumPy actions
+>= 0.9x as fast as ints. The last line is one JSON object with the figures.
 
     python benchmarks/step_throughput.py [--repeats 5] [--num-envs 1024]
 """
@@ -56,14 +61,18 @@ def batch_rate(env_id: str, num_envs: int, steps: int, repeats: int, actions: st
     return rate
 
 
-def single_runner(env: gym.Env, steps: int):
-    """A run of `steps` random actions on one unwrapped env (resetting at episode ends)."""
-    env.reset(seed=0)
+def single_runner(env: gym.Env, steps: int, numpy_actions: bool):
+    """A run of `steps` random actions on one unwrapped env (resetting at episode ends), as
+    `action_space.sample()` gives them or as Python ints. Every run starts from the same seeded
+    reset, so that the int and NumPy runs of an env play the same episodes."""
     env.action_space.seed(0)
-    actions = [int(env.action_space.sample()) for _ in range(64)]
+    actions = [env.action_space.sample() for _ in range(64)]
+    if not numpy_actions:
+        actions = [int(a) for a in actions]
 
     def run() -> int:
         step, reset = env.step, env.reset
+        reset(seed=0)
         for i in range(steps):
             _, _, terminated, truncated, _ = step(actions[i & 63])
             if terminated or truncated:
@@ -74,24 +83,23 @@ def single_runner(env: gym.Env, steps: int):
     return run
 
 
-def single_rates(envs: dict[str, gym.Env], steps: int, repeats: int) -> tuple[dict[str, float], dict[str, float]]:
-    """Median steps/s of each unwrapped env, the envs' runs interleaved so that a change in the
-    host's load falls on all of them, and the median over repeats of each env's rate over
-    MountainCar's in the same repeat."""
-    runs = {name: single_runner(env, steps) for name, env in envs.items()}
-    rates: dict[str, list[float]] = {name: [] for name in envs}
-    for _ in range(repeats):
-        for name, run in runs.items():
+def single_rates(runs: dict[str, tuple[gym.Env, bool]], steps: int, repeats: int) -> dict[str, list[float]]:
+    """Steps/s of each (unwrapped env, NumPy actions) run in every repeat, the runs interleaved so
+    that a change in the host's load falls on all of them; every other repeat runs them in the
+    reverse order, so that neighbours in `runs` (an env's int and NumPy runs) take turns first."""
+    runners = {name: single_runner(env, steps, numpy_actions) for name, (env, numpy_actions) in runs.items()}
+    rates: dict[str, list[float]] = {name: [] for name in runs}
+    for repeat in range(repeats):
+        for name, run in list(runners.items())[:: 1 if repeat % 2 == 0 else -1]:
             start = time.perf_counter()
             count = run()
             rates[name].append(count / (time.perf_counter() - start))
-    medians = {name: statistics.median(r) for name, r in rates.items()}
-    ratios = {
-        name: statistics.median(a / b for a, b in zip(rates[name], rates["mountaincar"]))
-        for name in envs
-        if name != "mountaincar"
-    }
-    return medians, ratios
+    return rates
+
+
+def median_ratio(a: list[float], b: list[float]) -> float:
+    """The median over repeats of a's rate over b's in the same repeat."""
+    return statistics.median(x / y for x, y in zip(a, b))
 
 
 def main() -> None:
@@ -127,8 +135,11 @@ def main() -> None:
         "position_multidiscrete": gym.make("splkeeper/Position-v0", action_type="multidiscrete").unwrapped,
         "mountaincar": gym.make("MountainCar-v0").unwrapped,
     }
-    runs = {f"{name}_int": (env, False) for name, env in envs.items() if name != "position_multidiscrete"}
-    runs.update({f"{name}_numpy": (env, True) for name, env in envs.items()})
+    runs = {}
+    for name, env in envs.items():
+        if name != "position_multidiscrete":  # its actions are arrays: no int form
+            runs[f"{name}_int"] = (env, False)
+        runs[f"{name}_numpy"] = (env, True)
     rates = single_rates(runs, args.single_steps, args.repeats)
     for name in envs:
         figures[f"{name}_single_numpy_steps_per_s"] = statistics.median(rates[f"{name}_numpy"])

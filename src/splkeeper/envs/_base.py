@@ -130,10 +130,11 @@ def as_action_index(action: Any) -> int:
     against the task's actions). Ints and NumPy integers, scalars or 0-d arrays (what
     `action_space.sample()` and Stable-Baselines3 give), take one `operator.index`; anything else
     (whole floats, bools, refusals) goes through `as_int_actions`."""
-    try:
-        action = _index(action)
-    except TypeError:
-        return int(as_int_actions(action, (), name="action"))
+    if type(action) is not int:
+        try:
+            action = _index(action)
+        except TypeError:
+            return int(as_int_actions(action, (), name="action"))
     if -(2**63) <= action < 2**63:
         return action
     raise ValueError(f"action = {action} is out of range for an action index")

@@ -135,7 +135,7 @@ template <class Task>
 struct SingleEnv {
   Task task;
   tasks::TaskSpec spec;
-  float obs[8] = {};
+  float obs[Task::kObservationSize] = {};
   ObsVector attached;  // keeps the Python array alive while the core writes into it
 
   template <class... Args>
@@ -282,7 +282,7 @@ void bind_envs(nb::module_& m) {
       }, nb::arg("config"))
       .def("seed", [](CatchSingle& e, std::uint64_t seed, std::uint64_t stream) { e.task.seed(seed, stream); },
            nb::arg("seed"), nb::arg("stream") = 0)
-      .def("attach", &CatchSingle::attach, nb::arg("obs"), "The float32 (4,) array reset and step write into.")
+      .def("attach", &CatchSingle::attach, nb::arg("obs"), "The float32 (observation size,) array reset and step write into.")
       .def("reset", [](CatchSingle& e) {
         e.task.reset(e.obs);
         e.publish();
@@ -320,7 +320,7 @@ void bind_envs(nb::module_& m) {
       }, nb::arg("config"), nb::arg("joint_action"))
       .def("seed", [](PositionSingle& e, std::uint64_t seed, std::uint64_t stream) { e.task.seed(seed, stream); },
            nb::arg("seed"), nb::arg("stream") = 0)
-      .def("attach", &PositionSingle::attach, nb::arg("obs"), "The float32 (5,) array reset and step write into.")
+      .def("attach", &PositionSingle::attach, nb::arg("obs"), "The float32 (observation size,) array reset and step write into.")
       .def("reset", [](PositionSingle& e) {
         e.task.reset(e.obs);
         e.publish();

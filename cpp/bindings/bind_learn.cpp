@@ -153,8 +153,8 @@ nb::dict run_catch(const std::string& agent, nb::dict config, nb::dict settings,
   const tasks::CatchConfig task_config = catch_config_from(config);
   auto make_task = [&] { return tasks::CatchTask(scene, task_config); };
   if (agent == "sarsa") {
-    const LearnerSetup setup = learner_setup_from(settings, bounds(tasks::kCatchObservationLow, 4),
-                                                  bounds(tasks::kCatchObservationHigh, 4));
+    const LearnerSetup setup = learner_setup_from(settings, bounds(tasks::kCatchObservationLow, tasks::kCatchObservationSize),
+                                                  bounds(tasks::kCatchObservationHigh, tasks::kCatchObservationSize));
     auto make_agent = [&] { return agents::SarsaAgent(setup.coder, setup.transform, tasks::kCatchNumActions, setup.sarsa); };
     const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
     return run_with<tasks::CatchTask, agents::SarsaAgent>(options, make_task, make_agent, 1, w, progress);
@@ -180,8 +180,8 @@ nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settin
   auto make_task = [&] { return tasks::PositionTask(scene, task_config, !decentralized); };
   const int levels = task_config.velocity_levels;
   if (agent == "sarsa" || decentralized) {
-    const LearnerSetup setup = learner_setup_from(settings, bounds(tasks::kPositionObservationLow, 5),
-                                                  bounds(tasks::kPositionObservationHigh, 5));
+    const LearnerSetup setup = learner_setup_from(settings, bounds(tasks::kPositionObservationLow, tasks::kPositionObservationSize),
+                                                  bounds(tasks::kPositionObservationHigh, tasks::kPositionObservationSize));
     if (decentralized) {
       auto make_agent = [&] {
         return agents::DecentralizedSarsaAgent(setup.coder, setup.transform, {levels, levels, levels}, setup.sarsa);

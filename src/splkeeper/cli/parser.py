@@ -6,6 +6,7 @@ import argparse
 import sys
 import textwrap
 
+from splkeeper.agents.native import MAX_EPISODE_STEPS
 from splkeeper.cli.arguments import nonnegative_int, positive_float, positive_int
 from splkeeper.cli.learner_flags import add_learner_arguments
 
@@ -84,7 +85,8 @@ def build_parser(about: str) -> argparse.ArgumentParser:
     g.add_argument("--seeds", type=positive_int, metavar="N", default=10, help="independent runs")
     g.add_argument("--seed", type=nonnegative_int, metavar="S", default=0, help="base seed of scenarios and exploration")
     g.add_argument("--max-episode-steps", type=positive_int, metavar="N",
-                   help="time limit per episode in decisions (default: 300 catch, 200 position)")
+                   help="time limit per episode in decisions (default: the task's, "
+                   + ", ".join(f"{t} {n}" for t, n in MAX_EPISODE_STEPS.items()) + ")")
     g.add_argument("--threads", type=nonnegative_int, metavar="N", default=0, help="worker threads (0: one per core)")
     a = p.add_argument_group("agent (defaults: the task's tuned settings, splkeeper.agents.TASK_DEFAULTS)")
     a.add_argument("--agent", choices=AGENTS, default="sarsa",

@@ -59,18 +59,13 @@ def env_for(task: str, resolved_config: Mapping, **kwargs) -> CatchEnv | Positio
 
 
 def agent_header(task: str, agent: str, settings: dict, seed: int, episodes: int, extra: Mapping) -> dict:
-    """The agent file header of a natively trained agent (matches SarsaLambda's layout)."""
-    if task == "catch":
-        from splkeeper.envs.catch import OBSERVATION_HIGH, OBSERVATION_LOW
-
-        low, high, levels, action_type, decentralized = OBSERVATION_LOW, OBSERVATION_HIGH, [2], "discrete", False
-    else:
-        from splkeeper.envs.position import OBSERVATION_HIGH, OBSERVATION_LOW
-
-        n = int(extra["velocity_levels"])
-        low, high = OBSERVATION_LOW, OBSERVATION_HIGH
-        decentralized = agent == "sarsa_decentralized"
-        levels, action_type = ([n, n, n], "multidiscrete") if decentralized else ([n**3], "discrete")
+    """The agent file header of a natively trained agent (matches SarsaLambda's layout): the
+    observation bounds and action sizes are the task's spec under the run's config."""
+    decentralized = agent == "sarsa_decentralized"
+    config = {"position": {"velocity_levels": int(extra["velocity_levels"])}} if task == "position" else {}
+    spec = _core.task_spec(task, config, joint_action=not decentralized)
+    low, high = spec["observation"]["low"], spec["observation"]["high"]
+    levels, action_type = list(spec["action"]["sizes"]), spec["action"]["kind"]
     return {
         "kind": "sarsa_lambda",
         "observation_low": [float(v) for v in low],

@@ -8,6 +8,11 @@
 // the same bits as the scalar code on every instruction set.
 #pragma once
 
+#include <array>
+#include <cstddef>
+#include <type_traits>
+#include <vector>
+
 // A call left inside a lane loop keeps it from being vectorised, whatever the inliner thinks.
 #if defined(__GNUC__)
 #define SPLKEEPER_LANE_INLINE inline __attribute__((always_inline))
@@ -104,5 +109,87 @@ void run_lane_loop(LaneIsa limit, const Body& body) {
 #endif
   body();
 }
+
+// A lane state is a struct of doubles with a `visit_fields(state, visitor)` overload that calls
+// visitor(name, field) for each field, once, in a fixed order: that list alone drives the
+// columns below, their loading and storing, and the lane views the loops work on.
+template <class State>
+constexpr int field_count() {
+  State probe{};
+  int n = 0;
+  visit_fields(probe, [&n](const char*, double&) { ++n; });
+  return n;
+}
+
+// Structure-of-arrays columns of a lane state, one per field.
+template <class State>
+class LaneColumns {
+ public:
+  static constexpr int kFields = field_count<State>();
+  // A field in the struct but not in its list would be neither loaded nor stored.
+  static_assert(kFields == 0 ? std::is_empty_v<State> : kFields * sizeof(double) == sizeof(State),
+                "visit_fields must list every field");
+
+  // Raw column pointers, copied by value into a lane loop, so that the compiler sees plain
+  // arrays that neither alias nor move.
+  struct Pointers {
+    std::array<double*, kFields> column;
+  };
+
+  int size() const { return size_; }
+  void resize(int n) {
+    size_ = n;
+    for (std::vector<double>& column : columns_) column.resize(static_cast<std::size_t>(n));
+  }
+  Pointers pointers() {
+    Pointers p;
+    for (std::size_t k = 0; k < columns_.size(); ++k) p.column[k] = columns_[k].data();
+    return p;
+  }
+  // The column of the field `select(state)` returns a reference to.
+  template <class Select>
+  double* column(Select select) {
+    State probe{};
+    const double* wanted = &select(probe);
+    int k = 0, found = 0;
+    visit_fields(probe, [&](const char*, double& field) { found = &field == wanted ? k : found, ++k; });
+    return columns_[static_cast<std::size_t>(found)].data();
+  }
+
+  // Lane i of the columns as a state, and back: inside a loop the compiler keeps the state in
+  // registers, and drops the loads of fields the loop does not read.
+  SPLKEEPER_LANE_INLINE static State get(const Pointers& p, int i) {
+    State s;
+    int k = 0;
+    visit_fields(s, [&](const char*, double& field) SPLKEEPER_LANE_LAMBDA {
+      field = p.column[static_cast<std::size_t>(k++)][i];
+    });
+    return s;
+  }
+  SPLKEEPER_LANE_INLINE static void put(const Pointers& p, int i, State& s) {
+    int k = 0;
+    visit_fields(s, [&](const char*, double& field) SPLKEEPER_LANE_LAMBDA {
+      p.column[static_cast<std::size_t>(k++)][i] = field;
+    });
+  }
+  // Copies a state into lane i, and back.
+  void load(int i, State s) {
+    int k = 0;
+    visit_fields(s, [&](const char*, double& field) { columns_[static_cast<std::size_t>(k++)][i] = field; });
+  }
+  void store(int i, State& s) const {
+    int k = 0;
+    visit_fields(s, [&](const char*, double& field) { field = columns_[static_cast<std::size_t>(k++)][i]; });
+  }
+
+ private:
+  std::array<std::vector<double>, kFields> columns_;
+  int size_ = 0;
+};
+
+// The lane state of a task that keeps nothing of its own in the lanes.
+struct NoLaneFields {};
+template <class V>
+constexpr void visit_fields(NoLaneFields&, V&&) {}
 
 }  // namespace splkeeper::sim

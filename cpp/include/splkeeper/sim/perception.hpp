@@ -137,24 +137,71 @@ struct BallModelState {
   double p33 = 0.0;
 };
 
+// The fields of the lane states (see LaneColumns in lanes.hpp), each listed once.
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(BallModelState& m, V&& v) {
+  v("x", m.x), v("y", m.y), v("vx", m.vx), v("vy", m.vy);
+  v("p00", m.p00), v("p01", m.p01), v("p02", m.p02), v("p03", m.p03);
+  v("p11", m.p11), v("p12", m.p12), v("p13", m.p13);
+  v("p22", m.p22), v("p23", m.p23);
+  v("p33", m.p33);
+}
+
+// What perception remembers between camera frames besides the ball model: the previous frame
+// (the catching state needs the ball's previous position) and the last percept.
+struct PerceptionMemory {
+  BallState previous_estimate;
+  Vec2 last_percept, previous_percept;
+  Vec2 last_true, previous_true;
+};
+
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(PerceptionMemory& r, V&& v) {
+  v("previous_estimate_x", r.previous_estimate.position.x), v("previous_estimate_y", r.previous_estimate.position.y);
+  v("previous_estimate_vx", r.previous_estimate.velocity.x), v("previous_estimate_vy", r.previous_estimate.velocity.y);
+  v("last_percept_x", r.last_percept.x), v("last_percept_y", r.last_percept.y);
+  v("previous_percept_x", r.previous_percept.x), v("previous_percept_y", r.previous_percept.y);
+  v("last_true_x", r.last_true.x), v("last_true_y", r.last_true.y);
+  v("previous_true_x", r.previous_true.x), v("previous_true_y", r.previous_true.y);
+}
+
+// Everything about perception that changes from frame to frame.
+struct PerceptionState {
+  BallModelState model;
+  PerceptionMemory memory;
+};
+
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(PerceptionState& s, V&& v) {
+  visit_fields(s.model, v);
+  visit_fields(s.memory, v);
+}
+
+// What one camera frame needs from the scene: the true ball (bx, by), the keeper's position
+// (kx, ky) and heading (kc, ks: cosine and sine), the tangent of the lateral angle error for
+// its gait, and the percept's two standard normal samples (zero for exact percepts).
+struct CameraFrameInput {
+  double bx, by, kx, ky, kc, ks, tan_lateral, n1, n2;
+};
+
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(CameraFrameInput& in, V&& v) {
+  v("bx", in.bx), v("by", in.by), v("kx", in.kx), v("ky", in.ky), v("kc", in.kc), v("ks", in.ks);
+  v("tan_lateral", in.tan_lateral), v("n1", in.n1), v("n2", in.n2);
+}
+
 // One camera frame of perception for one scene, written without branches so that the batch
 // envs run it over many scenes at once in SIMD lanes (`PerceptionLanes`); the single scene runs
-// the very same arithmetic, so both give the same bits. `M` holds the ball model's numbers
-// (`BallModelState` or references into lane arrays).
-//
-// Inputs: the true ball (bx, by), the keeper's position (kx, ky) and heading (kc, ks as cosine and
-// sine), the tangent of the lateral angle error for the keeper's gait, and two standard normal
-// samples (zero for exact percepts). Writes the percept (zx, zy), then predicts the model one
-// frame under the rolling model and fuses the percept.
-template <class M>
-SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, double bx, double by, double kx, double ky,
-                                        double kc, double ks, double tan_lateral, double n1, double n2, double& zx,
-                                        double& zy, M&& m) {
+// the very same arithmetic, so both give the same bits. Writes the percept of `in` to `z`, then
+// predicts the model one frame under the rolling model and fuses the percept.
+SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, const CameraFrameInput& in, Vec2& z,
+                                        BallModelState& m) {
   // Percept: noise along the camera ray and across it.
-  const PerceptNoise noise = percept_noise(k, bx - kx, by - ky, kc, ks, tan_lateral);
+  const PerceptNoise noise = percept_noise(k, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
   const double r0 = noise.r0, r1 = noise.r1, r2 = noise.r2;
-  zx = bx + noise.ux * (noise.radial_mm * n1) - noise.uy * (noise.lateral_mm * n2);
-  zy = by + noise.uy * (noise.radial_mm * n1) + noise.ux * (noise.lateral_mm * n2);
+  z.x = in.bx + noise.ux * (noise.radial_mm * in.n1) - noise.uy * (noise.lateral_mm * in.n2);
+  z.y = in.by + noise.uy * (noise.radial_mm * in.n1) + noise.ux * (noise.lateral_mm * in.n2);
+  const double zx = z.x, zy = z.y;
 
   // Predict: the estimate rolls one frame under the rolling model, P <- F P F^T + Q.
   const double dt = k.frame_s;
@@ -249,66 +296,17 @@ class BallModel {
   BallModelState s_;
 };
 
-// What perception remembers between camera frames besides the ball model: the previous frame
-// (the catching state needs the ball's previous position) and the last percept.
-struct PerceptionMemory {
-  BallState previous_estimate;
-  Vec2 last_percept, previous_percept;
-  Vec2 last_true, previous_true;
-};
-
-// What one camera frame needs from the scene: the true ball (bx, by), the keeper's position
-// (kx, ky) and heading (kc, ks: cosine and sine), the tangent of the lateral angle error for
-// its gait, and the percept's two standard normal samples (zero for exact percepts).
-struct CameraFrameInput {
-  double bx, by, kx, ky, kc, ks, tan_lateral, n1, n2;
-};
-
-// Everything about perception that changes from frame to frame.
-struct PerceptionState {
-  BallModelState model;
-  PerceptionMemory memory;
-};
-
-// The frame-to-frame shift of a scene's memory and one `camera_frame`, on any storage: scalars
-// of one scene or lanes of many. Inputs as for `camera_frame`.
-template <class M, class R>
-SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, double bx, double by, double kx, double ky,
-                                            double kc, double ks, double tan_lateral, double n1, double n2, M&& m,
-                                            R&& memory) {
-  memory.previous_estimate_x = m.x;
-  memory.previous_estimate_y = m.y;
-  memory.previous_estimate_vx = m.vx;
-  memory.previous_estimate_vy = m.vy;
-  memory.previous_percept_x = memory.last_percept_x;
-  memory.previous_percept_y = memory.last_percept_y;
-  memory.previous_true_x = memory.last_true_x;
-  memory.previous_true_y = memory.last_true_y;
-  memory.last_true_x = bx;
-  memory.last_true_y = by;
-  camera_frame(k, bx, by, kx, ky, kc, ks, tan_lateral, n1, n2, memory.last_percept_x, memory.last_percept_y, m);
+// The frame-to-frame shift of a scene's memory and one `camera_frame`, for one scene or one lane.
+SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const CameraFrameInput& in,
+                                            PerceptionState& s) {
+  const BallModelState& m = s.model;
+  PerceptionMemory& memory = s.memory;
+  memory.previous_estimate = {{m.x, m.y}, {m.vx, m.vy}};
+  memory.previous_percept = memory.last_percept;
+  memory.previous_true = memory.last_true;
+  memory.last_true = {in.bx, in.by};
+  camera_frame(k, in, memory.last_percept, s.model);
 }
-
-// `PerceptionMemory` seen through the flat names `perception_frame` uses.
-struct PerceptionMemoryRef {
-  double &previous_estimate_x, &previous_estimate_y, &previous_estimate_vx, &previous_estimate_vy;
-  double &last_percept_x, &last_percept_y, &previous_percept_x, &previous_percept_y;
-  double &last_true_x, &last_true_y, &previous_true_x, &previous_true_y;
-
-  explicit PerceptionMemoryRef(PerceptionMemory& m)
-      : previous_estimate_x(m.previous_estimate.position.x),
-        previous_estimate_y(m.previous_estimate.position.y),
-        previous_estimate_vx(m.previous_estimate.velocity.x),
-        previous_estimate_vy(m.previous_estimate.velocity.y),
-        last_percept_x(m.last_percept.x),
-        last_percept_y(m.last_percept.y),
-        previous_percept_x(m.previous_percept.x),
-        previous_percept_y(m.previous_percept.y),
-        last_true_x(m.last_true.x),
-        last_true_y(m.last_true.y),
-        previous_true_x(m.previous_true.x),
-        previous_true_y(m.previous_true.y) {}
-};
 
 // The keeper's perception: percept generation, the ball model and the previous camera frame.
 class Perception {
@@ -359,8 +357,7 @@ class Perception {
 
   // One camera frame: predicts the ball model over the frame period and fuses a new percept.
   void frame(const CameraFrameInput& in) {
-    perception_frame(constants_, in.bx, in.by, in.kx, in.ky, in.kc, in.ks, in.tan_lateral, in.n1, in.n2, state_.model,
-                     PerceptionMemoryRef(state_.memory));
+    perception_frame(constants_, in, state_);
   }
   void frame(const BallState& true_ball, const RobotFrame& keeper, bool walking, Rng& rng) {
     frame(frame_input(true_ball, keeper, walking, rng));

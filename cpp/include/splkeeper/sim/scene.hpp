@@ -130,15 +130,23 @@ SPLKEEPER_LANE_INLINE double free_roll_frame(const FreeRollConstants& k, double 
   return obstacles == 0.0 ? 1.0 : 0.0;
 }
 
-// Whether the next `frames` camera frames of a walking-capable keeper, with the ball resting
+// The fields of a keeper's walk in lanes (see LaneColumns in lanes.hpp), listed once.
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(WalkState& w, V&& v) {
+  v("x", w.x), v("y", w.y), v("theta", w.theta), v("cos_theta", w.cos_theta), v("sin_theta", w.sin_theta);
+  v("vx", w.vx), v("vy", w.vy), v("vtheta", w.vtheta), v("cx", w.cx), v("cy", w.cy), v("ctheta", w.ctheta);
+  v("walking", w.walking), v("motion_time_s", w.motion_time_s);
+}
+
+// Whether the next `frames` camera frames of a walking-capable keeper `w`, with the ball resting
 // away from the goal at `distance_mm` from its centre, are a plain walk (Scene::walk_only_ahead):
 // small turns, and the keeper's reach plus the farthest its walk can carry it (the ramps move
 // each axis monotonically from the velocity v to the command c) stays a millimetre short of the
-// ball. 1 or 0, without branches, for the Position batch env's lanes.
-SPLKEEPER_LANE_INLINE double walk_only_at(double frame_s, double reach_mm, int frames, double vx, double vy,
-                                          double vtheta, double cx, double cy, double ctheta, double distance_mm) {
-  const double turn = std::max(std::abs(vtheta), std::abs(ctheta)) * frame_s;
-  const double bx = std::max(std::abs(vx), std::abs(cx)), by = std::max(std::abs(vy), std::abs(cy));
+// ball. 1 or 0, without branches, for the walking lanes.
+SPLKEEPER_LANE_INLINE double walk_only_at(double frame_s, double reach_mm, int frames, const WalkState& w,
+                                          double distance_mm) {
+  const double turn = std::max(std::abs(w.vtheta), std::abs(w.ctheta)) * frame_s;
+  const double bx = std::max(std::abs(w.vx), std::abs(w.cx)), by = std::max(std::abs(w.vy), std::abs(w.cy));
   const double travel = std::sqrt(bx * bx + by * by) * frames * frame_s;
   return (turn >= 0.8 * kSmallTurnRad ? 0.0 : 1.0) * (distance_mm > reach_mm + travel + 1.0 ? 1.0 : 0.0);
 }
@@ -222,14 +230,12 @@ class Scene {
 
   // Whether the next `frames` camera frames are a plain walk: the ball rests away from the goal
   // and stays out of the keeper's reach, and the keeper walks with small turns. Each such frame
-  // is one sub-step in which only the keeper moves, which is what `WalkLanes` steps for many
+  // is one sub-step in which only the keeper moves, which is what `WalkLanes` step for many
   // scenes at once (with a millimetre to spare, so that every frame's own test agrees).
   bool walk_only_ahead(int frames) const {
     if (!keeper_.is_walking_capable() || !ball_rests_away_from_goal()) return false;
-    const WalkVelocity& v = keeper_.velocity();
-    const WalkVelocity& c = keeper_.commanded();
     const double distance = (ball_.position - keeper_.pose().position).norm();
-    return walk_only_at(frame_s_, keeper_reach_mm_, frames, v.x, v.y, v.theta, c.x, c.y, c.theta, distance) != 0.0;
+    return walk_only_at(frame_s_, keeper_reach_mm_, frames, keeper_.walk_state(), distance) != 0.0;
   }
   // The ball is at rest and away from the goal: while the keeper keeps out of its reach, it stays.
   bool ball_rests_away_from_goal() const {
@@ -537,5 +543,18 @@ class Scene {
   bool touched_keeper_ = false;
   bool ball_stopped_ = true;
 };
+
+// The lane states of the two situations the batch envs keep in lanes, listed once.
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(Scene::WalkOnlyState& s, V&& v) {
+  visit_fields(s.walk, v);
+  v("time_s", s.time_s);
+}
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(Scene::FreeRollState& s, V&& v) {
+  v("ball_x", s.ball.position.x), v("ball_y", s.ball.position.y);
+  v("ball_vx", s.ball.velocity.x), v("ball_vy", s.ball.velocity.y);
+  v("time_s", s.time_s), v("keeper_motion_time_s", s.keeper_motion_time_s);
+}
 
 }  // namespace splkeeper::sim

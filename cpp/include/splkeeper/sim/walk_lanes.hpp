@@ -1,111 +1,237 @@
-// Walk-only frames of many scenes at once (see Scene::walk_only_ahead): the keeper's walk, the
-// carpet's bounds and the clock, run over structure-of-arrays lanes (see lanes.hpp) with the
-// arithmetic of the scene's own sub-step. Each frame also hands the keeper's pose and gait to
-// the perception lanes' inputs.
+// Lanes of scenes whose keeper walks while the ball rests away from the goal and out of the
+// keeper's reach (Scene::walk_only_ahead): each frame of such a step is one sub-step in which
+// only the keeper moves (see scene_lanes.hpp). A step sets the lanes' walk commands and tests
+// which steps are plain walks in one loop (`prepare`); `run` then steps blocks of lanes through
+// their frames (percept noise, walk, perception, each in one loop) and ends with one loop for
+// rewards and observations.
+//
+// `Hooks` is the task's part (e.g. PositionWalkHooks): built from a task, with `constants()` for
+// the lane loops and `command(action)`, the clipped walk command of an action; static
+// `may_enter(task)` and `released(task, lane)`; its lane state `Lane`; and the lane function
+// `step_values` (the reward and observation), chosen by `with_variant`.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "splkeeper/sim/keeper.hpp"
 #include "splkeeper/sim/lanes.hpp"
-#include "splkeeper/sim/perception_lanes.hpp"
-#include "splkeeper/sim/scene.hpp"
+#include "splkeeper/sim/scene_lanes.hpp"
 
 namespace splkeeper::sim {
 
-class WalkLanes {
+template <class Hooks>
+class WalkLanes : public PerceivingLanes {
  public:
-  // What one walk-only frame needs besides the lanes: the same for every scene of a config.
+  using Task = typename Hooks::Task;
+  using Lane = typename Hooks::Lane;
+
+  // What the lane loops need besides the lanes: the same for every task of a batch.
   struct Constants {
     KeeperParams keeper;
     double frame_s;
+    int frames;  // camera frames per step
     double carpet_half_length_mm, carpet_half_width_mm;
-    double tan_lateral_standing, tan_lateral_walking;
-  };
-  // Where a frame writes the keeper's position, heading cosine and sine and the lateral angle
-  // error's tangent for its gait: the perception lanes' input columns.
-  using KeeperOutputs = PerceptionLanes::KeeperInputs;
-
-  int size() const { return static_cast<int>(x_.size()); }
-  void resize(int n) {
-    for (std::vector<double>* column : columns()) column->resize(static_cast<std::size_t>(n));
-  }
-
-  void load(int i, const Scene::WalkOnlyState& s) {
-    const WalkState& w = s.walk;
-    x_[i] = w.x; y_[i] = w.y; theta_[i] = w.theta; c_[i] = w.cos_theta; s_[i] = w.sin_theta;
-    vx_[i] = w.vx; vy_[i] = w.vy; vtheta_[i] = w.vtheta; cx_[i] = w.cx; cy_[i] = w.cy; ctheta_[i] = w.ctheta;
-    walking_[i] = w.walking; motion_time_[i] = w.motion_time_s; time_[i] = s.time_s;
-  }
-  void store(int i, Scene::WalkOnlyState& s) const {
-    s.walk = {x_[i], y_[i], theta_[i], c_[i], s_[i], vx_[i], vy_[i], vtheta_[i], cx_[i], cy_[i], ctheta_[i],
-              walking_[i], motion_time_[i]};
-    s.time_s = time_[i];
-  }
-
-  // Lane i's walk command (robot frame: mm/s, mm/s, rad/s), already clipped to the limits.
-  void set_command(int i, const WalkVelocity& v) {
-    cx_[i] = v.x;
-    cy_[i] = v.y;
-    ctheta_[i] = v.theta;
-  }
-
-  // One walk-only frame in lanes [0, n), or in [first, first + count), on the best instruction
-  // set up to `isa`.
-  void frame(const Constants& k, int n, const KeeperOutputs& out, LaneIsa isa = LaneIsa::kAvx512) {
-    frame(k, 0, n, out, isa);
-  }
-  void frame(const Constants& k, int first, int count, const KeeperOutputs& out, LaneIsa isa = LaneIsa::kAvx512) {
-    const Columns c = pointers();
-    const int end = first + count;
-    run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { frame_body(k, c, first, end, out); });
-  }
-
-  // Raw column pointers, for other lane loops over the same lanes.
-  struct Columns {
-    double *x, *y, *theta, *c, *s, *vx, *vy, *vtheta, *cx, *cy, *ctheta, *walking, *motion_time, *time;
-  };
-  Columns pointers() {
-    return {x_.data(),  y_.data(),  theta_.data(),  c_.data(),  s_.data(),       vx_.data(),          vy_.data(),
-            vtheta_.data(), cx_.data(), cy_.data(), ctheta_.data(), walking_.data(), motion_time_.data(), time_.data()};
-  }
-
- private:
-  struct WalkRef {
-    double &x, &y, &theta, &cos_theta, &sin_theta, &vx, &vy, &vtheta, &cx, &cy, &ctheta, &walking, &motion_time_s;
+    double keeper_reach_mm;
+    CameraFrameConstants camera;
+    typename Hooks::Constants task;
   };
 
-  // Scene::substep for a walk-only frame: Keeper::advance, the carpet's bounds, the clock.
-  SPLKEEPER_LANE_INLINE static void frame_body(const Constants& k, const Columns& columns, int first, int end,
-                                               const KeeperOutputs& outputs) {
-    // Local copies, so that the loop sees the pointers and constants as invariant.
-    const Constants kk = k;
-    const Columns c = columns;
-    const KeeperOutputs out = outputs;
-    const double dt = kk.frame_s, hl = kk.carpet_half_length_mm, hw = kk.carpet_half_width_mm;
-    SPLKEEPER_LANE_LOOP
-    for (int i = first; i < end; ++i) {
-      c.motion_time[i] += dt;
-      walk_step<true>(kk.keeper, dt,
-                      WalkRef{c.x[i], c.y[i], c.theta[i], c.c[i], c.s[i], c.vx[i], c.vy[i], c.vtheta[i], c.cx[i],
-                              c.cy[i], c.ctheta[i], c.walking[i], c.motion_time[i]});
-      const double x = c.x[i], y = c.y[i];  // std::clamp's comparisons
-      c.x[i] = x < -hl ? -hl : (hl < x ? hl : x);
-      c.y[i] = y < -hw ? -hw : (hw < y ? hw : y);
-      c.time[i] += dt;
-      out.kx[i] = c.x[i];
-      out.ky[i] = c.y[i];
-      out.kc[i] = c.c[i];
-      out.ks[i] = c.s[i];
-      out.tan_lateral[i] = c.walking[i] != 0.0 ? kk.tan_lateral_walking : kk.tan_lateral_standing;
+  // Room for n lanes, for tasks built like `task`.
+  void resize(int n, const Task& task) {
+    const Scene& scene = task.scene();
+    hooks_.emplace(task);
+    constants_.emplace(Constants{scene.keeper().params(), scene.frame_s(), task.frames_per_decision(),
+                                 scene.carpet_half_length_mm(), scene.carpet_half_width_mm(), scene.keeper_reach_mm(),
+                                 scene.perception().constants(), hooks_->constants()});
+    PerceivingLanes::resize(n);
+    walk_.resize(n);
+    task_.resize(n);
+    for (std::vector<double>* column : {&walk_only_, &reward_, &stepped_})
+      column->resize(static_cast<std::size_t>(n));
+  }
+
+  // Takes the state of a task's scene into lane i when plain walks may follow (the keeper can
+  // walk, the ball rests in the field away from the goal); returns whether it did.
+  bool adopt(int i, const Task& task) {
+    const Scene& scene = task.scene();
+    if (!scene.keeper().is_walking_capable() || !scene.ball_rests_away_from_goal() || scene.walk_only_events() != 0 ||
+        !Hooks::may_enter(task))
+      return false;
+    walk_.load(i, scene.walk_only_state());
+    PerceivingLanes::load(i, scene);
+    const Vec2 ball = scene.ball().position;
+    perception_.set_input(i, {ball.x, ball.y, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0});  // the keeper's part: each frame
+    task_.load(i, Lane{});
+    stepped_[i] = 0.0;
+    return true;
+  }
+
+  // Writes lane i's state back into the task's scene, and the last step's info into the task.
+  void release(int i, Task& task) const {
+    Scene& scene = task.scene();
+    Scene::WalkOnlyState state;
+    walk_.store(i, state);
+    scene.set_walk_only_state(state);
+    PerceivingLanes::store(i, scene);
+    if (stepped_[i] != 0.0) {
+      Lane lane;
+      task_.store(i, lane);
+      Hooks::released(task, lane);
     }
   }
-  std::vector<std::vector<double>*> columns() {
-    return {&x_, &y_, &theta_, &c_, &s_, &vx_, &vy_, &vtheta_, &cx_, &cy_, &ctheta_, &walking_, &motion_time_, &time_};
+
+  // Lanes [0, n): the walk command of each lane's action (row i of `actions`, `width` numbers),
+  // and whether the step is a plain walk. Actions of scenes outside the lanes are read too (they
+  // are valid actions) and mean nothing.
+  void prepare(int n, const std::int32_t* actions, int width, LaneIsa isa = LaneIsa::kAvx512) {
+    double* const cx = walk_.column([](WalkOnlyState& s) -> double& { return s.walk.cx; });
+    double* const cy = walk_.column([](WalkOnlyState& s) -> double& { return s.walk.cy; });
+    double* const ctheta = walk_.column([](WalkOnlyState& s) -> double& { return s.walk.ctheta; });
+    for (int i = 0; i < n; ++i) {
+      const WalkVelocity v = hooks_->command(actions + static_cast<std::ptrdiff_t>(i) * width);
+      cx[i] = v.x;
+      cy[i] = v.y;
+      ctheta[i] = v.theta;
+    }
+    const Columns c = pointers();
+    const Constants& k = *constants_;
+    run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { plan_body(k, c, n); });
   }
 
-  std::vector<double> x_, y_, theta_, c_, s_, vx_, vy_, vtheta_, cx_, cy_, ctheta_, walking_, motion_time_, time_;
+  // Whether lane i's step runs here: a plain walk (its action was taken by `prepare`).
+  bool steps(int i, const std::int32_t* /*action*/) const { return walk_only_[i] != 0.0; }
+
+  // Steps the lanes in [0, n) that step here: their frames, then their rewards and observations
+  // (row i of `observations`). Lanes that do not step here compute numbers that mean nothing,
+  // and write them to their rows too: the batch env releases them before, steps them on their
+  // tasks after (which writes their rows again), and adopts them again.
+  void run(int n, float* observations, LaneIsa isa = LaneIsa::kAvx512) {
+    const Constants& k = *constants_;
+    // Blocks small enough that their lanes stay in the L1 cache over the step's frames.
+    for (int first = 0; first < n; first += kBlock) {
+      const int end = std::min(first + kBlock, n);
+      const Columns c = pointers();
+      for (int f = 0; f < k.frames; ++f) {
+        draw_noise(k.camera, first, end, isa);
+        run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { walk_body(k, c, first, end); });
+        perception_.frame(k.camera, first, end - first, isa);
+      }
+    }
+    const Columns c = pointers();  // a copy of its own, so that the loop sees no escaped columns
+    Hooks::with_variant(k.task, [&](auto... variant) {
+      run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { values_body<decltype(variant)...>(k, c, n, observations); });
+    });
+  }
+
+  // After `run`: 1 for each lane whose step ran here and whose episode goes on, with its reward.
+  // A plain walk never ends an episode, so that is every lane that stepped here.
+  const double* going_on() const { return stepping_.data(); }
+  const double* rewards() const { return reward_.data(); }
+  static constexpr bool kStepsCanEnd = false;
+
+ private:
+  static constexpr int kBlock = 64;
+  using WalkOnlyState = Scene::WalkOnlyState;
+  using Walk = LaneColumns<WalkOnlyState>;
+  using TaskLanes = LaneColumns<Lane>;
+  using Input = PerceptionLanes::Input;
+
+  struct Columns {
+    Walk::Pointers walk;
+    typename TaskLanes::Pointers task;
+    PerceptionLanes::Columns perception;
+    // The perception input's keeper: its position, heading cosine and sine, and the lateral
+    // angle error's tangent for its gait.
+    double *kx, *ky, *kc, *ks, *tan_lateral;
+    double *walk_only, *reward, *stepping, *stepped;
+  };
+  Columns pointers() {
+    return {walk_.pointers(),
+            task_.pointers(),
+            perception_.pointers(),
+            perception_.input([](CameraFrameInput& in) -> double& { return in.kx; }),
+            perception_.input([](CameraFrameInput& in) -> double& { return in.ky; }),
+            perception_.input([](CameraFrameInput& in) -> double& { return in.kc; }),
+            perception_.input([](CameraFrameInput& in) -> double& { return in.ks; }),
+            perception_.input([](CameraFrameInput& in) -> double& { return in.tan_lateral; }),
+            walk_only_.data(),
+            reward_.data(),
+            stepping_.data(),
+            stepped_.data()};
+  }
+
+  // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
+  // so that the compiler sees that no lane's store moves a column.
+  SPLKEEPER_LANE_INLINE static void plan_body(const Constants& k, const Columns c, int n) {
+    const double frame_s = k.frame_s, reach = k.keeper_reach_mm;
+    const int frames = k.frames;
+    SPLKEEPER_LANE_LOOP
+    for (int i = 0; i < n; ++i) {
+      const WalkState w = Walk::get(c.walk, i).walk;
+      const CameraFrameInput in = Input::get(c.perception.input, i);
+      const double distance = (Vec2{in.bx, in.by} - Vec2{w.x, w.y}).norm();
+      c.walk_only[i] = walk_only_at(frame_s, reach, frames, w, distance);
+    }
+  }
+
+  // Scene::substep for a walk-only frame: Keeper::advance, the carpet's bounds, the clock; then
+  // the keeper's pose and gait go to the perception lanes' inputs.
+  SPLKEEPER_LANE_INLINE static void walk_body(const Constants& k, const Columns c, int first, int end) {
+    const KeeperParams keeper = k.keeper;
+    const double dt = k.frame_s, hl = k.carpet_half_length_mm, hw = k.carpet_half_width_mm;
+    const double tan_walking = k.camera.tan_lateral_walking, tan_standing = k.camera.tan_lateral_standing;
+    SPLKEEPER_LANE_LOOP
+    for (int i = first; i < end; ++i) {
+      WalkOnlyState s = Walk::get(c.walk, i);
+      WalkState& w = s.walk;
+      quiet_substep(
+          dt, w.motion_time_s, s.time_s,
+          [&]() SPLKEEPER_LANE_LAMBDA {
+            walk_step<true>(keeper, dt, w);
+            const double x = w.x, y = w.y;  // std::clamp's comparisons
+            w.x = x < -hl ? -hl : (hl < x ? hl : x);
+            w.y = y < -hw ? -hw : (hw < y ? hw : y);
+          },
+          []() SPLKEEPER_LANE_LAMBDA {});
+      Walk::put(c.walk, i, s);
+      c.kx[i] = w.x;
+      c.ky[i] = w.y;
+      c.kc[i] = w.cos_theta;
+      c.ks[i] = w.sin_theta;
+      c.tan_lateral[i] = w.walking != 0.0 ? tan_walking : tan_standing;
+    }
+  }
+
+  // The task's reward and observation of each lane: its keeper, the true ball and what it sees.
+  template <class... Variant>
+  SPLKEEPER_LANE_INLINE static void values_body(const Constants& k, const Columns c, int n, float* observations) {
+    const typename Hooks::Constants task = k.task;
+    SPLKEEPER_LANE_LOOP
+    for (int i = 0; i < n; ++i) {
+      const WalkOnlyState s = Walk::get(c.walk, i);
+      const WalkState& w = s.walk;
+      const CameraFrameInput in = Input::get(c.perception.input, i);
+      const PerceptionState p = PerceptionLanes::State::get(c.perception.state, i);
+      Lane t = TaskLanes::get(c.task, i);
+      c.reward[i] = Hooks::template step_values<Variant...>(
+          task, Pose2{{w.x, w.y}, w.theta}, Vec2{in.bx, in.by}, p, t,
+          observations + static_cast<std::ptrdiff_t>(i) * Task::kObservationSize);
+      TaskLanes::put(c.task, i, t);
+      c.stepped[i] = c.stepping[i] != 0.0 ? 1.0 : c.stepped[i];
+    }
+  }
+
+  std::optional<Hooks> hooks_;
+  std::optional<Constants> constants_;
+  Walk walk_;           // the keeper's walk and the scene's clock
+  TaskLanes task_;      // the task's own
+  // A step in the making: whether it is a plain walk, and its reward.
+  std::vector<double> walk_only_, reward_;
+  std::vector<double> stepped_;  // 1 once the lane has stepped since it was adopted
 };
 
 }  // namespace splkeeper::sim

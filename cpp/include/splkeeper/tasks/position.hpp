@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "splkeeper/sim/geometry.hpp"
 #include "splkeeper/sim/params.hpp"
@@ -189,6 +190,27 @@ SPLKEEPER_LANE_INLINE void write_position_observation(const double (&values)[kPo
     obs[i] = std::clamp(static_cast<float>(values[i]), kPositionObservationLow[i], kPositionObservationHigh[i]);
 }
 
+// The ball the observation source `kSource` shows (field frame, mm): the true ball, or from
+// perception state `p` the last percept or the ball model's estimate.
+template <int kSource>
+SPLKEEPER_LANE_INLINE sim::Vec2 seen_ball(sim::Vec2 ball, const sim::PerceptionState& p) {
+  if constexpr (kSource == static_cast<int>(ObservationSource::kPercept)) return p.memory.last_percept;
+  else if constexpr (kSource == static_cast<int>(ObservationSource::kTrue)) return ball;
+  else return {p.model.x, p.model.y};
+}
+
+// Calls f with std::integral_constant<int, source> for a config's observation source.
+template <class F>
+void with_observation_source(int source, F&& f) {
+  using Source = ObservationSource;
+  switch (static_cast<Source>(source)) {
+    case Source::kPercept: f(std::integral_constant<int, static_cast<int>(Source::kPercept)>{}); return;
+    case Source::kTrue: f(std::integral_constant<int, static_cast<int>(Source::kTrue)>{}); return;
+    case Source::kEstimate: break;
+  }
+  f(std::integral_constant<int, static_cast<int>(Source::kEstimate)>{});
+}
+
 // Command i of `levels` evenly spaced ones from low to high.
 inline double command_level(double low, double high, int levels, int i) {
   const double f = static_cast<double>(i) / (levels - 1);
@@ -324,12 +346,11 @@ class PositionTask {
 
  private:
   sim::Vec2 seen_ball() const {
-    switch (static_cast<ObservationSource>(config_.observation_source)) {
-      case ObservationSource::kPercept: return scene_.perception().last_percept();
-      case ObservationSource::kTrue: return scene_.ball().position;
-      case ObservationSource::kEstimate: break;
-    }
-    return scene_.perception().estimate().position;
+    sim::Vec2 seen;
+    with_observation_source(config_.observation_source, [&](auto source) {
+      seen = tasks::seen_ball<decltype(source)::value>(scene_.ball().position, scene_.perception().state());
+    });
+    return seen;
   }
 
   PositionStepValues step_values() const {

@@ -1,0 +1,267 @@
+// Lanes of scenes whose keeper stands while the ball rolls free of the keeper and the goal
+// (Scene::keeper_stands_still, sim::free_roll_frame), one camera frame a step (see
+// scene_lanes.hpp). A step runs lane loops over the whole batch: `roll` finds each lane's frame
+// and whether it is a free roll; once the batch env has marked the lanes that step here,
+// `draw_noise` draws their percept noise, and `perceive` commits the roll, runs the perception
+// frame and writes the observation.
+//
+// `Hooks` is the task's part (e.g. CatchFreeRollHooks): built from a task, with `constants()`
+// for the lane loops; static `may_enter(task)`, `steps(action)`, `released(task, lane)` and
+// `finish_ended(task, lane, events, obs, terminated)`; its lane state `Lane`; and the lane
+// functions `before_frame` (given the keeper, the ball and where it rolls), `step_end` (the
+// episode goes on? the reward) and `observe`, chosen by `with_variant`.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "splkeeper/sim/lanes.hpp"
+#include "splkeeper/sim/scene_lanes.hpp"
+
+namespace splkeeper::sim {
+
+// A free roll's frame in the making: the rolled ball's velocity (its position is the perception
+// input, the frame's true ball), whether the frame is a free roll, and its end's events (a sum
+// of SceneEvent flags).
+struct FreeRollFrame {
+  double next_vx, next_vy, free, events;
+};
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(FreeRollFrame& f, V&& v) {
+  v("next_vx", f.next_vx), v("next_vy", f.next_vy), v("free", f.free), v("events", f.events);
+}
+
+// What the step of a lane that ran here reports: 1 where the episode goes on, and the reward.
+struct LaneStep {
+  double going, reward;
+};
+
+template <class Hooks>
+class FreeRollLanes : public PerceivingLanes {
+ public:
+  using Task = typename Hooks::Task;
+  using Lane = typename Hooks::Lane;
+
+  // What the lane loops need besides the lanes: the same for every task of a batch.
+  struct Constants {
+    FreeRollConstants roll;
+    CameraFrameConstants camera;
+    typename Hooks::Constants task;
+  };
+
+  // Room for n lanes, for tasks built like `task`.
+  void resize(int n, const Task& task) {
+    const Scene& scene = task.scene();
+    const Hooks hooks(task);
+    constants_.emplace(Constants{scene.free_roll_constants(), scene.perception().constants(), hooks.constants()});
+    PerceivingLanes::resize(n);
+    state_.resize(n);
+    frame_.resize(n);
+    task_.resize(n);
+    for (std::vector<double>* column : {&going_, &reward_, &stepped_}) column->resize(static_cast<std::size_t>(n));
+    held_.resize(static_cast<std::size_t>(n));
+    scratch_observations_.resize(static_cast<std::size_t>(n) * Task::kObservationSize);
+  }
+
+  // Takes the state of a task's scene into lane i when its steps can run here (the keeper
+  // standing still, and what the task asks); returns whether it did.
+  bool adopt(int i, const Task& task) {
+    const Scene& scene = task.scene();
+    if (!Hooks::may_enter(task) || !scene.keeper_stands_still()) return false;
+    const Scene::FreeRollState s = scene.free_roll_state();
+    state_.load(i, s);
+    PerceivingLanes::load(i, scene);
+    task_.load(i, Lane{});
+    stepped_[i] = 0.0;
+    // The keeper's part of the perception input stays as it is while the keeper stands.
+    const RobotFrame& keeper = scene.keeper().frame();
+    perception_.set_input(i, {s.ball.position.x, s.ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
+                              keeper.sin_theta, scene.perception().tan_lateral(false), 0.0, 0.0});
+    return true;
+  }
+
+  // Writes lane i's state back into the task's scene, and the last step's info into the task.
+  void release(int i, Task& task) const {
+    Scene& scene = task.scene();
+    Scene::FreeRollState s;
+    state_.store(i, s);
+    scene.set_free_roll_state(s);
+    PerceivingLanes::store(i, scene);
+    if (stepped_[i] != 0.0) Hooks::released(task, lane(i));
+  }
+
+  // A batch env's step, for lanes [0, n): `prepare` before it marks the lanes that step here,
+  // `run` after (the actions are a free roll's to take: see `steps`).
+  void prepare(int n, const std::int32_t* /*actions*/, int /*width*/, LaneIsa isa = LaneIsa::kAvx512) { roll(n, isa); }
+  void run(int n, float* observations, LaneIsa isa = LaneIsa::kAvx512) {
+    draw_noise(n, isa);
+    perceive(n, observations, isa);
+  }
+
+  // The frames between the kick and the first decision (the task's warm_up_frames) of m tasks
+  // just past their start_episode, task j's scene in lane j; these lanes hold no scene before or
+  // after. Each frame that is a free roll runs here; from its first other frame on, a scene
+  // steps on its own.
+  void warm_up(Task* const* tasks, int m, LaneIsa isa = LaneIsa::kAvx512) {
+    if (m == 0) return;
+    const int frames = tasks[0]->warm_up_frames();
+    for (int j = 0; j < m; ++j) held_[j] = adopt(j, *tasks[j]);
+    for (int f = 0; f < frames; ++f) {
+      roll(m, isa);
+      for (int j = 0; j < m; ++j) {
+        const bool free = held_[j] && frame_free(j);
+        set_stepping(j, free);
+        if (held_[j] && !free) {
+          release(j, *tasks[j]);
+          held_[j] = 0;
+        }
+      }
+      draw_noise(m, isa);
+      perceive(m, scratch_observations_.data(), isa);
+      for (int j = 0; j < m; ++j) {
+        if (!held_[j]) tasks[j]->scene().step_frames(1);
+      }
+    }
+    for (int j = 0; j < m; ++j) {
+      if (held_[j]) release(j, *tasks[j]);
+    }
+  }
+
+  // Lanes [0, n): the next frame of each as a free roll (kept aside until `perceive`), whether it
+  // is one, and the task's look at it (`Hooks::before_frame`).
+  void roll(int n, LaneIsa isa = LaneIsa::kAvx512) {
+    const Columns c = pointers();
+    const Constants& k = *constants_;
+    run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { roll_body(k, c, n); });
+  }
+
+  // Whether lane i's step with this action runs here: a free roll the task takes.
+  bool steps(int i, const std::int32_t* action) const { return frame_free(i) && Hooks::steps(action); }
+  // Draws the percept noise of the frames of the lanes in [0, n) that step here.
+  void draw_noise(int n, LaneIsa isa = LaneIsa::kAvx512) { PerceivingLanes::draw_noise(constants_->camera, 0, n, isa); }
+
+  // Lanes [0, n): commits each lane's roll, runs its perception frame and writes its
+  // observation to row i of `observations`. Lanes that do not step here compute numbers that
+  // mean nothing: the batch env releases them before and adopts them again after.
+  void perceive(int n, float* observations, LaneIsa isa = LaneIsa::kAvx512) {
+    const Columns c = pointers();
+    const Constants& k = *constants_;
+    Hooks::with_variant(k.task, [&](auto... variant) {
+      run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { perceive_body<decltype(variant)...>(k, c, n, observations); });
+    });
+  }
+
+  // After `perceive`: 1 for each lane whose step ran here and whose episode goes on, with its
+  // reward; the lane keeps what the task's info needs, which the task gets on release.
+  const double* going_on() const { return going_.data(); }
+  const double* rewards() const { return reward_.data(); }
+  // A lane's step can end here otherwise: the frame ended the episode, or the task says so.
+  // Then the scene gets its state back, the task ends the step itself (`finish_ended` returns
+  // its reward), and the lane no longer holds the scene.
+  static constexpr bool kStepsCanEnd = true;
+  double finish_ended(int i, Task& task, float* obs, bool* terminated) const {
+    release(i, task);
+    FreeRollFrame f;
+    frame_.store(i, f);
+    return Hooks::finish_ended(task, lane(i), static_cast<std::uint32_t>(f.events), obs, terminated);
+  }
+
+ private:
+  using State = LaneColumns<Scene::FreeRollState>;
+  using Frame = LaneColumns<FreeRollFrame>;
+  using TaskLanes = LaneColumns<Lane>;
+  using Input = PerceptionLanes::Input;
+
+  struct Columns {
+    State::Pointers state;
+    Frame::Pointers frame;
+    typename TaskLanes::Pointers task;
+    PerceptionLanes::Columns perception;
+    double *true_x, *true_y;  // the perception input's ball: where the frame's roll ends
+    double *stepping, *going, *reward, *stepped;
+  };
+  Columns pointers() {
+    return {state_.pointers(),
+            frame_.pointers(),
+            task_.pointers(),
+            perception_.pointers(),
+            perception_.input([](CameraFrameInput& in) -> double& { return in.bx; }),
+            perception_.input([](CameraFrameInput& in) -> double& { return in.by; }),
+            stepping_.data(),
+            going_.data(),
+            reward_.data(),
+            stepped_.data()};
+  }
+  Lane lane(int i) const {
+    Lane t;
+    task_.store(i, t);
+    return t;
+  }
+  bool frame_free(int i) const {
+    FreeRollFrame f;
+    frame_.store(i, f);
+    return f.free != 0.0;
+  }
+
+  // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
+  // so that the compiler sees that no lane's store moves a column.
+  SPLKEEPER_LANE_INLINE static void roll_body(const Constants& k, const Columns c, int n) {
+    const FreeRollConstants roll = k.roll;
+    const typename Hooks::Constants task = k.task;
+    SPLKEEPER_LANE_LOOP
+    for (int i = 0; i < n; ++i) {
+      const Scene::FreeRollState s = State::get(c.state, i);
+      const CameraFrameInput in = Input::get(c.perception.input, i);
+      const BallState& b = s.ball;
+      FreeRollFrame f;
+      f.free = free_roll_frame(roll, in.kx, in.ky, in.kc, in.ks, b.position.x, b.position.y, b.velocity.x, b.velocity.y,
+                               c.true_x[i], c.true_y[i], f.next_vx, f.next_vy, f.events);
+      Frame::put(c.frame, i, f);
+      Lane t = TaskLanes::get(c.task, i);
+      Hooks::before_frame(task, RobotFrame{{in.kx, in.ky}, in.kc, in.ks}, b, Vec2{c.true_x[i], c.true_y[i]}, t);
+      TaskLanes::put(c.task, i, t);
+    }
+  }
+
+  template <class... Variant>
+  SPLKEEPER_LANE_INLINE static void perceive_body(const Constants& k, const Columns c, int n, float* observations) {
+    const CameraFrameConstants camera = k.camera;
+    const typename Hooks::Constants task = k.task;
+    const double frame_s = k.roll.frame_s;
+    SPLKEEPER_LANE_LOOP
+    for (int i = 0; i < n; ++i) {
+      const FreeRollFrame f = Frame::get(c.frame, i);
+      Lane t = TaskLanes::get(c.task, i);
+      const LaneStep step = Hooks::step_end(task, c.stepping[i] * (f.events == 0.0 ? 1.0 : 0.0), t);
+      TaskLanes::put(c.task, i, t);
+      c.going[i] = step.going;
+      c.reward[i] = step.reward;
+      c.stepped[i] = step.going != 0.0 ? 1.0 : c.stepped[i];
+      const CameraFrameInput in = Input::get(c.perception.input, i);
+      Scene::FreeRollState s = State::get(c.state, i);
+      quiet_substep(
+          frame_s, s.keeper_motion_time_s, s.time_s, []() SPLKEEPER_LANE_LAMBDA {},
+          [&]() SPLKEEPER_LANE_LAMBDA { s.ball = {{in.bx, in.by}, {f.next_vx, f.next_vy}}; });
+      State::put(c.state, i, s);
+      PerceptionState p = PerceptionLanes::State::get(c.perception.state, i);
+      perception_frame(camera, in, p);
+      PerceptionLanes::State::put(c.perception.state, i, p);
+      Hooks::template observe<Variant...>(task, RobotFrame{{in.kx, in.ky}, in.kc, in.ks}, p,
+                                          observations + static_cast<std::ptrdiff_t>(i) * Task::kObservationSize);
+    }
+  }
+
+  std::optional<Constants> constants_;
+  State state_;                   // the ball and the clocks (the scene's while in a lane)
+  Frame frame_;                   // the next frame, from `roll` to `perceive`
+  TaskLanes task_;                // the task's own
+  std::vector<double> going_, reward_;  // see going_on()
+  std::vector<double> stepped_;   // 1 once the lane has stepped since adopted
+  // warm_up: which lanes hold their scenes, and the observations it has no use for.
+  std::vector<std::uint8_t> held_;
+  std::vector<float> scratch_observations_;
+};
+
+}  // namespace splkeeper::sim

@@ -1,15 +1,13 @@
 // Lanes of scenes whose keeper stands while the ball rolls free of the keeper and the goal
 // (Scene::keeper_stands_still, sim::free_roll_frame), one camera frame a step (see
-// scene_lanes.hpp). A step runs lane loops over the whole batch: `roll` finds each lane's frame
-// and whether it is a free roll; once the batch env has marked the lanes that step here,
-// `draw_noise` draws their percept noise, and `perceive` commits the roll, runs the perception
-// frame and writes the observation.
+// scene_lanes.hpp): `roll` finds each lane's frame and whether it is a free roll; after the batch
+// env has marked the lanes that step here, `draw_noise` and `perceive` commit the roll, run the
+// perception frame and write the observation.
 //
-// `Hooks` is the task's part (e.g. CatchFreeRollHooks): built from a task, with `constants()`
-// for the lane loops; static `may_enter(task)`, `steps(action)`, `released(task, lane)` and
-// `finish_ended(task, lane, events, obs, terminated)`; its lane state `Lane`; and the lane
-// functions `before_frame` (given the keeper, the ball and where it rolls), `step_end` (the
-// episode goes on? the reward) and `observe`, chosen by `with_variant`.
+// `Hooks` (e.g. CatchFreeRollHooks) is built from a task and gives `constants()` for the loops;
+// static `may_enter(task)`, `steps(action)`, `released(task, lane)`, `finish_ended(task, lane,
+// events, obs, terminated)`; its lane state `Lane`; and the lane functions `before_frame`,
+// `step_end` (does the episode go on, the reward) and `observe`, chosen by `with_variant`.
 #pragma once
 
 #include <cstddef>
@@ -39,10 +37,13 @@ struct LaneStep {
 };
 
 template <class Hooks>
-class FreeRollLanes : public PerceivingLanes {
+class FreeRollLanes : public SituationLanes<Hooks> {
+  using Base = SituationLanes<Hooks>;
+
  public:
   using Task = typename Hooks::Task;
   using Lane = typename Hooks::Lane;
+  using Base::set_stepping;
 
   // What the lane loops need besides the lanes: the same for every task of a batch.
   struct Constants {
@@ -53,14 +54,12 @@ class FreeRollLanes : public PerceivingLanes {
 
   // Room for n lanes, for tasks built like `task`.
   void resize(int n, const Task& task) {
+    Base::resize(n, task);
     const Scene& scene = task.scene();
-    const Hooks hooks(task);
-    constants_.emplace(Constants{scene.free_roll_constants(), scene.perception().constants(), hooks.constants()});
-    PerceivingLanes::resize(n);
+    constants_.emplace(Constants{scene.free_roll_constants(), scene.perception().constants(), hooks_->constants()});
     state_.resize(n);
     frame_.resize(n);
-    task_.resize(n);
-    for (std::vector<double>* column : {&going_, &reward_, &stepped_}) column->resize(static_cast<std::size_t>(n));
+    going_.resize(static_cast<std::size_t>(n));
     held_.resize(static_cast<std::size_t>(n));
     scratch_observations_.resize(static_cast<std::size_t>(n) * Task::kObservationSize);
   }
@@ -72,24 +71,20 @@ class FreeRollLanes : public PerceivingLanes {
     if (!Hooks::may_enter(task) || !scene.keeper_stands_still()) return false;
     const Scene::FreeRollState s = scene.free_roll_state();
     state_.load(i, s);
-    PerceivingLanes::load(i, scene);
-    task_.load(i, Lane{});
-    stepped_[i] = 0.0;
     // The keeper's part of the perception input stays as it is while the keeper stands.
     const RobotFrame& keeper = scene.keeper().frame();
-    perception_.set_input(i, {s.ball.position.x, s.ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
-                              keeper.sin_theta, scene.perception().tan_lateral(false), 0.0, 0.0});
+    Base::load(i, scene,
+               {s.ball.position.x, s.ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
+                keeper.sin_theta, scene.perception().tan_lateral(false), 0.0, 0.0});
     return true;
   }
 
   // Writes lane i's state back into the task's scene, and the last step's info into the task.
   void release(int i, Task& task) const {
-    Scene& scene = task.scene();
     Scene::FreeRollState s;
     state_.store(i, s);
-    scene.set_free_roll_state(s);
-    PerceivingLanes::store(i, scene);
-    if (stepped_[i] != 0.0) Hooks::released(task, lane(i));
+    task.scene().set_free_roll_state(s);
+    Base::store(i, task);
   }
 
   // A batch env's step, for lanes [0, n): `prepare` before it marks the lanes that step here,
@@ -140,7 +135,7 @@ class FreeRollLanes : public PerceivingLanes {
   // Whether lane i's step with this action runs here: a free roll the task takes.
   bool steps(int i, const std::int32_t* action) const { return frame_free(i) && Hooks::steps(action); }
   // Draws the percept noise of the frames of the lanes in [0, n) that step here.
-  void draw_noise(int n, LaneIsa isa = LaneIsa::kAvx512) { PerceivingLanes::draw_noise(constants_->camera, 0, n, isa); }
+  void draw_noise(int n, LaneIsa isa = LaneIsa::kAvx512) { Base::draw_noise(constants_->camera, 0, n, isa); }
 
   // Lanes [0, n): commits each lane's roll, runs its perception frame and writes its
   // observation to row i of `observations`. Lanes that do not step here compute numbers that
@@ -156,7 +151,6 @@ class FreeRollLanes : public PerceivingLanes {
   // After `perceive`: 1 for each lane whose step ran here and whose episode goes on, with its
   // reward; the lane keeps what the task's info needs, which the task gets on release.
   const double* going_on() const { return going_.data(); }
-  const double* rewards() const { return reward_.data(); }
   // A lane's step can end here otherwise: the frame ended the episode, or the task says so.
   // Then the scene gets its state back, the task ends the step itself (`finish_ended` returns
   // its reward), and the lane no longer holds the scene.
@@ -165,39 +159,28 @@ class FreeRollLanes : public PerceivingLanes {
     release(i, task);
     FreeRollFrame f;
     frame_.store(i, f);
-    return Hooks::finish_ended(task, lane(i), static_cast<std::uint32_t>(f.events), obs, terminated);
+    return Hooks::finish_ended(task, Base::lane(i), static_cast<std::uint32_t>(f.events), obs, terminated);
   }
 
  private:
   using State = LaneColumns<Scene::FreeRollState>;
   using Frame = LaneColumns<FreeRollFrame>;
-  using TaskLanes = LaneColumns<Lane>;
-  using Input = PerceptionLanes::Input;
+  using TaskLanes = typename Base::TaskLanes;
+  using Input = typename Base::Input;
+  using Base::hooks_;
+  using Base::perception_;
 
   struct Columns {
     State::Pointers state;
     Frame::Pointers frame;
-    typename TaskLanes::Pointers task;
-    PerceptionLanes::Columns perception;
+    typename Base::Shared shared;
     double *true_x, *true_y;  // the perception input's ball: where the frame's roll ends
-    double *stepping, *going, *reward, *stepped;
+    double* going;
   };
   Columns pointers() {
-    return {state_.pointers(),
-            frame_.pointers(),
-            task_.pointers(),
-            perception_.pointers(),
+    return {state_.pointers(), frame_.pointers(), Base::shared(),
             perception_.input([](CameraFrameInput& in) -> double& { return in.bx; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.by; }),
-            stepping_.data(),
-            going_.data(),
-            reward_.data(),
-            stepped_.data()};
-  }
-  Lane lane(int i) const {
-    Lane t;
-    task_.store(i, t);
-    return t;
+            perception_.input([](CameraFrameInput& in) -> double& { return in.by; }), going_.data()};
   }
   bool frame_free(int i) const {
     FreeRollFrame f;
@@ -213,15 +196,15 @@ class FreeRollLanes : public PerceivingLanes {
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
       const Scene::FreeRollState s = State::get(c.state, i);
-      const CameraFrameInput in = Input::get(c.perception.input, i);
+      const CameraFrameInput in = Input::get(c.shared.perception.input, i);
       const BallState& b = s.ball;
       FreeRollFrame f;
       f.free = free_roll_frame(roll, in.kx, in.ky, in.kc, in.ks, b.position.x, b.position.y, b.velocity.x, b.velocity.y,
                                c.true_x[i], c.true_y[i], f.next_vx, f.next_vy, f.events);
       Frame::put(c.frame, i, f);
-      Lane t = TaskLanes::get(c.task, i);
+      Lane t = TaskLanes::get(c.shared.task, i);
       Hooks::before_frame(task, RobotFrame{{in.kx, in.ky}, in.kc, in.ks}, b, Vec2{c.true_x[i], c.true_y[i]}, t);
-      TaskLanes::put(c.task, i, t);
+      TaskLanes::put(c.shared.task, i, t);
     }
   }
 
@@ -233,32 +216,30 @@ class FreeRollLanes : public PerceivingLanes {
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
       const FreeRollFrame f = Frame::get(c.frame, i);
-      Lane t = TaskLanes::get(c.task, i);
-      const LaneStep step = Hooks::step_end(task, c.stepping[i] * (f.events == 0.0 ? 1.0 : 0.0), t);
-      TaskLanes::put(c.task, i, t);
+      Lane t = TaskLanes::get(c.shared.task, i);
+      const LaneStep step = Hooks::step_end(task, c.shared.stepping[i] * (f.events == 0.0 ? 1.0 : 0.0), t);
+      TaskLanes::put(c.shared.task, i, t);
       c.going[i] = step.going;
-      c.reward[i] = step.reward;
-      c.stepped[i] = step.going != 0.0 ? 1.0 : c.stepped[i];
-      const CameraFrameInput in = Input::get(c.perception.input, i);
+      c.shared.reward[i] = step.reward;
+      c.shared.stepped[i] = step.going != 0.0 ? 1.0 : c.shared.stepped[i];
+      const CameraFrameInput in = Input::get(c.shared.perception.input, i);
       Scene::FreeRollState s = State::get(c.state, i);
       quiet_substep(
           frame_s, s.keeper_motion_time_s, s.time_s, []() SPLKEEPER_LANE_LAMBDA {},
           [&]() SPLKEEPER_LANE_LAMBDA { s.ball = {{in.bx, in.by}, {f.next_vx, f.next_vy}}; });
       State::put(c.state, i, s);
-      PerceptionState p = PerceptionLanes::State::get(c.perception.state, i);
+      PerceptionState p = PerceptionLanes::State::get(c.shared.perception.state, i);
       perception_frame(camera, in, p);
-      PerceptionLanes::State::put(c.perception.state, i, p);
+      PerceptionLanes::State::put(c.shared.perception.state, i, p);
       Hooks::template observe<Variant...>(task, RobotFrame{{in.kx, in.ky}, in.kc, in.ks}, p,
                                           observations + static_cast<std::ptrdiff_t>(i) * Task::kObservationSize);
     }
   }
 
   std::optional<Constants> constants_;
-  State state_;                   // the ball and the clocks (the scene's while in a lane)
-  Frame frame_;                   // the next frame, from `roll` to `perceive`
-  TaskLanes task_;                // the task's own
-  std::vector<double> going_, reward_;  // see going_on()
-  std::vector<double> stepped_;   // 1 once the lane has stepped since adopted
+  State state_;                // the ball and the clocks (the scene's while in a lane)
+  Frame frame_;                // the next frame, from `roll` to `perceive`
+  std::vector<double> going_;  // see going_on()
   // warm_up: which lanes hold their scenes, and the observations it has no use for.
   std::vector<std::uint8_t> held_;
   std::vector<float> scratch_observations_;

@@ -57,7 +57,7 @@ struct Vec2 {
   double dot(Vec2 o) const { return x * o.x + y * o.y; }
   double norm() const { return std::sqrt(x * x + y * y); }
   double squared_norm() const { return x * x + y * y; }
-  double angle() const { return fast_atan2(y, x); }
+  SPLKEEPER_LANE_INLINE double angle() const { return fast_atan2(y, x); }
   // Rotated counter-clockwise by an angle given as its cosine and sine.
   Vec2 rotated(double c, double s) const { return {c * x - s * y, s * x + c * y}; }
 };

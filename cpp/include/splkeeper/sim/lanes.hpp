@@ -110,9 +110,8 @@ void run_lane_loop(LaneIsa limit, const Body& body) {
   body();
 }
 
-// A lane state is a struct of doubles with a `visit_fields(state, visitor)` overload that calls
-// visitor(name, field) for each field, once, in a fixed order: that list alone drives the
-// columns below, their loading and storing, and the lane views the loops work on.
+// A lane state is a struct of doubles with a `visit_fields(state, visitor)` that calls
+// visitor(name, field) for each field once: that list alone drives the columns below.
 template <class State>
 constexpr int field_count() {
   State probe{};
@@ -136,9 +135,7 @@ class LaneColumns {
     std::array<double*, kFields> column;
   };
 
-  int size() const { return size_; }
   void resize(int n) {
-    size_ = n;
     for (std::vector<double>& column : columns_) column.resize(static_cast<std::size_t>(n));
   }
   Pointers pointers() {
@@ -156,8 +153,7 @@ class LaneColumns {
     return columns_[static_cast<std::size_t>(found)].data();
   }
 
-  // Lane i of the columns as a state, and back: inside a loop the compiler keeps the state in
-  // registers, and drops the loads of fields the loop does not read.
+  // Lane i as a state, and back: in a loop the state stays in registers and unread fields unloaded.
   SPLKEEPER_LANE_INLINE static State get(const Pointers& p, int i) {
     State s;
     int k = 0;
@@ -184,7 +180,6 @@ class LaneColumns {
 
  private:
   std::array<std::vector<double>, kFields> columns_;
-  int size_ = 0;
 };
 
 // The lane state of a task that keeps nothing of its own in the lanes.

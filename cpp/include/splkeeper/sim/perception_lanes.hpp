@@ -13,7 +13,6 @@ class PerceptionLanes {
   using State = LaneColumns<PerceptionState>;
   using Input = LaneColumns<CameraFrameInput>;
 
-  int size() const { return state_.size(); }
   // Room for n lanes.
   void resize(int n) {
     state_.resize(n);

@@ -1,20 +1,15 @@
 // What the batch envs' lanes of every situation share (free_roll_lanes.hpp: the ball rolls free
-// while the keeper stands; walk_lanes.hpp: the keeper walks while the ball rests).
-//
-// A scene whose next steps are that simple lives in structure-of-arrays lanes across steps: the
-// lanes, not the scene, hold its state, so that such a step touches no scene. A batch env's step
-// runs over the whole batch: `prepare` finds whose step stays in its situation; once the batch
-// env has marked the lanes that step here (`set_stepping`), `run` steps them in lane loops (see
-// lanes.hpp). Every other step hands the scene its state back (`release`) and is stepped by the
-// task itself; the scene then returns to the lanes (`adopt`). Each scene sees the operations of
-// its own step in its own order, so a batch gives a single env's bits.
-//
-// A task plugs in with hooks (e.g. CatchFreeRollHooks, PositionWalkHooks): which of its scenes
-// may enter, which action steps here, its lane state (a struct with `visit_fields`), and lane
-// functions for its reward and observation.
+// while the keeper stands; walk_lanes.hpp: the keeper walks while the ball rests). A scene whose
+// next steps are that simple lives in structure-of-arrays lanes across steps, which hold its
+// state. A batch step: `prepare` finds whose step stays in its situation; after the batch env
+// marks them (`set_stepping`), `run` steps them in lane loops (lanes.hpp). Other steps hand the
+// scene back (`release`), step on the task, and `adopt` it again; each scene sees its own step's
+// operations in its own order, so a batch gives a single env's bits. A task plugs in with hooks
+// (e.g. CatchFreeRollHooks): its lane state (with `visit_fields`), reward and observation.
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "splkeeper/sim/lanes.hpp"
@@ -34,27 +29,50 @@ SPLKEEPER_LANE_INLINE void quiet_substep(double dt, double& motion_time_s, doubl
   time_s += dt;
 }
 
-// The lanes' perception (with the next frame's inputs) and generators, and which lanes step here.
-class PerceivingLanes {
+// What the lanes of every situation hold besides the situation's own state: the task's hooks
+// and lane state, perception (with the next frame's inputs), the generators, which lanes step
+// here, their rewards, and which have stepped since they were adopted.
+template <class Hooks>
+class SituationLanes {
  public:
-  void resize(int n) {
-    perception_.resize(n);
-    rng_.resize(n);
-    stepping_.resize(static_cast<std::size_t>(n));
-  }
-  // A scene's perception and generator into lane i, and back.
-  void load(int i, const Scene& scene) {
-    perception_.load(i, scene.perception().state());
-    rng_.load(i, scene.rng());
-  }
-  void store(int i, Scene& scene) const {
-    perception_.store(i, scene.perception().state());
-    rng_.store(i, scene.rng());
-  }
+  using Task = typename Hooks::Task;
+  using Lane = typename Hooks::Lane;
+
   // Marks whether lane i steps here this step (every lane, each step, before `run`).
   void set_stepping(int i, bool stepping) { stepping_[i] = stepping ? 1.0 : 0.0; }
+  const double* rewards() const { return reward_.data(); }
 
  protected:
+  using TaskLanes = LaneColumns<Lane>;
+  using Input = PerceptionLanes::Input;
+
+  void resize(int n, const Task& task) {
+    hooks_.emplace(task);
+    perception_.resize(n);
+    rng_.resize(n);
+    task_.resize(n);
+    for (std::vector<double>* column : {&stepping_, &reward_, &stepped_}) column->resize(static_cast<std::size_t>(n));
+  }
+  // A scene's perception with its next frame's input, its generator and a fresh task lane into
+  // lane i; and back (after the situation's own state), with the task's info of its last step.
+  void load(int i, const Scene& scene, const CameraFrameInput& input) {
+    perception_.load(i, scene.perception().state());
+    perception_.set_input(i, input);
+    rng_.load(i, scene.rng());
+    task_.load(i, Lane{});
+    stepped_[i] = 0.0;
+  }
+  void store(int i, Task& task) const {
+    perception_.store(i, task.scene().perception().state());
+    rng_.store(i, task.scene().rng());
+    if (stepped_[i] != 0.0) Hooks::released(task, lane(i));
+  }
+  Lane lane(int i) const {
+    Lane t;
+    task_.store(i, t);
+    return t;
+  }
+
   // The percept noise of the next frame of the lanes in [first, end) that step here, from the
   // generator each holds for its scene, as `Perception::draw_percept_noise` draws it.
   void draw_noise(const CameraFrameConstants& camera, int first, int end, LaneIsa isa) {
@@ -63,9 +81,19 @@ class PerceivingLanes {
                       perception_.input([](CameraFrameInput& in) -> double& { return in.n2; }), isa);
   }
 
+  // The raw pointers every situation's loops use.
+  struct Shared {
+    PerceptionLanes::Columns perception;
+    typename TaskLanes::Pointers task;
+    double *stepping, *reward, *stepped;
+  };
+  Shared shared() { return {perception_.pointers(), task_.pointers(), stepping_.data(), reward_.data(), stepped_.data()}; }
+
+  std::optional<Hooks> hooks_;
   PerceptionLanes perception_;
   RngLanes rng_;
-  std::vector<double> stepping_;  // 1 where the lane steps here this step
+  TaskLanes task_;
+  std::vector<double> stepping_, reward_, stepped_;
 };
 
 }  // namespace splkeeper::sim

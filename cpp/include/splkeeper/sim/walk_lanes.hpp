@@ -1,14 +1,13 @@
 // Lanes of scenes whose keeper walks while the ball rests away from the goal and out of the
-// keeper's reach (Scene::walk_only_ahead): each frame of such a step is one sub-step in which
-// only the keeper moves (see scene_lanes.hpp). A step sets the lanes' walk commands and tests
-// which steps are plain walks in one loop (`prepare`); `run` then steps blocks of lanes through
-// their frames (percept noise, walk, perception, each in one loop) and ends with one loop for
-// rewards and observations.
+// keeper's reach (Scene::walk_only_ahead): each frame of a step is one sub-step in which only the
+// keeper moves (see scene_lanes.hpp). `prepare` sets the lanes' walk commands and tests which
+// steps are plain walks in one loop; `run` steps blocks of lanes through their frames (percept
+// noise, walk, perception, each in one loop) and ends with one loop for rewards and observations.
 //
-// `Hooks` is the task's part (e.g. PositionWalkHooks): built from a task, with `constants()` for
-// the lane loops and `command(action)`, the clipped walk command of an action; static
-// `may_enter(task)` and `released(task, lane)`; its lane state `Lane`; and the lane function
-// `step_values` (the reward and observation), chosen by `with_variant`.
+// `Hooks` (e.g. PositionWalkHooks) is built from a task and gives `constants()` for the loops and
+// `command(action)`, the action's clipped walk command; static `may_enter(task)` and
+// `released(task, lane)`; its lane state `Lane`; and the lane function `step_values` (reward and
+// observation), chosen by `with_variant`.
 #pragma once
 
 #include <algorithm>
@@ -24,7 +23,9 @@
 namespace splkeeper::sim {
 
 template <class Hooks>
-class WalkLanes : public PerceivingLanes {
+class WalkLanes : public SituationLanes<Hooks> {
+  using Base = SituationLanes<Hooks>;
+
  public:
   using Task = typename Hooks::Task;
   using Lane = typename Hooks::Lane;
@@ -42,16 +43,13 @@ class WalkLanes : public PerceivingLanes {
 
   // Room for n lanes, for tasks built like `task`.
   void resize(int n, const Task& task) {
+    Base::resize(n, task);
     const Scene& scene = task.scene();
-    hooks_.emplace(task);
     constants_.emplace(Constants{scene.keeper().params(), scene.frame_s(), task.frames_per_decision(),
                                  scene.carpet_half_length_mm(), scene.carpet_half_width_mm(), scene.keeper_reach_mm(),
                                  scene.perception().constants(), hooks_->constants()});
-    PerceivingLanes::resize(n);
     walk_.resize(n);
-    task_.resize(n);
-    for (std::vector<double>* column : {&walk_only_, &reward_, &stepped_})
-      column->resize(static_cast<std::size_t>(n));
+    walk_only_.resize(static_cast<std::size_t>(n));
   }
 
   // Takes the state of a task's scene into lane i when plain walks may follow (the keeper can
@@ -62,26 +60,17 @@ class WalkLanes : public PerceivingLanes {
         !Hooks::may_enter(task))
       return false;
     walk_.load(i, scene.walk_only_state());
-    PerceivingLanes::load(i, scene);
     const Vec2 ball = scene.ball().position;
-    perception_.set_input(i, {ball.x, ball.y, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0});  // the keeper's part: each frame
-    task_.load(i, Lane{});
-    stepped_[i] = 0.0;
+    Base::load(i, scene, {ball.x, ball.y, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0});  // the keeper's part: each frame
     return true;
   }
 
   // Writes lane i's state back into the task's scene, and the last step's info into the task.
   void release(int i, Task& task) const {
-    Scene& scene = task.scene();
     Scene::WalkOnlyState state;
     walk_.store(i, state);
-    scene.set_walk_only_state(state);
-    PerceivingLanes::store(i, scene);
-    if (stepped_[i] != 0.0) {
-      Lane lane;
-      task_.store(i, lane);
-      Hooks::released(task, lane);
-    }
+    task.scene().set_walk_only_state(state);
+    Base::store(i, task);
   }
 
   // Lanes [0, n): the walk command of each lane's action (row i of `actions`, `width` numbers),
@@ -116,7 +105,7 @@ class WalkLanes : public PerceivingLanes {
       const int end = std::min(first + kBlock, n);
       const Columns c = pointers();
       for (int f = 0; f < k.frames; ++f) {
-        draw_noise(k.camera, first, end, isa);
+        Base::draw_noise(k.camera, first, end, isa);
         run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { walk_body(k, c, first, end); });
         perception_.frame(k.camera, first, end - first, isa);
       }
@@ -129,39 +118,35 @@ class WalkLanes : public PerceivingLanes {
 
   // After `run`: 1 for each lane whose step ran here and whose episode goes on, with its reward.
   // A plain walk never ends an episode, so that is every lane that stepped here.
-  const double* going_on() const { return stepping_.data(); }
-  const double* rewards() const { return reward_.data(); }
+  const double* going_on() const { return Base::stepping_.data(); }
   static constexpr bool kStepsCanEnd = false;
 
  private:
   static constexpr int kBlock = 64;
   using WalkOnlyState = Scene::WalkOnlyState;
   using Walk = LaneColumns<WalkOnlyState>;
-  using TaskLanes = LaneColumns<Lane>;
-  using Input = PerceptionLanes::Input;
+  using TaskLanes = typename Base::TaskLanes;
+  using Input = typename Base::Input;
+  using Base::hooks_;
+  using Base::perception_;
 
   struct Columns {
     Walk::Pointers walk;
-    typename TaskLanes::Pointers task;
-    PerceptionLanes::Columns perception;
+    typename Base::Shared shared;
     // The perception input's keeper: its position, heading cosine and sine, and the lateral
     // angle error's tangent for its gait.
     double *kx, *ky, *kc, *ks, *tan_lateral;
-    double *walk_only, *reward, *stepping, *stepped;
+    double* walk_only;
   };
   Columns pointers() {
     return {walk_.pointers(),
-            task_.pointers(),
-            perception_.pointers(),
+            Base::shared(),
             perception_.input([](CameraFrameInput& in) -> double& { return in.kx; }),
             perception_.input([](CameraFrameInput& in) -> double& { return in.ky; }),
             perception_.input([](CameraFrameInput& in) -> double& { return in.kc; }),
             perception_.input([](CameraFrameInput& in) -> double& { return in.ks; }),
             perception_.input([](CameraFrameInput& in) -> double& { return in.tan_lateral; }),
-            walk_only_.data(),
-            reward_.data(),
-            stepping_.data(),
-            stepped_.data()};
+            walk_only_.data()};
   }
 
   // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
@@ -172,7 +157,7 @@ class WalkLanes : public PerceivingLanes {
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
       const WalkState w = Walk::get(c.walk, i).walk;
-      const CameraFrameInput in = Input::get(c.perception.input, i);
+      const CameraFrameInput in = Input::get(c.shared.perception.input, i);
       const double distance = (Vec2{in.bx, in.by} - Vec2{w.x, w.y}).norm();
       c.walk_only[i] = walk_only_at(frame_s, reach, frames, w, distance);
     }
@@ -214,24 +199,20 @@ class WalkLanes : public PerceivingLanes {
     for (int i = 0; i < n; ++i) {
       const WalkOnlyState s = Walk::get(c.walk, i);
       const WalkState& w = s.walk;
-      const CameraFrameInput in = Input::get(c.perception.input, i);
-      const PerceptionState p = PerceptionLanes::State::get(c.perception.state, i);
-      Lane t = TaskLanes::get(c.task, i);
-      c.reward[i] = Hooks::template step_values<Variant...>(
+      const CameraFrameInput in = Input::get(c.shared.perception.input, i);
+      const PerceptionState p = PerceptionLanes::State::get(c.shared.perception.state, i);
+      Lane t = TaskLanes::get(c.shared.task, i);
+      c.shared.reward[i] = Hooks::template step_values<Variant...>(
           task, Pose2{{w.x, w.y}, w.theta}, Vec2{in.bx, in.by}, p, t,
           observations + static_cast<std::ptrdiff_t>(i) * Task::kObservationSize);
-      TaskLanes::put(c.task, i, t);
-      c.stepped[i] = c.stepping[i] != 0.0 ? 1.0 : c.stepped[i];
+      TaskLanes::put(c.shared.task, i, t);
+      c.shared.stepped[i] = c.shared.stepping[i] != 0.0 ? 1.0 : c.shared.stepped[i];
     }
   }
 
-  std::optional<Hooks> hooks_;
   std::optional<Constants> constants_;
-  Walk walk_;           // the keeper's walk and the scene's clock
-  TaskLanes task_;      // the task's own
-  // A step in the making: whether it is a plain walk, and its reward.
-  std::vector<double> walk_only_, reward_;
-  std::vector<double> stepped_;  // 1 once the lane has stepped since it was adopted
+  Walk walk_;                     // the keeper's walk and the scene's clock
+  std::vector<double> walk_only_;  // whether the step in the making is a plain walk
 };
 
 }  // namespace splkeeper::sim

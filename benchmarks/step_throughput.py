@@ -17,6 +17,10 @@ Measures, in one run and pinned to one core:
   ratio is the median over repeats of the two rates in the same repeat, so that a change in a
   shared host's load falls on both.
 
+- where EnvPool installs (`pip install "splkeeper[bench]"`), EnvPool's C++ `MountainCar-v0`
+  batch of the same size on one thread, fed random actions, as a peer of the batch envs
+  (`envpool_mountaincar_batch_steps_per_s`, `*_batch_vs_envpool_ratio`; null without EnvPool).
+
 Targets (issues 2 and 10): Catch batch >= 5e6 steps/s, Position batch >= 2e6 steps/s, the
 unwrapped Catch env >= 3x MountainCar-v0 with ints and with NumPy actions, and NumPy actions
 >= 0.9x as fast as ints. The last line is one JSON object with the figures.
@@ -49,6 +53,28 @@ def batch_rate(env_id: str, num_envs: int, steps: int, repeats: int, actions: st
         pool = [(rng.random(shape) < 1.0 / 30.0).astype(np.int64) for _ in range(16)]
     else:  # "stand": action 0 everywhere
         pool = [np.zeros(shape, dtype=np.int64)]
+
+    def run() -> int:
+        for i in range(steps):
+            env.step(pool[i % len(pool)])
+        return steps * num_envs
+
+    run()  # warm-up
+    rate, _ = median_rate(run, repeats)
+    env.close()
+    return rate
+
+
+def envpool_rate(num_envs: int, steps: int, repeats: int) -> float | None:
+    """EnvPool's MountainCar batch on one thread, or None where EnvPool is not installed."""
+    try:
+        import envpool
+    except ImportError:
+        return None
+    env = envpool.make_gymnasium("MountainCar-v0", num_envs=num_envs, batch_size=num_envs, num_threads=1, seed=0)
+    env.reset()
+    rng = np.random.default_rng(0)
+    pool = [rng.integers(3, size=num_envs) for _ in range(16)]
 
     def run() -> int:
         for i in range(steps):
@@ -129,6 +155,7 @@ def main() -> None:
             "splkeeper/Position-v0", args.num_envs, args.batch_steps // 4, args.repeats, "random"
         ),
     }
+    figures["envpool_mountaincar_batch_steps_per_s"] = envpool_rate(args.num_envs, args.batch_steps, args.repeats)
     envs = {
         "catch": gym.make("splkeeper/Catch-v0").unwrapped,
         "position": gym.make("splkeeper/Position-v0").unwrapped,
@@ -161,6 +188,11 @@ def main() -> None:
         catch_batch_vs_mountaincar_ratio=figures["catch_batch_steps_per_s"] / mountain_car,
         position_batch_vs_mountaincar_ratio=figures["position_batch_steps_per_s"] / mountain_car,
     )
+    envpool_batch = figures["envpool_mountaincar_batch_steps_per_s"]
+    for task in ("catch", "position"):
+        figures[f"{task}_batch_vs_envpool_ratio"] = (
+            figures[f"{task}_batch_steps_per_s"] / envpool_batch if envpool_batch else None
+        )
     targets = {
         "catch_batch_steps_per_s": 5e6,
         "position_batch_steps_per_s": 2e6,
@@ -173,7 +205,7 @@ def main() -> None:
         print(f"{name:48s} {figures[name]:>14,.2f}   target >= {target:,.2f}   {'ok' if figures[name] >= target else 'BELOW'}")
     for name, value in figures.items():
         if name.endswith(("_steps_per_s", "_ratio", "_over_int")) and name not in targets:
-            print(f"{name:48s} {value:>14,.2f}")
+            print(f"{name:48s} {value:>14,.2f}" if value is not None else f"{name:48s} {'(no EnvPool)':>14s}")
     figures["targets"] = targets
     emit(figures)
 

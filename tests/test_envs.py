@@ -949,12 +949,12 @@ SPEC_VARIANTS = [
 
 
 def core_spec(env_id: str, kwargs: dict) -> dict:
-    """The core's spec of an env's task under the env's arguments."""
+    """The core's spec of an env's task under the env's arguments (the public splkeeper.task_spec)."""
     if env_id == CATCH:
-        return _core.task_spec("catch")
+        return splkeeper.task_spec("catch")
     levels = kwargs.get("velocity_levels")
     config = {} if levels is None else {"position": {"velocity_levels": levels}}
-    return _core.task_spec("position", config, kwargs.get("action_type", "discrete") == "discrete")
+    return splkeeper.task_spec("position", config, kwargs.get("action_type", "discrete") == "discrete")
 
 
 @pytest.mark.parametrize("env_id,kwargs", SPEC_VARIANTS)

@@ -4,9 +4,14 @@ A fast simulator of the SPL goal scene with the paper's catching and positioning
 Gymnasium environments (``splkeeper/Catch-v0``, ``splkeeper/Position-v0``), registered when this
 package is imported, and a native SARSA(lambda) engine (:class:`SarsaLambda` for any Gymnasium
 env; :func:`splkeeper.agents.run_native` for the tasks and the hand-coded keepers).
+
+The core declares each task's spec and the keeper's motions once; :func:`task_spec` (observation
+names, units and bounds; actions; outcomes; time limit) and :func:`motion_table` (each motion's
+timed phases and footprints) read them under a config.
 """
 
 from splkeeper import _core
+from splkeeper._core import motion_table, task_spec
 from splkeeper.agents import SarsaLambda, SarsaSettings, run_native
 from splkeeper.envs import ENV_IDS, CatchEnv, CatchVectorEnv, PositionEnv, PositionVectorEnv
 
@@ -21,5 +26,7 @@ __all__ = [
     "SarsaLambda",
     "SarsaSettings",
     "__version__",
+    "motion_table",
     "run_native",
+    "task_spec",
 ]

@@ -72,7 +72,7 @@ def test_train_leaves_a_complete_run_folder(task, names, request):
         assert (run / name).is_file(), name
     assert sorted(p.name for p in (run / "agents").iterdir()) == ["seed_000.splk", "seed_001.splk"]
     info = json.loads((run / "run.json").read_text())
-    assert (info["task"], info["status"], info["completed"]) == (task, "complete", [30, 30])
+    assert (info["task"], info["status"], info["completed"]) == (task, "finished", [30, 30])
     rows = (run / "episodes.csv").read_text().splitlines()
     assert rows[0].startswith("seed,episode,") and len(rows) == 1 + 2 * 30
     policies = json.loads((run / "summary.json").read_text())["evaluation"]["policies"]

@@ -40,6 +40,44 @@ nb::ndarray<nb::numpy, T> to_numpy(std::vector<T>&& values, std::initializer_lis
   return nb::ndarray<nb::numpy, T>(owned->data(), shape, owner);
 }
 
+nb::dict learner_dict(const learn::LearnerState& l) {
+  nb::dict d;
+  nb::list rng;
+  for (std::uint64_t word : l.rng.words) rng.append(nb::int_(word));
+  d["rng"] = rng;
+  d["epsilon"] = l.epsilon;
+  d["temperature"] = l.temperature;
+  d["episodes"] = nb::int_(l.episodes);
+  return d;
+}
+
+nb::list learner_list(const std::vector<learn::LearnerState>& learners) {
+  nb::list out;
+  for (const auto& l : learners) out.append(learner_dict(l));
+  return out;
+}
+
+// A checkpoint as the Python side writes it (rows of episodes [first, completed)).
+template <class Metrics>
+nb::dict checkpoint_dict(const learn::Checkpoint& c) {
+  const std::size_t n = c.episode_return.size(), k = Metrics::kCount, w = c.state.weights.size();
+  nb::dict d;
+  d["seed_index"] = c.seed_index;
+  d["first"] = c.first;
+  d["completed"] = c.state.completed;
+  d["diverged"] = c.diverged;
+  d["weights"] = to_numpy(std::vector<double>(c.state.weights), {w});
+  d["learners"] = learner_list(c.state.learners);
+  d["episode_return"] = to_numpy(std::vector<double>(c.episode_return), {n});
+  d["episode_length"] = to_numpy(std::vector<std::int32_t>(c.episode_length), {n});
+  d["mean_reward"] = to_numpy(std::vector<double>(c.mean_reward), {n});
+  d["metrics"] = to_numpy(std::vector<double>(c.metrics), {n, k});
+  nb::list names;
+  for (int i = 0; i < Metrics::kCount; ++i) names.append(Metrics::kNames[i]);
+  d["metric_names"] = names;
+  return d;
+}
+
 template <class Metrics>
 nb::dict result_dict(learn::RunResult&& r) {
   const std::size_t s = r.seeds, e = r.episodes, k = r.num_metrics;
@@ -58,6 +96,10 @@ nb::dict result_dict(learn::RunResult&& r) {
   }
   d["weights"] = weights;
   d["completed"] = to_numpy(std::vector<std::int32_t>(r.completed.begin(), r.completed.end()), {s});
+  nb::list learners;
+  for (const auto& l : r.learners) learners.append(learner_list(l));
+  d["learners"] = learners;
+  d["diverged"] = to_numpy(std::vector<std::int32_t>(r.diverged.begin(), r.diverged.end()), {s});
   d["stopped"] = r.stopped;
   return d;
 }
@@ -84,20 +126,67 @@ std::vector<std::vector<double>> weights_from(nb::handle weights, int seeds, std
   return out;
 }
 
+// The states seeds start from: none, or one per seed (None = afresh), each a dict of completed,
+// weights and learners as a checkpoint gives them.
+std::vector<learn::SeedState> start_from(nb::handle start, int seeds, int episodes, std::size_t num_weights,
+                                         std::size_t num_learners) {
+  std::vector<learn::SeedState> out;
+  if (start.is_none()) return out;
+  nb::sequence seq = nb::borrow<nb::sequence>(start);
+  if (static_cast<int>(nb::len(seq)) != seeds) sim::fail("start has ", nb::len(seq), " states for ", seeds, " seeds");
+  out.resize(static_cast<std::size_t>(seeds));
+  for (int i = 0; i < seeds; ++i) {
+    nb::handle h = seq[i];
+    if (h.is_none()) continue;
+    const std::string name = "start[" + std::to_string(i) + "]";
+    nb::dict d = nb::cast<nb::dict>(h);
+    learn::SeedState& state = out[static_cast<std::size_t>(i)];
+    state.completed = nb::cast<int>(d["completed"]);
+    if (state.completed < 0 || state.completed > episodes)
+      sim::fail(name, ".completed = ", state.completed, " must be in [0, episodes = ", episodes, "]");
+    state.weights = weights_from(d["weights"], 1, num_weights).front();
+    nb::sequence learners = nb::borrow<nb::sequence>(d["learners"]);
+    if (nb::len(learners) != num_learners)
+      sim::fail(name, ".learners has ", nb::len(learners), " states; the agent has ", num_learners, " learners");
+    for (std::size_t k = 0; k < num_learners; ++k) {
+      nb::dict l = nb::cast<nb::dict>(learners[k]);
+      learn::LearnerState ls;
+      nb::sequence rng = nb::borrow<nb::sequence>(l["rng"]);
+      if (nb::len(rng) != 4) sim::fail(name, ".learners[", k, "].rng must hold 4 words");
+      for (int w = 0; w < 4; ++w) ls.rng.words[w] = nb::cast<std::uint64_t>(rng[w]);
+      ls.epsilon = nb::cast<double>(l["epsilon"]);
+      ls.temperature = nb::cast<double>(l["temperature"]);
+      ls.episodes = nb::cast<std::uint64_t>(l["episodes"]);
+      if (!(ls.epsilon >= 0.0 && ls.epsilon <= 1.0)) sim::fail(name, ".epsilon = ", ls.epsilon, " must be in [0, 1]");
+      if (!(std::isfinite(ls.temperature) && ls.temperature > 0.0))
+        sim::fail(name, ".temperature = ", ls.temperature, " must be > 0");
+      state.learners.push_back(ls);
+    }
+  }
+  return out;
+}
+
 learn::RunOptions options_from(int episodes, int seeds, std::uint64_t seed, int max_episode_steps, int threads,
-                               bool learn, int first_episode) {
+                               bool learn, int first_episode, int checkpoint_every) {
   if (first_episode < 0) sim::fail("first_episode = ", first_episode, " must be >= 0");
   if (episodes < 1) sim::fail("episodes = ", episodes, " must be >= 1");
   if (seeds < 1) sim::fail("seeds = ", seeds, " must be >= 1");
   if (max_episode_steps < 1) sim::fail("max_episode_steps = ", max_episode_steps, " must be >= 1");
   if (threads < 0) sim::fail("threads = ", threads, " must be >= 0");
-  return {episodes, seeds, seed, max_episode_steps, threads, learn, first_episode};
+  if (checkpoint_every < 0) sim::fail("checkpoint_every = ", checkpoint_every, " must be >= 0");
+  return {episodes, seeds, seed, max_episode_steps, threads, learn, first_episode, checkpoint_every};
 }
 
-// Runs with the GIL released; the progress callback takes it back.
+// The checkpoint callback (None or callable) and the start states (None or a list) of a run.
+struct Hooks {
+  nb::handle checkpoint;
+  nb::handle start;
+};
+
+// Runs with the GIL released; the progress and checkpoint callbacks take it back.
 template <class Task, class Agent, class MakeTask, class MakeAgent>
 nb::dict run_with(const learn::RunOptions& options, MakeTask make_task, MakeAgent make_agent, int action_width,
-                  const std::vector<std::vector<double>>& weights, nb::handle progress) {
+                  const std::vector<std::vector<double>>& weights, nb::handle progress, const Hooks& hooks) {
   using Metrics = tasks::EpisodeMetrics<Task>;
   auto get_weights = [](const Agent& agent) {
     std::vector<double> w;
@@ -123,15 +212,36 @@ nb::dict run_with(const learn::RunOptions& options, MakeTask make_task, MakeAgen
         nb::object keep_going = progress(done, total, mean);
         return keep_going.is_none() || nb::cast<bool>(keep_going);
       } catch (nb::python_error& e) {
-        callback_error.emplace(std::move(e));
+        if (!callback_error) callback_error.emplace(std::move(e));
         return false;
       }
     };
   }
+  learn::Checkpoints checkpoints;
+  if constexpr (Agent::kLearns) {
+    if (!hooks.checkpoint.is_none()) {
+      checkpoints.save = [&](const learn::Checkpoint& c) {
+        nb::gil_scoped_acquire acquire;
+        try {
+          nb::object keep_going = hooks.checkpoint(checkpoint_dict<Metrics>(c));
+          return keep_going.is_none() || nb::cast<bool>(keep_going);
+        } catch (nb::python_error& e) {
+          if (!callback_error) callback_error.emplace(std::move(e));
+          return false;
+        }
+      };
+    }
+    const Agent probe = make_agent();
+    checkpoints.start = start_from(hooks.start, options.seeds, options.episodes, probe.num_weights(),
+                                   probe.learner_states().size());
+  } else if (!hooks.start.is_none()) {
+    sim::fail("start: a hand-coded agent has no state to start from");
+  }
   learn::RunResult result;
   {
     nb::gil_scoped_release release;
-    result = learn::run<Task, Agent, Metrics>(options, make_task, make, get_weights, action_width, report);
+    result = learn::run<Task, Agent, Metrics>(options, make_task, make, get_weights, action_width, report, 0.25,
+                                              checkpoints);
   }
   nb::dict d = result_dict<Metrics>(std::move(result));
   if (callback_error) {
@@ -148,7 +258,7 @@ nb::dict run_with(const learn::RunOptions& options, MakeTask make_task, MakeAgen
 std::vector<double> bounds(const float* values, int n) { return std::vector<double>(values, values + n); }
 
 nb::dict run_catch(const std::string& agent, nb::dict config, nb::dict settings, const learn::RunOptions& options,
-                   nb::handle weights, nb::handle progress) {
+                   nb::handle weights, nb::handle progress, const Hooks& hooks) {
   const sim::SceneConfig scene = scene_config_from(config);
   const tasks::CatchConfig task_config = catch_config_from(config);
   auto make_task = [&] { return tasks::CatchTask(scene, task_config); };
@@ -157,13 +267,13 @@ nb::dict run_catch(const std::string& agent, nb::dict config, nb::dict settings,
                                                   bounds(tasks::kCatchObservationHigh, tasks::kCatchObservationSize));
     auto make_agent = [&] { return agents::SarsaAgent(setup.coder, setup.transform, tasks::kCatchNumActions, setup.sarsa); };
     const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
-    return run_with<tasks::CatchTask, agents::SarsaAgent>(options, make_task, make_agent, 1, w, progress);
+    return run_with<tasks::CatchTask, agents::SarsaAgent>(options, make_task, make_agent, 1, w, progress, hooks);
   }
   if (nb::len(settings) != 0) sim::fail("agent = '", agent, "' takes no settings");
   const std::vector<std::vector<double>> none;
 #define SPLKEEPER_BASELINE(NAME, TYPE)                                                                      \
   if (agent == NAME)                                                                                        \
-    return run_with<tasks::CatchTask, TYPE>(options, make_task, [] { return TYPE(); }, 1, none, progress);
+    return run_with<tasks::CatchTask, TYPE>(options, make_task, [] { return TYPE(); }, 1, none, progress, hooks);
   SPLKEEPER_BASELINE("always_stand", agents::AlwaysStand)
   SPLKEEPER_BASELINE("always_block", agents::AlwaysBlock)
   SPLKEEPER_BASELINE("random", agents::RandomCatch)
@@ -173,7 +283,7 @@ nb::dict run_catch(const std::string& agent, nb::dict config, nb::dict settings,
 }
 
 nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settings, const learn::RunOptions& options,
-                      nb::handle weights, nb::handle progress) {
+                      nb::handle weights, nb::handle progress, const Hooks& hooks) {
   const sim::SceneConfig scene = scene_config_from(config);
   const tasks::PositionConfig task_config = position_config_from(config);
   const bool decentralized = agent == "sarsa_decentralized";
@@ -188,17 +298,17 @@ nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settin
       };
       const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
       return run_with<tasks::PositionTask, agents::DecentralizedSarsaAgent>(options, make_task, make_agent, 3, w,
-                                                                            progress);
+                                                                            progress, hooks);
     }
     auto make_agent = [&] { return agents::SarsaAgent(setup.coder, setup.transform, levels * levels * levels, setup.sarsa); };
     const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
-    return run_with<tasks::PositionTask, agents::SarsaAgent>(options, make_task, make_agent, 1, w, progress);
+    return run_with<tasks::PositionTask, agents::SarsaAgent>(options, make_task, make_agent, 1, w, progress, hooks);
   }
   if (nb::len(settings) != 0) sim::fail("agent = '", agent, "' takes no settings");
   const std::vector<std::vector<double>> none;
 #define SPLKEEPER_POSITION_BASELINE(NAME, TYPE)                                                             \
   if (agent == NAME)                                                                                        \
-    return run_with<tasks::PositionTask, TYPE>(options, make_task, [] { return TYPE(); }, 1, none, progress);
+    return run_with<tasks::PositionTask, TYPE>(options, make_task, [] { return TYPE(); }, 1, none, progress, hooks);
   SPLKEEPER_POSITION_BASELINE("random", agents::RandomPosition)
   SPLKEEPER_POSITION_BASELINE("geometric", agents::GeometricPosition)
   SPLKEEPER_POSITION_BASELINE("bhuman", agents::BHumanPosition)
@@ -369,18 +479,22 @@ void bind_learn(nb::module_& m) {
       "run",
       [](const std::string& task, const std::string& agent, nb::dict config, nb::dict settings, int episodes, int seeds,
          std::uint64_t seed, int max_episode_steps, int threads, bool learn, nb::handle weights, nb::handle progress,
-         int first_episode) {
+         int first_episode, int checkpoint_every, nb::handle checkpoint, nb::handle start) {
         const learn::RunOptions options =
-            options_from(episodes, seeds, seed, max_episode_steps, threads, learn, first_episode);
-        if (task == "catch") return run_catch(agent, config, settings, options, weights, progress);
-        if (task == "position") return run_position(agent, config, settings, options, weights, progress);
+            options_from(episodes, seeds, seed, max_episode_steps, threads, learn, first_episode, checkpoint_every);
+        const Hooks hooks{checkpoint, start};
+        if (task == "catch") return run_catch(agent, config, settings, options, weights, progress, hooks);
+        if (task == "position") return run_position(agent, config, settings, options, weights, progress, hooks);
         sim::fail("task = '", task, "' must be 'catch' or 'position'");
       },
       nb::arg("task"), nb::arg("agent"), nb::arg("config"), nb::arg("settings"), nb::arg("episodes"), nb::arg("seeds"),
       nb::arg("seed"), nb::arg("max_episode_steps"), nb::arg("threads") = 0, nb::arg("learn") = true,
       nb::arg("weights") = nb::none(), nb::arg("progress") = nb::none(), nb::arg("first_episode") = 0,
+      nb::arg("checkpoint_every") = 0, nb::arg("checkpoint") = nb::none(), nb::arg("start") = nb::none(),
       "Runs an agent on a task for episodes x seeds natively (seeds in parallel threads); returns per-episode "
-      "arrays (seeds x episodes), metrics (seeds x episodes x K) with their names, and per-seed weights.");
+      "arrays (seeds x episodes), metrics (seeds x episodes x K) with their names, per-seed weights, learner "
+      "states and divergence flags. checkpoint(dict) receives each learning seed's state every checkpoint_every "
+      "episodes and at its end; start (one state or None per seed) continues seeds from such states.");
 
   m.def("learner_settings", &learner_settings_declaration,
         "The learner settings as the core declares them: a list of dicts with key, kind (number, integer, bool, "

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -402,3 +404,128 @@ TEST(Trainer, FirstEpisodeShiftsTheScenarios) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Checkpoints, resume and the divergence guard
+// ---------------------------------------------------------------------------------------------
+
+learn::RunResult run_sarsa_with(const learn::RunOptions& o, const learn::Checkpoints& checkpoints,
+                                const learn::ProgressFn& progress = nullptr, double interval_s = 0.25,
+                                const learn::SarsaConfig& config = learn::SarsaConfig{}) {
+  const sim::SceneConfig scene;
+  const tasks::CatchConfig catch_config;
+  auto make_task = [&] { return tasks::CatchTask(scene, catch_config); };
+  auto make_agent = [&] {
+    return agents::SarsaAgent(catch_coder(), learn::ObservationTransform(tasks::kCatchObservationSize),
+                              tasks::kCatchNumActions, config);
+  };
+  return learn::run<tasks::CatchTask, agents::SarsaAgent, CatchMetrics>(o, make_task, make_agent,
+                                                                        weights_of<agents::SarsaAgent>, 1, progress,
+                                                                        interval_s, checkpoints);
+}
+
+// Bitwise equality of cells [first, last) of seed s in two results.
+void expect_same_episodes(const learn::RunResult& a, const learn::RunResult& b, int s, int first, int last) {
+  for (int e = first; e < last; ++e) {
+    const std::size_t cell = static_cast<std::size_t>(s) * a.episodes + e;
+    ASSERT_EQ(std::memcmp(&a.episode_return[cell], &b.episode_return[cell], sizeof(double)), 0) << s << ", " << e;
+    ASSERT_EQ(a.episode_length[cell], b.episode_length[cell]) << s << ", " << e;
+    ASSERT_EQ(std::memcmp(&a.metrics[cell * CatchMetrics::kCount], &b.metrics[cell * CatchMetrics::kCount],
+                          CatchMetrics::kCount * sizeof(double)), 0) << s << ", " << e;
+  }
+}
+
+bool same_learners(const std::vector<learn::LearnerState>& a, const std::vector<learn::LearnerState>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::memcmp(a[i].rng.words, b[i].rng.words, sizeof a[i].rng.words) != 0 || a[i].epsilon != b[i].epsilon ||
+        a[i].temperature != b[i].temperature || a[i].episodes != b[i].episodes)
+      return false;
+  }
+  return true;
+}
+
+TEST(Trainer, ASeedStartedFromItsStoppedStateEndsBitIdenticalToTheRunNeverStopped) {
+  const learn::RunOptions o = options(60, 3, 11, 2);
+  const learn::RunResult whole = run_sarsa(o);
+  learn::RunOptions every = o;
+  every.checkpoint_every = 7;
+  learn::Checkpoints stop_at_first;
+  stop_at_first.save = [](const learn::Checkpoint&) { return false; };
+  const learn::RunResult stopped = run_sarsa_with(every, stop_at_first);
+  ASSERT_TRUE(stopped.stopped);
+  learn::Checkpoints from;
+  for (int s = 0; s < o.seeds; ++s)
+    from.start.push_back({stopped.completed[s], stopped.weights[s], stopped.learners[s]});
+  const learn::RunResult resumed = run_sarsa_with(o, from);
+  for (int s = 0; s < o.seeds; ++s) {
+    const int k = stopped.completed[s];
+    EXPECT_LT(k, o.episodes);
+    expect_same_episodes(stopped, whole, s, 0, k);
+    expect_same_episodes(resumed, whole, s, k, o.episodes);
+    EXPECT_TRUE(same_bits(resumed.weights[s], whole.weights[s])) << "seed " << s << " stopped after " << k;
+    EXPECT_TRUE(same_learners(resumed.learners[s], whole.learners[s]));
+    EXPECT_EQ(resumed.completed[s], o.episodes);
+  }
+}
+
+TEST(Trainer, CheckpointsComeEveryIntervalAndAtTheEndWithTheirRows) {
+  learn::RunOptions o = options(25, 2, 4, 2);
+  o.checkpoint_every = 10;
+  std::map<int, std::vector<int>> seen;
+  learn::Checkpoints hooks;
+  hooks.save = [&](const learn::Checkpoint& c) {
+    EXPECT_EQ(static_cast<int>(c.episode_length.size()), c.state.completed - c.first);
+    EXPECT_EQ(c.metrics.size(), c.episode_length.size() * CatchMetrics::kCount);
+    EXPECT_FALSE(c.diverged);
+    seen[c.seed_index].push_back(c.state.completed);
+    return true;
+  };
+  const learn::RunResult r = run_sarsa_with(o, hooks);
+  EXPECT_FALSE(r.stopped);
+  EXPECT_EQ(seen[0], (std::vector<int>{10, 20, 25}));
+  EXPECT_EQ(seen[1], (std::vector<int>{10, 20, 25}));
+}
+
+TEST(Trainer, AWorkerNeverRunsMoreThanOneIntervalAheadOfItsSavedCheckpoint) {
+  learn::RunOptions o = options(200, 1, 4, 1);
+  o.checkpoint_every = 10;
+  long long saved = 0, worst = 0;
+  learn::Checkpoints hooks;
+  hooks.save = [&](const learn::Checkpoint& c) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));  // a slow disk
+    saved = c.state.completed;
+    return true;
+  };
+  run_sarsa_with(o, hooks, [&](long long done, long long, double) {
+    worst = std::max(worst, done - saved);
+    return true;
+  }, 0.001);
+  EXPECT_EQ(saved, 200);
+  EXPECT_GT(worst, 0);
+  EXPECT_LE(worst, 10);
+}
+
+TEST(Trainer, ASeedWhoseWeightsBecomeNonFiniteIsStoppedAtItsCheckpoint) {
+  learn::SarsaConfig diverging;
+  diverging.alpha = 1.0;
+  diverging.gamma = 1.0;
+  diverging.lambda = 1.0;
+  diverging.trace = learn::TraceType::kAccumulating;
+  diverging.initial_weight = 1e307;  // Q(s, a) of 8 tilings overflows at the first update
+  learn::RunOptions o = options(100, 1, 0, 1);
+  o.checkpoint_every = 5;
+  std::vector<learn::Checkpoint> seen;
+  learn::Checkpoints hooks;
+  hooks.save = [&](const learn::Checkpoint& c) {
+    seen.push_back(c);
+    return true;
+  };
+  const learn::RunResult r = run_sarsa_with(o, hooks, nullptr, 0.25, diverging);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_TRUE(seen.back().diverged);
+  for (std::size_t i = 0; i + 1 < seen.size(); ++i) EXPECT_FALSE(seen[i].diverged);
+  EXPECT_TRUE(r.diverged[0]);
+  EXPECT_EQ(r.completed[0], seen.back().state.completed);
+  EXPECT_LT(r.completed[0], o.episodes);
+}

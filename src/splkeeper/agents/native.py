@@ -6,6 +6,7 @@ Episode e of seed s is always played on the same scene stream, so every agent ru
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
@@ -44,6 +45,10 @@ class NativeRun:
     completed: np.ndarray
     stopped: bool
     settings: dict[str, Any] = field(default_factory=dict)
+    learners: list[list[dict]] = field(default_factory=list)
+    """per seed, each learner's state between episodes (rng words, epsilon, temperature, episodes)"""
+    diverged: np.ndarray | None = None
+    """per seed, whether a weight became non-finite (the seed was stopped there)"""
 
     @property
     def seeds(self) -> int:
@@ -62,6 +67,30 @@ def check_agent(task: str, agent: str) -> None:
         raise ValueError(f"agent = {agent!r} is not an agent of task {task!r} (known: {', '.join(known)})")
 
 
+# The largest run a process may hold (results of every episode and the agents of every seed).
+MAX_RUN_BYTES = 4 * 2**30
+
+
+def run_bytes(seeds: int, episodes: int, num_weights: int, threads: int = 1) -> int:
+    """Memory a run's results and agents need, bytes: per episode its return, length, mean reward
+    and up to 16 metrics (twice: the core's arrays and their copy for episodes.csv), per seed its
+    final weights, and per worker an agent (weights and trace table)."""
+    per_episode = 2 * (8 + 4 + 8 + 16 * 8)
+    return int(seeds) * int(episodes) * per_episode + (int(seeds) + 2 * int(threads)) * int(num_weights) * 8
+
+
+def check_budget(seeds: int, episodes: int, num_weights: int, threads: int = 1, flags: str = "") -> None:
+    """Refuses (ValueError naming seeds and episodes) a run bigger than MAX_RUN_BYTES, before it
+    allocates anything. `flags` = "--" names the command-line flags instead of the arguments."""
+    workers = min(int(seeds), int(threads) if threads else (os.cpu_count() or 1))
+    need = run_bytes(seeds, episodes, num_weights, workers)
+    if need > MAX_RUN_BYTES:
+        raise ValueError(
+            f"{flags}seeds = {seeds} x {flags}episodes = {episodes} needs about {need / 2**30:.1f} GiB for the "
+            f"results and agents (at most {MAX_RUN_BYTES / 2**30:.0f} GiB); lower {flags}seeds or {flags}episodes"
+        )
+
+
 def run_native(
     task: str,
     agent: str,
@@ -77,6 +106,9 @@ def run_native(
     weights: np.ndarray | Sequence[np.ndarray] | None = None,
     progress: Callable[[int, int, float], bool | None] | None = None,
     first_episode: int = 0,
+    checkpoint_every: int = 0,
+    checkpoint: Callable[[dict], bool | None] | None = None,
+    start: Sequence[Mapping[str, Any] | None] | None = None,
 ) -> NativeRun:
     """Runs `agent` on `task` for `episodes` x `seeds` in the C++ core (seeds in threads).
 
@@ -86,6 +118,15 @@ def run_native(
     recent_mean_reward)` is called a few times per second; returning False stops the run, which
     then returns what it finished. `first_episode` shifts the scenarios: episode e plays the
     scenario of episode first_episode + e (e.g. baselines on a run's last 100 episodes).
+
+    Checkpoints (learning agents): `checkpoint(state)` is called on this thread every
+    `checkpoint_every` episodes of a seed and when it ends, while that seed waits, with a dict of
+    seed_index, completed, diverged, weights, learners (each learner's rng words, epsilon,
+    temperature, episodes) and the rows (episode_return, episode_length, mean_reward, metrics) of
+    the episodes [first, completed) since the seed's previous checkpoint; returning False stops
+    the run. `start` (one such state or None per seed) continues each seed from its state, bit
+    for bit as if it had never stopped. A seed whose weights become non-finite is stopped at its
+    next checkpoint (`diverged`).
     """
     check_agent(task, agent)
     resolved = config_lib.load_preset("paper") if config is None else config
@@ -106,7 +147,7 @@ def run_native(
     steps = MAX_EPISODE_STEPS[task] if max_episode_steps is None else max_episode_steps
     for name, value, least in (
         ("episodes", episodes, 1), ("seeds", seeds, 1), ("max_episode_steps", steps, 1), ("threads", threads, 0),
-        ("first_episode", first_episode, 0),
+        ("first_episode", first_episode, 0), ("checkpoint_every", checkpoint_every, 0),
     ):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not least <= value < 2**31:
             raise ValueError(f"{name} = {value!r} must be an integer in [{least}, 2**31)")
@@ -130,9 +171,27 @@ def run_native(
             raised.append(error)
             return False
 
+    if start is not None and (isinstance(start, (str, bytes, Mapping)) or len(start) != seeds):
+        raise ValueError(f"start must hold one state (or None) per seed, {seeds} in all")
+    if agent not in LEARNED[task]:
+        num_weights = 0
+    elif weights is not None:
+        num_weights = int((weights if isinstance(weights, np.ndarray) else weights[0]).size)
+    else:
+        num_weights = _num_weights(task, agent, resolved, settings_dict)
+    check_budget(int(seeds), int(episodes), num_weights, int(threads))
+
+    def save(state: dict) -> bool:
+        try:
+            return checkpoint(state) is not False
+        except BaseException as error:  # noqa: BLE001 - re-raised after the run stopped
+            raised.append(error)
+            return False
+
     raw = _core.run(
         task, agent, core_config, settings_dict, int(episodes), int(seeds), int(seed), int(steps), int(threads),
-        bool(learn), weights, report if progress is not None else None, int(first_episode),
+        bool(learn), weights, report if progress is not None else None, int(first_episode), int(checkpoint_every),
+        save if checkpoint is not None else None, None if start is None else list(start),
     )
     result = native_run_from_raw(task, agent, raw, settings_dict)
     if raised:
@@ -156,4 +215,17 @@ def native_run_from_raw(task: str, agent: str, raw: dict, settings_dict: dict) -
         completed=raw["completed"],
         stopped=bool(raw["stopped"]),
         settings=settings_dict,
+        learners=[list(seed_learners) for seed_learners in raw.get("learners", [])],
+        diverged=np.asarray(raw["diverged"], dtype=bool) if "diverged" in raw else None,
     )
+
+
+def _num_weights(task: str, agent: str, resolved: Mapping, settings: Mapping[str, Any]) -> int:
+    """Weights of one agent of `agent` on `task` under the config, from the task's spec."""
+    decentralized = agent == "sarsa_decentralized"
+    levels = resolved.get("position", {}).get("velocity_levels", 5) if task == "position" else None
+    spec = _core.task_spec(task, {"position": {"velocity_levels": int(levels)}} if levels else {},
+                           joint_action=not decentralized)
+    core = _core.SarsaLambdaCore(spec["observation"]["low"], spec["observation"]["high"],
+                                 list(spec["action"]["sizes"]), decentralized, dict(settings), 0)
+    return int(core.num_weights)

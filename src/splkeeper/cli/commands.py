@@ -57,11 +57,41 @@ def _free_name(root: Path, name: str) -> str:
     return candidate
 
 
+# What --resume may still be given: the rest (config, budget, learner) comes from the stored run.
+_RESUME_FLAGS = ("resume", "runs_dir", "eval_episodes", "no_eval", "no_plot", "quiet")
+
+
+def _cmd_resume(args: argparse.Namespace) -> int:
+    from splkeeper.cli.parser import build_parser
+    from splkeeper.experiments.train import resume
+
+    parser = build_parser("")
+    train_parser = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices["train"]
+    for action in train_parser._actions:
+        if action.dest in _RESUME_FLAGS or action.dest == "help":
+            continue
+        if getattr(args, action.dest, action.default) != action.default:
+            flag = action.option_strings[0] if action.option_strings else action.dest
+            raise ValueError(f"--resume continues {args.resume} with its stored config, settings and budget; "
+                             f"{flag} cannot be given")
+    run_dir = resume(args.resume, evaluate=not args.no_eval, eval_episodes=args.eval_episodes, plot=not args.no_plot,
+                     progress=not args.quiet, stream=sys.stderr)
+    print(run_dir)
+    if not args.quiet:
+        print()
+        print(run_report(run_dir))
+    return EXIT_OK
+
+
 def cmd_train(args: argparse.Namespace) -> int:
     from splkeeper.agents.native import LEARNED
     from splkeeper.experiments import runs
     from splkeeper.experiments.train import TrainSpec, train
 
+    if args.resume is not None:
+        return _cmd_resume(args)
+    if args.task is None:
+        raise ValueError("train needs a task (catch or position), or --resume RUN")
     if args.agent not in LEARNED[args.task]:
         raise ValueError(f"--agent {args.agent} cannot be trained on {args.task} (choose from {', '.join(LEARNED[args.task])})")
     _check_preset(args.preset)
@@ -71,7 +101,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     spec = TrainSpec(
         task=args.task, agent=args.agent, preset=args.preset, config_file=args.config, overrides=overrides or None,
         settings=settings or None, episodes=args.episodes, seeds=args.seeds, seed=args.seed,
-        max_episode_steps=args.max_episode_steps, threads=args.threads,
+        max_episode_steps=args.max_episode_steps, threads=args.threads, checkpoint_every=args.checkpoint_every,
     )
     root = Path(args.runs_dir)
     if args.name is None:

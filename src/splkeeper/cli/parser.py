@@ -72,10 +72,15 @@ def build_parser(about: str) -> argparse.ArgumentParser:
         "evaluates them against the hand-coded keepers and plots the learning curve.",
         "examples:\n  splkeeper train catch\n  splkeeper train position --agent sarsa_decentralized --seeds 5\n"
         "  splkeeper train catch --set catch.catching_threshold_mm=800 --alpha 0.1 --name thr800\n\n"
-        "Ctrl+C stops the run; the folder keeps the finished episodes and agents (status \"interrupted\").\n\n"
+        "  splkeeper train --resume runs/catch-sarsa-s0-20250101-120000\n\n"
+        "Ctrl+C stops the run; the folder keeps the finished episodes and agents (status \"interrupted\") and "
+        "checkpoints of where each seed stopped. --resume continues a stopped or killed run from its checkpoints "
+        "(a killed one loses at most --checkpoint-every episodes per seed), ending as the run never stopped "
+        "would.\n\n"
         + EXIT_CODES,
     )
-    p.add_argument("task", choices=TASKS, help="the paper's task: catch (stand or block) or position (walk commands)")
+    p.add_argument("task", choices=TASKS, nargs="?",
+                   help="the paper's task: catch (stand or block) or position (walk commands); not with --resume")
     g = p.add_argument_group("config and budget")
     g.add_argument("--preset", metavar="NAME", default="paper", help="shipped preset the config starts from (see `splkeeper presets`)")
     g.add_argument("--config", metavar="FILE.toml", help="TOML config file applied over the preset")
@@ -88,6 +93,10 @@ def build_parser(about: str) -> argparse.ArgumentParser:
                    help="time limit per episode in decisions (default: the task's, "
                    + ", ".join(f"{t} {n}" for t, n in MAX_EPISODE_STEPS.items()) + ")")
     g.add_argument("--threads", type=nonnegative_int, metavar="N", default=0, help="worker threads (0: one per core)")
+    g.add_argument("--checkpoint-every", type=nonnegative_int, metavar="N", default=100,
+                   help="episodes of a seed between checkpoints (0: only when a seed ends)")
+    g.add_argument("--resume", metavar="RUN",
+                   help="continue the stopped run folder RUN with its stored config, settings and budget")
     a = p.add_argument_group("agent (defaults: the task's tuned settings, splkeeper.agents.TASK_DEFAULTS)")
     a.add_argument("--agent", choices=AGENTS, default="sarsa",
                    help="one joint learner, or (position) one learner per velocity axis")

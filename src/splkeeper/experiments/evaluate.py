@@ -102,7 +102,7 @@ def evaluate_run(
         "task": task,
         "agent": agent,
         "run": run_dir.name,
-        "status": info.get("status"),
+        "status": runs.status_of(info),
         "training": training_figures(run_dir, info, resolved),
         "evaluation": {
             "episodes": episodes,

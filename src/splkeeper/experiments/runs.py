@@ -3,11 +3,17 @@
 ``runs/<name>/`` holds
 
 - ``config.toml``: the resolved config (every section), enough to rebuild the env;
-- ``run.json``: task, agent, learner settings, budget, seeds, status (``running``,
-  ``complete`` or ``interrupted``) and episodes completed per seed;
+- ``run.json``: task, agent, learner settings, budget, seeds, status and episodes completed per
+  seed. The status is ``running`` (with the process id ``pid`` on ``host``; read as
+  ``interrupted`` once that process is gone, see `status_of`), ``finished``, ``interrupted``
+  (Ctrl+C, SIGTERM or a killed process: ``splkeeper train --resume`` continues it) or
+  ``failed`` (with the ``reason``); ``diverged`` names the seeds stopped on non-finite weights;
 - ``episodes.csv``: one row per (seed, episode) with the return, length, mean reward and
   the task's episode metrics (written when training ends or is interrupted);
-- ``agents/seed_<s>.splk``: the learned agent of every seed (splkeeper.agents.io format);
+- ``checkpoints/seed_<s>.ckpt``: what continues seed s exactly, every ``checkpoint_every``
+  episodes and at its end (splkeeper.experiments.checkpoints format);
+- ``agents/seed_<s>.splk``: the learned agent of every seed, written when the seed finishes
+  (splkeeper.agents.io format);
 - ``summary.json``: training figures and the evaluation metrics of the learned policy and of
   every baseline (see splkeeper.experiments.metrics for the names);
 - ``learning_curve.png`` and other plots, and renders.
@@ -23,6 +29,7 @@ import json
 import math
 import os
 import re
+import socket
 import time
 from pathlib import Path
 from typing import Any, Mapping
@@ -71,6 +78,29 @@ def _jsonable(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None  # JSON has no NaN; missing figures are null
     return value
+
+
+def status_of(info: Mapping[str, Any]) -> str | None:
+    """run.json's status as it stands: ``running`` of a process that is gone is ``interrupted``
+    (a killed run), and the ``complete`` of older folders is ``finished``."""
+    status = info.get("status")
+    if status == "complete":
+        return "finished"
+    if status == "running" and info.get("host") == socket.gethostname() and not _alive(info.get("pid")):
+        return "interrupted"
+    return status
+
+
+def _alive(pid: Any) -> bool:
+    if isinstance(pid, bool) or not isinstance(pid, int) or pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
 
 
 def run_name(task: str, agent: str, seed: int) -> str:

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import socket
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, TextIO
+from typing import Any, Iterator, Mapping, TextIO
 
 import numpy as np
 
@@ -15,11 +19,11 @@ import splkeeper
 from splkeeper import _core
 from splkeeper import config as config_lib
 from splkeeper.agents import SarsaLambda, run_native, task_settings
-from splkeeper.agents.native import LEARNED, MAX_EPISODE_STEPS, NativeRun, native_run_from_raw
+from splkeeper.agents.native import LEARNED, MAX_EPISODE_STEPS, NativeRun, check_budget, native_run_from_raw
 from splkeeper.envs.catch import CatchEnv
 from splkeeper.envs.position import PositionEnv
 from splkeeper.experiments import metrics as metrics_lib
-from splkeeper.experiments import runs
+from splkeeper.experiments import checkpoints, runs
 from splkeeper.experiments.progress import ProgressBar
 
 
@@ -49,6 +53,8 @@ class TrainSpec:
     """time limit; default 300 (catch) or 200 (position)"""
     threads: int = 0
     """worker threads (0: one per core)"""
+    checkpoint_every: int = 100
+    """episodes of a seed between its checkpoints (0: only when the seed ends)"""
 
 
 def env_for(task: str, resolved_config: Mapping, **kwargs) -> CatchEnv | PositionEnv:
@@ -80,14 +86,28 @@ def agent_header(task: str, agent: str, settings: dict, seed: int, episodes: int
     }
 
 
-def check_learner_settings(task: str, agent: str, settings: Mapping[str, Any], resolved: Mapping) -> None:
-    """Builds the learner once (ValueError naming a bad setting) before anything is written."""
+def check_learner_settings(task: str, agent: str, settings: Mapping[str, Any], resolved: Mapping) -> int:
+    """Builds the learner once (ValueError naming a bad setting) before anything is written;
+    returns its number of weights."""
     extra = {"velocity_levels": int(resolved.get("position", {}).get("velocity_levels", 5))}
     header = agent_header(task, agent, dict(settings), 0, 0, extra)
     levels = header["action_levels"]
-    _core.SarsaLambdaCore(
+    return int(_core.SarsaLambdaCore(
         header["observation_low"], header["observation_high"], levels, header["decentralized"], dict(settings), 0
-    )
+    ).num_weights)
+
+
+def check_spec(spec: TrainSpec) -> None:
+    """Refuses (ValueError naming the flag) a budget the core cannot take, before any folder exists."""
+    for name, value, least in (("episodes", spec.episodes, 1), ("seeds", spec.seeds, 1), ("seed", spec.seed, 0),
+                               ("threads", spec.threads, 0), ("checkpoint_every", spec.checkpoint_every, 0)):
+        top = 2**64 if name == "seed" else 2**31
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not least <= value < top:
+            raise ValueError(f"--{name.replace('_', '-')} {value!r} must be an integer in [{least}, {top})")
+    steps = spec.max_episode_steps
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer))
+                              or not 1 <= steps < 2**31):
+        raise ValueError(f"--max-episode-steps {steps!r} must be an integer in [1, 2**31)")
 
 
 def train(
@@ -103,19 +123,23 @@ def train(
 ) -> Path:
     """Trains `spec`, writes runs/<name>/ and (by default) evaluates and plots; returns the folder.
 
-    A run stopped by KeyboardInterrupt (Ctrl+C; the `splkeeper` command turns SIGTERM into one
-    too) keeps what it finished: its episodes, agents and a run.json with status "interrupted";
-    then KeyboardInterrupt propagates.
+    Every `spec.checkpoint_every` episodes of a seed, and when it ends, the seed's checkpoint is
+    written (checkpoints/seed_<s>.ckpt), and its agent as soon as it finishes; `resume` continues
+    a run stopped in any way from them. A run stopped by KeyboardInterrupt (Ctrl+C; the
+    `splkeeper` command turns SIGTERM into one too) keeps what it finished: its episodes, agents,
+    checkpoints of the exact stopping point and a run.json with status "interrupted"; then
+    KeyboardInterrupt propagates.
     """
-    out = stream if stream is not None else sys.stderr
     if spec.task not in LEARNED:
         raise ValueError(f"task = {spec.task!r} must be one of {sorted(LEARNED)}")
     if spec.agent not in LEARNED[spec.task]:
         raise ValueError(f"agent = {spec.agent!r} cannot be trained on {spec.task} (choose from {LEARNED[spec.task]})")
+    check_spec(spec)
     resolved = config_lib.resolve(spec.preset, spec.config_file, spec.overrides)
     config_lib.check(resolved, spec.task)
     settings = task_settings(spec.task, spec.settings).to_dict()
-    check_learner_settings(spec.task, spec.agent, settings, resolved)
+    num_weights = check_learner_settings(spec.task, spec.agent, settings, resolved)
+    check_budget(spec.seeds, spec.episodes, num_weights, spec.threads, flags="--")
     steps = spec.max_episode_steps or MAX_EPISODE_STEPS[spec.task]
     run_dir = runs.new_run_dir(runs_root, name or runs.run_name(spec.task, spec.agent, spec.seed))
     info = {
@@ -132,43 +156,226 @@ def train(
         "seeds": spec.seeds,
         "seed": spec.seed,
         "max_episode_steps": steps,
-        "status": "running",
-        "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "threads": spec.threads,
+        "checkpoint_every": spec.checkpoint_every,
+        "started_utc": _now(),
     }
     runs.atomic_write_text(run_dir / runs.CONFIG_FILE, config_lib.to_toml(resolved))
+    return _train_into(run_dir, info, resolved, [None] * spec.seeds, evaluate=evaluate, eval_episodes=eval_episodes,
+                       plot=plot, progress=progress, stream=stream)
+
+
+def resume(
+    run_dir: str | os.PathLike,
+    *,
+    evaluate: bool = True,
+    eval_episodes: int = 200,
+    plot: bool = True,
+    progress: bool = True,
+    stream: TextIO | None = None,
+) -> Path:
+    """Continues a stopped run from its checkpoints with its stored config, settings and budget;
+    the result is bit for bit the run never stopped. Refuses a finished run or one still running."""
+    run_dir = runs.check_run_dir(run_dir)
+    info = runs.read_json(run_dir / runs.RUN_FILE)
+    status = runs.status_of(info)
+    if status == "finished":
+        raise ValueError(f"--resume {str(run_dir)!r}: the run is finished; nothing to resume")
+    if status == "running":
+        raise ValueError(f"--resume {str(run_dir)!r}: the run is still running (process {info.get('pid')})")
+    resolved = runs.read_config(run_dir)
+    identity = _identity(info)
+    start: list[tuple[dict, np.ndarray, np.ndarray] | None] = []
+    for s in range(int(info["seeds"])):
+        path = checkpoints.checkpoint_path(run_dir, s)
+        if not path.is_file():
+            start.append(None)
+            continue
+        header, weights, rows = checkpoints.read_checkpoint(path)
+        if header["run"] != identity or header["seed_index"] != s:
+            raise ValueError(f"checkpoint {str(path)!r} belongs to another run ({header['run']}, seed {header['seed_index']})")
+        start.append((header, weights, rows))
+    for key in ("status", "reason", "finished_utc", "diverged"):
+        info.pop(key, None)
+    info["resumed_utc"] = _now()
+    return _train_into(run_dir, info, resolved, start, evaluate=evaluate, eval_episodes=eval_episodes, plot=plot,
+                       progress=progress, stream=stream)
+
+
+def _now() -> str:
+    return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+
+
+def _identity(info: Mapping) -> dict:
+    """What a checkpoint must match to continue a run."""
+    return {key: info[key] for key in ("task", "agent", "seed", "episodes", "max_episode_steps")}
+
+
+class _Seeds:
+    """The calling thread's record of every seed: its rows so far, its last finite state, and
+    which agents were written; writes checkpoints and finished agents as the trainer hands them over."""
+
+    def __init__(self, run_dir: Path, info: dict, resolved: Mapping, start: list, out: TextIO):
+        self.run_dir, self.info, self.out = run_dir, info, out
+        self.identity = _identity(info)
+        self.extra = {"preset": info["preset"]}
+        if info["task"] == "position":
+            self.extra["velocity_levels"] = int(resolved["position"].get("velocity_levels", 5))
+        seeds = int(info["seeds"])
+        self.columns: list[str] | None = None
+        self.rows: list[np.ndarray | None] = [None] * seeds
+        self.last: list[dict | None] = [None] * seeds
+        self.diverged: dict[int, int] = {}
+        self.agents_written: set[int] = set()
+        for s, entry in enumerate(start):
+            if entry is not None:
+                header, weights, rows = entry
+                self.columns = header["columns"]
+                self.rows[s] = rows
+                self.last[s] = {"seed_index": s, "completed": header["completed"], "weights": weights,
+                                "learners": header["learners"]}
+
+    def start_states(self) -> list[dict | None]:
+        return [None if last is None else {k: last[k] for k in ("completed", "weights", "learners")}
+                for last in self.last]
+
+    def save(self, c: dict) -> bool:
+        s = int(c["seed_index"])
+        if c["diverged"]:
+            self.diverged[s] = int(c["completed"])
+            return True
+        self.columns = ["episode_return", "episode_length", "mean_reward", *c["metric_names"]]
+        new = np.column_stack([c["episode_return"], np.asarray(c["episode_length"], dtype=np.float64),
+                               c["mean_reward"], np.asarray(c["metrics"]).reshape(len(c["episode_return"]), -1)])
+        self._keep(s, c, new)
+        if int(c["completed"]) == int(self.info["episodes"]):
+            self.write_agent(s)
+        return True
+
+    def keep_tail(self, result: NativeRun) -> None:
+        """Checkpoints of the exact point where an interrupted run stopped (seeds under way)."""
+        columns = metrics_lib.columns_of(result)
+        self.columns = list(columns)
+        for s in range(result.seeds):
+            done = int(result.completed[s])
+            have = 0 if self.last[s] is None else int(self.last[s]["completed"])
+            weights = result.weights[s]
+            if s in self.diverged or done <= have or weights is None or not np.all(np.isfinite(weights)):
+                continue
+            new = np.column_stack([columns[name][s, have:done] for name in self.columns])
+            state = {"seed_index": s, "completed": done, "weights": weights, "learners": result.learners[s]}
+            self._keep(s, state, new)
+
+    def _keep(self, s: int, state: Mapping, new: np.ndarray) -> None:
+        rows = new if self.rows[s] is None else np.concatenate([self.rows[s], new])
+        checkpoints.write_checkpoint(checkpoints.checkpoint_path(self.run_dir, s), state, self.columns, rows,
+                                     self.identity)
+        self.rows[s] = rows
+        self.last[s] = {"seed_index": s, "completed": int(state["completed"]), "weights": np.asarray(state["weights"]),
+                        "learners": list(state["learners"])}
+
+    def write_agent(self, s: int) -> None:
+        last = self.last[s]
+        if last is None or int(last["completed"]) == 0 or s in self.agents_written:
+            return
+        from splkeeper.agents.io import write_agent_file
+
+        extra = dict(self.extra)
+        if s in self.diverged:
+            extra["diverged_at_episode"] = self.diverged[s]
+        header = agent_header(self.info["task"], self.info["agent"], self.info["settings"], int(self.info["seed"]) + s,
+                              int(last["completed"]), extra)
+        write_agent_file(runs.agent_path(self.run_dir, s), header, last["weights"])
+        self.agents_written.add(s)
+
+    def completed(self) -> list[int]:
+        return [0 if rows is None else len(rows) for rows in self.rows]
+
+    def write_episodes(self) -> None:
+        if self.columns is None:
+            return
+        seeds, episodes = int(self.info["seeds"]), int(self.info["episodes"])
+        columns = {name: np.full((seeds, episodes), np.nan) for name in self.columns}
+        for s, rows in enumerate(self.rows):
+            for k, name in enumerate(self.columns):
+                if rows is not None:
+                    columns[name][s, : len(rows)] = rows[:, k]
+        runs.write_episodes_csv(self.run_dir / runs.EPISODES_FILE, columns, np.array(self.completed()))
+
+    def divergence_notes(self) -> dict[str, str]:
+        alpha = self.info["settings"].get("alpha")
+        notes = {}
+        for s, at in sorted(self.diverged.items()):
+            kept = 0 if self.last[s] is None else int(self.last[s]["completed"])
+            keeps = (f"the run keeps its last finite checkpoint (episode {kept})" if kept
+                     else "no finite checkpoint was written, so it has no agent")
+            notes[str(s)] = (f"seed {s} diverged (a weight became non-finite by episode {at}) and was stopped: "
+                             f"lower alpha (now {alpha}), or initial_weight or gamma; {keeps}")
+        return notes
+
+
+def _train_into(run_dir: Path, info: dict, resolved: Mapping, start: list, *, evaluate: bool, eval_episodes: int,
+                plot: bool, progress: bool, stream: TextIO | None) -> Path:
+    out = stream if stream is not None else sys.stderr
+    task, agent, settings = info["task"], info["agent"], info["settings"]
+    seeds = _Seeds(run_dir, info, resolved, start, out)
+    info.update(status="running", pid=os.getpid(), host=socket.gethostname())
     runs.write_json(run_dir / runs.RUN_FILE, info)
-    bar = ProgressBar(f"train {spec.task}/{spec.agent}", stream=out, enabled=progress)
+    bar = ProgressBar(f"train {task}/{agent}", stream=out, enabled=progress)
     started = time.perf_counter()
+    previous = float(info.get("elapsed_s") or 0.0)
     interrupted: BaseException | None = None
+    result: NativeRun | None = None
     try:
         with bar:
             result = run_native(
-                spec.task, spec.agent, config=resolved, settings=settings, episodes=spec.episodes, seeds=spec.seeds,
-                seed=spec.seed, max_episode_steps=steps, threads=spec.threads, learn=True, progress=bar,
+                task, agent, config=resolved, settings=settings, episodes=int(info["episodes"]),
+                seeds=int(info["seeds"]), seed=int(info["seed"]), max_episode_steps=int(info["max_episode_steps"]),
+                threads=int(info.get("threads", 0)), learn=True, progress=bar,
+                checkpoint_every=int(info.get("checkpoint_every", 0)), checkpoint=seeds.save,
+                start=seeds.start_states(),
             )
     except KeyboardInterrupt as error:
         result = getattr(error, "partial_result", None)
         if isinstance(result, dict):  # interrupted inside the core's own callback glue
-            result = native_run_from_raw(spec.task, spec.agent, result, settings)
-        if result is None:
-            info.update(status="interrupted", elapsed_s=time.perf_counter() - started)
+            result = native_run_from_raw(task, agent, result, settings)
+        interrupted = error
+    except BaseException as error:
+        with _signals_deferred():
+            info.update(status="failed", reason=f"{type(error).__name__}: {error}", completed=seeds.completed())
+            runs.write_json(run_dir / runs.RUN_FILE, info)
+        raise
+    # The final writes finish whole even if Ctrl+C comes again (it is raised after them).
+    with _signals_deferred():
+        try:
+            if interrupted is not None and result is not None:
+                seeds.keep_tail(result)
+            for s in range(int(info["seeds"])):
+                seeds.write_agent(s)
+            seeds.write_episodes()
+        except Exception as error:
+            info.update(status="failed", reason=f"{type(error).__name__}: {error}", completed=seeds.completed(),
+                        elapsed_s=previous + time.perf_counter() - started)
             runs.write_json(run_dir / runs.RUN_FILE, info)
             raise
-        interrupted = error
-    elapsed = time.perf_counter() - started
-    _write_training(run_dir, spec, resolved, settings, result)
-    info.update(
-        status="interrupted" if interrupted else "complete",
-        completed=[int(c) for c in result.completed],
-        elapsed_s=elapsed,
-        steps=int(np.asarray(result.episode_length).sum()),
-        finished_utc=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-    )
-    runs.write_json(run_dir / runs.RUN_FILE, info)
+        notes = seeds.divergence_notes()
+        steps = sum(int(rows[:, seeds.columns.index("episode_length")].sum()) for rows in seeds.rows if rows is not None)
+        info.update(
+            status="interrupted" if interrupted else "finished",
+            completed=seeds.completed(),
+            elapsed_s=previous + time.perf_counter() - started,
+            steps=steps,
+            **({"diverged": notes} if notes else {}),
+            **({} if interrupted else {"finished_utc": _now()}),
+        )
+        runs.write_json(run_dir / runs.RUN_FILE, info)
+    for note in notes.values():
+        out.write(f"warning: {note}\n")
     if interrupted:
-        out.write(f"\ninterrupted: {run_dir} keeps {int(np.sum(result.completed))} finished episodes\n")
+        out.write(f"\ninterrupted: {run_dir} keeps {sum(seeds.completed())} finished episodes; "
+                  f"continue with: splkeeper train --resume {run_dir}\n")
         raise interrupted
-    if evaluate:
+    if evaluate and seeds.agents_written:
         from splkeeper.experiments.evaluate import evaluate_run
 
         evaluate_run(run_dir, episodes=eval_episodes, progress=progress, stream=out)
@@ -179,19 +386,24 @@ def train(
     return run_dir
 
 
-def _write_training(run_dir: Path, spec: TrainSpec, resolved: Mapping, settings: dict, result: NativeRun) -> None:
-    columns = metrics_lib.columns_of(result)
-    runs.write_episodes_csv(run_dir / runs.EPISODES_FILE, columns, result.completed)
-    extra = {"preset": spec.preset}
-    if spec.task == "position":
-        extra["velocity_levels"] = int(resolved["position"].get("velocity_levels", 5))
-    from splkeeper.agents.io import write_agent_file
-
-    for s, weights in enumerate(result.weights):
-        if weights is None or int(result.completed[s]) == 0:
-            continue
-        header = agent_header(spec.task, spec.agent, settings, spec.seed + s, int(result.completed[s]), extra)
-        write_agent_file(runs.agent_path(run_dir, s), header, weights)
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM wait until the block has finished, then take effect as they would have."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = {}
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(signum) not in (signal.SIG_IGN, None):
+            previous[signum] = signal.signal(signum, lambda number, frame: caught.append(number))
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        if caught:
+            signal.raise_signal(caught[0])
 
 
 def load_agents(run_dir: str | os.PathLike) -> list[SarsaLambda]:

@@ -84,6 +84,9 @@ class SarsaAgent {
     double* w = learner_.weights();
     for (std::size_t i = 0; i < num_weights(); ++i) w[i] = in[i];
   }
+  // The learner's state between episodes (one learner), for checkpoints.
+  std::vector<learn::LearnerState> learner_states() const { return {learner_.state()}; }
+  void set_learner_states(const learn::LearnerState* in) { learner_.set_state(in[0]); }
 
  private:
   ObservationEncoder encoder_;
@@ -144,6 +147,15 @@ class DecentralizedSarsaAgent {
       double* w = axis.weights();
       for (std::size_t k = 0; k < axis.q().num_weights(); ++k) w[k] = *in++;
     }
+  }
+  // Every axis learner's state between episodes, in axis order, for checkpoints.
+  std::vector<learn::LearnerState> learner_states() const {
+    std::vector<learn::LearnerState> out;
+    for (int i = 0; i < learners_.num_axes(); ++i) out.push_back(learners_.axis(i).state());
+    return out;
+  }
+  void set_learner_states(const learn::LearnerState* in) {
+    for (int i = 0; i < learners_.num_axes(); ++i) learners_.axis(i).set_state(in[i]);
   }
 
  private:

@@ -34,6 +34,16 @@
 
 namespace splkeeper::learn {
 
+// What a learner carries from one episode to the next besides its weights (traces and the
+// pending pair are cleared at every start): its exploration RNG, epsilon, temperature and the
+// episodes learned. Restoring it with the weights continues the learner bit for bit.
+struct LearnerState {
+  sim::Rng::State rng{};
+  double epsilon = 0.0;
+  double temperature = 1.0;
+  std::uint64_t episodes = 0;
+};
+
 namespace detail {
 
 // Largest of q[0..n); four independent running maxima keep the comparisons off one dependency
@@ -260,6 +270,14 @@ class SarsaLambda {
   std::uint32_t max_active() const { return max_active_; }
   // The validated settings.
   const SarsaConfig& config() const { return config_; }
+
+  // The state between episodes (see LearnerState).
+  LearnerState state() const { return {rng_.state(), epsilon_, temperature_, episodes_}; }
+  // Continues from a state() taken between episodes (with the same weights restored).
+  void set_state(const LearnerState& state) {
+    restore_exploration(state.episodes, state.epsilon, state.temperature);
+    rng_.set_state(state.rng);
+  }
 
   // Restores the exploration state of a saved learner: episodes learned, epsilon, temperature.
   void restore_exploration(std::uint64_t episodes, double epsilon, double temperature) {

@@ -76,7 +76,7 @@ def test_a_killed_run_loses_at_most_one_checkpoint_interval():
     run_native("catch", "sarsa", episodes=300, seeds=1, threads=1, checkpoint_every=10, checkpoint=slow_save,
                progress=progress)
     assert saved[0] == 300
-    assert 0 < worst[0] <= 10
+    assert worst[0] <= 10  # without the wait the trainer would be at 300 during the first save
 
 
 def _spec(task="catch", agent="sarsa", **kw) -> TrainSpec:

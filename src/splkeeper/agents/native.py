@@ -85,8 +85,9 @@ def check_budget(seeds: int, episodes: int, num_weights: int, threads: int = 1, 
     workers = min(int(seeds), int(threads) if threads else (os.cpu_count() or 1))
     need = run_bytes(seeds, episodes, num_weights, workers)
     if need > MAX_RUN_BYTES:
+        eq = " " if flags else " = "
         raise ValueError(
-            f"{flags}seeds = {seeds} x {flags}episodes = {episodes} needs about {need / 2**30:.1f} GiB for the "
+            f"{flags}seeds{eq}{seeds} x {flags}episodes{eq}{episodes} needs about {need / 2**30:.1f} GiB for the "
             f"results and agents (at most {MAX_RUN_BYTES / 2**30:.0f} GiB); lower {flags}seeds or {flags}episodes"
         )
 
@@ -176,7 +177,7 @@ def run_native(
     if agent not in LEARNED[task]:
         num_weights = 0
     elif weights is not None:
-        num_weights = int((weights if isinstance(weights, np.ndarray) else weights[0]).size)
+        num_weights = int(weights.size if isinstance(weights, np.ndarray) else max((w.size for w in weights), default=0))
     else:
         num_weights = _num_weights(task, agent, resolved, settings_dict)
     check_budget(int(seeds), int(episodes), num_weights, int(threads))

@@ -215,8 +215,8 @@ class _Seeds:
     """The calling thread's record of every seed: its rows so far, its last finite state, and
     which agents were written; writes checkpoints and finished agents as the trainer hands them over."""
 
-    def __init__(self, run_dir: Path, info: dict, resolved: Mapping, start: list, out: TextIO):
-        self.run_dir, self.info, self.out = run_dir, info, out
+    def __init__(self, run_dir: Path, info: dict, resolved: Mapping, start: list):
+        self.run_dir, self.info = run_dir, info
         self.identity = _identity(info)
         self.extra = {"preset": info["preset"]}
         if info["task"] == "position":
@@ -318,7 +318,7 @@ def _train_into(run_dir: Path, info: dict, resolved: Mapping, start: list, *, ev
                 plot: bool, progress: bool, stream: TextIO | None) -> Path:
     out = stream if stream is not None else sys.stderr
     task, agent, settings = info["task"], info["agent"], info["settings"]
-    seeds = _Seeds(run_dir, info, resolved, start, out)
+    seeds = _Seeds(run_dir, info, resolved, start)
     info.update(status="running", pid=os.getpid(), host=socket.gethostname())
     runs.write_json(run_dir / runs.RUN_FILE, info)
     bar = ProgressBar(f"train {task}/{agent}", stream=out, enabled=progress)
@@ -375,7 +375,7 @@ def _train_into(run_dir: Path, info: dict, resolved: Mapping, start: list, *, ev
         out.write(f"\ninterrupted: {run_dir} keeps {sum(seeds.completed())} finished episodes; "
                   f"continue with: splkeeper train --resume {run_dir}\n")
         raise interrupted
-    if evaluate and seeds.agents_written:
+    if evaluate and 0 in seeds.agents_written:  # evaluate reads the agents of seeds 0, 1, ... in turn
         from splkeeper.experiments.evaluate import evaluate_run
 
         evaluate_run(run_dir, episodes=eval_episodes, progress=progress, stream=out)

@@ -16,7 +16,9 @@
 //   void act(const Task& task, const float* obs, std::int32_t* action) const;
 //       Greedy decision without learning (evaluation).
 //   static constexpr bool kLearns;
-//       Whether training changes the agent (false for hand-coded keepers).
+//       Whether training changes the agent (false for hand-coded keepers). A learning agent also
+//       has num_weights, get_weights / set_weights and learner_states / set_learner_states
+//       (learn::LearnerState per learner), which the trainer's checkpoints save and restore.
 //
 // Hand-coded keepers may read the task's scene (the keeper's own ball estimate, its pose),
 // never the true ball: they see what the robot would see. Learned agents use `obs` only.

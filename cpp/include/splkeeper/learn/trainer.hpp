@@ -256,43 +256,50 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
     box_changed.notify_all();
   };
   if (progress || checkpointing) {
-    // The calling thread saves checkpoints and reports progress while the workers run.
-    for (;;) {
-      const bool all_done = workers_left.load() == 0;
-      std::vector<Checkpoint> taken;
-      {
-        std::lock_guard<std::mutex> lock(box_mutex);
-        taken.swap(box);
-      }
-      bool keep_going = true;
-      for (const Checkpoint& c : taken) keep_going = keep_going && checkpoints.save(c);
-      {
-        std::lock_guard<std::mutex> lock(box_mutex);
-        for (const Checkpoint& c : taken) written[static_cast<std::size_t>(c.seed_index)] = c.state.completed;
-        box_changed.notify_all();
-      }
-      if (!keep_going) {
-        halt();
-        break;
-      }
-      if (progress) {
-        double mean = 0.0;
+    // The calling thread saves checkpoints and reports progress while the workers run; what a
+    // callback throws stops the workers and reaches the caller once they are joined.
+    try {
+      for (;;) {
+        const bool all_done = workers_left.load() == 0;
+        std::vector<Checkpoint> taken;
         {
-          std::lock_guard<std::mutex> lock(recent_mutex);
-          if (recent_steps > 0) mean = recent_reward / recent_steps;
-          recent_reward = 0.0;
-          recent_steps = 0;
+          std::lock_guard<std::mutex> lock(box_mutex);
+          taken.swap(box);
         }
-        if (!progress(done.load(), total, mean)) {
+        bool keep_going = true;
+        for (const Checkpoint& c : taken) keep_going = keep_going && checkpoints.save(c);
+        {
+          std::lock_guard<std::mutex> lock(box_mutex);
+          for (const Checkpoint& c : taken) written[static_cast<std::size_t>(c.seed_index)] = c.state.completed;
+          box_changed.notify_all();
+        }
+        if (!keep_going) {
           halt();
           break;
         }
+        if (progress) {
+          double mean = 0.0;
+          {
+            std::lock_guard<std::mutex> lock(recent_mutex);
+            if (recent_steps > 0) mean = recent_reward / recent_steps;
+            recent_reward = 0.0;
+            recent_steps = 0;
+          }
+          if (!progress(done.load(), total, mean)) {
+            halt();
+            break;
+          }
+        }
+        if (all_done || failed.load()) break;
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(interval_s);
+        std::unique_lock<std::mutex> lock(box_mutex);
+        box_changed.wait_until(lock, deadline,
+                               [&] { return !box.empty() || workers_left.load() == 0 || failed.load(); });
       }
-      if (all_done || failed.load()) break;
-      const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(interval_s);
-      std::unique_lock<std::mutex> lock(box_mutex);
-      box_changed.wait_until(lock, deadline,
-                             [&] { return !box.empty() || workers_left.load() == 0 || failed.load(); });
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      failed = true;
     }
     if (failed.load()) halt();
   }

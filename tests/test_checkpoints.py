@@ -121,6 +121,8 @@ def test_an_interrupted_training_resumes_to_the_files_of_the_run_never_stopped(t
     stopped = tmp_path / "stopped"
     info = _info(stopped)
     assert info["status"] == "interrupted" and sum(info["completed"]) < 2 * spec.episodes
+    assert info["kept"]["episodes"] == sum(info["completed"])
+    assert info["kept"]["checkpoints"] == [s for s in range(2) if info["completed"][s] > 0]
     resume(stopped, evaluate=False, plot=False, progress=False)
     assert _info(stopped)["status"] == "finished" and _info(stopped)["completed"] == [spec.episodes] * 2
     _same_files(stopped, whole)

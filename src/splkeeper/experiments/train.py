@@ -195,7 +195,7 @@ def resume(
         if header["run"] != identity or header["seed_index"] != s:
             raise ValueError(f"checkpoint {str(path)!r} belongs to another run ({header['run']}, seed {header['seed_index']})")
         start.append((header, weights, rows))
-    for key in ("status", "reason", "finished_utc", "diverged"):
+    for key in ("status", "reason", "finished_utc", "diverged", "kept"):
         info.pop(key, None)
     info["resumed_utc"] = _now()
     return _train_into(run_dir, info, resolved, start, evaluate=evaluate, eval_episodes=eval_episodes, plot=plot,
@@ -288,6 +288,11 @@ class _Seeds:
         write_agent_file(runs.agent_path(self.run_dir, s), header, last["weights"])
         self.agents_written.add(s)
 
+    def kept(self) -> dict[str, Any]:
+        """What an interrupted run keeps: episodes, and the seeds with an agent and a checkpoint."""
+        return {"episodes": sum(self.completed()), "agents": sorted(self.agents_written),
+                "checkpoints": [s for s, last in enumerate(self.last) if last is not None]}
+
     def completed(self) -> list[int]:
         return [0 if rows is None else len(rows) for rows in self.rows]
 
@@ -366,7 +371,7 @@ def _train_into(run_dir: Path, info: dict, resolved: Mapping, start: list, *, ev
             elapsed_s=previous + time.perf_counter() - started,
             steps=steps,
             **({"diverged": notes} if notes else {}),
-            **({} if interrupted else {"finished_utc": _now()}),
+            **({"kept": seeds.kept()} if interrupted else {"finished_utc": _now()}),
         )
         runs.write_json(run_dir / runs.RUN_FILE, info)
     for note in notes.values():

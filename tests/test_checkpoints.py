@@ -237,3 +237,20 @@ def test_a_sigkilled_run_reads_interrupted_and_resumes_to_the_run_never_stopped(
     _same_files(run, tmp_path / "whole")
     again = _cli("train", "--resume", str(run))
     assert again.returncode == 2 and "finished" in again.stderr
+
+
+def test_a_damaged_checkpoint_is_refused_naming_the_file(tmp_path):
+    path = tmp_path / "seed_000.ckpt"
+    state = {"seed_index": 0, "completed": 2, "weights": np.arange(3.0),
+             "learners": [{"rng": [1, 2, 3, 4], "epsilon": 0.1, "temperature": 1.0, "episodes": 2}]}
+    checkpoints.write_checkpoint(path, state, ["a", "b"], np.arange(4.0).reshape(2, 2), {"task": "catch"})
+    header, weights, rows = checkpoints.read_checkpoint(path)
+    assert header["completed"] == 2 and weights.tolist() == [0, 1, 2] and rows.tolist() == [[0, 1], [2, 3]]
+    data = bytearray(path.read_bytes())
+    data[-12] ^= 1
+    path.write_bytes(bytes(data))
+    with pytest.raises(ValueError, match="seed_000.ckpt.*checksum"):
+        checkpoints.read_checkpoint(path)
+    path.write_bytes(bytes(data[:20]))
+    with pytest.raises(ValueError, match="seed_000.ckpt"):
+        checkpoints.read_checkpoint(path)

@@ -59,19 +59,19 @@ nb::list learner_list(const std::vector<learn::LearnerState>& learners) {
 
 // A checkpoint as the Python side writes it (rows of episodes [first, completed)).
 template <class Metrics>
-nb::dict checkpoint_dict(const learn::Checkpoint& c) {
+nb::dict checkpoint_dict(learn::Checkpoint& c) {
   const std::size_t n = c.episode_return.size(), k = Metrics::kCount, w = c.state.weights.size();
   nb::dict d;
   d["seed_index"] = c.seed_index;
   d["first"] = c.first;
   d["completed"] = c.state.completed;
   d["diverged"] = c.diverged;
-  d["weights"] = to_numpy(std::vector<double>(c.state.weights), {w});
+  d["weights"] = to_numpy(std::move(c.state.weights), {w});
   d["learners"] = learner_list(c.state.learners);
-  d["episode_return"] = to_numpy(std::vector<double>(c.episode_return), {n});
-  d["episode_length"] = to_numpy(std::vector<std::int32_t>(c.episode_length), {n});
-  d["mean_reward"] = to_numpy(std::vector<double>(c.mean_reward), {n});
-  d["metrics"] = to_numpy(std::vector<double>(c.metrics), {n, k});
+  d["episode_return"] = to_numpy(std::move(c.episode_return), {n});
+  d["episode_length"] = to_numpy(std::move(c.episode_length), {n});
+  d["mean_reward"] = to_numpy(std::move(c.mean_reward), {n});
+  d["metrics"] = to_numpy(std::move(c.metrics), {n, k});
   nb::list names;
   for (int i = 0; i < Metrics::kCount; ++i) names.append(Metrics::kNames[i]);
   d["metric_names"] = names;
@@ -220,7 +220,7 @@ nb::dict run_with(const learn::RunOptions& options, MakeTask make_task, MakeAgen
   learn::Checkpoints checkpoints;
   if constexpr (Agent::kLearns) {
     if (!hooks.checkpoint.is_none()) {
-      checkpoints.save = [&](const learn::Checkpoint& c) {
+      checkpoints.save = [&](learn::Checkpoint& c) {
         nb::gil_scoped_acquire acquire;
         try {
           nb::object keep_going = hooks.checkpoint(checkpoint_dict<Metrics>(c));

@@ -102,6 +102,15 @@ def read_checkpoint(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray
         weights_count, completed = int(header["num_weights"]), int(header["completed"])
         width = len(header["columns"])
         learners = [{k: learner[k] for k in _LEARNER_KEYS} for learner in header["learners"]]
+        for learner in learners:
+            rng = learner["rng"]
+            if not (isinstance(rng, list) and len(rng) == 4 and all(_is_int(w) and 0 <= w < 2**64 for w in rng)):
+                raise ValueError(f"rng = {rng!r} must be 4 words in [0, 2**64)")
+            if not _is_int(learner["episodes"]) or learner["episodes"] < 0:
+                raise ValueError(f"episodes = {learner['episodes']!r} must be an integer >= 0")
+            float(learner["epsilon"]), float(learner["temperature"])
+        if not _is_int(header["seed_index"]) or not isinstance(header["run"], dict):
+            raise ValueError("seed_index must be an integer and run an object")
     except (UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
         raise ValueError(f"checkpoint {str(path)!r} has a corrupt header: {error!r}") from None
     body = data[start + header_length : -4]
@@ -110,3 +119,7 @@ def read_checkpoint(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray
     values = np.frombuffer(body, dtype="<f8").astype(np.float64)
     header["learners"] = learners
     return header, values[:weights_count], values[weights_count:].reshape(completed, width)
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)

@@ -61,8 +61,9 @@ struct Checkpoint {
 };
 
 // Called on the calling thread with each checkpoint while its seed waits (so a written
-// checkpoint is at most one interval behind); returning false stops the run like progress.
-using CheckpointFn = std::function<bool(const Checkpoint&)>;
+// checkpoint is at most one interval behind), and may take its vectors; returning false stops
+// the run like progress.
+using CheckpointFn = std::function<bool(Checkpoint&)>;
 
 // Checkpoint hooks of a run: where checkpoints go, and the states seeds start from (empty, or
 // one per seed; a state with completed == 0 starts its seed afresh).
@@ -267,7 +268,7 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
           taken.swap(box);
         }
         bool keep_going = true;
-        for (const Checkpoint& c : taken) keep_going = keep_going && checkpoints.save(c);
+        for (Checkpoint& c : taken) keep_going = keep_going && checkpoints.save(c);
         {
           std::lock_guard<std::mutex> lock(box_mutex);
           for (const Checkpoint& c : taken) written[static_cast<std::size_t>(c.seed_index)] = c.state.completed;

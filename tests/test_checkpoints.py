@@ -254,3 +254,12 @@ def test_a_damaged_checkpoint_is_refused_naming_the_file(tmp_path):
     path.write_bytes(bytes(data[:20]))
     with pytest.raises(ValueError, match="seed_000.ckpt"):
         checkpoints.read_checkpoint(path)
+
+
+def test_resume_refuses_a_run_whose_process_is_alive(tmp_path):
+    run = _train(_spec(episodes=5), tmp_path, "alive")
+    info = _info(run)
+    runs.write_json(run / runs.RUN_FILE, dict(info, status="running", pid=os.getpid()))
+    assert runs.status_of(_info(run)) == "running"
+    with pytest.raises(ValueError, match="still running"):
+        resume(run, evaluate=False, plot=False, progress=False)

@@ -12,7 +12,7 @@ Every command has --help. Exit codes: 0 success; 1 a file could not be read or w
 usage or input ("error: ..." on stderr, naming the argument or value); 130 interrupted by
 Ctrl+C (SIGINT); 143 stopped by SIGTERM. A stopped training run keeps what it finished: its
 run.json says status "interrupted", episodes.csv holds the finished episodes and agents/ the
-agents learned so far.
+agents learned so far; `splkeeper train --resume RUN` continues it from its checkpoints.
 
 The package: `parser` (the arguments), `learner_flags` (the learner's flags and the settings
 they give), `commands` (one handler per command), `reports` (what `train` prints), `signals`

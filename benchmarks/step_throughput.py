@@ -54,6 +54,12 @@ def batch_rate(env_id: str, num_envs: int, steps: int, repeats: int, actions: st
     else:  # "stand": action 0 everywhere
         pool = [np.zeros(shape, dtype=np.int64)]
 
+    return pool_rate(env, pool, steps, num_envs, repeats)
+
+
+def pool_rate(env, pool: list, steps: int, num_envs: int, repeats: int) -> float:
+    """Median steps/s of a batch env stepped `steps` times with actions cycled from `pool`."""
+
     def run() -> int:
         for i in range(steps):
             env.step(pool[i % len(pool)])
@@ -75,16 +81,7 @@ def envpool_rate(num_envs: int, steps: int, repeats: int) -> float | None:
     env.reset()
     rng = np.random.default_rng(0)
     pool = [rng.integers(3, size=num_envs) for _ in range(16)]
-
-    def run() -> int:
-        for i in range(steps):
-            env.step(pool[i % len(pool)])
-        return steps * num_envs
-
-    run()  # warm-up
-    rate, _ = median_rate(run, repeats)
-    env.close()
-    return rate
+    return pool_rate(env, pool, steps, num_envs, repeats)
 
 
 def single_runner(env: gym.Env, steps: int, numpy_actions: bool):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import inspect
 import os
 import signal
 import socket
@@ -165,17 +166,10 @@ def train(
                        plot=plot, progress=progress, stream=stream)
 
 
-def resume(
-    run_dir: str | os.PathLike,
-    *,
-    evaluate: bool = True,
-    eval_episodes: int = 200,
-    plot: bool = True,
-    progress: bool = True,
-    stream: TextIO | None = None,
-) -> Path:
+def resume(run_dir: str | os.PathLike, **finish: Any) -> Path:
     """Continues a stopped run from its checkpoints with its stored config, settings and budget;
-    the result is bit for bit the run never stopped. Refuses a finished run or one still running."""
+    the result is bit for bit the run never stopped. Refuses a finished run or one still running.
+    `finish` takes train()'s keyword arguments (evaluate, eval_episodes, plot, progress, stream)."""
     run_dir = runs.check_run_dir(run_dir)
     info = runs.read_json(run_dir / runs.RUN_FILE)
     status = runs.status_of(info)
@@ -198,8 +192,16 @@ def resume(
     for key in ("status", "reason", "finished_utc", "diverged", "kept"):
         info.pop(key, None)
     info["resumed_utc"] = _now()
-    return _train_into(run_dir, info, resolved, start, evaluate=evaluate, eval_episodes=eval_episodes, plot=plot,
-                       progress=progress, stream=stream)
+    unknown = sorted(set(finish) - set(_FINISH_DEFAULTS))
+    if unknown:
+        raise TypeError(f"resume() got unexpected keyword arguments {unknown} (it takes {sorted(_FINISH_DEFAULTS)})")
+    return _train_into(run_dir, info, resolved, start, **{**_FINISH_DEFAULTS, **finish})
+
+
+# train()'s keyword arguments after the spec, with its defaults: what resume() takes too.
+_FINISH_DEFAULTS = {
+    name: p.default for name, p in inspect.signature(train).parameters.items() if p.kind is p.KEYWORD_ONLY
+}
 
 
 def _now() -> str:

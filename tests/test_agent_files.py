@@ -226,8 +226,8 @@ def test_a_corrupt_header_is_refused(saved):
 def test_a_missing_file_is_refused(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         SarsaLambda.load(tmp_path / "nothing.splk")
-    with pytest.raises(ValueError, match="does not exist"):
-        read_agent_file(tmp_path)  # a folder is not an agent file
+    with pytest.raises(ValueError, match="is a directory"):
+        read_agent_file(tmp_path)  # a folder is not an agent file, and is named as what it is
 
 
 def test_an_empty_file_is_refused(tmp_path):
@@ -249,7 +249,7 @@ def test_headers_of_other_agents_or_missing_keys_are_refused(saved, tmp_path):
         SarsaLambda.load(tmp_path / "partial.splk")
     # Weights of another agent's size.
     write_agent_file(tmp_path / "size.splk", agent.header(), weights[:-3])
-    with pytest.raises(ValueError, match="weights has"):
+    with pytest.raises(ValueError, match=r"holds \d+ weights; its header's settings make an agent of \d+"):
         SarsaLambda.load(tmp_path / "size.splk")
 
 

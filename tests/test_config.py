@@ -185,7 +185,7 @@ def test_resolve_refuses_unknown_key_in_file_with_its_name(tmp_path):
         cfg.resolve("paper", path)
     with pytest.raises(ValueError, match="missing.toml"):
         cfg.resolve("paper", tmp_path / "missing.toml")
-    with pytest.raises(ValueError, match="does not exist"):
+    with pytest.raises(ValueError, match="is a directory"):
         cfg.load_toml(tmp_path)  # a directory is not a config file
 
 

@@ -7,7 +7,9 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 
+#include <atomic>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 
 #include "config.hpp"
@@ -164,12 +166,34 @@ using PositionSingle = SingleEnv<tasks::PositionTask>;
 template <class Task>
 struct BatchCore : tasks::BatchEnv<Task> {
   tasks::TaskSpec spec;
+  const char* name;                // the Python class, for the in-use error
+  std::atomic<bool> busy{false};  // a thread is inside step or reset (without the GIL)
 
   template <class... Args>
-  BatchCore(int num_envs, int max_episode_steps, const Args&... args)
+  BatchCore(const char* class_name, int num_envs, int max_episode_steps, const Args&... args)
       : tasks::BatchEnv<Task>(num_envs, Task::kObservationSize, max_episode_steps, args...),
-        spec(this->task(0).spec()) {}
+        spec(this->task(0).spec()), name(class_name) {}
 };
+
+// Holds a batch for one call, taken with the GIL held; a second thread's call raises (below).
+template <class Batch>
+class InUse {
+ public:
+  explicit InUse(Batch& env) : env_(env) {
+    if (env_.busy.exchange(true))
+      throw std::runtime_error(std::string(env_.name) + " is in use by another thread (an env is not thread-safe: "
+                               "give each thread its own env)");
+  }
+  ~InUse() { env_.busy.store(false); }
+  InUse(const InUse&) = delete;
+  InUse& operator=(const InUse&) = delete;
+
+ private:
+  Batch& env_;
+};
+
+// Largest batch: each scene holds a few kB, so this bounds a batch below a few GB.
+constexpr int kMaxBatchEnvs = 1 << 20;
 
 using CatchBatch = BatchCore<tasks::CatchTask>;
 using PositionBatch = BatchCore<tasks::PositionTask>;
@@ -204,6 +228,7 @@ int batch_step(Batch& env, nb::ndarray<const Int, nb::c_contig, nb::device::cpu>
                                    : actions.ndim() == 2 && actions.shape(0) == n && actions.shape(1) == width;
   if (!shape_ok) sim::fail("actions must have shape (", n, width == 1 ? "," : ", ", width == 1 ? "" : std::to_string(width), ")");
   check_batch_arrays(env, obs, &rewards, &terminated, &truncated, &outcomes, &ended);
+  const InUse<Batch> hold(env);
   thread_local std::vector<std::int32_t> converted;
   converted.resize(actions.size());
   const Int* a = actions.data();
@@ -219,32 +244,38 @@ int batch_step(Batch& env, nb::ndarray<const Int, nb::c_contig, nb::device::cpu>
   return count;
 }
 
+// The arrays the core writes into are the caller's own: no converted copy, whose writes would
+// be lost (a wrong dtype or a non-contiguous array is a TypeError).
+#define OUT_ARRAYS                                                                                   \
+  nb::arg("observations").noconvert(), nb::arg("rewards").noconvert(), nb::arg("terminated").noconvert(), \
+      nb::arg("truncated").noconvert(), nb::arg("outcomes").noconvert(), nb::arg("ended").noconvert()
+
 template <class Batch>
 void bind_batch_common(nb::class_<Batch>& cls) {
   cls.def_prop_ro("num_envs", &Batch::num_envs)
       .def_prop_ro("obs_size", &Batch::obs_size)
       .def_prop_ro("action_width", &Batch::action_width)
-      .def("seed", [](Batch& env, std::uint64_t seed) { env.seed(seed); }, nb::arg("seed"),
+      .def("seed", [](Batch& env, std::uint64_t seed) { const InUse<Batch> hold(env); env.seed(seed); }, nb::arg("seed"),
            "Seeds scene i with the stream (seed, i).")
       .def(
           "reset",
           [](Batch& env, ObsArray obs) {
             check_batch_arrays(env, obs, nullptr, nullptr, nullptr, nullptr, nullptr);
+            const InUse<Batch> hold(env);
             nb::gil_scoped_release release;
             env.reset(obs.data());
           },
-          nb::arg("observations"), "Starts a new episode in every scene; writes (N x obs_size) observations.")
-      .def("step", &batch_step<Batch, std::int32_t>, nb::arg("actions"), nb::arg("observations"), nb::arg("rewards"),
-           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("ended"),
+          nb::arg("observations").noconvert(), "Starts a new episode in every scene; writes (N x obs_size) observations.")
+      .def("step", &batch_step<Batch, std::int32_t>, nb::arg("actions"), OUT_ARRAYS,
            "Steps every scene once (next-step autoreset) into caller-owned arrays; marks in `ended` the "
            "episodes that ended with an outcome and returns their count.")
-      .def("step", &batch_step<Batch, std::int64_t>, nb::arg("actions"), nb::arg("observations"), nb::arg("rewards"),
-           nb::arg("terminated"), nb::arg("truncated"), nb::arg("outcomes"), nb::arg("ended"))
-      .def("scene_state", [](const Batch& env, int i) {
+      .def("step", &batch_step<Batch, std::int64_t>, nb::arg("actions"), OUT_ARRAYS)
+      .def("scene_state", [](Batch& env, int i) {
         if (i < 0 || i >= env.num_envs()) sim::fail("index = ", i, " is out of range [0, ", env.num_envs() - 1, "]");
+        const InUse<Batch> hold(env);
         return scene_state(env.task(i).scene());
       }, nb::arg("index"))
-      .def("field", [](const Batch& env) { return field_dict(env.task(0).scene()); })
+      .def("field", [](Batch& env) { const InUse<Batch> hold(env); return field_dict(env.task(0).scene()); })
       .def_prop_ro("spec", [](const Batch& env) { return spec_dict(env.spec); });
 }
 
@@ -374,18 +405,18 @@ void bind_envs(nb::module_& m) {
 
   auto catch_batch = nb::class_<CatchBatch>(m, "CatchBatch", "N scenes of the catching task stepped in one call.");
   catch_batch.def("__init__", [](CatchBatch* self, int num_envs, int max_episode_steps, nb::dict config) {
-    if (num_envs < 1) sim::fail("num_envs = ", num_envs, " must be >= 1");
+    if (num_envs < 1 || num_envs > kMaxBatchEnvs) sim::fail("num_envs = ", num_envs, " must be in [1, ", kMaxBatchEnvs, "]");
     if (max_episode_steps < 0) sim::fail("max_episode_steps = ", max_episode_steps, " must be >= 0");
-    new (self) CatchBatch(num_envs, max_episode_steps, scene_config_from(config), catch_config_from(config));
+    new (self) CatchBatch("CatchBatch", num_envs, max_episode_steps, scene_config_from(config), catch_config_from(config));
   }, nb::arg("num_envs"), nb::arg("max_episode_steps"), nb::arg("config"));
   bind_batch_common(catch_batch);
 
   auto position_batch = nb::class_<PositionBatch>(m, "PositionBatch", "N scenes of the positioning task stepped in one call.");
   position_batch.def("__init__", [](PositionBatch* self, int num_envs, int max_episode_steps, nb::dict config,
                                     bool joint_action) {
-    if (num_envs < 1) sim::fail("num_envs = ", num_envs, " must be >= 1");
+    if (num_envs < 1 || num_envs > kMaxBatchEnvs) sim::fail("num_envs = ", num_envs, " must be in [1, ", kMaxBatchEnvs, "]");
     if (max_episode_steps < 0) sim::fail("max_episode_steps = ", max_episode_steps, " must be >= 0");
-    new (self) PositionBatch(num_envs, max_episode_steps, scene_config_from(config), position_config_from(config),
+    new (self) PositionBatch("PositionBatch", num_envs, max_episode_steps, scene_config_from(config), position_config_from(config),
                              joint_action);
   }, nb::arg("num_envs"), nb::arg("max_episode_steps"), nb::arg("config"), nb::arg("joint_action"));
   position_batch.def_prop_ro("velocity_levels", [](const PositionBatch& b) { return b.task(0).config().velocity_levels; });

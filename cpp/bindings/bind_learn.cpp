@@ -209,23 +209,49 @@ nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settin
 using ObsF32 = nb::ndarray<const float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using ObsF64 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
+// Most weights a learner may have: 2^27 float64 weights are 1 GiB (traces come on top).
+constexpr std::uint64_t kMaxWeights = std::uint64_t{1} << 27;
+
+// The checked setup of a learner over bounds and action levels, and the number of weights it
+// will allocate (features x actions, summed over the per-axis learners), computed before
+// anything is allocated so that an absurd size is refused rather than attempted.
+struct CheckedLearner {
+  LearnerSetup setup;
+  std::uint64_t num_weights;
+};
+
+CheckedLearner checked_learner(const std::vector<double>& low, const std::vector<double>& high,
+                               const std::vector<int>& levels, bool decentralized, nb::dict settings) {
+  if (low.size() != high.size() || low.empty())
+    sim::fail("low and high must be non-empty and of equal length, got ", low.size(), " and ", high.size());
+  // With a transform the features live on the transform's own bounds.
+  const bool transformed = settings.contains("transform") && !settings["transform"].is_none();
+  for (std::size_t i = 0; i < low.size() && !transformed; ++i)
+    if (!(std::isfinite(low[i]) && std::isfinite(high[i]) && low[i] < high[i]))
+      sim::fail("bounds of dimension ", i, " = [", low[i], ", ", high[i], "] must be finite with low < high");
+  if (levels.empty()) sim::fail("levels must name at least one action axis");
+  std::uint64_t actions = decentralized ? 0 : 1;
+  for (int n : levels) {
+    if (n < 1 || static_cast<std::uint64_t>(n) > kMaxWeights)
+      sim::fail("levels contains ", n, "; every axis needs between 1 and ", kMaxWeights, " actions");
+    actions = decentralized ? actions + n : actions * n;
+    if (actions > kMaxWeights) sim::fail("levels = ", levels.size(), " axes make more than ", kMaxWeights, " actions");
+  }
+  LearnerSetup setup = learner_setup_from(std::move(settings), low, high);
+  const std::uint64_t n = std::uint64_t{setup.coder.num_features()} * actions;
+  if (n > kMaxWeights)
+    sim::fail("the settings make ", setup.coder.num_features(), " features x ", actions, " actions = ", n,
+              " weights, more than ", kMaxWeights, " (1 GiB): lower memory_size, num_tilings or tiles_per_dim");
+  return {std::move(setup), n};
+}
+
 // The engine behind splkeeper.SarsaLambda: features over given bounds, joint or per-axis learners.
 class SarsaLambdaCore {
  public:
   SarsaLambdaCore(std::vector<double> low, std::vector<double> high, std::vector<int> levels, bool decentralized,
                   nb::dict settings, std::uint64_t seed)
       : dims_(static_cast<int>(low.size())), x_(low.size()) {
-    if (low.size() != high.size() || low.empty())
-      sim::fail("low and high must be non-empty and of equal length, got ", low.size(), " and ", high.size());
-    // With a transform the features live on the transform's own bounds.
-    const bool transformed = settings.contains("transform") && !settings["transform"].is_none();
-    for (std::size_t i = 0; i < low.size() && !transformed; ++i)
-      if (!(std::isfinite(low[i]) && std::isfinite(high[i]) && low[i] < high[i]))
-        sim::fail("bounds of dimension ", i, " = [", low[i], ", ", high[i], "] must be finite with low < high");
-    if (levels.empty()) sim::fail("levels must name at least one action axis");
-    for (int n : levels)
-      if (n < 1) sim::fail("levels contains ", n, "; every axis needs at least one action");
-    LearnerSetup setup = learner_setup_from(std::move(settings), low, high);
+    LearnerSetup setup = checked_learner(low, high, levels, decentralized, std::move(settings)).setup;
     phi_ = setup.coder.make_features();
     coder_ = std::make_unique<learn::FeatureCoder>(std::move(setup.coder));
     transform_ = setup.transform;
@@ -391,6 +417,15 @@ void bind_learn(nb::module_& m) {
       nb::arg("settings"), nb::arg("together") = true,
       "Refuses (ValueError naming the setting) an unknown key, a wrong type or a value out of range; with "
       "together, also settings that contradict each other.");
+
+  m.attr("MAX_WEIGHTS") = kMaxWeights;
+  m.def(
+      "learner_num_weights",
+      [](std::vector<double> low, std::vector<double> high, std::vector<int> levels, bool decentralized,
+         nb::dict settings) { return checked_learner(low, high, levels, decentralized, std::move(settings)).num_weights; },
+      nb::arg("low"), nb::arg("high"), nb::arg("levels"), nb::arg("decentralized"), nb::arg("settings"),
+      "The number of weights SarsaLambdaCore(low, high, levels, decentralized, settings) would allocate, without "
+      "allocating them; ValueError for bad settings or more than MAX_WEIGHTS.");
 
   nb::class_<SarsaLambdaCore>(m, "SarsaLambdaCore", "Feature coder and SARSA(lambda) learner(s) for the Python facade.")
       .def(nb::init<std::vector<double>, std::vector<double>, std::vector<int>, bool, nb::dict, std::uint64_t>(),

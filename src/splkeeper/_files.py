@@ -1,9 +1,11 @@
-"""Atomic files: a file is written whole or not at all, so a stopped run never leaves half a file."""
+"""Files: atomic writes (a file is written whole or not at all, so a stopped run never leaves half
+a file) and the checks of a file given to read (what it is when it is not a regular file)."""
 
 from __future__ import annotations
 
 import contextlib
 import os
+import stat
 import tempfile
 from pathlib import Path
 from typing import Iterator
@@ -41,3 +43,29 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
             f.flush()
             os.fsync(f.fileno())
     return Path(path)
+
+
+def check_regular_file(path: str | os.PathLike, what: str) -> Path:
+    """`path` if it is a regular file (or a link to one); otherwise ValueError naming `what`
+    (e.g. "agent file") and the path and saying what it is instead: missing, a directory, or
+    not a regular file (a FIFO, socket or device, which reading would block on or never end)."""
+    path = Path(path)
+    try:
+        mode = path.stat().st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        raise ValueError(f"{what} {str(path)!r} does not exist") from None
+    if stat.S_ISDIR(mode):
+        raise ValueError(f"{what} {str(path)!r} is a directory, not a file")
+    if not stat.S_ISREG(mode):
+        raise ValueError(f"{what} {str(path)!r} is not a regular file (it is a FIFO, socket or device)")
+    return path
+
+
+def read_text(path: str | os.PathLike, what: str) -> str:
+    """The UTF-8 text of the regular file `path`; ValueError naming `what` and the path when it
+    is not a regular file or not UTF-8 text (e.g. a binary file given as a config)."""
+    path = check_regular_file(path, what)
+    try:
+        return path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{what} {str(path)!r} is not UTF-8 text (byte {error.start}: {error.reason})") from None

@@ -25,6 +25,7 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 from splkeeper import _core
+from splkeeper._files import read_text
 
 SECTIONS = ("field", "ball", "keeper", "perception", "scene", "catch", "position")
 TASKS = ("catch", "position")
@@ -56,12 +57,13 @@ def schema() -> dict[str, list[tuple[str, Any, float, float, str]]]:
 def load_toml(path: str | Path) -> Config:
     """Reads a TOML config file (sections as tables); refuses unknown sections and keys."""
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"config file {str(path)!r} does not exist")
+    text = read_text(path, "config file")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"config file {str(path)!r} is not valid TOML: {error}") from None
+    except RecursionError:
+        raise ValueError(f"config file {str(path)!r} is not a config: its tables or arrays nest too deeply") from None
     return _check_shape(data, source=str(path))
 
 

@@ -18,7 +18,10 @@ bounds), ``action_levels`` (actions per axis), ``action_type`` ("discrete" or
 "multidiscrete"), ``decentralized`` (one learner per axis), ``settings`` (the
 :class:`~splkeeper.agents.settings.SarsaSettings` as a dict), ``num_weights``, ``episodes``
 (episodes learned), and free ``metadata`` (e.g. task, preset, seed). A file of another version,
-with a bad magic, a wrong checksum or a truncated body is refused with ValueError.
+with a bad magic, a wrong checksum or a truncated body is refused with ValueError, and so is
+every malformed header field (a missing key, a wrong type, a value out of range, nesting too
+deep to parse, weights that do not match what the settings imply): reading an agent file raises
+ValueError naming the file for any bad content, and OSError only when it cannot be read.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from splkeeper._files import atomic_write_bytes
+from splkeeper._files import atomic_write_bytes, check_regular_file
 
 MAGIC = b"SPLKAGNT"
 FORMAT_VERSION = 1
@@ -52,9 +55,7 @@ def write_agent_file(path: str | os.PathLike, header: dict[str, Any], weights: n
 
 def read_agent_file(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray]:
     """Reads (header, weights) of an agent file; refuses other versions and corrupt files."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"agent file {str(path)!r} does not exist")
+    path = check_regular_file(path, "agent file")
     data = path.read_bytes()
     if data[:8] != MAGIC:
         raise ValueError(f"{str(path)!r} is not a splkeeper agent file (bad magic)")
@@ -69,12 +70,17 @@ def read_agent_file(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray
     if zlib.crc32(data[:-4]) & 0xFFFFFFFF != crc:
         raise ValueError(f"agent file {str(path)!r} is corrupt (checksum mismatch)")
     start = _PREFIX.size
+    if start + header_length > len(data) - 4:
+        raise ValueError(f"agent file {str(path)!r} is truncated: header length {header_length} exceeds the file")
     try:
         header = json.loads(data[start : start + header_length].decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ValueError(f"agent file {str(path)!r} has a corrupt header: {error}") from None
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
+        reason = "nested too deeply" if isinstance(error, RecursionError) else str(error)
+        raise ValueError(f"agent file {str(path)!r} has a corrupt header: {reason}") from None
+    if not isinstance(header, dict):
+        raise ValueError(f"agent file {str(path)!r} has a corrupt header: a JSON {type(header).__name__}, not an object")
     body = data[start + header_length : -4]
     count = header.get("num_weights")
-    if not isinstance(count, int) or len(body) != 8 * count:
+    if isinstance(count, bool) or not isinstance(count, int) or len(body) != 8 * count:
         raise ValueError(f"agent file {str(path)!r} is truncated: {len(body)} weight bytes for {count} weights")
     return header, np.frombuffer(body, dtype="<f8").astype(np.float64)

@@ -238,30 +238,94 @@ class SarsaLambda:
 
     @classmethod
     def from_header(cls, header: dict, weights: np.ndarray, source: str = "agent file") -> "SarsaLambda":
-        if header.get("kind") != "sarsa_lambda":
-            raise ValueError(f"{source} holds a {header.get('kind')!r} agent, not sarsa_lambda")
+        """The agent an agent file's header and weights describe; any malformed field, or weights
+        that do not match the number the header's settings imply, is a ValueError naming `source`
+        (checked before the learner is built, so a small file cannot make it allocate much)."""
         try:
-            low = np.asarray(header["observation_low"], dtype=np.float64)
-            high = np.asarray(header["observation_high"], dtype=np.float64)
-            levels = [int(n) for n in header["action_levels"]]
-            action_space: spaces.Space
-            if header["action_type"] == "discrete":
-                action_space = spaces.Discrete(levels[0])
-            else:
-                action_space = spaces.MultiDiscrete(levels)
-            agent = cls(
-                spaces.Box(low, high, dtype=np.float64),
-                action_space,
-                decentralized=bool(header["decentralized"]),
-                seed=int(header.get("seed", 0)),
-                settings=header["settings"],
+            return cls._from_header(header, weights, source)
+        except ValueError as error:  # e.g. a setting the settings check refuses: name the file
+            if source in str(error):
+                raise
+            raise ValueError(f"{source}: {error}") from None
+        except (TypeError, AttributeError, IndexError, OverflowError, RecursionError) as error:
+            # A backstop: the checks below should leave no other exception; name the file anyway.
+            raise ValueError(f"{source} has a malformed header: {type(error).__name__}: {error}") from None
+
+    @classmethod
+    def _from_header(cls, header: dict, weights: np.ndarray, source: str) -> "SarsaLambda":
+        def bad(key: str, must: str):
+            return ValueError(f"{source}: header {key} = {header.get(key)!r:.200} must be {must}")
+
+        def integer(value: Any, low: int, high: int) -> bool:
+            return isinstance(value, int) and not isinstance(value, bool) and low <= value < high
+
+        def number(value: Any) -> bool:
+            return isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(float(value))
+
+        if not isinstance(header, Mapping):
+            raise ValueError(f"{source}: the header must be a JSON object")
+        if header.get("kind") != "sarsa_lambda":
+            raise ValueError(f"{source} holds a {header.get('kind')!r:.200} agent, not sarsa_lambda")
+        for key in ("observation_low", "observation_high", "action_levels", "action_type", "decentralized", "settings"):
+            if key not in header:
+                raise ValueError(f"{source} has an incomplete header: missing {key!r}")
+        bounds = []
+        for key in ("observation_low", "observation_high"):
+            values = header[key]
+            if not isinstance(values, list) or not values or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and abs(v) < 1e308 for v in values
+            ):
+                raise bad(key, "a non-empty list of finite numbers")
+            bounds.append(np.asarray(values, dtype=np.float64))
+        low, high = bounds
+        if low.shape != high.shape:
+            raise bad("observation_high", f"as long as observation_low ({low.size})")
+        levels = header["action_levels"]
+        if not isinstance(levels, list) or not levels or not all(integer(n, 1, _core.MAX_WEIGHTS + 1) for n in levels):
+            raise bad("action_levels", f"a non-empty list of integers in [1, {_core.MAX_WEIGHTS}]")
+        action_type = header["action_type"]
+        if action_type not in ("discrete", "multidiscrete"):
+            raise bad("action_type", "'discrete' or 'multidiscrete'")
+        if action_type == "discrete" and len(levels) != 1:
+            raise bad("action_levels", "one number for action_type 'discrete'")
+        decentralized = header["decentralized"]
+        if not isinstance(decentralized, bool):
+            raise bad("decentralized", "true or false")
+        seed = header.get("seed", 0)
+        if not integer(seed, 0, 2**64):
+            raise bad("seed", "an integer in [0, 2**64)")
+        if not isinstance(header["settings"], Mapping):
+            raise bad("settings", "an object of learner settings")
+        settings = SarsaSettings.from_dict(header["settings"])
+        episodes = header.get("episodes", 0)
+        if not integer(episodes, 0, 2**64):
+            raise bad("episodes", "an integer in [0, 2**64)")
+        for key in ("epsilon", "temperature"):
+            if key in header and not number(header[key]):
+                raise bad(key, "a finite number")
+        if not isinstance(header.get("metadata", {}), Mapping):
+            raise bad("metadata", "an object")
+        # The number of weights the settings imply, computed without allocating any.
+        core_levels = levels if decentralized or action_type == "discrete" else [int(np.prod(levels, dtype=object))]
+        expected = _core.learner_num_weights(
+            low, high, [min(int(n), _core.MAX_WEIGHTS + 1) for n in core_levels], decentralized, settings.to_dict()
+        )
+        if weights.size != expected:
+            raise ValueError(
+                f"{source} holds {weights.size} weights; its header's settings make an agent of {expected} weights"
             )
-        except (KeyError, TypeError) as error:
-            raise ValueError(f"{source} has an incomplete header: missing or bad {error}") from None
+        action_space: spaces.Space
+        action_space = spaces.Discrete(levels[0]) if action_type == "discrete" else spaces.MultiDiscrete(levels)
+        agent = cls(
+            spaces.Box(low, high, dtype=np.float64),
+            action_space,
+            decentralized=decentralized,
+            seed=seed,
+            settings=settings,
+        )
         agent.set_weights(weights)
-        settings = agent.settings
         agent._core.restore_exploration(
-            int(header.get("episodes", 0)),
+            episodes,
             float(header.get("epsilon", settings.epsilon_start)),
             float(header.get("temperature", settings.temperature_start)),
         )

@@ -7,6 +7,7 @@ from typing import Any, Mapping
 
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -27,6 +28,11 @@ def spaces_of(spec: Mapping[str, Any]) -> tuple[spaces.Box, spaces.Space]:
     return box, spaces.MultiDiscrete(list(action["sizes"]))
 
 
+# What step() says when it cannot run: the scene holds no episode to continue.
+BEFORE_RESET = "step() called before reset(); call reset() first"
+AFTER_END = "step() called after the episode ended; call reset() first"
+
+
 def start_single(env, core) -> None:
     """What a single env's construction does once its core exists: spaces from the core's spec,
     the observation array the core writes into, the render rate, the episode flags."""
@@ -35,7 +41,7 @@ def start_single(env, core) -> None:
     env.metadata = dict(env.metadata, render_fps=round(1.0 / core.decision_period_s))
     env._obs = np.zeros(env.observation_space.shape, dtype=np.float32)
     core.attach(env._obs)
-    env._ended = False  # a terminal state was reached: step() needs a reset() first
+    env._needs_reset = BEFORE_RESET  # why step() must wait for a reset() (None: it need not)
     env._seeded = False
     env._last_reward = 0.0
 
@@ -104,12 +110,14 @@ _INT32_MIN, _INT32_MAX = -(2**31), 2**31 - 1
 _NATIVE_INTS = (np.dtype(np.int32), np.dtype(np.int64))
 
 
-def check_seed(seed: Any) -> None:
-    """Refuses a seed that is not a non-negative integer, naming it."""
+def check_seed(seed: Any) -> int | None:
+    """The seed as a Python int (NumPy integers too, which Gymnasium's seeding refuses), or None;
+    refuses a seed that is not a non-negative integer, naming it."""
     if seed is None:
         return
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise ValueError(f"seed = {seed!r} must be an integer in [0, 2**64)")
+    return int(seed)
 
 
 def check_count(name: str, value: Any, least: int) -> int:
@@ -201,6 +209,7 @@ class NativeVectorEnv(VectorEnv):
     native batch into preallocated buffers, rendering every scene. Subclasses call `_start`."""
 
     _seeded = False
+    _reset_done = False  # the scenes hold episodes (next-step autoreset keeps them going)
 
     def _start(self, core) -> None:
         self._core = core
@@ -212,13 +221,16 @@ class NativeVectorEnv(VectorEnv):
         self._action_shape = (self.num_envs, *self.single_action_space.shape)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        check_seed(seed)
+        seed = check_seed(seed)
         super().reset(seed=seed)
         reseed_core(self, seed, self._core.seed)
         self._core.reset(self._buffers.obs)
+        self._reset_done = True
         return self._buffers.obs.copy(), {}
 
     def step(self, actions):
+        if not self._reset_done:
+            raise ResetNeeded(BEFORE_RESET)
         actions = as_int_actions(actions, self._action_shape)
         return self._buffers.step(self._core, actions)
 

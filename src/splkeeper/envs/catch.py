@@ -102,24 +102,24 @@ class CatchEnv(gym.Env):
         self._last_outcome: str | None = None  # the ended episode's, for the caption
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        _base.check_seed(seed)
+        seed = _base.check_seed(seed)
         super().reset(seed=seed)
         _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
         possible = self._core.reset()
-        self._ended = False
+        self._needs_reset = None
         self._last_reward, self._last_outcome = 0.0, None
         return self._obs.copy(), {"catching_possibility": possible}
 
     def step(self, action):
-        if self._ended:
-            raise ResetNeeded("step() called after the episode ended; call reset() first")
+        if self._needs_reset:
+            raise ResetNeeded(self._needs_reset)
         reward, terminated, extra = self._core.step(_base.as_action_index(action))
         # Each step's info holds the catching possibility; the last one also the episode's facts.
         info = extra if terminated else {"catching_possibility": extra}
         self._last_reward = reward
         if terminated:
             self._last_outcome = info["outcome"]
-            self._ended = True
+            self._needs_reset = _base.AFTER_END
         return self._obs.copy(), reward, terminated, False, info
 
     def scene_state(self) -> dict:

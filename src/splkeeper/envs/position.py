@@ -113,17 +113,17 @@ class PositionEnv(gym.Env):
         self._joint = self.action_type == _base.DISCRETE
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        _base.check_seed(seed)
+        seed = _base.check_seed(seed)
         super().reset(seed=seed)
         _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
         self._core.reset()
-        self._ended = False
+        self._needs_reset = None
         self._last_reward = 0.0
         return self._obs.copy(), {}
 
     def step(self, action):
-        if self._ended:
-            raise ResetNeeded("step() called after the episode ended; call reset() first")
+        if self._needs_reset:
+            raise ResetNeeded(self._needs_reset)
         if self._joint:
             reward, terminated, outcome = self._core.step(_base.as_action_index(action), 0, 0)
         else:
@@ -133,7 +133,7 @@ class PositionEnv(gym.Env):
         info = self._core.step_info()
         if terminated:
             info["outcome"] = OUTCOMES[outcome]
-            self._ended = True
+            self._needs_reset = _base.AFTER_END
         self._last_reward = reward
         return self._obs.copy(), reward, terminated, False, info
 

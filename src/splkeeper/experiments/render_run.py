@@ -18,6 +18,9 @@ from splkeeper.experiments.evaluate import EVALUATION_SEED_OFFSET
 
 # How long the last frame of an episode stays on screen, seconds of animation.
 HOLD_S = 0.8
+# Highest frame rate asked for (GIF delays are 1/100 s; faster is only frames no viewer shows,
+# and the held last frame is HOLD_S * fps copies).
+MAX_FPS = 1000.0
 
 
 def _positive(name: str, value, allow_none: bool = True) -> None:
@@ -78,7 +81,7 @@ def render_run(
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
         raise ValueError(f"seed = {seed!r} must be a non-negative integer")
     path = runs.agent_path(run_dir, seed_index)
-    if not path.is_file():
+    if not path.exists():
         available = sorted(p.name for p in (run_dir / runs.AGENTS_DIR).glob("seed_*.splk"))
         raise ValueError(
             f"seed_index = {seed_index}: {str(path)!r} does not exist (agents in the run: {', '.join(available) or 'none'})"
@@ -92,8 +95,8 @@ def render_run(
     env = env_for(task, runs.read_config(run_dir), render_mode="rgb_array", **kwargs)
     limit = int(max_steps if max_steps is not None else info["max_episode_steps"])
     rate = float(fps) if fps is not None else env.metadata["render_fps"] / every
-    if not np.isfinite(rate) or rate <= 0:
-        raise ValueError(f"fps = {fps!r} must be a positive number")
+    if not 0 < rate <= MAX_FPS:
+        raise ValueError(f"fps = {fps!r} must be a number in (0, {MAX_FPS:g}]")
     first_seed = int(info["seed"]) + EVALUATION_SEED_OFFSET if seed is None else int(seed)
     frames: list[np.ndarray] = []
     played = []

@@ -30,7 +30,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from splkeeper import config as config_lib
-from splkeeper._files import atomic_write_bytes
+from splkeeper._files import atomic_write_bytes, check_regular_file, read_text
 
 RUN_FORMAT = "splkeeper-run"
 RUN_FORMAT_VERSION = 1
@@ -50,13 +50,53 @@ def write_json(path: str | os.PathLike, data: Any) -> Path:
 
 
 def read_json(path: str | os.PathLike) -> Any:
+    """A run folder's JSON file (a JSON object); ValueError naming the file when it is missing,
+    not a regular file, not UTF-8 JSON, or lacks a field the readers rely on (of run.json and
+    summary.json, see _FIELDS)."""
     path = Path(path)
+    text = read_text(path, "run file")
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ValueError(f"{str(path)!r} does not exist") from None
+        data = json.loads(text)
     except json.JSONDecodeError as error:
         raise ValueError(f"{str(path)!r} is not valid JSON: {error}") from None
+    except RecursionError:
+        raise ValueError(f"{str(path)!r} is not a run file: it nests too deeply") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{str(path)!r} is not a run file: a JSON {type(data).__name__}, not an object")
+    for key, check, must in _FIELDS.get(path.name, ()):
+        if key not in data or not check(data[key]):
+            raise ValueError(f"{str(path)!r} is corrupt: {key} = {data.get(key)!r:.200} must be {must}")
+    return data
+
+
+def _is_int(low: int, high: int = 2**63):
+    return lambda v: isinstance(v, int) and not isinstance(v, bool) and low <= v < high
+
+
+def _is_dict(v: Any) -> bool:
+    return isinstance(v, dict)
+
+
+# The fields of run.json and summary.json that evaluate, plot, render, compare and the reports
+# read: (key, check, what it must be).
+_FIELDS = {
+    RUN_FILE: (
+        ("format", lambda v: v == RUN_FORMAT, repr(RUN_FORMAT)),
+        ("version", lambda v: v == RUN_FORMAT_VERSION, repr(RUN_FORMAT_VERSION)),
+        ("task", lambda v: v in config_lib.TASKS, f"one of {config_lib.TASKS}"),
+        ("agent", lambda v: isinstance(v, str), "a string"),
+        ("status", lambda v: isinstance(v, str), "a string"),
+        ("settings", _is_dict, "an object"),
+        ("episodes", _is_int(1, 2**31), "an integer in [1, 2**31)"),
+        ("seeds", _is_int(1, 2**31), "an integer in [1, 2**31)"),
+        ("seed", _is_int(0, 2**64), "an integer in [0, 2**64)"),
+        ("max_episode_steps", _is_int(1, 2**31), "an integer in [1, 2**31)"),
+    ),
+    SUMMARY_FILE: (
+        ("training", _is_dict, "an object"),
+        ("evaluation", _is_dict, "an object"),
+    ),
+}
 
 
 def _jsonable(value: Any) -> Any:
@@ -90,19 +130,17 @@ def new_run_dir(root: str | os.PathLike, name: str) -> Path:
 
 
 def check_run_dir(path: str | os.PathLike) -> Path:
-    """A run folder, or ValueError naming what is missing."""
+    """A run folder, or ValueError naming what is missing or corrupt."""
     path = Path(path)
     if not path.is_dir():
+        if path.exists():
+            raise ValueError(f"run folder {str(path)!r} is not a directory")
         raise ValueError(f"run folder {str(path)!r} does not exist")
     for name in (CONFIG_FILE, RUN_FILE):
-        if not (path / name).is_file():
+        if not (path / name).exists():
             raise ValueError(f"{str(path)!r} is not a run folder: {name} is missing")
-    info = read_json(path / RUN_FILE)
-    if info.get("format") != RUN_FORMAT or info.get("version") != RUN_FORMAT_VERSION:
-        raise ValueError(
-            f"{str(path / RUN_FILE)!r} is not a {RUN_FORMAT} v{RUN_FORMAT_VERSION} file "
-            f"(format {info.get('format')!r}, version {info.get('version')!r})"
-        )
+        check_regular_file(path / name, "run file")
+    read_json(path / RUN_FILE)
     return path
 
 
@@ -133,24 +171,50 @@ def _csv_value(v: Any) -> str:
     return repr(int(v)) if v.is_integer() and abs(v) < 2**53 else repr(v)
 
 
+# Most cells (seeds x episodes x columns) episodes.csv may make the reader allocate: 1 GiB.
+MAX_EPISODE_CELLS = 2**27
+
+
 def read_episodes_csv(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], np.ndarray]:
-    """(columns as (seeds, episodes) arrays with NaN where a seed finished fewer, completed)."""
+    """(columns as (seeds, episodes) arrays with NaN where a seed finished fewer, completed).
+
+    Each seed's rows number its episodes 0, 1, 2, ... as the writer wrote them; a row that is
+    not numbers, breaks that order or would make the arrays larger than MAX_EPISODE_CELLS is
+    refused with ValueError naming the file and line."""
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise ValueError(f"{str(path)!r} does not exist (the run wrote no episodes yet)")
-    with path.open(newline="", encoding="utf-8") as f:
-        rows = list(csv.reader(f))
+    text = read_text(path, "episodes file")
+    rows = list(csv.reader(io.StringIO(text, newline="")))
     if not rows or rows[0][:2] != ["seed", "episode"]:
-        raise ValueError(f"{str(path)!r} is not an episodes file (header {rows[0] if rows else None})")
+        raise ValueError(f"{str(path)!r} is not an episodes file (header {rows[0] if rows else None!r:.200})")
     names = rows[0][2:]
-    data = np.array([[float(x) for x in row] for row in rows[1:]], dtype=np.float64).reshape(-1, len(rows[0]))
-    seeds = int(data[:, 0].max()) + 1 if len(data) else 0
-    episodes = int(data[:, 1].max()) + 1 if len(data) else 0
+    data = np.empty((len(rows) - 1, len(rows[0])), dtype=np.float64)
+    next_episode: dict[int, int] = {}
+    seeds = episodes = 0
+    for line, row in enumerate(rows[1:], start=2):
+        where = f"{str(path)!r} line {line}"
+        if len(row) != len(rows[0]):
+            raise ValueError(f"{where} has {len(row)} fields; the header has {len(rows[0])}")
+        try:
+            data[line - 2] = [float(x) for x in row]
+        except ValueError:
+            raise ValueError(f"{where} holds a field that is not a number: {row!r:.200}") from None
+        s, e = data[line - 2, 0], data[line - 2, 1]
+        if not (s.is_integer() and 0 <= s < 2**31):
+            raise ValueError(f"{where}: seed = {row[0]!r} must be an integer in [0, 2**31)")
+        if e != next_episode.get(int(s), 0):
+            raise ValueError(f"{where}: episode = {row[1]!r} of seed {int(s)} must be {next_episode.get(int(s), 0)}")
+        next_episode[int(s)] = int(e) + 1
+        seeds, episodes = max(seeds, int(s) + 1), max(episodes, int(e) + 1)
+        cells = seeds * episodes * max(1, len(names))
+        if cells > MAX_EPISODE_CELLS:
+            raise ValueError(f"{where} makes {cells} cells (seeds x episodes x columns), more than {MAX_EPISODE_CELLS}")
     completed = np.zeros(seeds, dtype=np.int64)
+    for s, count in next_episode.items():
+        completed[s] = count
     columns = {name: np.full((seeds, episodes), np.nan) for name in names}
-    for row in data:
-        s, e = int(row[0]), int(row[1])
-        completed[s] = max(completed[s], e + 1)
-        for i, name in enumerate(names):
-            columns[name][s, e] = row[2 + i]
+    seed_index, episode_index = data[:, 0].astype(np.int64), data[:, 1].astype(np.int64)
+    for i, name in enumerate(names):
+        columns[name][seed_index, episode_index] = data[:, 2 + i]
     return columns, completed

@@ -8,12 +8,26 @@ atheris reports it as a crash, with the input saved. Run a target with `python F
 
 from __future__ import annotations
 
+import contextlib
 import sys
-from typing import Callable
+from pathlib import Path
+from typing import Callable, ContextManager
 
 from gymnasium.error import ResetNeeded
 
 DOCUMENTED = (ValueError, ResetNeeded)
+
+
+def instrumented_imports() -> ContextManager:
+    """Around a target's `import splkeeper`: when the target runs as a fuzzer, instruments
+    splkeeper's Python code for coverage, which guides the mutations; nothing when pytest imports
+    the target to replay the corpus."""
+    main_file = getattr(sys.modules.get("__main__"), "__file__", None) or ""
+    if Path(main_file).name.startswith("fuzz_"):
+        import atheris
+
+        return atheris.instrument_imports(include=["splkeeper"])
+    return contextlib.nullcontext()
 
 
 def guarded(one_input: Callable[[bytes], None]) -> Callable[[bytes], None]:

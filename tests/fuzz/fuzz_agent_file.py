@@ -12,9 +12,10 @@ import tempfile
 import zlib
 
 sys.path.insert(0, os.path.dirname(__file__))
-from _harness import main  # noqa: E402
+from _harness import instrumented_imports, main  # noqa: E402
 
-import splkeeper  # noqa: E402
+with instrumented_imports():
+    import splkeeper  # noqa: E402
 
 _PATH = os.path.join(tempfile.mkdtemp(prefix="fuzz-agent-", dir="/dev/shm" if os.path.isdir("/dev/shm") else None),
                      "agent.splk")

@@ -8,9 +8,10 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(__file__))
-from _harness import main  # noqa: E402
+from _harness import instrumented_imports, main  # noqa: E402
 
-from splkeeper import config  # noqa: E402
+with instrumented_imports():
+    from splkeeper import config  # noqa: E402
 
 _PATH = os.path.join(tempfile.mkdtemp(prefix="fuzz-config-", dir="/dev/shm" if os.path.isdir("/dev/shm") else None),
                      "config.toml")

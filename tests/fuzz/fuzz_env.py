@@ -12,13 +12,14 @@ import sys
 import warnings
 
 sys.path.insert(0, os.path.dirname(__file__))
-from _harness import main  # noqa: E402
+from _harness import instrumented_imports, main  # noqa: E402
 
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
-import splkeeper  # noqa: E402, F401  (registers the envs)
-from splkeeper import config  # noqa: E402
+with instrumented_imports():
+    import splkeeper  # noqa: F401  (registers the envs)
+    from splkeeper import config
 
 warnings.simplefilter("ignore")
 KEYS = sorted(f"{section}.{row[0]}" for section, rows in config.schema().items() for row in rows)

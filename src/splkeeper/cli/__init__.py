@@ -9,8 +9,8 @@
     splkeeper presets --show paper             # the shipped presets, as TOML
 
 Every command has --help. Exit codes: 0 success; 1 a file could not be read or written; 2 bad
-usage or input ("error: ..." on stderr, naming the argument or value); 130 interrupted by
-Ctrl+C (SIGINT); 143 stopped by SIGTERM. A stopped training run keeps what it finished: its
+usage or input ("error: ..." on stderr, naming the argument, value or file; also sizes too large
+for memory); 130 interrupted by Ctrl+C (SIGINT); 143 stopped by SIGTERM. A stopped training run keeps what it finished: its
 run.json says status "interrupted", episodes.csv holds the finished episodes and agents/ the
 agents learned so far.
 
@@ -42,6 +42,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             return commands.HANDLERS[args.command](args)
         except ValueError as error:
             print(f"error: {error}", file=sys.stderr)
+            return EXIT_USAGE
+        except MemoryError as error:  # sizes the checks let through but this machine cannot hold
+            detail = f" ({error})" if str(error) else ""
+            print(f"error: not enough memory for the sizes asked{detail}: lower --seeds, --episodes, --memory-size "
+                  "or --tilings", file=sys.stderr)
             return EXIT_USAGE
         except KeyboardInterrupt as error:
             return signals.interrupted(error)

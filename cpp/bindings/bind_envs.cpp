@@ -278,6 +278,7 @@ void bind_batch_common(nb::class_<Batch>& cls) {
       .def("field", [](Batch& env) { const InUse<Batch> hold(env); return field_dict(env.task(0).scene()); })
       .def_prop_ro("spec", [](const Batch& env) { return spec_dict(env.spec); });
 }
+#undef OUT_ARRAYS
 
 }  // namespace
 

@@ -206,7 +206,11 @@ class BatchBuffers:
 
 class NativeVectorEnv(VectorEnv):
     """What the tasks' batch envs share: spaces from the core's spec, reseeding, stepping the
-    native batch into preallocated buffers, rendering every scene. Subclasses call `_start`."""
+    native batch into preallocated buffers, rendering every scene. Subclasses call `_start`.
+
+    Like every Gymnasium env, one batch env is for one thread: a call while another thread is
+    inside its reset or step (which run without the GIL) raises RuntimeError ("... is in use by
+    another thread"); give each thread its own env."""
 
     _seeded = False
     _reset_done = False  # the scenes hold episodes (next-step autoreset keeps them going)

@@ -179,6 +179,10 @@ def test_learner_core_refuses_absurd_sizes_before_allocating():
         _core.SarsaLambdaCore(low, high, [200], False, {"memory_size": 2**31}, 0)
     with pytest.raises(ValueError, match="levels"):
         _core.SarsaLambdaCore(low, high, [0], False, {}, 0)
+    # The native trainer's agents too (before, std::vector zero-filled 2^31 x 2 weights).
+    for task in ("catch", "position"):
+        with pytest.raises(ValueError, match="memory_size"):
+            _core.run(task, "sarsa", core_config(task), {"memory_size": 2**31}, 1, 1, 0, 10)
     core = _core.SarsaLambdaCore(low, high, [3, 4], True, {"num_tilings": 4}, 0)
     assert _core.learner_num_weights(low, high, [3, 4], True, {"num_tilings": 4}) == core.num_weights
     with pytest.raises(ValueError, match="obs has shape"):

@@ -62,6 +62,18 @@ nb::dict result_dict(learn::RunResult&& r) {
   return d;
 }
 
+// Most weights a learner may have: 2^27 float64 weights are 1 GiB (traces come on top).
+constexpr std::uint64_t kMaxWeights = std::uint64_t{1} << 27;
+
+// Features x actions of a learner, refused before anything is allocated when beyond kMaxWeights.
+std::uint64_t checked_num_weights(const learn::FeatureCoder& coder, std::uint64_t actions) {
+  const std::uint64_t n = std::uint64_t{coder.num_features()} * actions;
+  if (n > kMaxWeights)
+    sim::fail("the settings make ", coder.num_features(), " features x ", actions, " actions = ", n,
+              " weights, more than ", kMaxWeights, " (1 GiB): lower memory_size, num_tilings or tiles_per_dim");
+  return n;
+}
+
 // Weights to load per seed: none, one array for every seed, or one per seed.
 std::vector<std::vector<double>> weights_from(nb::handle weights, int seeds, std::size_t expected) {
   std::vector<std::vector<double>> out;
@@ -155,6 +167,7 @@ nb::dict run_catch(const std::string& agent, nb::dict config, nb::dict settings,
   if (agent == "sarsa") {
     const LearnerSetup setup = learner_setup_from(settings, bounds(tasks::kCatchObservationLow, tasks::kCatchObservationSize),
                                                   bounds(tasks::kCatchObservationHigh, tasks::kCatchObservationSize));
+    checked_num_weights(setup.coder, tasks::kCatchNumActions);
     auto make_agent = [&] { return agents::SarsaAgent(setup.coder, setup.transform, tasks::kCatchNumActions, setup.sarsa); };
     const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
     return run_with<tasks::CatchTask, agents::SarsaAgent>(options, make_task, make_agent, 1, w, progress);
@@ -182,6 +195,7 @@ nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settin
   if (agent == "sarsa" || decentralized) {
     const LearnerSetup setup = learner_setup_from(settings, bounds(tasks::kPositionObservationLow, tasks::kPositionObservationSize),
                                                   bounds(tasks::kPositionObservationHigh, tasks::kPositionObservationSize));
+    checked_num_weights(setup.coder, decentralized ? 3 * levels : levels * levels * levels);
     if (decentralized) {
       auto make_agent = [&] {
         return agents::DecentralizedSarsaAgent(setup.coder, setup.transform, {levels, levels, levels}, setup.sarsa);
@@ -209,9 +223,6 @@ nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settin
 using ObsF32 = nb::ndarray<const float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using ObsF64 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
-// Most weights a learner may have: 2^27 float64 weights are 1 GiB (traces come on top).
-constexpr std::uint64_t kMaxWeights = std::uint64_t{1} << 27;
-
 // The checked setup of a learner over bounds and action levels, and the number of weights it
 // will allocate (features x actions, summed over the per-axis learners), computed before
 // anything is allocated so that an absurd size is refused rather than attempted.
@@ -238,10 +249,7 @@ CheckedLearner checked_learner(const std::vector<double>& low, const std::vector
     if (actions > kMaxWeights) sim::fail("levels = ", levels.size(), " axes make more than ", kMaxWeights, " actions");
   }
   LearnerSetup setup = learner_setup_from(std::move(settings), low, high);
-  const std::uint64_t n = std::uint64_t{setup.coder.num_features()} * actions;
-  if (n > kMaxWeights)
-    sim::fail("the settings make ", setup.coder.num_features(), " features x ", actions, " actions = ", n,
-              " weights, more than ", kMaxWeights, " (1 GiB): lower memory_size, num_tilings or tiles_per_dim");
+  const std::uint64_t n = checked_num_weights(setup.coder, actions);
   return {std::move(setup), n};
 }
 

@@ -42,44 +42,52 @@ FORMAT_VERSION = 1
 _PREFIX = struct.Struct("<8sII")
 
 
-def write_agent_file(path: str | os.PathLike, header: dict[str, Any], weights: np.ndarray) -> Path:
-    """Writes an agent file atomically (temporary file in the same folder, then rename)."""
-    path = Path(path)
-    weights = np.ascontiguousarray(weights, dtype="<f8")
-    header = dict(header, num_weights=int(weights.size))
+def pack_container(magic: bytes, header: dict[str, Any], payload: bytes) -> bytes:
+    """The bytes of a splkeeper container (the layout above, with `magic`): the agent file's and
+    the checkpoint's (splkeeper.experiments.checkpoints)."""
     header_bytes = json.dumps(header, sort_keys=True).encode("utf-8")
-    body = _PREFIX.pack(MAGIC, FORMAT_VERSION, len(header_bytes)) + header_bytes + weights.tobytes()
-    data = body + struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF)
-    return atomic_write_bytes(path, data)
+    body = _PREFIX.pack(magic, FORMAT_VERSION, len(header_bytes)) + header_bytes + payload
+    return body + struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF)
 
 
-def read_agent_file(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray]:
-    """Reads (header, weights) of an agent file; refuses other versions and corrupt files."""
-    path = check_regular_file(path, "agent file")
+def read_container(path: str | os.PathLike, magic: bytes, what: str) -> tuple[Path, dict[str, Any], bytes]:
+    """(path, header, payload) of a container written by pack_container; refuses a file that is
+    not one, of another version, corrupt or truncated with ValueError naming `what` and the path."""
+    path = check_regular_file(path, what)
     data = path.read_bytes()
-    if data[:8] != MAGIC:
-        raise ValueError(f"{str(path)!r} is not a splkeeper agent file (bad magic)")
+    if data[:8] != magic:
+        raise ValueError(f"{str(path)!r} is not a splkeeper {what} (bad magic)")
     if len(data) < _PREFIX.size + 4:
-        raise ValueError(f"agent file {str(path)!r} is truncated ({len(data)} bytes)")
+        raise ValueError(f"{what} {str(path)!r} is truncated ({len(data)} bytes)")
     _, version, header_length = _PREFIX.unpack_from(data)
     if version != FORMAT_VERSION:
-        raise ValueError(
-            f"agent file {str(path)!r} has format version {version}; this splkeeper reads version {FORMAT_VERSION}"
-        )
+        raise ValueError(f"{what} {str(path)!r} has format version {version}; this splkeeper reads version {FORMAT_VERSION}")
     (crc,) = struct.unpack_from("<I", data, len(data) - 4)
     if zlib.crc32(data[:-4]) & 0xFFFFFFFF != crc:
-        raise ValueError(f"agent file {str(path)!r} is corrupt (checksum mismatch)")
+        raise ValueError(f"{what} {str(path)!r} is corrupt (checksum mismatch)")
     start = _PREFIX.size
     if start + header_length > len(data) - 4:
-        raise ValueError(f"agent file {str(path)!r} is truncated: header length {header_length} exceeds the file")
+        raise ValueError(f"{what} {str(path)!r} is truncated: header length {header_length} exceeds the file")
     try:
         header = json.loads(data[start : start + header_length].decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
         reason = "nested too deeply" if isinstance(error, RecursionError) else str(error)
-        raise ValueError(f"agent file {str(path)!r} has a corrupt header: {reason}") from None
+        raise ValueError(f"{what} {str(path)!r} has a corrupt header: {reason}") from None
     if not isinstance(header, dict):
-        raise ValueError(f"agent file {str(path)!r} has a corrupt header: a JSON {type(header).__name__}, not an object")
-    body = data[start + header_length : -4]
+        raise ValueError(f"{what} {str(path)!r} has a corrupt header: a JSON {type(header).__name__}, not an object")
+    return path, header, data[start + header_length : -4]
+
+
+def write_agent_file(path: str | os.PathLike, header: dict[str, Any], weights: np.ndarray) -> Path:
+    """Writes an agent file atomically (temporary file in the same folder, then rename)."""
+    weights = np.ascontiguousarray(weights, dtype="<f8")
+    header = dict(header, num_weights=int(weights.size))
+    return atomic_write_bytes(Path(path), pack_container(MAGIC, header, weights.tobytes()))
+
+
+def read_agent_file(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray]:
+    """Reads (header, weights) of an agent file; refuses other versions and corrupt files."""
+    path, header, body = read_container(path, MAGIC, "agent file")
     count = header.get("num_weights")
     if isinstance(count, bool) or not isinstance(count, int) or len(body) != 8 * count:
         raise ValueError(f"agent file {str(path)!r} is truncated: {len(body)} weight bytes for {count} weights")

@@ -31,21 +31,17 @@ one never stopped; the rewrite costs O(episodes so far) per checkpoint.
 
 from __future__ import annotations
 
-import json
 import os
-import struct
-import zlib
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
 from splkeeper._files import atomic_path
+from splkeeper.agents.io import pack_container, read_container
 
-MAGIC = b"SPLKCKPT"
-FORMAT_VERSION = 1
+MAGIC = b"SPLKCKPT"  # in the container of splkeeper.agents.io
 CHECKPOINTS_DIR = "checkpoints"
-_PREFIX = struct.Struct("<8sII")
 _LEARNER_KEYS = ("rng", "epsilon", "temperature", "episodes")
 
 
@@ -72,9 +68,7 @@ def write_checkpoint(
         "learners": [{k: learner[k] for k in _LEARNER_KEYS} for learner in state["learners"]],
         "run": dict(run),
     }
-    header_bytes = json.dumps(header, sort_keys=True).encode("utf-8")
-    body = _PREFIX.pack(MAGIC, FORMAT_VERSION, len(header_bytes)) + header_bytes + weights.tobytes() + rows.tobytes()
-    data = body + struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF)
+    data = pack_container(MAGIC, header, weights.tobytes() + rows.tobytes())
     with atomic_path(path) as tmp:
         tmp.write_bytes(data)
     return Path(path)
@@ -82,23 +76,8 @@ def write_checkpoint(
 
 def read_checkpoint(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
     """(header, weights, rows) of a checkpoint file; ValueError naming the file if it is not one."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"checkpoint {str(path)!r} does not exist")
-    data = path.read_bytes()
-    if data[:8] != MAGIC:
-        raise ValueError(f"{str(path)!r} is not a splkeeper checkpoint (bad magic)")
-    if len(data) < _PREFIX.size + 4:
-        raise ValueError(f"checkpoint {str(path)!r} is truncated ({len(data)} bytes)")
-    _, version, header_length = _PREFIX.unpack_from(data)
-    if version != FORMAT_VERSION:
-        raise ValueError(f"checkpoint {str(path)!r} has format version {version}; this splkeeper reads {FORMAT_VERSION}")
-    (crc,) = struct.unpack_from("<I", data, len(data) - 4)
-    if zlib.crc32(data[:-4]) & 0xFFFFFFFF != crc:
-        raise ValueError(f"checkpoint {str(path)!r} is corrupt (checksum mismatch)")
-    start = _PREFIX.size
+    path, header, body = read_container(path, MAGIC, "checkpoint")
     try:
-        header = json.loads(data[start : start + header_length].decode("utf-8"))
         weights_count, completed = int(header["num_weights"]), int(header["completed"])
         width = len(header["columns"])
         learners = [{k: learner[k] for k in _LEARNER_KEYS} for learner in header["learners"]]
@@ -111,9 +90,8 @@ def read_checkpoint(path: str | os.PathLike) -> tuple[dict[str, Any], np.ndarray
             float(learner["epsilon"]), float(learner["temperature"])
         if not _is_int(header["seed_index"]) or not isinstance(header["run"], dict):
             raise ValueError("seed_index must be an integer and run an object")
-    except (UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
+    except (ValueError, KeyError, TypeError) as error:
         raise ValueError(f"checkpoint {str(path)!r} has a corrupt header: {error!r}") from None
-    body = data[start + header_length : -4]
     if min(weights_count, completed, width) < 0 or len(body) != 8 * (weights_count + completed * width):
         raise ValueError(f"checkpoint {str(path)!r} is truncated: {len(body)} bytes for its counts")
     values = np.frombuffer(body, dtype="<f8").astype(np.float64)

@@ -379,6 +379,13 @@ TEST(BatchEnvTest, ReseedingABatchMidEpisodeRepeatsItsRun) {
   expect_reseeding_repeats_the_run<PositionTask>(kPositionObservationSize, 1, SceneConfig{}, PositionConfig{}, false);
 }
 
+// A batch's scenes read one motion table, which then stays in cache (a table per scene cost the
+// Catch batch about 7 % of its steps).
+TEST(BatchEnvTest, TheScenesOfABatchShareOneMotionTable) {
+  BatchEnv<CatchTask> batch(3, kCatchObservationSize, 0, SceneConfig{}, CatchConfig{});
+  for (int i = 1; i < 3; ++i) EXPECT_EQ(&batch.task(i).scene().keeper().motions(), &batch.task(0).scene().keeper().motions());
+}
+
 TEST(BatchEnvTest, EnvsOfABatchRunDifferentEpisodes) {
   const int n = 2;
   BatchEnv<CatchTask> batch(n, kCatchObservationSize, 0, SceneConfig{}, CatchConfig{});

@@ -38,7 +38,9 @@ class BatchEnv {
   BatchEnv(int num_envs, int obs_size, int max_episode_steps, const TaskArgs&... task_args)
       : obs_size_(obs_size), max_episode_steps_(max_episode_steps) {
     tasks_.reserve(num_envs);
-    for (int i = 0; i < num_envs; ++i) tasks_.emplace_back(task_args...);
+    // Copies of one task share its immutable parts (the motion table), which then stay in cache.
+    if (num_envs > 0) tasks_.emplace_back(task_args...);
+    for (int i = 1; i < num_envs; ++i) tasks_.push_back(tasks_[0]);
     elapsed_.assign(num_envs, 0);
     needs_reset_.assign(num_envs, 0);
     in_lanes_.assign(num_envs, 0);

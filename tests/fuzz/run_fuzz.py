@@ -27,7 +27,8 @@ def run_target(name: str, seconds: float | None, runs: int | None) -> dict:
     flags += [f"-runs={runs}"] if runs else []
     with tempfile.TemporaryDirectory(prefix=f"fuzz-{name}-") as work:
         # New inputs land in the first folder (a temporary one), so the checked-in corpus stays as it is.
-        command = [sys.executable, str(HERE / f"fuzz_{name}.py"), *flags, "-rss_limit_mb=2048", "-timeout=20",
+        # An input that makes the process hold more than 1 GiB is a finding (issue 14's memory bound).
+        command = [sys.executable, str(HERE / f"fuzz_{name}.py"), *flags, "-rss_limit_mb=1024", "-timeout=20",
                    f"-artifact_prefix={work}/", work, str(corpus)]
         start = time.monotonic()
         result = subprocess.run(command, capture_output=True, text=True)

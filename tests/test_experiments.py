@@ -219,6 +219,30 @@ def test_atomic_writes_leave_no_temporary_files(tmp_path, monkeypatch):
     assert json.loads((tmp_path / "run.json").read_text())["status"] == "running"
 
 
+def test_an_interrupt_as_the_temporary_file_is_made_leaves_no_file(tmp_path, monkeypatch):
+    # Ctrl+C raises KeyboardInterrupt wherever Python is; here just after mkstemp made the file.
+    def interrupted_chmod(path, mode):
+        raise KeyboardInterrupt("signal 2")
+
+    monkeypatch.setattr(os, "chmod", interrupted_chmod)
+    with pytest.raises(KeyboardInterrupt):
+        runs.write_json(tmp_path / "run.json", {"status": "running"})
+    monkeypatch.undo()
+    assert os.listdir(tmp_path) == []
+
+
+def test_remove_temporaries_takes_only_what_atomic_writes_leave(tmp_path):
+    from splkeeper._files import remove_temporaries
+
+    (tmp_path / "checkpoints").mkdir()
+    stray = [tmp_path / "checkpoints" / ".seed_001.ckpt.mwr1q7v9", tmp_path / ".run.json.k2_8abcd"]
+    kept = [tmp_path / ".gitignore", tmp_path / "run.json", tmp_path / "checkpoints" / "seed_001.ckpt"]
+    for p in stray + kept:
+        p.write_text("x")
+    assert sorted(remove_temporaries(tmp_path)) == sorted(stray)
+    assert all(p.exists() for p in kept) and not any(p.exists() for p in stray)
+
+
 def test_check_run_dir_names_what_is_missing(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         runs.check_run_dir(tmp_path / "nope")

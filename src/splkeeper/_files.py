@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import stat
 import tempfile
 from pathlib import Path
@@ -17,16 +18,35 @@ def atomic_path(path: str | os.PathLike, suffix: str = "") -> Iterator[Path]:
     removed when it fails. `suffix` keeps writers that look at the extension happy."""
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=suffix, dir=out.parent)
-    os.close(fd)
-    # mkstemp makes the file private (0600); give it the permissions an ordinary open() would.
-    os.chmod(tmp, 0o666 & ~_umask())
+    tmp = None
+    # Inside the try: a Ctrl+C (KeyboardInterrupt) right after the file exists still removes it.
     try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=suffix, dir=out.parent)
+        os.close(fd)
+        # mkstemp makes the file private (0600); give it the permissions an ordinary open() would.
+        os.chmod(tmp, 0o666 & ~_umask())
         yield Path(tmp)
         os.replace(tmp, out)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
         raise
+
+
+# The names atomic_path gives its temporary files: "." + the name + "." + mkstemp's 8 characters.
+_TEMPORARY = re.compile(r"\..+\.[a-z0-9_]{8}(\.[A-Za-z0-9]+)?")
+
+
+def remove_temporaries(folder: str | os.PathLike) -> list[Path]:
+    """Removes what atomic_path left below `folder` when a signal came between its file's creation
+    and the cleanup (the one bytecode Python cannot guard); returns the paths removed. Only for a
+    folder no other process is writing to."""
+    removed = []
+    for p in Path(folder).rglob(".*"):
+        if p.is_file() and _TEMPORARY.fullmatch(p.name):
+            p.unlink(missing_ok=True)
+            removed.append(p)
+    return removed
 
 
 def _umask() -> int:

@@ -19,6 +19,7 @@ import numpy as np
 import splkeeper
 from splkeeper import _core
 from splkeeper import config as config_lib
+from splkeeper._files import remove_temporaries
 from splkeeper.agents import SarsaLambda, run_native, task_settings
 from splkeeper.agents.native import LEARNED, MAX_EPISODE_STEPS, NativeRun, check_budget, native_run_from_raw
 from splkeeper.envs.catch import CatchEnv
@@ -376,6 +377,8 @@ def _train_into(run_dir: Path, info: dict, resolved: Mapping, start: list, *, ev
             **({"kept": seeds.kept()} if interrupted else {"finished_utc": _now()}),
         )
         runs.write_json(run_dir / runs.RUN_FILE, info)
+        if interrupted:
+            remove_temporaries(run_dir)
     for note in notes.values():
         out.write(f"warning: {note}\n")
     if interrupted:

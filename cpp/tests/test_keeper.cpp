@@ -217,7 +217,7 @@ TEST(KeeperTest, BlockSpreadsTheLegsThenLiesThenGetsUp) {
   EXPECT_DOUBLE_EQ(keeper.footprint().half_width_mm, p.motions.stand_half_width_mm);
   const double dt = 1e-3;
   const double spread_end = p.motions.block_spread_s, down_end = spread_end + p.motions.block_down_s,
-               up_end = down_end + p.motions.block_get_up_s;
+               up_end = down_end + p.motions.block_recover_s;
   const double extra = p.motions.block_half_width_mm - p.motions.stand_half_width_mm;
   const double guard = 2.5 * dt;  // skip samples right at a transition
   int samples = 0;
@@ -236,7 +236,7 @@ TEST(KeeperTest, BlockSpreadsTheLegsThenLiesThenGetsUp) {
       expected = p.motions.block_half_width_mm;
       state = "down";
     } else if (t < up_end) {
-      expected = p.motions.block_half_width_mm - extra * (t - down_end) / p.motions.block_get_up_s;
+      expected = p.motions.block_half_width_mm - extra * (t - down_end) / p.motions.block_recover_s;
       state = "getting_up";
     } else {
       expected = p.motions.stand_half_width_mm;
@@ -261,7 +261,7 @@ TEST(KeeperTest, BlockSpreadsTheLegsThenLiesThenGetsUp) {
 
 TEST(KeeperTest, BlockLastsItsTotalTimeWhateverTheStepLength) {
   const KeeperParams p;
-  const double total = p.motions.block_spread_s + p.motions.block_down_s + p.motions.block_get_up_s;  // 2 s
+  const double total = p.motions.block_spread_s + p.motions.block_down_s + p.motions.block_recover_s;  // 2 s
   auto time_to_stand = [&p](double dt) {
     Keeper keeper(p);
     keeper.place({{-4300.0, 0.0}, 0.0});

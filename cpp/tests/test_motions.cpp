@@ -36,20 +36,18 @@ using splkeeper::sim::SceneConfig;
 using splkeeper::sim::standard_motions;
 using splkeeper::sim::Vec2;
 
-// A dive to the left defined only here: the body falls to the keeper's left and lies there,
-// covering 0-600 mm to its left; its values play the part of preset values.
-constexpr double kDiveFallS = 0.3, kDiveLyingS = 1.5, kDiveGetUpS = 1.0;
-constexpr int kMotionDiveLeft = 2;
+using splkeeper::sim::kMotionJumpLeft;
+using splkeeper::sim::kMotionJumpRight;
 
-std::shared_ptr<const MotionTable> table_with_dive_left(const KeeperParams& p = {}) {
-  std::vector<Motion> rows = standard_motions(p.motions);
-  const Footprint stand = rows[kMotionStand].phases[0].start;
-  const Footprint lying{100.0, 300.0, 0.0, 300.0};
-  rows.push_back({"dive_left",
-                  {{"diving", kDiveFallS, false, false, stand, lying},
-                   {"lying", kDiveLyingS, false, false, lying, lying},
-                   {"getting_up", kDiveGetUpS, false, false, lying, stand}}});
-  return std::make_shared<const MotionTable>(rows);
+// The standard table with the side jumps offered (B-Human's keeperJumpingOn).
+KeeperParams jumping_params() {
+  KeeperParams p;
+  p.motions.side_jumps = 1;
+  return p;
+}
+
+std::shared_ptr<const MotionTable> table_with_jumps(const KeeperParams& p = jumping_params()) {
+  return std::make_shared<const MotionTable>(p.motions);
 }
 
 SceneConfig exact_config() {
@@ -79,16 +77,16 @@ std::uint32_t shot_events(std::shared_ptr<const MotionTable> table, int motion, 
 }
 
 TEST(MotionTableTest, AMotionDefinedOutsideTheCoreStopsBallsOnItsSideOnly) {
-  const auto dive = table_with_dive_left();
+  const auto dive = table_with_jumps();
   // Lying on its left: a shot 450 mm to the left is stopped ...
   double min_x = 0.0;
-  const std::uint32_t left = shot_events(dive, kMotionDiveLeft, 450.0, 0.4, &min_x);
+  const std::uint32_t left = shot_events(dive, kMotionJumpLeft, 450.0, 0.4, &min_x);
   EXPECT_TRUE(left & kEventBallTouchedKeeper);
   EXPECT_FALSE(left & kEventBallInGoal);
   // Pushed out by the lying body's front edge (100 mm ahead of the keeper), plus the ball.
   EXPECT_GE(min_x, -4300.0 + 100.0 + 50.0 - 1e-6);
   // ... one 150 mm to the right passes, which the symmetric genuflect would have stopped.
-  const std::uint32_t right = shot_events(dive, kMotionDiveLeft, -150.0, 0.4);
+  const std::uint32_t right = shot_events(dive, kMotionJumpLeft, -150.0, 0.4);
   EXPECT_FALSE(right & kEventBallTouchedKeeper);
   EXPECT_TRUE(right & kEventBallInGoal);
   const std::uint32_t genuflect = shot_events(dive, kMotionGenuflect, -150.0, 0.4);
@@ -99,16 +97,17 @@ TEST(MotionTableTest, AMotionDefinedOutsideTheCoreStopsBallsOnItsSideOnly) {
 }
 
 TEST(MotionTableTest, StateMachineWalksThroughAMotionsPhasesOnTheirTimings) {
-  const KeeperParams p;
-  Keeper keeper(p, table_with_dive_left(p));
+  const KeeperParams p = jumping_params();
+  const splkeeper::sim::MotionParams& m = p.motions;
+  Keeper keeper(p, table_with_jumps(p));
   keeper.place({{-4300.0, 0.0}, 0.0});
-  keeper.start_motion(kMotionDiveLeft);
-  EXPECT_STREQ(keeper.state_name(), "diving");
+  keeper.start_motion(kMotionJumpLeft);
+  EXPECT_STREQ(keeper.state_name(), "blocking");
   const Pose2 at_start = keeper.pose();
   const double dt = 1e-3;
   std::vector<std::string> names{keeper.state_name()};
   std::vector<double> changes;
-  for (int i = 1; i <= 3000; ++i) {  // the genuflect then lasts to the end
+  for (int i = 1; i <= 7500; ++i) {  // the genuflect then lasts to the end
     keeper.command({60.0, 40.0, 0.2});  // ignored until the keeper is up
     keeper.start_motion(kMotionGenuflect);  // so is another motion
     keeper.advance(dt);
@@ -122,10 +121,11 @@ TEST(MotionTableTest, StateMachineWalksThroughAMotionsPhasesOnTheirTimings) {
     }
   }
   // Up after its phases, then the genuflect starts at once and the walk never began.
-  const std::vector<std::string> expected{"diving", "lying", "getting_up", "standing", "blocking"};
+  const std::vector<std::string> expected{"blocking", "down", "getting_up", "standing", "blocking"};
   ASSERT_EQ(names.size(), 5u);
   EXPECT_EQ(names, expected);
-  const double ends[] = {kDiveFallS, kDiveFallS + kDiveLyingS, kDiveFallS + kDiveLyingS + kDiveGetUpS};
+  const double fallen = m.jump_start_s + m.jump_fall_s;
+  const double ends[] = {fallen, fallen + m.jump_down_s, fallen + m.jump_down_s + m.jump_get_up_s};
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(changes[k], ends[k], dt + 1e-9) << names[k + 1];
   EXPECT_NEAR(changes[3], ends[2] + dt, dt + 1e-9);  // the next step after standing up
 }
@@ -145,8 +145,8 @@ void expect_contact_follows(const Keeper& keeper, const Footprint& f, double r, 
 }
 
 TEST(MotionTableTest, EachPhasesFootprintMovesLinearlyAndTheContactTestFollowsIt) {
-  const KeeperParams p;
-  const auto table = table_with_dive_left(p);
+  const KeeperParams p = jumping_params();
+  const auto table = table_with_jumps(p);
   const double r = SceneConfig{}.ball.radius_mm;
   for (int id = 0; id < table->size(); ++id) {
     double begun = 0.0;  // time at the phase's start
@@ -176,7 +176,7 @@ TEST(MotionTableTest, UnobservedJumpsSeeTheOffsetFootprint) {
   // Contact-free jumps bound the keeper by its motion's box, offsets included: playing dives out
   // with them ends as frame stepping does, up to the rare contact in another sub-step (as often
   // as with the symmetric genuflect: 33 and 32 of 5000 shots).
-  const auto dive = table_with_dive_left();
+  const auto dive = table_with_jumps();
   splkeeper::sim::Rng rng(7, 0);
   const int shots = 500;
   int agree = 0, touched = 0;
@@ -188,7 +188,7 @@ TEST(MotionTableTest, UnobservedJumpsSeeTheOffsetFootprint) {
     const Vec2 d = Vec2{-4500.0, rng.uniform(-1500.0, 1500.0)} - ball;
     frames.place({ball, {0.0, 0.0}}, keeper);
     frames.kick(d * (rng.uniform(500.0, 2000.0) / d.norm()));
-    frames.keeper().start_motion(kMotionDiveLeft);
+    frames.keeper().start_motion(kMotionJumpLeft);
     Scene jumps = frames;
     const auto play_out = [](Scene& scene, bool jump) {
       while (scene.time_s() < 15.0) {
@@ -206,6 +206,100 @@ TEST(MotionTableTest, UnobservedJumpsSeeTheOffsetFootprint) {
   EXPECT_GT(touched, shots / 20);
 }
 
+// Whether a straight shot along -x whose centre crosses the keeper's y-axis at `lateral_mm`
+// (keeper frame) exactly `at_s` after the keeper starts `motion` touches the keeper.
+bool touched_when_crossing_at(const KeeperParams& p, int motion, double lateral_mm, double at_s) {
+  SceneConfig config = exact_config();
+  config.keeper = p;
+  Scene scene(config);
+  const double keeper_x = -4300.0, speed = 2500.0, flight_s = 0.5;
+  // Kicked after whole frames, from where the rolling ball reaches the keeper's x at `at_s`.
+  const int before = std::max(0, static_cast<int>(std::floor((at_s - flight_s) / scene.frame_s())));
+  const double t = at_s - before * scene.frame_s(), a = config.ball.rolling_deceleration_mm_s2;
+  const double distance = speed * t - 0.5 * a * t * t;
+  scene.place({{keeper_x + distance, lateral_mm}, {0.0, 0.0}}, Pose2{{keeper_x, 0.0}, 0.0});
+  scene.keeper().start_motion(motion);
+  if (before > 0) scene.step_frames(before, false);
+  scene.kick({-speed, 0.0});
+  for (int i = 0; i < 60 && !(scene.ball_touched_keeper()); ++i) scene.step_frames(1, false);
+  return scene.ball_touched_keeper();
+}
+
+TEST(MotionTableTest, ABallJustInsideTheFootprintAtAPhasesEndIsStoppedAndJustOutsidePasses) {
+  for (const bool nao : {false, true}) {
+    KeeperParams p = jumping_params();
+    if (nao) {  // the nao preset's genuflect (B-Human's keyframes); the jumps are the same in both
+      p.motions.block_from_stand_s = 0.083;
+      p.motions.block_spread_s = 0.353;
+      p.motions.block_down_s = 1.564;
+      p.motions.block_recover_s = 0.25;
+      p.motions.block_stand_up_s = 2.1;
+    }
+    const MotionTable table(p.motions);
+    const double r = SceneConfig{}.ball.radius_mm;
+    for (int id = 0; id < table.size(); ++id) {
+      double end_s = 0.0;
+      const std::vector<MotionPhase>& phases = table[id].phases;
+      for (std::size_t k = 0; k < phases.size() && phases[k].duration_s != kUntilNextMotion; ++k) {
+        end_s += phases[k].duration_s;
+        const Footprint& f = phases[k].end;
+        // A side whose edge is outermost at the phase's end (not farther out just before or
+        // after it): the far side of a falling jump's body, either side of the genuflect.
+        const Footprint& next = k + 1 < phases.size() ? phases[k + 1].end : table.standing();
+        const auto left_of = [](const Footprint& g) { return g.lateral_mm + g.half_width_mm; };
+        const auto right_of = [](const Footprint& g) { return g.half_width_mm - g.lateral_mm; };
+        const bool use_left = left_of(f) >= std::max(left_of(phases[k].start), left_of(next)) - 1e-9;
+        const double left = left_of(f), right = -right_of(f);
+        const double edge = use_left ? left + r : right - r, inward = use_left ? -1.0 : 1.0;
+        const std::string where = table[id].name + " phase " + std::to_string(k) + (nao ? " (nao)" : " (paper)");
+        EXPECT_TRUE(touched_when_crossing_at(p, id, edge + 8.0 * inward, end_s)) << where;
+        EXPECT_FALSE(touched_when_crossing_at(p, id, edge - 8.0 * inward, end_s)) << where;
+      }
+    }
+  }
+}
+
+TEST(MotionTableTest, NaoGenuflectIsBHumansKeyframeTiming) {
+  // keyframeMotionEngine.cfg: full spread after 0.436 s, held to 2 s (InterceptBall), legs
+  // closed at 2.25 s, upright at 4.35 s; the keeper can act again only then.
+  KeeperParams p;
+  p.motions.block_from_stand_s = 0.083;
+  p.motions.block_spread_s = 0.353;
+  p.motions.block_down_s = 1.564;
+  p.motions.block_recover_s = 0.25;
+  p.motions.block_stand_up_s = 2.1;
+  Keeper keeper(p);
+  keeper.place({{-4300.0, 0.0}, 0.0});
+  keeper.start_motion(kMotionGenuflect);
+  const double dt = 1e-3;
+  double spread_at = -1.0, closed_at = -1.0, up_at = -1.0;
+  for (int i = 1; i <= 5000 && up_at < 0.0; ++i) {
+    keeper.advance(dt);
+    const double w = keeper.footprint().half_width_mm;
+    if (spread_at < 0.0 && w >= p.motions.block_half_width_mm - 1e-9) spread_at = i * dt;
+    if (spread_at > 0.0 && closed_at < 0.0 && w <= p.motions.stand_half_width_mm + 1e-9) closed_at = i * dt;
+    if (keeper.phase().can_act) up_at = i * dt;
+  }
+  EXPECT_NEAR(spread_at, 0.436, 2 * dt);
+  EXPECT_NEAR(closed_at, 2.25, 2 * dt);
+  EXPECT_NEAR(up_at, 4.35, 2 * dt);
+}
+
+TEST(MotionTableTest, JumpsAreInertUnlessOfferedAndMirrorEachOther) {
+  const MotionTable off(KeeperParams{}.motions), on(jumping_params().motions);
+  Keeper keeper(KeeperParams{});
+  keeper.place({{-4300.0, 0.0}, 0.0});
+  keeper.start_motion(kMotionJumpLeft);
+  EXPECT_EQ(keeper.motion(), kMotionStand);
+  EXPECT_EQ(off.reach_mm(), std::hypot(50.0, 200.0));  // the genuflect's, as before the jumps
+  EXPECT_GT(on.reach_mm(), 600.0);
+  const Footprint l = on.bounds(kMotionJumpLeft), r = on.bounds(kMotionJumpRight);
+  EXPECT_EQ(l.lateral_mm, -r.lateral_mm);
+  EXPECT_EQ(l.half_width_mm, r.half_width_mm);
+  // The lying body covers from the keeper's far side to 600 mm (InterceptBall's jumpRadius).
+  EXPECT_NEAR(l.lateral_mm + l.half_width_mm, 600.0, 1e-9);
+}
+
 TEST(MotionTableTest, TheGenuflectRowIsThePapersBlock) {
   KeeperParams p;
   p.motions.block_spread_s = 0.25;
@@ -219,7 +313,7 @@ TEST(MotionTableTest, TheGenuflectRowIsThePapersBlock) {
   // Symmetric: the bounds are centred on the keeper and as wide as the spread legs.
   EXPECT_EQ(table.bounds(kMotionGenuflect).lateral_mm, 0.0);
   EXPECT_EQ(table.bounds(kMotionGenuflect).half_width_mm, 230.0);
-  EXPECT_EQ(table.reach_mm(), std::hypot(p.motions.footprint_half_depth_mm, 230.0));
+  EXPECT_EQ(table.reach_mm(), std::hypot(p.motions.footprint_half_depth_mm, 230.0));  // no jump offered
 }
 
 TEST(MotionTableTest, RefusesATableWithoutALastingStand) {

@@ -187,10 +187,10 @@ class Keeper {
     commanded_ = clip_walk_command(params_, v);
   }
 
-  // Starts a motion (a row of the table) where the phase allows; the walk stops at once (the
-  // motion engine switches motions).
+  // Starts a motion (an offered row of the table) where the phase allows; the walk stops at once
+  // (the motion engine switches motions).
   void start_motion(int motion) {
-    if (!phase().can_act) return;
+    if (!phase().can_act || !motions_->offered(motion)) return;
     enter(motion, 0);
     walking_ = false;
     motion_time_s_ = 0.0;

@@ -15,15 +15,32 @@
 namespace splkeeper::sim {
 
 // The values of the motions in the table (the `keeper` config section). Defaults are the paper
-// preset: B-Human's standing footprint and genuflect (the paper's block) timing.
+// preset: B-Human's standing footprint, the paper's block timing and B-Human's side jumps.
+// B-Human's values are from `Config/Robots/Default/keyframeMotionEngine.cfg` (keyframe
+// durations), `InterceptBall.cpp` (how long a motion is held) and `SimulatedRobot2D.cpp`.
 struct MotionParams {
-  double footprint_half_depth_mm = 50.0;  // along the heading, every motion
+  double footprint_half_depth_mm = 50.0;  // along the heading, every motion but the lying jump
   double stand_half_width_mm = 80.0;      // feet apart while standing or walking
   double block_half_width_mm = 200.0;     // legs fully spread
-  // Genuflect timing (about 0.35 s to full block, about 2 s until up).
-  double block_spread_s = 0.35;  // from start to fully spread legs; the width grows linearly
-  double block_down_s = 1.15;    // lying with spread legs
-  double block_get_up_s = 0.5;   // getting up; the width shrinks back linearly
+  // Genuflect: from-stand transition, legs spreading (the width grows linearly), held spread,
+  // legs closing (recover), standing up from sitting. A zero-length phase is left out.
+  double block_from_stand_s = 0.0;
+  double block_spread_s = 0.35;
+  double block_down_s = 1.15;
+  double block_recover_s = 0.5;
+  double block_stand_up_s = 0.0;
+  // Side jump (B-Human's keeperJumpLeft, mirrored for the right): the start, the fall that carries
+  // the body to the side, lying, getting up. The lying body is a rectangle beside the keeper.
+  double jump_start_s = 0.13;      // jumpLeftFromStand: 130 ms
+  double jump_fall_s = 0.37;       // the body lies to the side at 0.5 s (SimulatedRobot2D)
+  double jump_down_s = 2.5;        // on the ground until 3 s after the start (SimulatedRobot2D)
+  double jump_get_up_s = 4.301;    // get-up from the back: back + backTipOver + fromSitting
+  double jump_body_offset_mm = 300.0;      // the body's centre beside the keeper's (SimulatedRobot2D: 0.3 m)
+  double jump_body_half_length_mm = 300.0;  // so the body reaches InterceptBall's jumpRadius 600 mm
+  double jump_body_half_depth_mm = 100.0;   // the lying torso's half thickness (assumption)
+  // Whether the jumps may be started (B-Human's keeperJumpingOn). Off, their rows stay in the
+  // table but do not widen the scene's reach bound: the Catch and Position tasks offer no jump.
+  int side_jumps = 0;
 };
 
 template <class V>
@@ -31,9 +48,19 @@ void visit_params(MotionParams& p, V&& v) {
   v("footprint_half_depth_mm", p.footprint_half_depth_mm, 1.0, 500.0, "footprint half-depth along the heading, mm");
   v("stand_half_width_mm", p.stand_half_width_mm, 1.0, 1000.0, "footprint half-width standing, mm");
   v("block_half_width_mm", p.block_half_width_mm, 1.0, 2000.0, "footprint half-width with legs spread, mm");
-  v("block_spread_s", p.block_spread_s, 0.0, 5.0, "time from block start to full spread, s");
-  v("block_down_s", p.block_down_s, 0.0, 30.0, "time lying with spread legs, s");
-  v("block_get_up_s", p.block_get_up_s, 0.0, 30.0, "time to get up after a block, s");
+  v("block_from_stand_s", p.block_from_stand_s, 0.0, 5.0, "genuflect: transition out of the stand, s");
+  v("block_spread_s", p.block_spread_s, 0.0, 5.0, "genuflect: legs spreading to the full block, s");
+  v("block_down_s", p.block_down_s, 0.0, 30.0, "genuflect: held with spread legs, s");
+  v("block_recover_s", p.block_recover_s, 0.0, 30.0, "genuflect: legs closing, s");
+  v("block_stand_up_s", p.block_stand_up_s, 0.0, 30.0, "genuflect: standing up with closed legs, s");
+  v("jump_start_s", p.jump_start_s, 0.0, 5.0, "side jump: start before the body moves, s");
+  v("jump_fall_s", p.jump_fall_s, 0.0, 5.0, "side jump: body falling to the side, s");
+  v("jump_down_s", p.jump_down_s, 0.0, 30.0, "side jump: lying on the ground, s");
+  v("jump_get_up_s", p.jump_get_up_s, 0.0, 30.0, "side jump: getting up, s");
+  v("jump_body_offset_mm", p.jump_body_offset_mm, 0.0, 2000.0, "side jump: lying body's centre beside the keeper, mm");
+  v("jump_body_half_length_mm", p.jump_body_half_length_mm, 1.0, 2000.0, "side jump: lying body's half length, mm");
+  v("jump_body_half_depth_mm", p.jump_body_half_depth_mm, 1.0, 500.0, "side jump: lying body's half thickness, mm");
+  v("side_jumps", p.side_jumps, 0, 1, "1: the side jumps may be started (0: their rows are inert)");
 }
 
 // The keeper's body on the ground: a rectangle in the keeper's frame (x forward, y left, mm)
@@ -85,10 +112,11 @@ struct MotionPhase {
 struct Motion {
   std::string name;
   std::vector<MotionPhase> phases;
+  bool offered = true;  // may be started; a row not offered adds nothing to the reach bound
 };
 
 // The rows of the standard table, by index.
-enum MotionId : int { kMotionStand = 0, kMotionGenuflect = 1 };
+enum MotionId : int { kMotionStand = 0, kMotionGenuflect = 1, kMotionJumpLeft = 2, kMotionJumpRight = 3 };
 
 // The state name of a walk-capable phase while the keeper walks.
 inline const char* const kWalkingStateName = "walking";
@@ -98,13 +126,32 @@ inline const char* const kWalkingStateName = "walking";
 inline std::vector<Motion> standard_motions(const MotionParams& p) {
   const Footprint stand{p.footprint_half_depth_mm, p.stand_half_width_mm};
   const Footprint spread{p.footprint_half_depth_mm, p.block_half_width_mm};
+  const Footprint lying_left{p.jump_body_half_depth_mm, p.jump_body_half_length_mm, 0.0, p.jump_body_offset_mm};
+  const Footprint lying_right{p.jump_body_half_depth_mm, p.jump_body_half_length_mm, 0.0, -p.jump_body_offset_mm};
+  // A row's phases without the zero-length ones (the paper's block has no from-stand phase).
+  const auto row = [](const char* name, std::vector<MotionPhase> phases) {
+    phases.erase(std::remove_if(phases.begin(), phases.end(), [](const MotionPhase& f) { return f.duration_s == 0.0; }),
+                 phases.end());
+    return Motion{name, std::move(phases)};
+  };
+  const auto jump = [&](const char* name, const Footprint& lying) {
+    Motion m = row(name, {{"blocking", p.jump_start_s, false, false, stand, stand},
+                      {"blocking", p.jump_fall_s, false, false, stand, lying},
+                      {"down", p.jump_down_s, false, false, lying, lying},
+                      {"getting_up", p.jump_get_up_s, false, false, lying, stand}});
+    m.offered = p.side_jumps != 0;
+    return m;
+  };
   return {
       {"stand", {{"standing", kUntilNextMotion, true, true, stand, stand}}},
-      // B-Human's genuflect, the paper's block: spread legs, lie, get up.
-      {"genuflect",
-       {{"blocking", p.block_spread_s, false, false, stand, spread},
-        {"down", p.block_down_s, false, false, spread, spread},
-        {"getting_up", p.block_get_up_s, false, false, spread, stand}}},
+      // B-Human's genuflect, the paper's block: spread legs, hold, close them, stand up.
+      row("genuflect", {{"blocking", p.block_from_stand_s, false, false, stand, stand},
+                        {"blocking", p.block_spread_s, false, false, stand, spread},
+                        {"down", p.block_down_s, false, false, spread, spread},
+                        {"getting_up", p.block_recover_s, false, false, spread, stand},
+                        {"getting_up", p.block_stand_up_s, false, false, stand, stand}}),
+      jump("jump_left", lying_left),
+      jump("jump_right", lying_right),
   };
 }
 
@@ -125,18 +172,19 @@ class MotionTable {
         box = bounding_box(bounding_box(box, phase.start), phase.end);
       }
       bounds_.push_back(box);
-      reach_mm_ = std::max(reach_mm_, box.farthest_mm());
+      if (m.offered) reach_mm_ = std::max(reach_mm_, box.farthest_mm());
     }
   }
   explicit MotionTable(const MotionParams& p) : MotionTable(standard_motions(p)) {}
 
   int size() const { return static_cast<int>(motions_.size()); }
   const Motion& operator[](int id) const { return motions_[id]; }
+  bool offered(int id) const { return motions_[id].offered; }
   // The standing (and walking) keeper's footprint.
   const Footprint& standing() const { return motions_[kMotionStand].phases[0].start; }
   // The box holding every footprint of a motion and of the standing keeper after it.
   const Footprint& bounds(int id) const { return bounds_[id]; }
-  // Farthest from the keeper's centre that any footprint reaches, mm.
+  // Farthest from the keeper's centre that any footprint of an offered motion reaches, mm.
   double reach_mm() const { return reach_mm_; }
 
  private:

@@ -95,7 +95,7 @@ SINGLE = {
 
 GOLDEN_SINGLE = {
     "catch-estimate": "9ca8679dbae68fef",
-    "catch-filtered-nao": "caceb54df493d593",
+    "catch-filtered-nao": "ea62f70124ca94fd",
     "catch-percept": "c9c001be80b5c23f",
     "catch-true-outcome": "efa5e6713da772e3",
     "position-estimate": "2505a739c8bb9da0",
@@ -106,7 +106,7 @@ GOLDEN_SINGLE = {
 
 GOLDEN_BATCH = {
     "catch-estimate": "08d61c383cd69da4",
-    "catch-filtered-nao": "7287e352f31c05d2",
+    "catch-filtered-nao": "808c45bbfdac648b",
     "catch-percept": "fab22b80c5db7ccb",
     "catch-true-outcome": "f6c9e3dc448fd4ae",
     "position-estimate": "316126b8310a8635",

@@ -23,7 +23,7 @@ using namespace splkeeper;
 namespace splkeeper::bindings {
 
 tasks::CatchConfig catch_config_from(const nb::dict& config) {
-  check_sections(config, {"field", "ball", "keeper", "perception", "scene", "catch"});
+  check_sections(config, {"field", "ball", "keeper", "perception", "ball_model", "scene", "catch"});
   tasks::CatchConfig c;
   read_section(config, "catch", c);
   tasks::check_catch_config(c);
@@ -31,7 +31,7 @@ tasks::CatchConfig catch_config_from(const nb::dict& config) {
 }
 
 tasks::PositionConfig position_config_from(const nb::dict& config) {
-  check_sections(config, {"field", "ball", "keeper", "perception", "scene", "position"});
+  check_sections(config, {"field", "ball", "keeper", "perception", "ball_model", "scene", "position"});
   tasks::PositionConfig c;
   read_section(config, "position", c);
   tasks::check_position_config(c);
@@ -299,6 +299,7 @@ void bind_envs(nb::module_& m) {
     d["ball"] = section_schema(sim::BallParams{});
     d["keeper"] = section_schema(sim::KeeperParams{});
     d["perception"] = section_schema(sim::PerceptionParams{});
+    d["ball_model"] = section_schema(sim::BallModelParams{});
     d["scene"] = section_schema(sim::SceneConfig{});
     d["catch"] = section_schema(tasks::CatchConfig{});
     d["position"] = section_schema(tasks::PositionConfig{});

@@ -91,6 +91,7 @@ inline sim::SceneConfig scene_config_from(const nb::dict& config) {
   read_section(config, "ball", c.ball);
   read_section(config, "keeper", c.keeper);
   read_section(config, "perception", c.perception);
+  read_section(config, "ball_model", c.perception.model);
   read_section(config, "scene", c);
   sim::check_scene_config(c);
   return c;

@@ -262,3 +262,102 @@ TEST(PerceptionTest, PreviousFrameIsKept) {
 }
 
 }  // namespace
+
+namespace {
+
+using splkeeper::sim::assumed_covariance;
+using splkeeper::sim::BallModelState;
+using splkeeper::sim::CameraFrameConstants;
+using splkeeper::sim::percept_noise;
+
+// B-Human's ball model (nao preset): its own covariance, apart from the world's noise.
+PerceptionParams bhuman_filter() {
+  PerceptionParams p;
+  p.model.assume_world_noise = 0;
+  p.model.process_accel_sigma_mm_s2 = 0.0;
+  p.model.process_position_sigma_mm = 0.1;
+  p.model.process_velocity_sigma_mm_s = 1.0;
+  p.model.start_from_two_percepts = 1;
+  p.model.velocity_after_percepts = 4;
+  p.model.stopped_below_mm_s = 80.0;
+  return p;
+}
+
+TEST(BallModelTest, AssumedCovarianceIsBHumansAtOneTwoAndThreeMetres) {
+  // DOMAIN.md: radial h / tan(atan(h/d) - 0.04) - d, lateral tan(0.06) d; about 405 and 120 mm at 2 m.
+  const PerceptionParams p = bhuman_filter();
+  const CameraFrameConstants k(p, 300.0);
+  for (double d : {1000.0, 2000.0, 3000.0}) {
+    const auto n = percept_noise(k, d, 0.0, 1.0, 0.0, k.tan_lateral_standing);
+    const auto r = assumed_covariance(k, n, d, 0.0);
+    const double radial = std::min(radial_sigma_reference(500.0, d, 0.04), p.max_radial_sigma_mm);
+    EXPECT_NEAR(std::sqrt(r.r0), radial, 1e-6 * radial) << d;
+    EXPECT_NEAR(std::sqrt(r.r2), std::tan(0.06) * d, 1e-9 * d) << d;
+    EXPECT_NEAR(r.r1, 0.0, 1e-9);
+    // The world's percept noise stays the world's (0.02 rad radial).
+    EXPECT_NEAR(n.radial_mm, radial_sigma_reference(500.0, d, 0.02), 1e-6 * d) << d;
+  }
+  const auto n2 = percept_noise(k, 2000.0, 0.0, 1.0, 0.0, k.tan_lateral_standing);
+  EXPECT_NEAR(std::sqrt(assumed_covariance(k, n2, 2000.0, 0.0).r0), 405.0, 5.0);
+  EXPECT_NEAR(std::sqrt(assumed_covariance(k, n2, 2000.0, 0.0).r2), 120.0, 1.0);
+}
+
+TEST(BallModelTest, TwoPerceptsStartTheRollingHypothesis) {
+  const PerceptionParams p = bhuman_filter();
+  Perception perception(p, 300.0);
+  Rng rng(3, 1);
+  const Pose2 keeper{{-4300.0, 0.0}, 0.0};
+  const BallState ball{{-2300.0, 200.0}, {-1500.0, -100.0}};
+  perception.start(ball, keeper, false, rng);
+  const BallModelState first = perception.state().model;
+  const BallPhysics physics(300.0);
+  const BallState later = physics.state_at(ball, perception.frame_period_s());
+  perception.frame(later, RobotFrame::of(keeper), false, rng);
+  const BallModelState& m = perception.state().model;
+  const double dt = perception.frame_period_s();
+  const Vec2 z1 = perception.previous_percept(), z2 = perception.last_percept();
+  EXPECT_DOUBLE_EQ(m.x, z2.x);
+  EXPECT_DOUBLE_EQ(m.vx, (z2.x - z1.x) / dt);
+  EXPECT_DOUBLE_EQ(m.vy, (z2.y - z1.y) / dt);
+  EXPECT_NEAR(m.p22, (first.p00 + m.p00) / (dt * dt), 1e-9 * m.p22);
+  EXPECT_NEAR(m.p33, (first.p11 + m.p11) / (dt * dt), 1e-9 * m.p33);
+  // Velocity is reported only from the fourth percept on.
+  EXPECT_EQ(perception.estimate().velocity.x, 0.0);
+  BallState now = later;
+  for (int i = 0; i < 2; ++i) {
+    now = physics.state_at(now, dt);
+    perception.frame(now, RobotFrame::of(keeper), false, rng);
+  }
+  EXPECT_EQ(perception.state().model.percepts, 4.0);
+  EXPECT_LT(perception.estimate().velocity.x, -500.0);
+}
+
+TEST(BallModelTest, SlowBallsAreReportedStopped) {
+  PerceptionParams p = bhuman_filter();
+  p.percept_noise_scale = 0.0;
+  Perception perception(p, 1e-6);  // the world's rolling model, nearly frictionless
+  Rng rng(4, 1);
+  const Pose2 keeper{{-4300.0, 0.0}, 0.0};
+  BallState ball{{-3300.0, 0.0}, {-79.0, 0.0}};
+  const BallPhysics physics(1e-6);
+  perception.start(ball, keeper, false, rng);
+  for (int i = 0; i < 6; ++i) {
+    ball = physics.state_at(ball, perception.frame_period_s());
+    perception.frame(ball, RobotFrame::of(keeper), false, rng);
+  }
+  EXPECT_LT(std::abs(perception.state().model.vx + 79.0), 5.0);  // the filter sees it move
+  EXPECT_EQ(perception.estimate().velocity.x, 0.0);               // the keeper reads it stopped
+}
+
+TEST(BallModelTest, WorldNoiseScaleLeavesTheAssumedCovarianceAlone) {
+  PerceptionParams p = bhuman_filter();
+  const CameraFrameConstants k1(p, 300.0);
+  p.percept_noise_scale = 0.0;
+  const CameraFrameConstants k0(p, 300.0);
+  const auto n1 = percept_noise(k1, 1500.0, 0.0, 1.0, 0.0, k1.tan_lateral_standing);
+  const auto n0 = percept_noise(k0, 1500.0, 0.0, 1.0, 0.0, k0.tan_lateral_standing);
+  EXPECT_EQ(n0.radial_mm, 0.0);
+  EXPECT_EQ(assumed_covariance(k0, n0, 1500.0, 0.0).r0, assumed_covariance(k1, n1, 1500.0, 0.0).r0);
+}
+
+}  // namespace

@@ -1,6 +1,6 @@
 """Presets and configs: nested dicts of sections, checked by the core.
 
-A config is a dict of sections (``field``, ``ball``, ``keeper``, ``perception``, ``scene``,
+A config is a dict of sections (``field``, ``ball``, ``keeper``, ``perception``, ``ball_model``, ``scene``,
 ``catch``, ``position``), each a dict of ``key: value`` with the unit in the key's name. Presets
 are TOML files shipped in :mod:`splkeeper.scenarios`; ``paper`` is complete, other presets
 override it. Overrides can be nested dicts or flat ``"section.key"`` names. Every key is checked
@@ -27,7 +27,7 @@ else:  # pragma: no cover - Python 3.10
 from splkeeper import _core
 from splkeeper._files import read_text
 
-SECTIONS = ("field", "ball", "keeper", "perception", "scene", "catch", "position")
+SECTIONS = ("field", "ball", "keeper", "perception", "ball_model", "scene", "catch", "position")
 TASKS = ("catch", "position")
 
 # Options that the core stores as integers, spelled as words in configs.

@@ -20,7 +20,44 @@
 
 namespace splkeeper::sim {
 
-// Camera and ball-model constants.
+// What the keeper's ball model assumes (the `ball_model` config section), apart from the world's
+// true percept noise: B-Human's covariance model and process noise (`BallAndPenaltyMarkPerceptor`,
+// `BallStateEstimator`). Defaults are the paper preset: the filter assumes the world's noise.
+struct BallModelParams {
+  int assume_world_noise = 1;             // 1: percept covariance from the world's noise model
+  double radial_angle_error_rad = 0.04;   // else from these angle errors (B-Human's for the ball)
+  double lateral_angle_error_rad = 0.06;
+  // Process noise per frame: white acceleration plus B-Human's per-frame deviations.
+  double process_accel_sigma_mm_s2 = 800.0;
+  double process_position_sigma_mm = 0.0;
+  double process_velocity_sigma_mm_s = 0.0;
+  // Start: 0 from the first percept with this velocity uncertainty; 1 B-Human's rolling
+  // hypothesis from two percepts (velocity variance (R1 + R2) / dt^2).
+  double initial_velocity_sigma_mm_s = 1500.0;
+  int start_from_two_percepts = 0;
+  // The estimate the keeper reads has zero velocity before this many percepts or below this speed.
+  int velocity_after_percepts = 0;
+  double stopped_below_mm_s = 0.0;
+};
+
+template <class V>
+void visit_params(BallModelParams& p, V&& v) {
+  v("assume_world_noise", p.assume_world_noise, 0, 1, "1: the filter assumes the world's percept noise model");
+  v("radial_angle_error_rad", p.radial_angle_error_rad, 0.0, 0.5, "assumed camera ray elevation error, rad");
+  v("lateral_angle_error_rad", p.lateral_angle_error_rad, 0.0, 0.5, "assumed camera ray azimuth error, rad");
+  v("process_accel_sigma_mm_s2", p.process_accel_sigma_mm_s2, 0.0, 1e5, "process noise (white acceleration), mm/s^2");
+  v("process_position_sigma_mm", p.process_position_sigma_mm, 0.0, 1e4, "process position deviation per frame, mm");
+  v("process_velocity_sigma_mm_s", p.process_velocity_sigma_mm_s, 0.0, 1e4,
+    "process velocity deviation per frame, mm/s");
+  v("initial_velocity_sigma_mm_s", p.initial_velocity_sigma_mm_s, 1.0, 1e5,
+    "initial velocity uncertainty of a start from one percept, mm/s");
+  v("start_from_two_percepts", p.start_from_two_percepts, 0, 1, "1: velocity from the first two percepts");
+  v("velocity_after_percepts", p.velocity_after_percepts, 0, 100, "estimate's velocity is zero before this many percepts");
+  v("stopped_below_mm_s", p.stopped_below_mm_s, 0.0, 1e4, "estimate's velocity is zero below this speed, mm/s");
+}
+
+// The camera and the world's true percept noise (the `perception` section); `model` is the
+// `ball_model` section.
 struct PerceptionParams {
   double camera_rate_hz = 30.0;  // percepts per second (one camera)
   double camera_height_mm = 500.0;
@@ -29,10 +66,7 @@ struct PerceptionParams {
   double lateral_angle_error_walking_rad = 0.06;
   double max_radial_sigma_mm = 3000.0;  // the radial model diverges near the horizon
   double percept_noise_scale = 1.0;      // 0 gives exact percepts
-  // Ball model (Kalman filter): white-noise acceleration of the process and initial velocity
-  // uncertainty (the keeper first sees the ball as it is kicked).
-  double process_accel_sigma_mm_s2 = 800.0;
-  double initial_velocity_sigma_mm_s = 1500.0;
+  BallModelParams model;
 };
 
 template <class V>
@@ -46,10 +80,6 @@ void visit_params(PerceptionParams& p, V&& v) {
     "camera ray azimuth error while walking, rad");
   v("max_radial_sigma_mm", p.max_radial_sigma_mm, 1.0, 1e5, "cap of the radial percept sigma, mm");
   v("percept_noise_scale", p.percept_noise_scale, 0.0, 10.0, "multiplies both percept sigmas");
-  v("process_accel_sigma_mm_s2", p.process_accel_sigma_mm_s2, 0.0, 1e5,
-    "ball model process noise (white acceleration), mm/s^2");
-  v("initial_velocity_sigma_mm_s", p.initial_velocity_sigma_mm_s, 1.0, 1e5,
-    "ball model initial velocity uncertainty, mm/s");
 }
 
 // The numbers one camera frame of perception needs besides the scene's own state: the percept
@@ -58,8 +88,11 @@ struct CameraFrameConstants {
   double camera_height_mm, tan_radial, max_radial_sigma_mm, noise_scale;
   double tan_lateral_standing, tan_lateral_walking;
   double frame_s;                // prediction step
-  double q_pp, q_pv, q_vv;       // white-acceleration process noise over one frame
+  double q_pp, q_pv, q_vv;       // process noise over one frame
   double deceleration_mm_s2;     // the rolling model of the prediction
+  // The filter's assumed covariance: the world's (1) or its own angle errors (0).
+  double assume_world_noise, assumed_tan_radial, assumed_tan_lateral;
+  double start_from_two_percepts, velocity_after_percepts, stopped_below_mm_s;
 
   CameraFrameConstants(const PerceptionParams& p, double deceleration)
       : camera_height_mm(p.camera_height_mm),
@@ -69,11 +102,17 @@ struct CameraFrameConstants {
         tan_lateral_standing(std::tan(p.lateral_angle_error_standing_rad)),
         tan_lateral_walking(std::tan(p.lateral_angle_error_walking_rad)),
         frame_s(1.0 / p.camera_rate_hz),
-        deceleration_mm_s2(deceleration) {
-    const double dt = frame_s, s2 = p.process_accel_sigma_mm_s2 * p.process_accel_sigma_mm_s2;
-    q_pp = 0.25 * dt * dt * dt * dt * s2;
+        deceleration_mm_s2(deceleration),
+        assume_world_noise(p.model.assume_world_noise),
+        assumed_tan_radial(std::tan(p.model.radial_angle_error_rad)),
+        assumed_tan_lateral(std::tan(p.model.lateral_angle_error_rad)),
+        start_from_two_percepts(p.model.start_from_two_percepts),
+        velocity_after_percepts(p.model.velocity_after_percepts),
+        stopped_below_mm_s(p.model.stopped_below_mm_s) {
+    const double dt = frame_s, s2 = p.model.process_accel_sigma_mm_s2 * p.model.process_accel_sigma_mm_s2;
+    q_pp = 0.25 * dt * dt * dt * dt * s2 + p.model.process_position_sigma_mm * p.model.process_position_sigma_mm;
     q_pv = 0.5 * dt * dt * dt * s2;
-    q_vv = dt * dt * s2;
+    q_vv = dt * dt * s2 + p.model.process_velocity_sigma_mm_s * p.model.process_velocity_sigma_mm_s;
   }
 };
 
@@ -113,6 +152,27 @@ SPLKEEPER_LANE_INLINE PerceptNoise percept_noise(const CameraFrameConstants& k, 
   return n;
 }
 
+// The percept covariance (r_xx, r_xy, r_yy) the ball model assumes for a percept with `noise`
+// drawn at offset distance d: the world's (assume_world_noise) or B-Human's model with the
+// filter's own angle errors, unscaled. Branch-free.
+struct AssumedCovariance {
+  double r0, r1, r2;
+};
+
+SPLKEEPER_LANE_INLINE AssumedCovariance assumed_covariance(const CameraFrameConstants& k, const PerceptNoise& n,
+                                                           double rx, double ry) {
+  const double d = std::sqrt(rx * rx + ry * ry);
+  const double dc = d > 1.0 ? d : 1.0, h = k.camera_height_mm, denom = h - dc * k.assumed_tan_radial;
+  const double radial = h * (dc + h * k.assumed_tan_radial) / (denom > 0.0 ? denom : 1.0) - dc;
+  const double sr = denom > 0.0 && radial < k.max_radial_sigma_mm ? radial : k.max_radial_sigma_mm;
+  const double sl = k.assumed_tan_lateral * dc;
+  const double sr2 = sr * sr > 1.0 ? sr * sr : 1.0, sl2 = sl * sl > 1.0 ? sl * sl : 1.0;
+  const double ax = -n.uy, ay = n.ux;
+  const bool world = k.assume_world_noise != 0.0;
+  return {world ? n.r0 : sr2 * n.ux * n.ux + sl2 * ax * ax, world ? n.r1 : sr2 * n.ux * n.uy + sl2 * ax * ay,
+          world ? n.r2 : sr2 * n.uy * n.uy + sl2 * ay * ay};
+}
+
 // Standard deviations of one percept, mm: along the ray and across it.
 struct PerceptSigma {
   double radial_mm;
@@ -131,6 +191,7 @@ inline PerceptSigma percept_sigma(const PerceptionParams& p, double distance_mm,
 // and the upper triangle of its covariance (mm, mm/s; P is symmetric).
 struct BallModelState {
   double x = 0.0, y = 0.0, vx = 0.0, vy = 0.0;
+  double percepts = 0.0;  // fused so far, the first included
   double p00 = 0.0, p01 = 0.0, p02 = 0.0, p03 = 0.0;
   double p11 = 0.0, p12 = 0.0, p13 = 0.0;
   double p22 = 0.0, p23 = 0.0;
@@ -140,7 +201,7 @@ struct BallModelState {
 // The fields of the lane states (see LaneColumns in lanes.hpp), each listed once.
 template <class V>
 constexpr SPLKEEPER_LANE_INLINE void visit_fields(BallModelState& m, V&& v) {
-  v("x", m.x), v("y", m.y), v("vx", m.vx), v("vy", m.vy);
+  v("x", m.x), v("y", m.y), v("vx", m.vx), v("vy", m.vy), v("percepts", m.percepts);
   v("p00", m.p00), v("p01", m.p01), v("p02", m.p02), v("p03", m.p03);
   v("p11", m.p11), v("p12", m.p12), v("p13", m.p13);
   v("p22", m.p22), v("p23", m.p23);
@@ -195,10 +256,11 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(CameraFrameInput& in, V&& v) {
 // the very same arithmetic, so both give the same bits. Writes the percept of `in` to `z`, then
 // predicts the model one frame under the rolling model and fuses the percept.
 SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, const CameraFrameInput& in, Vec2& z,
-                                        BallModelState& m) {
-  // Percept: noise along the camera ray and across it.
+                                        BallModelState& m, AssumedCovariance& r) {
+  // Percept: noise along the camera ray and across it; the filter fuses it with its own covariance.
   const PerceptNoise noise = percept_noise(k, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
-  const double r0 = noise.r0, r1 = noise.r1, r2 = noise.r2;
+  r = assumed_covariance(k, noise, in.bx - in.kx, in.by - in.ky);
+  const double r0 = r.r0, r1 = r.r1, r2 = r.r2;
   z.x = in.bx + noise.ux * (noise.radial_mm * in.n1) - noise.uy * (noise.lateral_mm * in.n2);
   z.y = in.by + noise.uy * (noise.radial_mm * in.n1) + noise.ux * (noise.lateral_mm * in.n2);
   const double zx = z.x, zy = z.y;
@@ -297,15 +359,46 @@ class BallModel {
 };
 
 // The frame-to-frame shift of a scene's memory and one `camera_frame`, for one scene or one lane.
+// With start_from_two_percepts, the second percept restarts the filter as B-Human's rolling
+// hypothesis: position the percept, velocity the two percepts' difference over dt, covariance
+// R2 and (R1 + R2) / dt^2 (R1 is the first percept's, the filter's start covariance).
 SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const CameraFrameInput& in,
                                             PerceptionState& s) {
-  const BallModelState& m = s.model;
+  BallModelState& m = s.model;
   PerceptionMemory& memory = s.memory;
   memory.previous_estimate = {{m.x, m.y}, {m.vx, m.vy}};
   memory.previous_percept = memory.last_percept;
   memory.previous_true = memory.last_true;
   memory.last_true = {in.bx, in.by};
-  camera_frame(k, in, memory.last_percept, s.model);
+  const double r1_00 = m.p00, r1_01 = m.p01, r1_11 = m.p11;
+  AssumedCovariance r2;
+  camera_frame(k, in, memory.last_percept, m, r2);
+  const bool restart = k.start_from_two_percepts != 0.0 && m.percepts == 1.0;
+  const double inv_dt = 1.0 / k.frame_s, inv_dt2 = inv_dt * inv_dt;
+  const Vec2 z = memory.last_percept, z1 = memory.previous_percept;
+  m.x = restart ? z.x : m.x;
+  m.y = restart ? z.y : m.y;
+  m.vx = restart ? (z.x - z1.x) * inv_dt : m.vx;
+  m.vy = restart ? (z.y - z1.y) * inv_dt : m.vy;
+  m.p00 = restart ? r2.r0 : m.p00;
+  m.p01 = restart ? r2.r1 : m.p01;
+  m.p11 = restart ? r2.r2 : m.p11;
+  m.p02 = restart ? 0.0 : m.p02;
+  m.p03 = restart ? 0.0 : m.p03;
+  m.p12 = restart ? 0.0 : m.p12;
+  m.p13 = restart ? 0.0 : m.p13;
+  m.p22 = restart ? (r1_00 + r2.r0) * inv_dt2 : m.p22;
+  m.p23 = restart ? (r1_01 + r2.r1) * inv_dt2 : m.p23;
+  m.p33 = restart ? (r1_11 + r2.r2) * inv_dt2 : m.p33;
+  m.percepts += 1.0;
+}
+
+// The estimate the keeper reads from a model state: B-Human reports zero velocity until enough
+// percepts were fused and below the stopped speed.
+inline BallState reported_estimate(const CameraFrameConstants& k, const BallModelState& m) {
+  const bool moving = m.percepts >= k.velocity_after_percepts &&
+                      m.vx * m.vx + m.vy * m.vy >= k.stopped_below_mm_s * k.stopped_below_mm_s;
+  return {{m.x, m.y}, moving ? Vec2{m.vx, m.vy} : Vec2{0.0, 0.0}};
 }
 
 // The keeper's perception: percept generation, the ball model and the previous camera frame.
@@ -323,7 +416,8 @@ class Perception {
     double r[3];
     const Vec2 z = first_percept(true_ball.position, keeper, walking, rng, r);
     BallModel model;
-    model.init(z, r, params_.initial_velocity_sigma_mm_s);
+    model.init(z, r, params_.model.initial_velocity_sigma_mm_s);
+    model.raw().percepts = 1.0;
     state_.model = model.raw();
     PerceptionMemory& memory = state_.memory;
     memory.last_percept = memory.previous_percept = z;
@@ -367,8 +461,8 @@ class Perception {
   PerceptionState& state() { return state_; }
   const PerceptionState& state() const { return state_; }
   BallModel model() const { return BallModel(state_.model); }
-  // Filtered ball, field frame.
-  BallState estimate() const { return {{state_.model.x, state_.model.y}, {state_.model.vx, state_.model.vy}}; }
+  // Filtered ball as the keeper reads it (reported_estimate), field frame.
+  BallState estimate() const { return reported_estimate(constants_, state_.model); }
   const BallState& previous_estimate() const { return state_.memory.previous_estimate; }
   // Last raw percept of the ball position, field frame.
   Vec2 last_percept() const { return state_.memory.last_percept; }
@@ -385,9 +479,11 @@ class Perception {
     draw_percept_noise(rng, &n1, &n2);
     const PerceptNoise noise = percept_noise(constants_, ball.x - keeper.origin.x, ball.y - keeper.origin.y,
                                              keeper.cos_theta, keeper.sin_theta, tan_lateral(walking));
-    r[0] = noise.r0;
-    r[1] = noise.r1;
-    r[2] = noise.r2;
+    const AssumedCovariance assumed =
+        assumed_covariance(constants_, noise, ball.x - keeper.origin.x, ball.y - keeper.origin.y);
+    r[0] = assumed.r0;
+    r[1] = assumed.r1;
+    r[2] = assumed.r2;
     return {ball.x + noise.ux * (noise.radial_mm * n1) - noise.uy * (noise.lateral_mm * n2),
             ball.y + noise.uy * (noise.radial_mm * n1) + noise.ux * (noise.lateral_mm * n2)};
   }

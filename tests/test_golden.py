@@ -95,22 +95,22 @@ SINGLE = {
 
 GOLDEN_SINGLE = {
     "catch-estimate": "9ca8679dbae68fef",
-    "catch-filtered-nao": "ea62f70124ca94fd",
+    "catch-filtered-nao": "d3ceca69a79de75a",
     "catch-percept": "c9c001be80b5c23f",
     "catch-true-outcome": "efa5e6713da772e3",
     "position-estimate": "2505a739c8bb9da0",
-    "position-nao": "dca5478cc6770b0c",
+    "position-nao": "781b84fcfec1a27c",
     "position-percept-multi": "842b213a0cf1d5ba",
     "position-true-rolling": "abf058a2382bdb27",
 }
 
 GOLDEN_BATCH = {
     "catch-estimate": "08d61c383cd69da4",
-    "catch-filtered-nao": "808c45bbfdac648b",
+    "catch-filtered-nao": "6a553b4ff35feba4",
     "catch-percept": "fab22b80c5db7ccb",
     "catch-true-outcome": "f6c9e3dc448fd4ae",
     "position-estimate": "316126b8310a8635",
-    "position-nao": "2f9ecbf3c6c6a793",
+    "position-nao": "8617bb74f8020acc",
     "position-percept-multi": "e55b4423489db508",
     "position-true-rolling": "8bd5040907911d78",
 }

@@ -155,28 +155,155 @@ TEST(CatchBaselinesTest, BHumanCatchSavesMoreShotsOnTargetThanStanding) {
   }
 }
 
-TEST(CatchBaselinesTest, BHumanCatchBlocksOnlyShotsBetweenTheFeetAndTheBlocksReach) {
+TEST(CatchBaselinesTest, BHumanCatchBlocksEveryTriggeredShotBeyondTheStandRadius) {
+  // Offered stand and genuflect only, InterceptBall genuflects whenever it does not stand.
   agents::BHumanCatch bhuman;
   const CatchRun run = run_catch(bhuman, true, 13);
-  const double stand_max = bhuman.config().stand_max_offset_mm;
-  const double block_max = sim::SceneConfig{}.keeper.motions.block_half_width_mm;
-  // With exact percepts the estimate's crossing is the true one up to a few mm of filter lag.
-  constexpr double kToleranceMm = 20.0;
+  constexpr double kToleranceMm = 20.0;  // filter lag of the estimate's crossing, exact percepts
   ASSERT_FALSE(run.blocked_crossing_y_mm.empty());
   for (const double y : run.blocked_crossing_y_mm) {
-    EXPECT_GT(std::abs(y), stand_max - kToleranceMm);
-    EXPECT_LT(std::abs(y), block_max + kToleranceMm);
+    EXPECT_GT(std::abs(y), bhuman.config().stand_radius_mm - kToleranceMm);
+    EXPECT_LT(std::abs(y), bhuman.config().max_crossing_y_mm + kToleranceMm);
   }
-  // Shots on target well inside that band are saved.
-  int in_band = 0, saved = 0;
-  for (std::size_t i = 0; i < run.shot_crossing_y_mm.size(); ++i) {
-    const double y = std::abs(run.shot_crossing_y_mm[i]);
-    if (y < stand_max + kToleranceMm || y > block_max - kToleranceMm) continue;
-    ++in_band;
-    saved += run.saved[i];
+}
+
+using agents::bhuman_interception;
+using agents::Interception;
+
+TEST(CatchBaselinesTest, BHumanInterceptionFollowsInterceptBallsOrder) {
+  // DOMAIN.md: stand |y| <= 60; walk within 250 mm growing to 500 mm from 0.3 s to 1.4 s left;
+  // jump to y's side when |y| < 600 mm and >= 0.5 s are left; the goalkeeper is not offered the
+  // genuflect. Hand-worked cases:
+  const agents::BHumanCatchConfig c;
+  const unsigned keeper = agents::bit(Interception::kStand) | agents::bit(Interception::kWalk) |
+                          agents::bit(Interception::kJumpLeft) | agents::bit(Interception::kJumpRight);
+  EXPECT_EQ(bhuman_interception(c, 50.0, 1.0, keeper, false), Interception::kStand);
+  EXPECT_EQ(bhuman_interception(c, 90.0, 1.0, keeper, true), Interception::kStand);  // 60 + 40 hysteresis
+  EXPECT_EQ(bhuman_interception(c, 240.0, 0.3, keeper, false), Interception::kWalk);  // radius 250
+  EXPECT_EQ(bhuman_interception(c, 300.0, 0.3, keeper, false), Interception::kWalk);  // too late to jump
+  EXPECT_EQ(bhuman_interception(c, 300.0, 0.6, keeper, false), Interception::kWalk);  // radius 318
+  EXPECT_EQ(bhuman_interception(c, 330.0, 0.6, keeper, false), Interception::kJumpLeft);
+  EXPECT_EQ(bhuman_interception(c, -370.0, 0.85, keeper, false), Interception::kWalk);  // radius 375
+  EXPECT_EQ(bhuman_interception(c, -380.0, 0.85, keeper, false), Interception::kJumpRight);
+  EXPECT_EQ(bhuman_interception(c, 499.0, 2.0, keeper, false), Interception::kWalk);  // radius 500
+  EXPECT_EQ(bhuman_interception(c, 550.0, 2.0, keeper, false), Interception::kJumpLeft);
+  // Beyond the jump radius the jump is still the last method offered to that side: taken.
+  EXPECT_EQ(bhuman_interception(c, 650.0, 2.0, keeper, false), Interception::kJumpLeft);
+  EXPECT_EQ(bhuman_interception(c, 650.0, 0.4, keeper, false), Interception::kWalk);  // too late
+  // The Catch task's methods (stand, genuflect): the genuflect is the last offered, so taken.
+  const unsigned catching = agents::BHumanCatch::kCatchMethods;
+  EXPECT_EQ(bhuman_interception(c, 61.0, 1.0, catching, false), Interception::kGenuflect);
+  EXPECT_EQ(bhuman_interception(c, 150.0, 1.0, catching, false), Interception::kGenuflect);
+  EXPECT_EQ(bhuman_interception(c, 900.0, 1.0, catching, false), Interception::kGenuflect);
+  EXPECT_EQ(bhuman_interception(c, -60.0, 1.0, catching, false), Interception::kStand);
+  // Offered the genuflect with walk and jumps (a defender): within 200 mm it genuflects.
+  const unsigned defender = keeper | agents::bit(Interception::kGenuflect);
+  EXPECT_EQ(bhuman_interception(c, 190.0, 0.3, defender, false), Interception::kWalk);
+  EXPECT_EQ(bhuman_interception(c, 280.0, 0.3, defender, false), Interception::kWalk);
+  EXPECT_EQ(bhuman_interception(c, 199.0, 0.2, defender & ~agents::bit(Interception::kWalk), false),
+            Interception::kGenuflect);
+}
+
+TEST(CatchBaselinesTest, BHumanRollingTowardsGoalIsARayAtThePostsWidenedBy300mm) {
+  const agents::BHumanCatch bhuman;
+  const sim::Field field{};
+  // From (-3000, 0): the ray reaches the goal line (x = -4500) at y = 1500 * vy / |vx|.
+  const auto at = [&](double vx, double vy) {
+    return bhuman.rolling_towards_goal(field, sim::BallState{{-3000.0, 0.0}, {vx, vy}});
+  };
+  EXPECT_TRUE(at(-1500.0, 1099.0));   // y = 1099 <= 800 + 300
+  EXPECT_FALSE(at(-1500.0, 1101.0));
+  EXPECT_TRUE(at(-10.0, -7.3));       // slow: a ray, however far the ball would roll
+  EXPECT_FALSE(at(10.0, 0.0));        // away from the goal
+}
+
+// B-Human's catch rule written out again from DOMAIN.md, apart from BHumanCatch: the frame at
+// which it blocks, or -1. `ball` is the keeper's estimate in the field frame.
+struct IndependentBHumanRule {
+  double since = -1.0;
+  bool stood = false;  // the last choice was to stand: the stand radius grows by 40 mm
+  int decide(const sim::BallState& ball, const sim::Pose2& keeper, double a, double now) {
+    const double gx = -4500.0, post = 800.0;
+    bool towards = false;
+    if (ball.velocity.x < 0.0 && ball.position.x >= gx) {
+      const double y = ball.position.y + (gx - ball.position.x) / ball.velocity.x * ball.velocity.y;
+      towards = std::abs(y) <= post + 300.0;
+    }
+    // Keeper frame.
+    const double c = std::cos(keeper.theta), s = std::sin(keeper.theta);
+    const double dx = ball.position.x - keeper.position.x, dy = ball.position.y - keeper.position.y;
+    const double x = c * dx + s * dy, y = -s * dx + c * dy;
+    const double vx = c * ball.velocity.x + s * ball.velocity.y, vy = -s * ball.velocity.x + c * ball.velocity.y;
+    const double speed = std::hypot(vx, vy);
+    // x + vx t - (a vx / speed) t^2 / 2 = 0, smaller positive root before the stop.
+    double t = -1.0;
+    if (speed > 0.0 && vx < 0.0 && x > 0.0) {
+      const double qa = -0.5 * a * vx / speed, disc = vx * vx - 4.0 * qa * x;
+      if (disc >= 0.0) {
+        const double root = (-vx - std::sqrt(disc)) / (2.0 * qa);
+        if (root >= 0.0 && root <= speed / a) t = root;
+      }
+    }
+    const double cross_y = t >= 0.0 ? y + vy * t - 0.5 * a * vy / speed * t * t : 0.0;
+    const double dist = std::hypot(x, y);
+    const bool common = towards && t >= 0.0 && dist < 3000.0;
+    const bool trigger = common && t >= 0.3 && t <= 3.0 && std::abs(cross_y) <= 1200.0;
+    const bool keep = common && t >= 0.1 && t <= 4.0;
+    if (since < 0.0) {
+      if (trigger) since = now;
+    } else if (!keep) {
+      since = -1.0;
+    }
+    if (!(since >= 0.0 && now - since >= 0.1 - 1e-9)) {
+      stood = false;
+      return false;
+    }
+    const bool block = std::abs(cross_y) > (stood ? 100.0 : 60.0);
+    stood = !block;
+    return block;
   }
-  ASSERT_GT(in_band, 10);
-  EXPECT_GE(saved, 0.9 * in_band) << saved << " of " << in_band;
+};
+
+TEST(CatchBaselinesTest, BHumanTriggerFiresWithinAFrameOfAnIndependentRuleOn10000Shots) {
+  tasks::CatchTask task(scene_config(false), catch_config(false));
+  agents::BHumanCatch bhuman;
+  float obs[tasks::kCatchObservationSize];
+  std::int32_t action[1];
+  int compared = 0, within_a_frame = 0, fired = 0, on_target = 0, fired_on_target = 0;
+  for (int e = 0; e < 10000; ++e) {
+    task.seed(99, static_cast<std::uint64_t>(e));
+    task.reset(obs);
+    IndependentBHumanRule rule;
+    int agent_frame = -1, rule_frame = -1;
+    agents::BHumanCatch agent = bhuman;
+    for (int n = 0; n < 400; ++n) {
+      const sim::Scene& scene = task.scene();
+      agent.act(task, obs, action);
+      if (rule_frame < 0 && rule.decide(scene.perception().estimate(), scene.keeper().pose(),
+                                        scene.physics().deceleration(), scene.time_s()))
+        rule_frame = n;
+      if (action[0] == tasks::kActionBlock && agent_frame < 0) agent_frame = n;
+      // Both keep standing, so the episode plays on to its end whatever they decide.
+      const std::int32_t stand[1] = {tasks::kActionStand};
+      bool terminated = false;
+      task.step(stand, obs, &terminated);
+      if (terminated) break;
+    }
+    ++compared;
+    const bool agree = (agent_frame < 0) == (rule_frame < 0) && std::abs(agent_frame - rule_frame) <= 1;
+    within_a_frame += agree;
+    if (!agree && compared - within_a_frame < 5) std::printf("episode %d: agent %d rule %d\n", e, agent_frame, rule_frame);
+    fired += agent_frame >= 0;
+    if (task.shot_on_target()) {
+      ++on_target;
+      fired_on_target += agent_frame >= 0;
+    }
+  }
+  std::printf("[ figures  ] bhuman trigger: %d of %d shots within a frame of the independent rule; "
+              "fires on %d of %d shots on target (%.1f %%)\n",
+              within_a_frame, compared, fired_on_target, on_target, 100.0 * fired_on_target / on_target);
+  EXPECT_EQ(within_a_frame, compared);
+  EXPECT_GT(fired_on_target, 0.9 * on_target);
 }
 
 TEST(CatchBaselinesTest, AlwaysBlockBlocksAtTheFirstDecision) {
@@ -324,31 +451,30 @@ TEST(PositionBaselinesTest, BHumanPositionEndsInItsBandInFrontOfTheGoalFacingThe
   }
 }
 
-TEST(PositionBaselinesTest, BHumanTargetSpansTheOpeningAngleWithTheBlock) {
+TEST(PositionBaselinesTest, BHumanTargetLiesOnThe120DegreePostLine) {
   const sim::Field field{};
   const agents::BHumanPosition bhuman;
-  const double line_x = field.goal_line_x(), post_y = field.post_y();
-  // A central ball 500 mm out: theta = 2 atan(800 / 500), d = r / sin(theta / 2) from the ball,
-  // which lies inside the 200-450 mm band.
-  const sim::Vec2 close_ball{line_x + 500.0, 0.0};
-  const double theta = 2.0 * std::atan(post_y / 500.0);
-  const sim::Vec2 close_target = bhuman.target_point(field, close_ball);
-  EXPECT_NEAR(close_target.y, 0.0, 1e-9);
-  EXPECT_NEAR(close_ball.x - close_target.x, 200.0 / std::sin(0.5 * theta), 1e-6);
-  // A far central ball: the block would stand far out; the keeper stays 450 mm in front.
-  const sim::Vec2 far_target = bhuman.target_point(field, {line_x + 3000.0, 0.0});
-  EXPECT_NEAR(far_target.x, line_x + 450.0, 1e-9);
-  EXPECT_NEAR(far_target.y, 0.0, 1e-9);
-  // A ball to the side: the target lies on the bisector, seeing both posts under equal angles.
-  const sim::Vec2 side_ball{line_x + 1200.0, 900.0};
-  const sim::Vec2 side_target = bhuman.target_point(field, side_ball);
-  const sim::Vec2 to_target = side_target - side_ball;
-  const double to_left = sim::normalize_angle((sim::Vec2{line_x, post_y} - side_ball).angle() - to_target.angle());
-  const double to_right = sim::normalize_angle(to_target.angle() - (sim::Vec2{line_x, -post_y} - side_ball).angle());
-  EXPECT_NEAR(to_left, to_right, 1e-9);
-  EXPECT_GE(side_target.x, line_x + 200.0 - 1e-9);
-  EXPECT_LE(side_target.x, line_x + 450.0 + 1e-9);
-  EXPECT_GT(side_target.y, 0.0) << "the keeper shifts towards the ball's side";
+  // A central ball 1.5 m out: opening angle 2 atan(800 / 1500), bob point 200 / sin(28.07 deg)
+  // = 425 mm in front of the ball; the line through the right post at -120 deg meets the ball
+  // line 800 / tan(60 deg) = 462 mm in front of the goal line, beyond 450 mm: cut to 450 mm.
+  const sim::Vec2 centre = bhuman.target_point(field, {-3000.0, 0.0});
+  EXPECT_NEAR(centre.x, -4050.0, 1e-9);
+  EXPECT_NEAR(centre.y, 0.0, 1e-9);
+  // Worked apart from the core (angle from the dot product, the intersection by a 2x2 solve):
+  struct Case {
+    sim::Vec2 ball, spot;
+  };
+  const Case cases[] = {
+      {{-3500.0, 1000.0}, {-4050.0, 598.526191}},   // cut at 450 mm along the ball line
+      {{-3300.0, 600.0}, {-4050.0, 327.493759}},
+      {{-4000.0, -1500.0}, {-4300.0, -821.285947}},  // wide: held 200 mm in front, x only
+      {{-4400.0, 300.0}, {-4150.880018, 315.011075}},  // ball clamped to 200 mm from the line
+  };
+  for (const Case& c : cases) {
+    const sim::Vec2 p = bhuman.target_point(field, c.ball);
+    EXPECT_NEAR(p.x, c.spot.x, 1e-4) << c.ball.x << ", " << c.ball.y;
+    EXPECT_NEAR(p.y, c.spot.y, 1e-4) << c.ball.x << ", " << c.ball.y;
+  }
 }
 
 TEST(PositionBaselinesTest, NearestLevelsPickTheClosestCommandPerAxis) {

@@ -10,9 +10,10 @@
 //   AlwaysBlock      blocks at the first decision
 //   RandomCatch      blocks with a fixed probability per decision
 //   ModelBasedCatch  the paper's catching possibility applied to the ball estimate
-//   BHumanCatch      B-Human's catch trigger and choice of method, without jump or side step
+//   BHumanCatch      B-Human's catch trigger, wait and choice of motion among the task's
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -103,52 +104,102 @@ class ModelBasedCatch : public HandCodedKeeper<ModelBasedCatch, tasks::CatchTask
   }
 };
 
-// Thresholds of B-Human's catch trigger (B-Human code release, keeper behaviour). The block's
-// reach is not a parameter here: it is the keeper's own genuflect (its motion table).
+// B-Human's catch trigger and choice of motion (Code Release 2025: HandleGoalkeeperCatchBall.cpp,
+// InterceptBall.cpp, FieldBallProvider.cpp with fieldBallProvider.cfg, behaviorParameters.cfg).
 struct BHumanCatchConfig {
-  // The shot counts as going towards the own goal when the segment from the estimated ball to
-  // where 1 s of its current velocity takes it crosses the goal mouth. Velocity times this
-  // horizon, not the rolling model: B-Human's test ignores the deceleration.
-  double goal_segment_horizon_s = 1.0;
-  // Predicted time for the ball to reach the keeper's y-axis (robot frame, rolling model):
-  // below the minimum no motion would arrive in time, above the maximum the shot is too early
-  // to commit to.
+  // "Rolling towards the own goal": the ball's velocity ray crosses the goal line between the
+  // post centres widened by this much each side (ownGoalpostYOffset), mm.
+  double goal_post_widening_mm = 300.0;
+  // Trigger: predicted time to the keeper's y-axis (rolling model), s; ball distance, mm;
+  // |lateral crossing|, mm. While preparing, the time window widens to keep_*.
   double min_time_to_keeper_s = 0.3;
   double max_time_to_keeper_s = 3.0;
-  // Farther balls are not trusted enough to commit to a motion, mm (robot frame distance).
+  double keep_min_time_to_keeper_s = 0.1;
+  double keep_max_time_to_keeper_s = 4.0;
   double max_ball_distance_mm = 3000.0;
-  // |lateral crossing point| up to which the standing feet stop the ball: keep standing, mm.
-  double stand_max_offset_mm = 60.0;
+  double max_crossing_y_mm = 1200.0;
+  double wait_s = 0.1;  // standing in preparingCatch before the motion is chosen
+  // InterceptBall's radii (behaviorParameters.cfg), mm, and times, s.
+  double stand_radius_mm = 60.0;
+  double stand_hysteresis_mm = 40.0;  // added while the last choice was to stand
+  double walk_radius_min_mm = 250.0;  // growing linearly with the time left ...
+  double walk_radius_max_mm = 500.0;
+  double walk_radius_min_time_s = 0.3;  // ... from this time left ...
+  double walk_radius_max_time_s = 1.4;  // ... to this one
+  double genuflect_radius_mm = 200.0;
+  double jump_radius_mm = 600.0;
+  double time_for_jump_s = 0.5;  // a jump needs this much time left, else the keeper walks
 };
 
 template <class V>
 void visit_params(BHumanCatchConfig& p, V&& v) {
-  v("goal_segment_horizon_s", p.goal_segment_horizon_s, 0.0, 10.0,
-    "seconds of ball velocity whose segment must cross the goal mouth, s");
-  v("min_time_to_keeper_s", p.min_time_to_keeper_s, 0.0, 10.0, "earliest predicted arrival at the keeper's y-axis, s");
-  v("max_time_to_keeper_s", p.max_time_to_keeper_s, 0.0, 60.0, "latest predicted arrival at the keeper's y-axis, s");
+  v("goal_post_widening_mm", p.goal_post_widening_mm, 0.0, 3000.0, "posts widened each side for the ray test, mm");
+  v("min_time_to_keeper_s", p.min_time_to_keeper_s, 0.0, 10.0, "earliest predicted arrival that triggers, s");
+  v("max_time_to_keeper_s", p.max_time_to_keeper_s, 0.0, 60.0, "latest predicted arrival that triggers, s");
+  v("keep_min_time_to_keeper_s", p.keep_min_time_to_keeper_s, 0.0, 10.0, "earliest arrival that keeps preparing, s");
+  v("keep_max_time_to_keeper_s", p.keep_max_time_to_keeper_s, 0.0, 60.0, "latest arrival that keeps preparing, s");
   v("max_ball_distance_mm", p.max_ball_distance_mm, 0.0, 20000.0, "farthest ball the keeper reacts to, mm");
-  v("stand_max_offset_mm", p.stand_max_offset_mm, 0.0, 2000.0, "|crossing y| the standing feet cover, mm");
+  v("max_crossing_y_mm", p.max_crossing_y_mm, 0.0, 5000.0, "widest lateral crossing that triggers, mm");
+  v("wait_s", p.wait_s, 0.0, 2.0, "standing wait after the trigger, s");
+  v("stand_radius_mm", p.stand_radius_mm, 0.0, 2000.0, "|crossing y| the standing feet cover, mm");
+  v("stand_hysteresis_mm", p.stand_hysteresis_mm, 0.0, 500.0, "extra stand radius after standing, mm");
+  v("walk_radius_min_mm", p.walk_radius_min_mm, 0.0, 3000.0, "walk radius at little time left, mm");
+  v("walk_radius_max_mm", p.walk_radius_max_mm, 0.0, 3000.0, "walk radius at much time left, mm");
+  v("walk_radius_min_time_s", p.walk_radius_min_time_s, 0.0, 10.0, "time left of the smallest walk radius, s");
+  v("walk_radius_max_time_s", p.walk_radius_max_time_s, 0.0, 10.0, "time left of the largest walk radius, s");
+  v("genuflect_radius_mm", p.genuflect_radius_mm, 0.0, 2000.0, "|crossing y| the genuflect covers, mm");
+  v("jump_radius_mm", p.jump_radius_mm, 0.0, 3000.0, "|crossing y| a jump covers, mm");
+  v("time_for_jump_s", p.time_for_jump_s, 0.0, 5.0, "least time left for a jump, s");
+}
+
+// InterceptBall's methods; a set of them is a bit mask (1 << method).
+enum class Interception : int { kStand = 0, kWalk = 1, kGenuflect = 2, kJumpLeft = 3, kJumpRight = 4 };
+inline constexpr unsigned bit(Interception m) { return 1u << static_cast<int>(m); }
+
+// InterceptBall's choice among `methods` for a crossing at y (robot frame, left positive, mm)
+// `time_s` ahead: stand, walk within the walk radius, genuflect, jump to the side of y when
+// |y| < jump radius and time is left; a method is also taken when no later one is offered
+// (the goalkeeper of HandleGoalkeeperCatchBall is offered stand, walk and the jumps).
+inline Interception bhuman_interception(const BHumanCatchConfig& c, double y, double time_s, unsigned methods,
+                                        bool was_standing) {
+  methods &= y > 0.0 ? ~bit(Interception::kJumpRight) : ~bit(Interception::kJumpLeft);
+  const auto offered = [&](Interception m) { return (methods & bit(m)) != 0; };
+  const auto last = [&](Interception m) { return methods < (bit(m) << 1); };  // none later is offered
+  const double a = std::abs(y);
+  const double f = std::clamp((time_s - c.walk_radius_min_time_s) / (c.walk_radius_max_time_s - c.walk_radius_min_time_s),
+                              0.0, 1.0);
+  const double walk_radius = c.walk_radius_min_mm + f * (c.walk_radius_max_mm - c.walk_radius_min_mm);
+  const bool jump_too_late = offered(Interception::kWalk) && time_s < c.time_for_jump_s;
+  if (offered(Interception::kStand) &&
+      (a <= c.stand_radius_mm + (was_standing ? c.stand_hysteresis_mm : 0.0) || last(Interception::kStand)))
+    return Interception::kStand;
+  if (offered(Interception::kWalk) && (a <= walk_radius || last(Interception::kWalk))) return Interception::kWalk;
+  if (offered(Interception::kGenuflect) && (a <= c.genuflect_radius_mm || last(Interception::kGenuflect)))
+    return Interception::kGenuflect;
+  const Interception side = y > 0.0 ? Interception::kJumpLeft : Interception::kJumpRight;
+  if (!jump_too_late && offered(side) && (a < c.jump_radius_mm || last(side))) return side;
+  return Interception::kWalk;
 }
 
 // What BHumanCatch concluded from the ball estimate at one decision (for tests and plots).
 struct BHumanCatchDecision {
-  bool towards_goal = false;      // the 1 s velocity segment crosses the goal mouth (field frame)
+  bool towards_goal = false;      // the velocity ray crosses the widened goal mouth (field frame)
   bool crossing_valid = false;    // the rolling ball reaches the keeper's y-axis before stopping
   double time_to_keeper_s = 0.0;  // predicted time to the keeper's y-axis, s
   double crossing_y_mm = 0.0;     // lateral crossing point, robot frame, mm (left positive)
   double ball_distance_mm = 0.0;  // distance of the estimated ball from the keeper, mm
-  bool triggered = false;         // all conditions of the trigger hold
-  bool block = false;             // the chosen method is the block (spread legs)
+  bool triggered = false;         // notCatching -> preparingCatch holds
+  bool keeps = false;             // preparingCatch -> notCatching does not
 };
 
-// B-Human's keeper catch rule restricted to this task's motions. The trigger fires when the
-// estimated ball rolls towards the own goal, reaches the keeper's y-axis in 0.3-3 s and is
-// closer than 3 m; the method is then chosen by the lateral crossing point y: stand for
-// |y| <= 60 mm (the feet stop it), block (B-Human's "genuflect", spread legs) for |y| up to the
-// block's half-width, and otherwise stand, because this keeper can neither jump nor side-step.
-// B-Human's "ball seen in the last 100 ms" condition always holds here: the simulated camera
-// sees the ball every frame.
+// B-Human's keeper catch behaviour on this task's motions: notCatching until the trigger holds
+// (rolling towards the own goal, 0.3-3 s to the keeper's y-axis, closer than 3 m, |crossing| <=
+// 1200 mm), then standing 100 ms (preparingCatch; given up when the looser 0.1-4 s test fails),
+// then InterceptBall's choice among the task's motions: stand and, where the task has no jumps,
+// the genuflect (the paper's block). Offered only stand and genuflect, InterceptBall genuflects
+// for any crossing beyond the stand radius. "Ball seen in the last 100 ms" always holds: the
+// simulated camera sees the ball every frame. The state lives in the agent and restarts when the
+// scene's time goes back (a new episode).
 class BHumanCatch : public HandCodedKeeper<BHumanCatch, tasks::CatchTask> {
  public:
   // Refuses out-of-range thresholds.
@@ -157,47 +208,81 @@ class BHumanCatch : public HandCodedKeeper<BHumanCatch, tasks::CatchTask> {
     if (config_.max_time_to_keeper_s < config_.min_time_to_keeper_s)
       sim::fail("bhuman_catch.max_time_to_keeper_s = ", config_.max_time_to_keeper_s,
                 " is below bhuman_catch.min_time_to_keeper_s = ", config_.min_time_to_keeper_s);
+    if (!(config_.walk_radius_max_time_s > config_.walk_radius_min_time_s))
+      sim::fail("bhuman_catch.walk_radius_max_time_s = ", config_.walk_radius_max_time_s,
+                " must exceed bhuman_catch.walk_radius_min_time_s = ", config_.walk_radius_min_time_s);
   }
 
   const BHumanCatchConfig& config() const { return config_; }
 
-  // Blocks when the trigger fires and the crossing lies in the block's reach beyond the feet.
+  // The task's methods: stand and block (the genuflect).
+  static constexpr unsigned kCatchMethods = bit(Interception::kStand) | bit(Interception::kGenuflect);
+
+  // Advances the behaviour by one decision and blocks when it chooses the genuflect.
   void act(const tasks::CatchTask& task, const float* /*obs*/, std::int32_t* action) const {
-    action[0] = decide(task).block ? tasks::kActionBlock : tasks::kActionStand;
+    action[0] = step_behaviour(task) == Interception::kGenuflect ? tasks::kActionBlock : tasks::kActionStand;
   }
 
-  // Evaluates the trigger and the method on the keeper's current ball estimate.
+  // Whether the behaviour is past its wait (doingCatch) after the last decision.
+  bool catching() const { return catching_; }
+
+  // One decision of the state machine; kStand while not catching.
+  Interception step_behaviour(const tasks::CatchTask& task) const {
+    const double now = task.scene().time_s();
+    if (now <= last_time_s_) preparing_since_s_ = -1.0, catching_ = false, was_standing_ = false;
+    last_time_s_ = now;
+    const BHumanCatchDecision d = decide(task);
+    if (preparing_since_s_ < 0.0) {
+      if (d.triggered) preparing_since_s_ = now;
+    } else if (!d.keeps) {
+      preparing_since_s_ = -1.0;
+    }
+    // 1e-9: the wait is whole camera frames, whose sum may round below it.
+    catching_ = preparing_since_s_ >= 0.0 && now - preparing_since_s_ >= config_.wait_s - 1e-9;
+    if (!catching_) {
+      was_standing_ = false;
+      return Interception::kStand;
+    }
+    const Interception m =
+        bhuman_interception(config_, d.crossing_y_mm, d.time_to_keeper_s, kCatchMethods, was_standing_);
+    was_standing_ = m == Interception::kStand;
+    return m;
+  }
+
+  // The trigger's tests on the keeper's current ball estimate.
   BHumanCatchDecision decide(const tasks::CatchTask& task) const {
     const sim::Scene& scene = task.scene();
-    const sim::BallState& field_ball = scene.perception().estimate();
     BHumanCatchDecision d;
-    d.towards_goal = crosses_goal_mouth(scene.field(), field_ball);
+    d.towards_goal = rolling_towards_goal(scene.field(), scene.perception().estimate());
     const sim::BallState local = estimated_ball_in_robot_frame(task);
     d.ball_distance_mm = local.position.norm();
     const sim::LineCrossing c = scene.physics().crossing_of_x_line(local, 0.0);
     d.crossing_valid = c.valid;
     d.time_to_keeper_s = c.time_s;
     d.crossing_y_mm = c.offset_mm;
-    d.triggered = d.towards_goal && c.valid && c.time_s >= config_.min_time_to_keeper_s &&
-                  c.time_s <= config_.max_time_to_keeper_s && d.ball_distance_mm < config_.max_ball_distance_mm;
-    const sim::Footprint& block = scene.keeper().motions().bounds(sim::kMotionGenuflect);
-    d.block = d.triggered && std::abs(c.offset_mm) > config_.stand_max_offset_mm &&
-              std::abs(c.offset_mm - block.lateral_mm) <= block.half_width_mm;
+    const bool common = d.towards_goal && c.valid && d.ball_distance_mm < config_.max_ball_distance_mm;
+    d.triggered = common && c.time_s >= config_.min_time_to_keeper_s && c.time_s <= config_.max_time_to_keeper_s &&
+                  std::abs(c.offset_mm) <= config_.max_crossing_y_mm;
+    d.keeps = common && c.time_s >= config_.keep_min_time_to_keeper_s && c.time_s <= config_.keep_max_time_to_keeper_s;
     return d;
   }
 
-  // Whether the segment from the ball to ball + horizon * velocity (field frame) crosses the own
-  // goal line between the post centres.
-  bool crosses_goal_mouth(const sim::Field& field, const sim::BallState& ball) const {
+  // Whether the ray from the ball along its velocity (field frame) crosses the own goal line
+  // between the post centres widened by goal_post_widening_mm.
+  bool rolling_towards_goal(const sim::Field& field, const sim::BallState& ball) const {
     const double line_x = field.goal_line_x();
-    const sim::Vec2 end = ball.position + ball.velocity * config_.goal_segment_horizon_s;
-    if (!(ball.velocity.x < 0.0 && ball.position.x >= line_x && end.x <= line_x)) return false;
+    if (!(ball.velocity.x < 0.0 && ball.position.x >= line_x)) return false;
     const double y = ball.position.y + ball.velocity.y * ((line_x - ball.position.x) / ball.velocity.x);
-    return std::abs(y) <= field.post_y();
+    return std::abs(y) <= field.post_y() + config_.goal_post_widening_mm;
   }
 
  private:
   BHumanCatchConfig config_;
+  // The behaviour's state: mutable because act() is const in the agent interface.
+  mutable double preparing_since_s_ = -1.0;  // scene time the trigger fired, or -1
+  mutable double last_time_s_ = 0.0;
+  mutable bool catching_ = false;
+  mutable bool was_standing_ = false;
 };
 
 }  // namespace splkeeper::agents

@@ -7,7 +7,7 @@
 //
 //   RandomPosition     a uniformly random level on every axis at every decision
 //   GeometricPosition  the paper's target point P (equation (2)) from the ball estimate
-//   BHumanPosition     B-Human's keeper position on the bisector of the posts' angle
+//   BHumanPosition     B-Human's keeper position on the 120 deg post line
 #pragma once
 
 #include <algorithm>
@@ -149,12 +149,17 @@ class GeometricPosition : public HandCodedKeeper<GeometricPosition, tasks::Posit
   GeometricPositionConfig config_;
 };
 
-// Parameters of BHumanPosition (B-Human code release, keeper positioning).
+// Parameters of BHumanPosition (B-Human Code Release 2025, Goalkeeper.cpp and Goalkeeper.h).
 struct BHumanPositionConfig {
-  // Half-width r of the block the position is computed for, mm: the keeper stands where a
-  // 2r wide block, seen from the ball, spans the whole opening angle between the posts.
+  // Half-width r of the block whose span of the opening angle picks the line, mm
+  // (behaviorParameters.cfg genuflectRadius).
   double block_half_width_mm = 200.0;
-  // The keeper's centre stays this far in front of the own goal line (field x), mm.
+  // The angle at the near post between the line to the ball and the line the keeper stands on
+  // (positionAngle), deg.
+  double position_angle_deg = 120.0;
+  // The keeper's centre stays this far in front of the own goal line (field x), mm; the ball is
+  // clamped to the near distance too before the geometry (distanceToGoalLineForMinimumXValue;
+  // the far one is the goal area's depth plus goalieBaseLine -150 mm).
   double min_distance_from_goal_line_mm = 200.0;
   double max_distance_from_goal_line_mm = 450.0;
   WalkControllerConfig walk;
@@ -162,7 +167,8 @@ struct BHumanPositionConfig {
 
 template <class V>
 void visit_params(BHumanPositionConfig& p, V&& v) {
-  v("block_half_width_mm", p.block_half_width_mm, 1.0, 2000.0, "half-width r of the block to place, mm");
+  v("block_half_width_mm", p.block_half_width_mm, 1.0, 2000.0, "half-width r of the block that picks the line, mm");
+  v("position_angle_deg", p.position_angle_deg, 1.0, 179.0, "angle of the post line at the near post, deg");
   v("min_distance_from_goal_line_mm", p.min_distance_from_goal_line_mm, 0.0, 5000.0,
     "closest keeper position to the own goal line, mm");
   v("max_distance_from_goal_line_mm", p.max_distance_from_goal_line_mm, 0.0, 5000.0,
@@ -170,12 +176,14 @@ void visit_params(BHumanPositionConfig& p, V&& v) {
   visit_params(p.walk, v);
 }
 
-// B-Human's keeper position: on the bisector of the angle under which the ball sees the two
-// post centres (goal_line_x, +-post_y), at the distance d = sqrt((2r)^2 / (2 (1 - cos theta)))
-// = r / sin(theta / 2) from the ball at which a block of half-width r spans that opening angle
-// theta, moved along the bisector (or, where the bisector runs along the goal line, in x only)
-// to stay 200-450 mm in front of the goal line; the keeper faces the ball. The walk uses
-// the same nearest-level controller as GeometricPosition.
+// B-Human's keeper position: the ball (clamped 200 mm in front of the goal line and to the field
+// border) sees the post centres under an opening angle theta; on its bisector at
+// r / sin(theta / 2) a block of half-width r spans it (the "bob" pose, facing the ball). The
+// keeper stands where the line from the ball through that point meets the line through the near
+// post (the side the ball is on, seen from that point) turned by 120 deg from the bob heading;
+// beyond 450 mm from the goal line the spot slides back along the ball line to 450 mm, and it is
+// kept 200 mm in front of the goal line in x only. The keeper faces the ball; the walk uses the
+// same nearest-level controller as GeometricPosition.
 class BHumanPosition : public HandCodedKeeper<BHumanPosition, tasks::PositionTask> {
  public:
   // Refuses out-of-range or contradicting parameters.
@@ -197,31 +205,31 @@ class BHumanPosition : public HandCodedKeeper<BHumanPosition, tasks::PositionTas
 
   // B-Human's keeper position for a ball at `ball` (field frame, mm).
   sim::Vec2 target_point(const sim::Field& field, sim::Vec2 ball) const {
-    const double line_x = field.goal_line_x();
-    const double min_x = line_x + config_.min_distance_from_goal_line_mm;
-    const double max_x = line_x + config_.max_distance_from_goal_line_mm;
-    const sim::Vec2 to_left = sim::Vec2{line_x, field.post_y()} - ball;
-    const sim::Vec2 to_right = sim::Vec2{line_x, -field.post_y()} - ball;
-    const double left_norm = to_left.norm(), right_norm = to_right.norm();
-    if (left_norm < 1e-9 || right_norm < 1e-9) return {std::clamp(ball.x, min_x, max_x), ball.y};
-    const sim::Vec2 u_left = to_left * (1.0 / left_norm), u_right = to_right * (1.0 / right_norm);
-    const sim::Vec2 sum = u_left + u_right;
-    const double sum_norm = sum.norm();
-    // Ball on the goal line between the posts: the posts lie on opposite sides, no bisector.
-    if (sum_norm < 1e-9) return {min_x, ball.y};
-    const sim::Vec2 bisector = sum * (1.0 / sum_norm);
-    const double cos_theta = std::clamp(u_left.dot(u_right), -1.0, 1.0);
+    const double line_x = field.goal_line_x(), post_y = field.post_y();
+    const double border_y = 0.5 * field.params.width_mm + field.params.border_strip_mm;
+    const sim::Vec2 b{std::max(ball.x, line_x + config_.min_distance_from_goal_line_mm),
+                      std::clamp(ball.y, -border_y, border_y)};
+    const sim::Vec2 to_left = sim::Vec2{line_x, post_y} - b, to_right = sim::Vec2{line_x, -post_y} - b;
+    const double left_angle = std::atan2(to_left.y, to_left.x);
+    // Counter-clockwise from the left post's direction to the right one's, in (0, 2 pi).
+    double opening = std::atan2(to_right.y, to_right.x) - left_angle;
+    if (opening <= 0.0) opening += 2.0 * sim::kPi;
     const double r = config_.block_half_width_mm;
-    // theta -> 0 (ball far away): the distance grows without bound and the clamp takes over.
-    const double distance = cos_theta < 1.0 ? std::sqrt(4.0 * r * r / (2.0 * (1.0 - cos_theta))) : 1e12;
-    sim::Vec2 p = ball + bisector * distance;
-    if (p.x < min_x || p.x > max_x) {
-      const double x = std::clamp(p.x, min_x, max_x);
-      // Slide along the bisector to the allowed band while the bisector has a useful x
-      // component and the point stays between ball and goal; otherwise move in x only.
-      const double t = bisector.x < -0.1 ? (x - ball.x) / bisector.x : -1.0;
-      p = t >= 0.0 ? ball + bisector * t : sim::Vec2{x, p.y};
-    }
+    const double distance = std::sqrt(4.0 * r * r / (2.0 * (1.0 - std::cos(opening))));
+    const double bisector = left_angle + 0.5 * opening;
+    const sim::Vec2 bob = b + sim::Vec2{std::cos(bisector), std::sin(bisector)} * distance;
+    const double heading = std::atan2(b.y - bob.y, b.x - bob.x);  // the bob pose faces the ball
+    // The line through the near post at +-120 deg from the heading, cut with the ball line.
+    const double turn = (heading > 0.0 ? 1.0 : -1.0) * config_.position_angle_deg * sim::kRadPerDeg;
+    const sim::Vec2 post{line_x, heading > 0.0 ? post_y : -post_y};
+    const sim::Vec2 u{std::cos(heading), std::sin(heading)}, w{std::cos(heading + turn), std::sin(heading + turn)};
+    // bob + s u = post + t w, solved for s by Cramer's rule.
+    const double det = u.x * (-w.y) - u.y * (-w.x);
+    const sim::Vec2 rhs = post - bob;
+    sim::Vec2 p = std::abs(det) > 1e-12 ? bob + u * ((rhs.x * (-w.y) - rhs.y * (-w.x)) / det) : bob;
+    const double max_x = line_x + config_.max_distance_from_goal_line_mm;
+    if (p.x > max_x && std::abs(u.x) > 1e-12) p = p + u * ((max_x - p.x) / u.x);
+    p.x = std::max(p.x, line_x + config_.min_distance_from_goal_line_mm);
     return p;
   }
 

@@ -139,10 +139,10 @@ NATIVE = {
 }
 
 GOLDEN_NATIVE = {
-    "catch-bhuman": "4eb04656d0491a1e",
+    "catch-bhuman": "861fa47fd1a1239b",
     "catch-model-based": "c55dfc8bc1e2191c",
     "catch-sarsa-train": "51352a3b0e677591",
-    "position-bhuman": "c4d11fa7e607fb5f",
+    "position-bhuman": "2b7b64cd4571fed9",
     "position-decentralized-train": "797948f2282c15c9",
     "position-geometric": "3e910a40eb3d111d",
     "position-joint-train": "a874b4f18a00bac1",

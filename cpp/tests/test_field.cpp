@@ -5,7 +5,10 @@
 #include <stdexcept>
 #include <string>
 
+#include <algorithm>
+
 #include "splkeeper/sim/field.hpp"
+#include "splkeeper/sim/scene.hpp"
 
 namespace {
 
@@ -73,6 +76,36 @@ TEST(FieldTest, CheckFieldRefusesContradictions) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("field.length_mm"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The least x a ball shot straight at the left post's centre line reaches (exact percepts).
+double closest_approach_to_post(double setback_mm) {
+  splkeeper::sim::SceneConfig config;
+  config.perception.percept_noise_scale = 0.0;
+  config.field.goal_post_setback_mm = setback_mm;
+  splkeeper::sim::Scene scene(config);
+  const double post_y = splkeeper::sim::Field{config.field}.post_y();
+  scene.place({{-3500.0, post_y}, {-1200.0, 0.0}}, splkeeper::sim::Pose2{{-4300.0, -600.0}, 0.0});
+  double least = scene.ball().position.x;
+  for (int i = 0; i < 90; ++i) {
+    scene.step_frames(1, false);
+    least = std::min(least, scene.ball().position.x);
+  }
+  return least;
+}
+
+TEST(FieldTest, PostsStandTheirSetbackBehindTheGoalLine) {
+  // B-Human's field file: post centres 25 mm behind the goal line's centre (the nao preset).
+  const double r = 50.0 + 50.0;  // post radius plus ball radius
+  const double on_line = closest_approach_to_post(0.0), set_back = closest_approach_to_post(25.0);
+  // Sampled at frame ends, after the bounce: within a frame's travel of the contact.
+  EXPECT_NEAR(on_line, -4500.0 + r, 10.0);
+  EXPECT_NEAR(set_back, -4525.0 + r, 10.0);
+  EXPECT_NEAR(set_back - on_line, -25.0, 5.0);
 }
 
 }  // namespace

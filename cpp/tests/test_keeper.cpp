@@ -379,3 +379,24 @@ TEST(KeeperTest, CheckKeeperRefusesABlockNarrowerThanTheStance) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(KeeperTest, WithoutASidewaysRampTheCommandIsReachedInOneStep) {
+  // The nao preset: B-Human's walking engine ramps only x (accel_sideways at the range's top).
+  splkeeper::sim::KeeperParams p;
+  p.max_sideways_mm_s = 190.0;
+  p.accel_sideways_mm_s2 = p.decel_sideways_mm_s2 = 1e5;
+  splkeeper::sim::Keeper keeper(p);
+  keeper.place({{-4300.0, 0.0}, 0.0});
+  keeper.command({0.0, 190.0, 0.0});
+  keeper.advance(1.0 / 60.0);
+  EXPECT_EQ(keeper.velocity().y, 190.0);
+  keeper.command({0.0, -190.0, 0.0});
+  keeper.advance(1.0 / 60.0);
+  EXPECT_EQ(keeper.velocity().y, 0.0);  // braking through zero stops there for the step
+  keeper.advance(1.0 / 60.0);
+  EXPECT_EQ(keeper.velocity().y, -190.0);
+}
+
+}  // namespace

@@ -18,6 +18,7 @@ struct FieldParams {
   double goal_inner_width_mm = 1500.0;        // between the posts' inner edges
   double goal_post_radius_mm = 50.0;
   double goal_depth_mm = 500.0;               // goal line to back net
+  double goal_post_setback_mm = 0.0;          // post centres behind the goal line's centre
   double goal_area_depth_mm = 600.0;
   double goal_area_width_mm = 2200.0;
   double penalty_area_depth_mm = 1650.0;
@@ -35,6 +36,7 @@ void visit_params(FieldParams& p, V&& v) {
   v("goal_inner_width_mm", p.goal_inner_width_mm, 200.0, 5000.0, "goal mouth between posts' inner edges, mm");
   v("goal_post_radius_mm", p.goal_post_radius_mm, 1.0, 200.0, "goal post radius, mm");
   v("goal_depth_mm", p.goal_depth_mm, 50.0, 2000.0, "goal depth (line to back net), mm");
+  v("goal_post_setback_mm", p.goal_post_setback_mm, 0.0, 200.0, "post centres behind the goal line's centre, mm");
   v("goal_area_depth_mm", p.goal_area_depth_mm, 100.0, 3000.0, "goal area depth, mm");
   v("goal_area_width_mm", p.goal_area_width_mm, 200.0, 8000.0, "goal area width, mm");
   v("penalty_area_depth_mm", p.penalty_area_depth_mm, 100.0, 5000.0, "penalty area depth, mm");
@@ -53,6 +55,8 @@ struct Field {
   double goal_radius() const { return 0.5 * params.goal_inner_width_mm; }
   // |y| of the post centres.
   double post_y() const { return goal_radius() + params.goal_post_radius_mm; }
+  // x of the post centres (and the side nets' front ends).
+  double post_x() const { return goal_line_x() - params.goal_post_setback_mm; }
   // Centre of the goal mouth on the goal line.
   Vec2 goal_center() const { return {goal_line_x(), 0.0}; }
   // Centre of the goal area.

@@ -161,13 +161,13 @@ class Scene {
         keeper_(config.keeper, std::move(motions)),
         perception_(config.perception, config.ball.rolling_deceleration_mm_s2) {
     frame_s_ = perception_.frame_period_s();
-    const double gx = field_.goal_line_x(), py = field_.post_y();
+    const double gx = field_.post_x(), py = field_.post_y();
     // Farthest point of any footprint from the keeper's centre, plus the ball.
     keeper_reach_mm_ = config.ball.radius_mm + keeper_.motions().reach_mm();
     posts_[0] = {gx, -py};
     posts_[1] = {gx, py};
     // Net: side nets from the posts to the back, and the back net (segments a -> b).
-    const double back = gx - config.field.goal_depth_mm;
+    const double back = field_.goal_line_x() - config.field.goal_depth_mm;
     net_[0][0] = {gx, -py}; net_[0][1] = {back, -py};
     net_[1][0] = {gx, py};  net_[1][1] = {back, py};
     net_[2][0] = {back, -py}; net_[2][1] = {back, py};

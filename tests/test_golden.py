@@ -99,18 +99,18 @@ GOLDEN_SINGLE = {
     "catch-percept": "c9c001be80b5c23f",
     "catch-true-outcome": "efa5e6713da772e3",
     "position-estimate": "2505a739c8bb9da0",
-    "position-nao": "781b84fcfec1a27c",
+    "position-nao": "c71cc2d000220bbe",
     "position-percept-multi": "842b213a0cf1d5ba",
     "position-true-rolling": "abf058a2382bdb27",
 }
 
 GOLDEN_BATCH = {
     "catch-estimate": "08d61c383cd69da4",
-    "catch-filtered-nao": "6a553b4ff35feba4",
+    "catch-filtered-nao": "1e2266e6f188eb25",
     "catch-percept": "fab22b80c5db7ccb",
     "catch-true-outcome": "f6c9e3dc448fd4ae",
     "position-estimate": "316126b8310a8635",
-    "position-nao": "8617bb74f8020acc",
+    "position-nao": "2fbffe7d48460e6b",
     "position-percept-multi": "e55b4423489db508",
     "position-true-rolling": "8bd5040907911d78",
 }

@@ -238,3 +238,26 @@ TEST(BallPhysicsTest, ReachesXLineAgreesWithCrossingOfXLine) {
   EXPECT_GT(valid, 1000);
   EXPECT_GT(invalid, 1000);
 }
+
+namespace {
+
+TEST(BallTest, DomainKickTableAndPenaltyTimeFollowFromTheRollingModel) {
+  // DOMAIN.md's shots at 0.3 m/s^2: range v^2 / (2 a), and a strong kick from the penalty mark
+  // (1300 mm out) reaches the goal line after (v - sqrt(v^2 - 2 a s)) / a, about 0.85 s.
+  const BallPhysics physics(300.0);
+  const double kicks[][2] = {{980.0, 1600.0}, {1643.0, 4500.0}, {1800.0, 5400.0}, {490.0, 400.0},
+                             {775.0, 1000.0}, {1342.0, 3000.0}, {1449.0, 3500.0}};
+  for (const auto& k : kicks) EXPECT_NEAR(physics.stop_distance(k[0]), k[1], 0.01 * k[1]) << k[0];
+  const double t = physics.time_to_distance(1643.0, 1300.0);
+  EXPECT_NEAR(t, (1643.0 - std::sqrt(1643.0 * 1643.0 - 2.0 * 300.0 * 1300.0)) / 300.0, 1e-9);
+  EXPECT_NEAR(t, 0.85, 0.01);
+  // Crossing of the keeper's y-axis from 2 m, 20 deg off the axis: on the straight velocity ray.
+  const BallState b{{2000.0, 300.0}, {-1500.0 * std::cos(0.35), 1500.0 * std::sin(0.35)}};
+  const LineCrossing c = physics.crossing_of_x_line(b, 0.0);
+  ASSERT_TRUE(c.valid);
+  EXPECT_NEAR(c.offset_mm, 300.0 + 2000.0 * std::tan(0.35), 1e-9);
+  const double path = 2000.0 / std::cos(0.35);
+  EXPECT_NEAR(c.time_s, (1500.0 - std::sqrt(1500.0 * 1500.0 - 600.0 * path)) / 300.0, 1e-9);
+}
+
+}  // namespace

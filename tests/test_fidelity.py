@@ -53,3 +53,23 @@ def test_jumps_reach_600_mm_to_their_side_at_half_a_second(preset):
         far = lying["lateral_offset_mm"] + sign * lying["half_width_mm"]
         assert far == pytest.approx(sign * 600.0)  # behaviorParameters.cfg jumpRadius
         assert math.copysign(1.0, lying["lateral_offset_mm"]) == sign
+
+
+def test_the_fidelity_sheet_is_generated_from_the_presets():
+    from pathlib import Path
+
+    from splkeeper.fidelity import fidelity_markdown
+
+    docs = Path(__file__).resolve().parents[1] / "docs" / "fidelity.md"
+    assert docs.read_text(encoding="utf-8") == fidelity_markdown(), (
+        "docs/fidelity.md is stale; regenerate it with: python -c \"from splkeeper.fidelity import "
+        "fidelity_markdown; print(fidelity_markdown(), end='')\" > docs/fidelity.md")
+
+
+def test_every_physical_key_has_a_source():
+    from splkeeper.fidelity import PHYSICAL_SECTIONS, source_of
+
+    for section in PHYSICAL_SECTIONS:
+        for key, *_ in config.schema()[section]:
+            source, tests = source_of(f"{section}.{key}")
+            assert source and tests

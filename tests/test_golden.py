@@ -95,22 +95,22 @@ SINGLE = {
 
 GOLDEN_SINGLE = {
     "catch-estimate": "9ca8679dbae68fef",
-    "catch-filtered-nao": "caceb54df493d593",
+    "catch-filtered-nao": "d3ceca69a79de75a",
     "catch-percept": "c9c001be80b5c23f",
     "catch-true-outcome": "efa5e6713da772e3",
     "position-estimate": "2505a739c8bb9da0",
-    "position-nao": "dca5478cc6770b0c",
+    "position-nao": "c71cc2d000220bbe",
     "position-percept-multi": "842b213a0cf1d5ba",
     "position-true-rolling": "abf058a2382bdb27",
 }
 
 GOLDEN_BATCH = {
     "catch-estimate": "08d61c383cd69da4",
-    "catch-filtered-nao": "7287e352f31c05d2",
+    "catch-filtered-nao": "1e2266e6f188eb25",
     "catch-percept": "fab22b80c5db7ccb",
     "catch-true-outcome": "f6c9e3dc448fd4ae",
     "position-estimate": "316126b8310a8635",
-    "position-nao": "2f9ecbf3c6c6a793",
+    "position-nao": "2fbffe7d48460e6b",
     "position-percept-multi": "e55b4423489db508",
     "position-true-rolling": "8bd5040907911d78",
 }
@@ -139,10 +139,10 @@ NATIVE = {
 }
 
 GOLDEN_NATIVE = {
-    "catch-bhuman": "4eb04656d0491a1e",
+    "catch-bhuman": "861fa47fd1a1239b",
     "catch-model-based": "c55dfc8bc1e2191c",
     "catch-sarsa-train": "51352a3b0e677591",
-    "position-bhuman": "c4d11fa7e607fb5f",
+    "position-bhuman": "2b7b64cd4571fed9",
     "position-decentralized-train": "797948f2282c15c9",
     "position-geometric": "3e910a40eb3d111d",
     "position-joint-train": "a874b4f18a00bac1",

@@ -44,4 +44,8 @@ if(SPLKEEPER_BUILD_TESTS)
   add_executable(splkeeper_tests ${SPLKEEPER_TEST_SOURCES})
   target_link_libraries(splkeeper_tests PRIVATE splkeeper_core GTest::gtest GTest::gtest_main)
   gtest_discover_tests(splkeeper_tests DISCOVERY_TIMEOUT 60)
+  # The B-Human-style integration example of the robot-side runtime, against a fake frame loop.
+  add_executable(bhuman_style_example_tests ${CMAKE_CURRENT_SOURCE_DIR}/examples/bhuman_style/test_learned_keeper.cpp)
+  target_link_libraries(bhuman_style_example_tests PRIVATE splkeeper_core GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(bhuman_style_example_tests DISCOVERY_TIMEOUT 60)
 endif()

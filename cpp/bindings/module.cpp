@@ -8,6 +8,7 @@ namespace nb = nanobind;
 namespace splkeeper::bindings {
 void bind_envs(nb::module_& m);
 void bind_learn(nb::module_& m);
+void bind_deploy(nb::module_& m);
 void bind_motions(nb::module_& m);
 }  // namespace splkeeper::bindings
 
@@ -15,6 +16,7 @@ NB_MODULE(_core, m) {
   m.doc() = "splkeeper's C++ core: goal-scene simulator, tasks and SARSA(lambda) engine";
   splkeeper::bindings::bind_envs(m);
   splkeeper::bindings::bind_learn(m);
+  splkeeper::bindings::bind_deploy(m);
   splkeeper::bindings::bind_motions(m);
   m.def(
       "lane_isa", [] { return splkeeper::sim::lane_isa_name(splkeeper::sim::best_lane_isa()); },

@@ -7,6 +7,7 @@
     splkeeper render runs/<name>               # GIF of greedy episodes
     splkeeper reproduce                        # both experiments of the paper, with a report
     splkeeper presets --show paper             # the shipped presets, as TOML
+    splkeeper export runs/<name> --out k.splkpol  # the learned keeper for the robot's C++ runtime
 
 Every command has --help. Exit codes: 0 success; 1 a file could not be read or written; 2 bad
 usage or input ("error: ..." on stderr, naming the argument, value or file; also sizes too large

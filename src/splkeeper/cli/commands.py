@@ -226,6 +226,14 @@ def cmd_presets(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    from splkeeper.deploy import export_run
+
+    path = export_run(args.run, seed=args.seed, out=args.out, format=args.format, name=args.name)
+    print(path)
+    return EXIT_OK
+
+
 # The handler of each command of the parser.
 HANDLERS = {"train": cmd_train, "evaluate": cmd_evaluate, "compare": cmd_compare, "plot": cmd_plot, "render": cmd_render,
-            "reproduce": cmd_reproduce, "presets": cmd_presets}
+            "reproduce": cmd_reproduce, "presets": cmd_presets, "export": cmd_export}

@@ -175,6 +175,19 @@ def build_parser(about: str) -> argparse.ArgumentParser:
     p.add_argument("--render-episodes", type=nonnegative_int, default=None, help=argparse.SUPPRESS)
     p.add_argument("--budget-s", type=positive_float, default=None, help=argparse.SUPPRESS)
 
+    # export -----------------------------------------------------------------------------------
+    p = command(
+        "export", "write a run's learned keeper for the robot's C++ runtime",
+        "Writes one seed's learned agent of RUN as a policy file (binary: versioned, checksummed, "
+        "docs/policy_file.md) or as a C++ header with the weights as constexpr arrays, for the "
+        "header-only runtime in cpp/include/splkeeper/deploy/.",
+    )
+    p.add_argument("run", metavar="RUN", help="run folder")
+    p.add_argument("--seed", type=nonnegative_int, default=0, metavar="K", help="which seed's agent (agents/seed_K.splk)")
+    p.add_argument("--out", required=True, metavar="FILE", help="file to write")
+    p.add_argument("--format", choices=("binary", "header"), default="binary", help="policy file or C++ header")
+    p.add_argument("--name", metavar="IDENT", help="the header's C++ namespace (default: <task>_policy)")
+
     # presets ----------------------------------------------------------------------------------
     p = command(
         "presets", "list the shipped presets, or show one as TOML",

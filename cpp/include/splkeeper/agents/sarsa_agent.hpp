@@ -13,34 +13,7 @@
 
 namespace splkeeper::agents {
 
-// Encodes float observations (optionally transformed) into sparse features, reusing buffers.
-class ObservationEncoder {
- public:
-  ObservationEncoder(learn::FeatureCoder coder, learn::ObservationTransform transform)
-      : coder_(std::move(coder)),
-        transform_(std::move(transform)),
-        x_(static_cast<std::size_t>(transform_.input_dims())),
-        y_(static_cast<std::size_t>(coder_.num_dims())),
-        phi_(coder_.make_features()) {
-    if (transform_.output_dims() != coder_.num_dims())
-      learn::detail::throw_invalid("transform rows", transform_.output_dims(), "the feature coder's dimensions");
-  }
-
-  const learn::SparseFeatures& encode(const float* obs) const {
-    for (std::size_t i = 0; i < x_.size(); ++i) x_[i] = obs[i];
-    transform_.apply(x_.data(), y_.data());
-    coder_.encode(y_.data(), phi_);
-    return phi_;
-  }
-  const learn::FeatureCoder& coder() const { return coder_; }
-
- private:
-  learn::FeatureCoder coder_;
-  learn::ObservationTransform transform_;
-  mutable std::vector<double> x_;
-  mutable std::vector<double> y_;
-  mutable learn::SparseFeatures phi_;
-};
+using learn::ObservationEncoder;
 
 // One SARSA(lambda) learner over all joint actions (action width 1).
 class SarsaAgent {

@@ -1,4 +1,5 @@
-// Linear action values Q(s, a) = sum_i phi_i(s) * w[i][a] over sparse state features.
+// Linear action values Q(s, a) = sum_i phi_i(s) * w[i][a] over sparse state features, and the
+// greedy action (std-only: the robot-side runtime, deploy/, uses it as the learners do).
 #pragma once
 
 #include <algorithm>
@@ -11,33 +12,63 @@
 
 namespace splkeeper::learn {
 
-// Weights stored feature-major, w[feature][action]: the num_actions values of one feature are
-// contiguous, so Q(s, .) reads num_active rows of num_actions doubles each.
-class LinearQ {
- public:
-  // num_features x num_actions weights, all set to initial_weight (optimistic if > 0).
-  LinearQ(std::uint32_t num_features, int num_actions, double initial_weight = 0.0)
-      : num_features_(num_features), num_actions_(num_actions) {
-    if (num_features < 1) detail::throw_invalid("LinearQ num_features", num_features, ">= 1");
-    if (num_actions < 1) detail::throw_invalid("LinearQ num_actions", num_actions, ">= 1");
-    // Trace offsets are uint32, so every weight must be addressable by one.
-    if (static_cast<std::uint64_t>(num_features) * static_cast<std::uint64_t>(num_actions) >
-        std::uint64_t{0xFFFFFFFF}) {
-      detail::throw_invalid("LinearQ num_features * num_actions",
-                            static_cast<std::uint64_t>(num_features) * num_actions, "< 2^32");
-    }
-    if (!std::isfinite(initial_weight)) {
-      detail::throw_invalid("LinearQ initial_weight", initial_weight, "finite");
-    }
-    weights_.assign(static_cast<std::size_t>(num_features) * num_actions, initial_weight);
+namespace detail {
+
+// Largest of q[0..n); four independent running maxima keep the comparisons off one dependency
+// chain (and branch-free), which matters for 100+ actions.
+inline double max_value(const double* q, int n) {
+  double m0 = q[0], m1 = q[0], m2 = q[0], m3 = q[0];
+  int a = 1;
+  for (; a + 4 <= n; a += 4) {
+    m0 = q[a] > m0 ? q[a] : m0;
+    m1 = q[a + 1] > m1 ? q[a + 1] : m1;
+    m2 = q[a + 2] > m2 ? q[a + 2] : m2;
+    m3 = q[a + 3] > m3 ? q[a + 3] : m3;
   }
+  for (; a < n; ++a) m0 = q[a] > m0 ? q[a] : m0;
+  m0 = m1 > m0 ? m1 : m0;
+  m2 = m3 > m2 ? m3 : m2;
+  return m2 > m0 ? m2 : m0;
+}
+
+// Number of entries of q[0..n) equal to value; *first gets the lowest such index (0 if none).
+// Branch-free, scanning downwards so the last match written is the lowest.
+inline int count_equal(const double* q, int n, double value, int* first) {
+  int count = 0;
+  int lowest = 0;
+  for (int a = n - 1; a >= 0; --a) {
+    const bool equal = q[a] == value;
+    count += equal ? 1 : 0;
+    lowest = equal ? a : lowest;
+  }
+  *first = lowest;
+  return count;
+}
+
+// Index of the first maximum of q[0..n) (0 if q holds only NaN).
+inline int first_max(const double* q, int n) {
+  int first = 0;
+  count_equal(q, n, max_value(q, n), &first);
+  return first;
+}
+
+}  // namespace detail
+
+// Q(s, a) = sum_i phi_i(s) * w[i][a] over weights stored feature-major, w[feature][action], that
+// someone else owns (a LinearQ, or a policy compiled into a robot's code): the num_actions values
+// of one feature are contiguous, so Q(s, .) reads num_active rows of num_actions doubles each.
+class LinearQView {
+ public:
+  // View of num_features x num_actions weights at `weights`; the caller keeps them alive.
+  LinearQView(const double* weights, std::uint32_t num_features, int num_actions)
+      : weights_(weights), num_features_(num_features), num_actions_(num_actions) {}
 
   // Q(s, a) for the state with features phi; the same sum, in the same order, as q_values().
   double q_value(const SparseFeatures& phi, int action) const {
     const std::uint32_t n = phi.size();
     if (n == 0) return 0.0;
     const std::uint32_t* index = phi.indices();
-    const double* w = weights_.data() + action;
+    const double* w = weights_ + action;
     const std::size_t stride = static_cast<std::size_t>(num_actions_);
     const auto at = [&](std::uint32_t i) { return w[index[i] * stride]; };
     if (!phi.is_binary()) {
@@ -69,7 +100,7 @@ class LinearQ {
       return;
     }
     const std::uint32_t* index = phi.indices();
-    const auto row = [&](std::uint32_t i) { return weights_.data() + index[i] * num_actions; };
+    const auto row = [&](std::uint32_t i) { return weights_ + index[i] * num_actions; };
     if (!phi.is_binary()) {
       const double* value = phi.values();
       add_scaled_row<false>(row(0), value[0], num_actions, out);
@@ -93,32 +124,35 @@ class LinearQ {
     for (; i < n; ++i) add_scaled_row<true>(row(i), 1.0, num_actions, out);
   }
 
-  // Offset of w[feature][action] in weights().
-  std::size_t offset(std::uint32_t feature, int action) const {
-    return static_cast<std::size_t>(feature) * static_cast<std::size_t>(num_actions_) +
-           static_cast<std::size_t>(action);
+  // Greedy action for phi: the first maximum of Q(s, .), so ties go to the lowest index.
+  int greedy_action(const SparseFeatures& phi) const {
+    const int num_actions = num_actions_;
+    if (num_actions <= kStackActions) {
+      double q[kStackActions];
+      q_values(phi, q);
+      return detail::first_max(q, num_actions);
+    }
+    int best = 0;
+    double best_value = q_value(phi, 0);
+    for (int a = 1; a < num_actions; ++a) {
+      const double value = q_value(phi, a);
+      if (value > best_value) {
+        best_value = value;
+        best = a;
+      }
+    }
+    return best;
   }
-  // Weight of (feature, action), mutable.
-  double& weight(std::uint32_t feature, int action) { return weights_[offset(feature, action)]; }
-  // Weight of (feature, action).
-  double weight(std::uint32_t feature, int action) const {
-    return weights_[offset(feature, action)];
-  }
-  // Sets every weight to value.
-  void fill(double value) { std::fill(weights_.begin(), weights_.end(), value); }
 
-  // All weights, (num_features x num_actions) row-major, for saving and loading.
-  double* weights() { return weights_.data(); }
-  // All weights, (num_features x num_actions) row-major.
-  const double* weights() const { return weights_.data(); }
-  // Number of weights: num_features * num_actions.
-  std::size_t num_weights() const { return weights_.size(); }
   // Size of the feature space.
   std::uint32_t num_features() const { return num_features_; }
   // Number of discrete actions.
   int num_actions() const { return num_actions_; }
 
  private:
+  // Up to this many actions Q(s, .) is gathered on the stack before the arg-max.
+  static constexpr int kStackActions = 512;
+
   // The action loops below are unrolled by four into independent locals: the compiler can then
   // pack them into SIMD registers even at -O2, where it does not vectorise the plain loops.
 
@@ -159,6 +193,66 @@ class LinearQ {
     for (; a < num_actions; ++a) out[a] = kAccumulate ? out[a] + value(a) : value(a);
   }
 
+  const double* weights_;
+  std::uint32_t num_features_;
+  int num_actions_;
+};
+
+// Linear action values that own their weights (layout and sums as LinearQView's).
+class LinearQ {
+ public:
+  // num_features x num_actions weights, all set to initial_weight (optimistic if > 0).
+  LinearQ(std::uint32_t num_features, int num_actions, double initial_weight = 0.0)
+      : num_features_(num_features), num_actions_(num_actions) {
+    if (num_features < 1) detail::throw_invalid("LinearQ num_features", num_features, ">= 1");
+    if (num_actions < 1) detail::throw_invalid("LinearQ num_actions", num_actions, ">= 1");
+    // Trace offsets are uint32, so every weight must be addressable by one.
+    if (static_cast<std::uint64_t>(num_features) * static_cast<std::uint64_t>(num_actions) >
+        std::uint64_t{0xFFFFFFFF}) {
+      detail::throw_invalid("LinearQ num_features * num_actions",
+                            static_cast<std::uint64_t>(num_features) * num_actions, "< 2^32");
+    }
+    if (!std::isfinite(initial_weight)) {
+      detail::throw_invalid("LinearQ initial_weight", initial_weight, "finite");
+    }
+    weights_.assign(static_cast<std::size_t>(num_features) * num_actions, initial_weight);
+  }
+
+  // Q(s, a) for the state with features phi; the same sum, in the same order, as q_values().
+  double q_value(const SparseFeatures& phi, int action) const { return view().q_value(phi, action); }
+  // Q(s, .) for the state with features phi into out (num_actions() values).
+  void q_values(const SparseFeatures& phi, double* out) const { view().q_values(phi, out); }
+  // Greedy action for phi; ties go to the lowest index.
+  int greedy_action(const SparseFeatures& phi) const { return view().greedy_action(phi); }
+  // The weights as a view.
+  LinearQView view() const { return {weights_.data(), num_features_, num_actions_}; }
+
+  // Offset of w[feature][action] in weights().
+  std::size_t offset(std::uint32_t feature, int action) const {
+    return static_cast<std::size_t>(feature) * static_cast<std::size_t>(num_actions_) +
+           static_cast<std::size_t>(action);
+  }
+  // Weight of (feature, action), mutable.
+  double& weight(std::uint32_t feature, int action) { return weights_[offset(feature, action)]; }
+  // Weight of (feature, action).
+  double weight(std::uint32_t feature, int action) const {
+    return weights_[offset(feature, action)];
+  }
+  // Sets every weight to value.
+  void fill(double value) { std::fill(weights_.begin(), weights_.end(), value); }
+
+  // All weights, (num_features x num_actions) row-major, for saving and loading.
+  double* weights() { return weights_.data(); }
+  // All weights, (num_features x num_actions) row-major.
+  const double* weights() const { return weights_.data(); }
+  // Number of weights: num_features * num_actions.
+  std::size_t num_weights() const { return weights_.size(); }
+  // Size of the feature space.
+  std::uint32_t num_features() const { return num_features_; }
+  // Number of discrete actions.
+  int num_actions() const { return num_actions_; }
+
+ private:
   std::uint32_t num_features_;
   int num_actions_;
   std::vector<double> weights_;

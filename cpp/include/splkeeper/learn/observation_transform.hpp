@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "splkeeper/learn/features.hpp"
@@ -28,6 +29,8 @@ class ObservationTransform {
   }
 
   bool is_identity() const { return matrix_.empty(); }
+  // M row-major (output_dims x input_dims), empty for the identity.
+  const std::vector<double>& matrix() const { return matrix_; }
   int input_dims() const { return cols_; }
   int output_dims() const { return rows_; }
 
@@ -49,6 +52,37 @@ class ObservationTransform {
   int rows_;
   int cols_;
   std::vector<double> matrix_;
+};
+
+// Encodes float observations (optionally transformed) into sparse features in buffers made at
+// construction, so encoding never allocates (the learners' agents and the robot-side runtime).
+class ObservationEncoder {
+ public:
+  ObservationEncoder(FeatureCoder coder, ObservationTransform transform)
+      : coder_(std::move(coder)),
+        transform_(std::move(transform)),
+        x_(static_cast<std::size_t>(transform_.input_dims())),
+        y_(static_cast<std::size_t>(coder_.num_dims())),
+        phi_(coder_.make_features()) {
+    if (transform_.output_dims() != coder_.num_dims())
+      detail::throw_invalid("transform rows", transform_.output_dims(), "the feature coder's dimensions");
+  }
+
+  const SparseFeatures& encode(const float* obs) const {
+    for (std::size_t i = 0; i < x_.size(); ++i) x_[i] = obs[i];
+    transform_.apply(x_.data(), y_.data());
+    coder_.encode(y_.data(), phi_);
+    return phi_;
+  }
+  const FeatureCoder& coder() const { return coder_; }
+  const ObservationTransform& transform() const { return transform_; }
+
+ private:
+  FeatureCoder coder_;
+  ObservationTransform transform_;
+  mutable std::vector<double> x_;
+  mutable std::vector<double> y_;
+  mutable SparseFeatures phi_;
 };
 
 }  // namespace splkeeper::learn

@@ -44,48 +44,6 @@ struct LearnerState {
   std::uint64_t episodes = 0;
 };
 
-namespace detail {
-
-// Largest of q[0..n); four independent running maxima keep the comparisons off one dependency
-// chain (and branch-free), which matters for 100+ actions.
-inline double max_value(const double* q, int n) {
-  double m0 = q[0], m1 = q[0], m2 = q[0], m3 = q[0];
-  int a = 1;
-  for (; a + 4 <= n; a += 4) {
-    m0 = q[a] > m0 ? q[a] : m0;
-    m1 = q[a + 1] > m1 ? q[a + 1] : m1;
-    m2 = q[a + 2] > m2 ? q[a + 2] : m2;
-    m3 = q[a + 3] > m3 ? q[a + 3] : m3;
-  }
-  for (; a < n; ++a) m0 = q[a] > m0 ? q[a] : m0;
-  m0 = m1 > m0 ? m1 : m0;
-  m2 = m3 > m2 ? m3 : m2;
-  return m2 > m0 ? m2 : m0;
-}
-
-// Number of entries of q[0..n) equal to value; *first gets the lowest such index (0 if none).
-// Branch-free, scanning downwards so the last match written is the lowest.
-inline int count_equal(const double* q, int n, double value, int* first) {
-  int count = 0;
-  int lowest = 0;
-  for (int a = n - 1; a >= 0; --a) {
-    const bool equal = q[a] == value;
-    count += equal ? 1 : 0;
-    lowest = equal ? a : lowest;
-  }
-  *first = lowest;
-  return count;
-}
-
-// Index of the first maximum of q[0..n) (0 if q holds only NaN).
-inline int first_max(const double* q, int n) {
-  int first = 0;
-  count_equal(q, n, max_value(q, n), &first);
-  return first;
-}
-
-}  // namespace detail
-
 // One SARSA(lambda) learner over num_actions discrete actions, driven through the RL-Glue loop
 // start -> step ... -> end | truncate. Learning never allocates after construction.
 //
@@ -179,24 +137,7 @@ class SarsaLambda {
   }
 
   // Greedy action for phi; ties go to the lowest index. Never changes the learner.
-  int act(const SparseFeatures& phi) const {
-    const int num_actions = q_.num_actions();
-    if (num_actions <= kStackActions) {
-      double q[kStackActions];
-      q_.q_values(phi, q);
-      return detail::first_max(q, num_actions);
-    }
-    int best = 0;
-    double best_value = q_.q_value(phi, 0);
-    for (int a = 1; a < num_actions; ++a) {
-      const double value = q_.q_value(phi, a);
-      if (value > best_value) {
-        best_value = value;
-        best = a;
-      }
-    }
-    return best;
-  }
+  int act(const SparseFeatures& phi) const { return q_.greedy_action(phi); }
 
   // Q(s, .) for phi into out (num_actions() values).
   void q_values(const SparseFeatures& phi, double* out) const { q_.q_values(phi, out); }
@@ -290,7 +231,6 @@ class SarsaLambda {
 
  private:
   static constexpr std::int32_t kNoTrace = -1;
-  static constexpr int kStackActions = 512;
   // Stored traces are rescaled to the true value when the shared scale gets this small.
   static constexpr double kRescaleBelow = 1e-64;
 

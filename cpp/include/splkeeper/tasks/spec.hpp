@@ -1,13 +1,42 @@
 // A task's spec: what it observes, which actions it takes and how its episodes end. Each task
 // declares its spec in its own header; the bindings export it and check actions against it, and
-// the Python envs build their spaces from it.
+// the Python envs build their spaces from it. Std-only, so the robot-side runtime (deploy/) includes it.
 #pragma once
 
 #include <cstdint>
 
-#include "splkeeper/tasks/common.hpp"
-
 namespace splkeeper::tasks {
+
+// Which view of the ball the observation is built from.
+enum class ObservationSource : int {
+  kEstimate = 0,  // the keeper's Kalman-filtered ball model (default, as on the robot)
+  kPercept = 1,   // the last raw percept (position only)
+  kTrue = 2,      // the simulator's ground truth, no noise
+};
+
+inline const char* observation_source_name(ObservationSource s) {
+  switch (s) {
+    case ObservationSource::kEstimate: return "estimate";
+    case ObservationSource::kPercept: return "percept";
+    case ObservationSource::kTrue: return "true";
+  }
+  return "unknown";
+}
+
+// The true outcome of a shot, known once the ball is resolved.
+enum class Outcome : int {
+  kNone = 0,     // not resolved yet (episode running or cut by the time limit)
+  kSaved = 1,    // the ball touched the keeper and did not end in the goal
+  kGoal = 2,     // the ball ended wholly over the goal line inside the mouth
+  kWide = 3,     // the ball left the field without touching the keeper
+  kStopped = 4,  // the ball came to rest in the field without touching the keeper
+};
+
+// Outcome names, indexed by the Outcome code (the codes the batch envs and metrics report).
+inline constexpr const char* kOutcomeNames[] = {"none", "saved", "goal", "wide", "stopped"};
+inline constexpr int kOutcomeCount = static_cast<int>(sizeof(kOutcomeNames) / sizeof(kOutcomeNames[0]));
+
+constexpr const char* outcome_name(Outcome o) { return kOutcomeNames[static_cast<int>(o)]; }
 
 // The observation vector: `size` entries, each with its name, unit and clip bounds.
 struct ObservationSpec {

@@ -1,0 +1,310 @@
+// The robot-side policy runtime (deploy/policy.hpp) and its file writer: a loaded policy decides
+// exactly as the learners' greedy act() on many observations (catch, joint and decentralized
+// position, tiles and RBFs), builds the tasks' own observations and walk commands, allocates
+// nothing per decision, and refuses corrupt, truncated, wrong-version, oversized and
+// out-of-range files with a status naming what is wrong.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "splkeeper/agents/sarsa_agent.hpp"
+#include "splkeeper/deploy/policy.hpp"
+#include "splkeeper/deploy/policy_writer.hpp"
+#include "splkeeper/sim/rng.hpp"
+#include "splkeeper/tasks/catch.hpp"
+#include "splkeeper/tasks/position.hpp"
+
+// Counts heap allocations, so a test can show that deciding makes none (new and delete both on
+// malloc, which GCC's mismatch warning cannot see).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+namespace {
+std::atomic<long> g_allocations{0};
+}
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+namespace agents = splkeeper::agents;
+namespace deploy = splkeeper::deploy;
+namespace learn = splkeeper::learn;
+namespace sim = splkeeper::sim;
+namespace tasks = splkeeper::tasks;
+
+constexpr int kObservations = 100000;
+
+learn::ObservationEncoder catch_encoder() {
+  learn::TileCoderConfig c;
+  c.low = {0.0, -60.0, 0.0, -60.0};
+  c.high = {2750.0, 60.0, 1500.0, 60.0};
+  c.tiles_per_dim = {4, 6, 4, 6};
+  c.num_tilings = 48;
+  // The tuned catching learner's change of coordinates: (x0, x0 - x-1, |y0|, |y0| - |y-1|).
+  learn::ObservationTransform t({1, 0, 0, 0, 1, -1, 0, 0, 0, 0, 1, 0, 0, 0, 1, -1}, 4, 4);
+  return learn::ObservationEncoder(learn::TileCoder(c), t);
+}
+
+learn::ObservationEncoder position_encoder(bool rbf) {
+  const std::vector<double> low(tasks::kPositionObservationLow, tasks::kPositionObservationLow + 5);
+  const std::vector<double> high(tasks::kPositionObservationHigh, tasks::kPositionObservationHigh + 5);
+  if (rbf) {
+    learn::RbfConfig c;
+    c.low = low, c.high = high, c.centres_per_dim = {5, 4, 4, 3, 3};
+    c.normalize = true;
+    c.cutoff_sigmas = 1.5;
+    return learn::ObservationEncoder(learn::RbfFeatures(c), learn::ObservationTransform(5));
+  }
+  learn::TileCoderConfig c;
+  c.low = low, c.high = high, c.tiles_per_dim = {2, 2, 2, 2, 2};
+  c.num_tilings = 8;
+  c.memory_size = 4096;  // hashed
+  return learn::ObservationEncoder(learn::TileCoder(c), learn::ObservationTransform(5));
+}
+
+// Weights with many exact ties (a quarter zero, values on a coarse grid), as a partly trained table has.
+std::vector<double> random_weights(std::size_t n, std::uint64_t seed) {
+  sim::Rng rng(seed, 0);
+  std::vector<double> w(n);
+  for (double& x : w) x = rng.uniform() < 0.25 ? 0.0 : std::round(rng.uniform(-8.0, 8.0) * 4.0) / 4.0;
+  return w;
+}
+
+// Observations over the task's bounds, a tenth of them beyond (to the clip).
+std::vector<float> random_observations(const float* low, const float* high, int dims, std::uint64_t seed) {
+  sim::Rng rng(seed, 1);
+  std::vector<float> obs(static_cast<std::size_t>(kObservations) * dims);
+  for (int i = 0; i < kObservations; ++i)
+    for (int d = 0; d < dims; ++d) {
+      const double span = high[d] - low[d], margin = rng.uniform() < 0.1 ? 0.2 * span : 0.0;
+      obs[static_cast<std::size_t>(i) * dims + d] = static_cast<float>(rng.uniform(low[d] - margin, high[d] + margin));
+    }
+  return obs;
+}
+
+deploy::Policy load_bytes(const std::vector<unsigned char>& bytes) {
+  deploy::Policy p;
+  EXPECT_EQ(p.load(bytes.data(), bytes.size()), deploy::Status::kOk) << p.error_message();
+  return p;
+}
+
+sim::SceneConfig scene_config() { return sim::SceneConfig{}; }
+
+TEST(DeployRuntime, CatchPolicyDecidesAsTheAgentsGreedyActOnEveryObservation) {
+  const tasks::CatchTask task(scene_config(), tasks::CatchConfig{});
+  agents::SarsaAgent agent(catch_encoder().coder(), catch_encoder().transform(), tasks::kCatchNumActions, learn::SarsaConfig{});
+  agent.set_weights(random_weights(agent.num_weights(), 7).data());
+  std::vector<double> w(agent.num_weights());
+  agent.get_weights(w.data());
+  const deploy::OwnedPolicy owned =
+      deploy::owned_policy(deploy::catch_policy_fields(task), catch_encoder(), {tasks::kCatchNumActions}, w);
+  const deploy::Policy policy = load_bytes(deploy::policy_file_bytes(owned.data));
+  const std::vector<float> obs = random_observations(tasks::kCatchObservationLow, tasks::kCatchObservationHigh, 4, 1);
+  int blocks = 0;
+  for (int i = 0; i < kObservations; ++i) {
+    std::int32_t expected;
+    agent.act(task, obs.data() + 4 * i, &expected);
+    const int got = policy.decide(obs.data() + 4 * i);
+    ASSERT_EQ(got, expected) << "observation " << i;
+    blocks += got;
+  }
+  EXPECT_GT(blocks, kObservations / 10);  // both actions are chosen
+  EXPECT_LT(blocks, kObservations * 9 / 10);
+}
+
+void expect_position_policy_decides_as_agent(bool decentralized, bool rbf) {
+  const tasks::PositionTask task(scene_config(), tasks::PositionConfig{}, !decentralized);
+  const int n = tasks::PositionConfig{}.velocity_levels;
+  const std::vector<int> actions = decentralized ? std::vector<int>{n, n, n} : std::vector<int>{n * n * n};
+  const std::vector<float> obs =
+      random_observations(tasks::kPositionObservationLow, tasks::kPositionObservationHigh, 5, 2);
+  std::vector<double> w;
+  std::vector<std::int32_t> expected(static_cast<std::size_t>(kObservations) * 3);
+  if (decentralized) {
+    agents::DecentralizedSarsaAgent agent(position_encoder(rbf).coder(), position_encoder(rbf).transform(), actions, {});
+    w = random_weights(agent.num_weights(), 8);
+    agent.set_weights(w.data());
+    for (int i = 0; i < kObservations; ++i) agent.act(task, obs.data() + 5 * i, expected.data() + 3 * i);
+  } else {
+    agents::SarsaAgent agent(position_encoder(rbf).coder(), position_encoder(rbf).transform(), actions[0], {});
+    w = random_weights(agent.num_weights(), 9);
+    agent.set_weights(w.data());
+    for (int i = 0; i < kObservations; ++i) agent.act(task, obs.data() + 5 * i, expected.data() + 3 * i);
+  }
+  const deploy::OwnedPolicy owned =
+      deploy::owned_policy(deploy::position_policy_fields(task), position_encoder(rbf), actions, w);
+  const deploy::Policy policy = load_bytes(deploy::policy_file_bytes(owned.data));
+  ASSERT_EQ(policy.action_width(), decentralized ? 3 : 1);
+  for (int i = 0; i < kObservations; ++i) {
+    std::int32_t got[3] = {};
+    policy.decide(obs.data() + 5 * i, got);
+    for (int k = 0; k < policy.action_width(); ++k) ASSERT_EQ(got[k], expected[3 * i + k]) << "observation " << i;
+  }
+}
+
+TEST(DeployRuntime, DecentralizedPositionPolicyDecidesAsTheAgentOnEveryObservation) {
+  expect_position_policy_decides_as_agent(true, false);
+}
+TEST(DeployRuntime, JointPositionPolicyDecidesAsTheAgentOnEveryObservation) {
+  expect_position_policy_decides_as_agent(false, false);
+}
+TEST(DeployRuntime, RbfPositionPolicyDecidesAsTheAgentOnEveryObservation) {
+  expect_position_policy_decides_as_agent(true, true);
+}
+
+TEST(DeployRuntime, PoliciesObserveExactlyAsTheTasksDo) {
+  for (int previous = 0; previous < 2; ++previous) {
+    tasks::CatchConfig config;
+    config.previous_position = previous;
+    tasks::CatchTask task(scene_config(), config);
+    task.seed(3, 0);
+    deploy::OwnedPolicy owned = deploy::owned_policy(deploy::catch_policy_fields(task), catch_encoder(), {2},
+                                                     std::vector<double>(catch_encoder().coder().num_features() * 2));
+    const deploy::Policy policy = load_bytes(deploy::policy_file_bytes(owned.data));
+    float expected[4], got[4];
+    int compared = 0;
+    for (int episode = 0; episode < 50; ++episode) {
+      task.reset(expected);
+      bool terminated = false;
+      while (!terminated) {
+        policy.observe_catch(task.scene().keeper().frame(), task.scene().perception().state(), got);
+        ASSERT_EQ(std::memcmp(got, expected, sizeof got), 0) << "episode " << episode;
+        ++compared;
+        task.step(tasks::kActionStand, expected, &terminated);
+      }
+    }
+    EXPECT_GT(compared, 500);
+  }
+  tasks::PositionTask task(scene_config(), tasks::PositionConfig{}, false);
+  task.seed(4, 0);
+  deploy::OwnedPolicy owned = deploy::owned_policy(deploy::position_policy_fields(task), position_encoder(false),
+                                                   {5, 5, 5}, std::vector<double>(4096 * 15));
+  const deploy::Policy policy = load_bytes(deploy::policy_file_bytes(owned.data));
+  sim::Rng rng(5, 0);
+  float expected[5], got[5];
+  for (int episode = 0; episode < 20; ++episode) {
+    task.reset(expected);
+    for (int step = 0; step < 50; ++step) {
+      const sim::BallModelState& m = task.scene().perception().state().model;
+      policy.observe_position(task.scene().keeper().pose(), {m.x, m.y}, got);
+      ASSERT_EQ(std::memcmp(got, expected, sizeof got), 0) << "episode " << episode << " step " << step;
+      std::int32_t action[3];
+      for (auto& a : action) a = static_cast<std::int32_t>(rng.uniform_int(5));
+      int levels[3];
+      policy.action_levels(action, levels);
+      double command[3];
+      policy.walk_command(levels, command);
+      const sim::WalkVelocity v = task.command_of(levels);
+      ASSERT_EQ(command[0], v.x);
+      ASSERT_EQ(command[1], v.y);
+      ASSERT_EQ(command[2], v.theta);
+      bool terminated = false;
+      task.step(action, expected, &terminated);
+      if (terminated) break;
+    }
+  }
+}
+
+TEST(DeployRuntime, DecidingAndObservingAllocateNothing) {
+  const tasks::CatchTask task(scene_config(), tasks::CatchConfig{});
+  const deploy::OwnedPolicy owned = deploy::owned_policy(
+      deploy::catch_policy_fields(task), catch_encoder(), {2}, random_weights(catch_encoder().coder().num_features() * 2, 3));
+  const deploy::Policy policy = load_bytes(deploy::policy_file_bytes(owned.data));
+  const std::vector<float> obs = random_observations(tasks::kCatchObservationLow, tasks::kCatchObservationHigh, 4, 6);
+  float built[4];
+  const long before = g_allocations.load();
+  int sum = 0;
+  for (int i = 0; i < 1000; ++i) {
+    policy.observe_catch(task.scene().keeper().frame(), task.scene().perception().state(), built);
+    sum += policy.decide(obs.data() + 4 * i) + policy.decide(built);
+  }
+  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_GE(sum, 0);
+}
+
+TEST(DeployRuntime, ACompiledInPolicyDecidesAsTheSameFile) {
+  const tasks::CatchTask task(scene_config(), tasks::CatchConfig{});
+  const deploy::OwnedPolicy owned = deploy::owned_policy(
+      deploy::catch_policy_fields(task), catch_encoder(), {2}, random_weights(catch_encoder().coder().num_features() * 2, 4));
+  deploy::Policy compiled;
+  ASSERT_EQ(compiled.load(owned.data), deploy::Status::kOk) << compiled.error_message();
+  const deploy::Policy file = load_bytes(deploy::policy_file_bytes(owned.data));
+  EXPECT_EQ(compiled.data().weights, owned.weights.data());  // used in place, not copied
+  const std::vector<float> obs = random_observations(tasks::kCatchObservationLow, tasks::kCatchObservationHigh, 4, 7);
+  for (int i = 0; i < 10000; ++i) ASSERT_EQ(compiled.decide(obs.data() + 4 * i), file.decide(obs.data() + 4 * i));
+  // The header names every field and array it sets.
+  const std::string header = deploy::policy_header(owned.data, "catch_policy", "test");
+  EXPECT_NE(header.find("p.weights = k_weights;"), std::string::npos);
+  EXPECT_NE(header.find("p.num_actions[0] = 2u;"), std::string::npos);
+}
+
+// The file with the 4 bytes at `at` set to `value` and its CRC recomputed, so that only that field is wrong.
+std::vector<unsigned char> with_field(std::vector<unsigned char> bytes, std::size_t at, std::uint32_t value) {
+  for (int i = 0; i < 4; ++i) bytes[at + i] = static_cast<unsigned char>(value >> (8 * i));
+  const std::uint32_t crc = deploy::crc32(bytes.data(), bytes.size() - 4);
+  for (int i = 0; i < 4; ++i) bytes[bytes.size() - 4 + i] = static_cast<unsigned char>(crc >> (8 * i));
+  return bytes;
+}
+
+TEST(DeployLoader, RefusesBadFilesWithAStatusNamingWhatIsWrong) {
+  const tasks::CatchTask task(scene_config(), tasks::CatchConfig{});
+  const deploy::OwnedPolicy owned = deploy::owned_policy(
+      deploy::catch_policy_fields(task), catch_encoder(), {2}, random_weights(catch_encoder().coder().num_features() * 2, 5));
+  const std::vector<unsigned char> good = deploy::policy_file_bytes(owned.data);
+  const auto expect = [](std::vector<unsigned char> bytes, deploy::Status status, const char* field) {
+    deploy::Policy p;
+    EXPECT_EQ(p.load(bytes.data(), bytes.size()), status) << p.error_message();
+    EXPECT_STREQ(p.error_field(), field);
+    EXPECT_FALSE(p.loaded());
+    float obs[4] = {1000, 900, 0, 0};
+    EXPECT_EQ(p.decide(obs), 0);
+    EXPECT_NE(std::string(p.error_message()).find(field), std::string::npos);
+  };
+  // Every flipped byte is caught: by the magic, version, length or the checksum.
+  for (std::size_t i = 0; i < good.size(); i += good.size() / 41 + 1) {
+    std::vector<unsigned char> bad = good;
+    bad[i] ^= 0x10;
+    deploy::Policy p;
+    EXPECT_NE(p.load(bad.data(), bad.size()), deploy::Status::kOk) << "byte " << i;
+  }
+  std::vector<unsigned char> corrupt = good;
+  corrupt[good.size() / 2] ^= 1;
+  expect(corrupt, deploy::Status::kBadChecksum, "crc32");
+  for (std::size_t n : {std::size_t{0}, std::size_t{10}, std::size_t{100}, good.size() - 1})
+    expect(std::vector<unsigned char>(good.begin(), good.begin() + static_cast<long>(n)), deploy::Status::kTruncated,
+           "file_bytes");
+  std::vector<unsigned char> longer = good;
+  longer.push_back(0);
+  expect(longer, deploy::Status::kOversized, "file_bytes");
+  std::vector<unsigned char> magic = good;
+  magic[0] = 'X';
+  expect(magic, deploy::Status::kBadMagic, "magic");
+  expect(with_field(good, 8, 2), deploy::Status::kWrongVersion, "format_version");
+  const std::size_t scalars = deploy::kPolicyPrefixBytes;
+  expect(with_field(good, scalars, 7), deploy::Status::kBadValue, "task");
+  expect(with_field(good, scalars + 4, 5), deploy::Status::kBadValue, "observation_size");
+  std::vector<unsigned char> weights = good;
+  const double infinity = HUGE_VAL;
+  std::memcpy(weights.data() + good.size() - 12, &infinity, 8);  // the last weight (little-endian hosts)
+  expect(with_field(weights, 0, weights[0] | weights[1] << 8 | weights[2] << 16 | static_cast<std::uint32_t>(weights[3]) << 24),
+         deploy::Status::kBadValue, "weights");
+  deploy::Policy p;
+  EXPECT_EQ(p.load_file("/nonexistent/policy.splkpol"), deploy::Status::kUnreadableFile);
+  EXPECT_STREQ(p.error_field(), "path");
+}
+
+}  // namespace

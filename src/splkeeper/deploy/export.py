@@ -1,0 +1,66 @@
+"""``splkeeper export``: a run's learned agent as a policy file or a C++ header for the robot."""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from splkeeper import _core
+from splkeeper._files import atomic_write_bytes
+from splkeeper.agents.io import read_agent_file
+
+# "binary": the versioned, checksummed policy file; "header": a C++ header declaring it constexpr.
+FORMATS = ("binary", "header")
+# The learned agents a policy can be exported from.
+_LEARNED = ("sarsa", "sarsa_decentralized")
+
+
+def export_agent(
+    task: str, config: Mapping[str, Any], header: Mapping[str, Any], weights: np.ndarray, *,
+    format: str = "binary", name: str = "splkeeper_policy", comment: str = "splkeeper policy",
+) -> bytes:
+    """The policy bytes of an agent file's header and weights, trained on `task` ("catch" or
+    "position") with the resolved `config`; `name` is the header's C++ namespace."""
+    if format not in FORMATS:
+        raise ValueError(f"format = {format!r} must be one of {', '.join(FORMATS)}")
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name or ""):
+        raise ValueError(f"name = {name!r} must be a C++ identifier")
+    if "\n" in comment:
+        raise ValueError("comment must be one line")
+    weights = np.ascontiguousarray(weights, dtype=np.float64)
+    return _core.export_policy(task, dict(config), dict(header), weights, format, name, comment)
+
+
+def export_run(
+    run_dir: str | os.PathLike, *, seed: int = 0, out: str | os.PathLike, format: str = "binary",
+    name: str | None = None,
+) -> Path:
+    """Writes the policy of seed `seed`'s agent of a run folder to `out` (atomically); returns it."""
+    from splkeeper.experiments import runs
+
+    run_dir = runs.check_run_dir(run_dir)
+    info = runs.read_json(run_dir / runs.RUN_FILE)
+    task, agent = info.get("task"), info.get("agent")
+    if agent not in _LEARNED:
+        raise ValueError(f"{str(run_dir)!r} trained agent {agent!r}; only learned agents ({', '.join(_LEARNED)}) export")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"--seed = {seed!r} must be a non-negative integer")
+    path = runs.agent_path(run_dir, int(seed))
+    if not path.is_file():
+        available = sorted(p.name for p in (run_dir / runs.AGENTS_DIR).glob("seed_*.splk"))
+        raise ValueError(f"--seed {seed}: {str(path)!r} does not exist (agents in the run: {', '.join(available) or 'none'})")
+    header, weights = read_agent_file(path)
+    if name is None:
+        name = re.sub(r"[^A-Za-z0-9_]", "_", f"{task}_policy")
+    comment = f"{task} policy of run {run_dir.name}, seed {int(seed)} ({agent})"
+    data = export_agent(task, runs.read_config(run_dir), header, weights, format=format, name=name, comment=comment)
+    return atomic_write_bytes(out, data)
+
+
+def policy_status(data: bytes) -> tuple[str, str, str]:
+    """(status, field, message) of loading `data` with the C++ runtime: ("ok", "", "") when it loads."""
+    return _core.policy_status(bytes(data))

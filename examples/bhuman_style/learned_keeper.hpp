@@ -39,6 +39,7 @@ class LearnedKeeper {
     const sim::RobotFrame robot_frame = sim::RobotFrame::of(keeper);
     remember_ball(robot_frame, ball);
     MotionRequest request;
+    decided_position_ = false;
     const double now_s = frame.time * 1e-3;
     if (blocking_ && now_s - block_start_s_ < kBlockHold_s) {
       request.motion = MotionRequest::keyframeMotion;
@@ -66,7 +67,7 @@ class LearnedKeeper {
       positioning_.action_levels(action, levels_);
       positioning_.walk_command(levels_, command_);
       command_time_s_ = now_s;
-      has_command_ = true;
+      has_command_ = decided_position_ = true;
     }
     request.motion = MotionRequest::walk;
     request.walkSpeed.translation = {static_cast<float>(command_[0]), static_cast<float>(command_[1])};
@@ -77,6 +78,8 @@ class LearnedKeeper {
   // The last observations built (catching: 4 values, positioning: 5), for logging and tests.
   const float* catch_observation() const { return catch_observation_; }
   const float* position_observation() const { return position_observation_; }
+  // Whether this frame made a positioning decision (one per the policy's decision period).
+  bool decided_position() const { return decided_position_; }
   // The last positioning decision's (vx, vy, vtheta) levels.
   const int* levels() const { return levels_; }
 
@@ -103,6 +106,7 @@ class LearnedKeeper {
   bool blocking_ = false;
   double block_start_s_ = 0.0;
   bool has_command_ = false;
+  bool decided_position_ = false;
   double command_time_s_ = 0.0;
   int levels_[splkeeper::tasks::kPositionAxes] = {};
   double command_[splkeeper::tasks::kPositionAxes] = {};

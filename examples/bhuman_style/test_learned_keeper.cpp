@@ -65,8 +65,7 @@ struct World {
   deploy::Policy catching;
   deploy::Policy positioning;
 
-  World(int block, std::vector<int> levels, bool ball_rolling)
-      : task(sim::SceneConfig{}, config(ball_rolling), false) {
+  World(int block, std::vector<int> levels) : task(sim::SceneConfig{}, tasks::PositionConfig{}, false) {
     const tasks::CatchTask catch_task(sim::SceneConfig{}, tasks::CatchConfig{});
     catching = policy_preferring(deploy::catch_policy_fields(catch_task),
                                  encoder(tasks::kCatchObservationLow, tasks::kCatchObservationHigh, 4, 4), {2}, {block});
@@ -74,13 +73,6 @@ struct World {
     positioning = policy_preferring(deploy::position_policy_fields(task),
                                     encoder(tasks::kPositionObservationLow, tasks::kPositionObservationHigh, 5, 2),
                                     {n, n, n}, levels);
-  }
-  static tasks::PositionConfig config(bool ball_rolling) {
-    tasks::PositionConfig c;
-    c.ball_rolling = ball_rolling ? 1 : 0;
-    c.ball_speed_min_mm_s = c.ball_speed_max_mm_s = 1500.0;
-    c.keeper_heading_max_deg = 10.0;  // facing the field, so a shot rolls at the keeper
-    return c;
   }
 };
 
@@ -96,7 +88,7 @@ std::vector<MotionRequest> frame_loop(World& world, LearnedKeeper& module, int f
     representations_of(scene, time_ms, ball, pose);
     const MotionRequest r = module.update({time_ms}, ball, pose);
     requests.push_back(r);
-    if (worst_error != nullptr && r.motion == MotionRequest::walk) {
+    if (worst_error != nullptr && module.decided_position()) {
       float expected[tasks::kPositionObservationSize];
       world.task.observe(expected);
       for (int i = 0; i < tasks::kPositionObservationSize; ++i)
@@ -110,7 +102,7 @@ std::vector<MotionRequest> frame_loop(World& world, LearnedKeeper& module, int f
 }
 
 TEST(BHumanStyleKeeper, WalksWithThePositioningPolicysCommandsAndObservesAsTheTask) {
-  World world(tasks::kActionStand, {4, 0, 2}, false);
+  World world(tasks::kActionStand, {4, 0, 2});
   LearnedKeeper module(world.catching, world.positioning);
   float obs[tasks::kPositionObservationSize];
   world.task.seed(1, 0);
@@ -132,12 +124,23 @@ TEST(BHumanStyleKeeper, WalksWithThePositioningPolicysCommandsAndObservesAsTheTa
   EXPECT_GT(moved.x, 0.5 * c.vx_max_mm_s);
 }
 
-TEST(BHumanStyleKeeper, BlocksABallRollingAtItWhenTheCatchingPolicySaysBlockAndHoldsTheBlock) {
-  World world(tasks::kActionBlock, {2, 2, 2}, true);
-  LearnedKeeper module(world.catching, world.positioning);
+// The keeper on its goal line facing the field, the ball 1.5 m in front, kicked at the goal or
+// lying still.
+void place_shot(World& world, double speed_mm_s) {
   float obs[tasks::kPositionObservationSize];
   world.task.seed(2, 0);
   world.task.reset(obs);
+  sim::Scene& scene = world.task.scene();
+  const double goal_x = scene.field().goal_line_x();
+  scene.place({{goal_x + 1700.0, 150.0}, {0.0, 0.0}}, {{goal_x + 200.0, 0.0}, 0.0});
+  const sim::Vec2 to_goal = sim::Vec2{goal_x, 0.0} - sim::Vec2{goal_x + 1700.0, 150.0};
+  if (speed_mm_s > 0.0) scene.kick(to_goal * (speed_mm_s / to_goal.norm()));
+}
+
+TEST(BHumanStyleKeeper, BlocksABallRollingAtItWhenTheCatchingPolicySaysBlockAndHoldsTheBlock) {
+  World world(tasks::kActionBlock, {2, 2, 2});
+  LearnedKeeper module(world.catching, world.positioning);
+  place_shot(world, 1500.0);
   const std::vector<MotionRequest> requests = frame_loop(world, module, 60, nullptr);
   std::size_t first_block = requests.size();
   for (std::size_t k = 0; k < requests.size(); ++k)
@@ -151,11 +154,9 @@ TEST(BHumanStyleKeeper, BlocksABallRollingAtItWhenTheCatchingPolicySaysBlockAndH
 }
 
 TEST(BHumanStyleKeeper, DoesNotBlockABallAtRest) {
-  World world(tasks::kActionBlock, {2, 2, 2}, false);
+  World world(tasks::kActionBlock, {2, 2, 2});
   LearnedKeeper module(world.catching, world.positioning);
-  float obs[tasks::kPositionObservationSize];
-  world.task.seed(3, 0);
-  world.task.reset(obs);
+  place_shot(world, 0.0);
   for (const MotionRequest& r : frame_loop(world, module, 60, nullptr)) EXPECT_EQ(r.motion, MotionRequest::walk);
 }
 

@@ -45,7 +45,7 @@ def observations(agent: SarsaLambda, seed: int) -> np.ndarray:
     """Observations over the env's bounds, a tenth of them beyond (to the clip), float32 as the envs give."""
     rng = np.random.default_rng(seed)
     spec = {"catch": ((0, 0, 0, 0), (2750, 2750, 1500, 1500)), "position": ((-90, -120, -120, 0, 0), (90, 120, 120, 1500, 1500))}
-    low, high = (np.asarray(v, dtype=np.float64) for v in spec["catch" if len(agent.action_levels) == 1 else "position"])
+    low, high = (np.asarray(v, dtype=np.float64) for v in spec["catch" if agent.observation_space.shape[0] == 4 else "position"])
     margin = np.where(rng.random((OBSERVATIONS, low.size)) < 0.1, 0.2 * (high - low), 0.0)
     return rng.uniform(low - margin, high + margin).astype(np.float32)
 
@@ -56,8 +56,9 @@ def python_actions(agent: SarsaLambda, obs: np.ndarray) -> np.ndarray:
 
 
 def runtime_levels(runtime: PolicyRuntime, agent: SarsaLambda, actions: np.ndarray) -> np.ndarray:
-    """Runtime decisions as Python's act gives them (a joint index split into levels, Vx major)."""
-    if runtime.task == "position" and runtime.action_width == 1:
+    """Runtime decisions as Python's act gives them: a joint index of a MultiDiscrete agent is
+    split into levels (Vx major); a Discrete agent's index and per-axis levels stay as they are."""
+    if agent.action_type == "multidiscrete" and not agent.decentralized:
         return np.stack(np.unravel_index(actions[:, 0], agent.action_levels), axis=1)
     return actions.astype(np.int64)
 

@@ -4,6 +4,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
 
 #include <chrono>
 #include <cstdint>
@@ -62,8 +63,10 @@ deploy::OwnedPolicy policy_of(const std::string& task, const nb::dict& config, c
   } else if (task == "position") {
     const tasks::PositionConfig c = position_config_from(config);
     fields = deploy::position_policy_fields(tasks::PositionTask(scene_config_from(config), c, !decentralized));
-    if (levels != std::vector<int>(tasks::kPositionAxes, c.velocity_levels))
-      sim::fail("the agent's action levels do not match the config's ", c.velocity_levels, " velocity levels per axis");
+    const int n = c.velocity_levels;
+    const bool matches = decentralized ? levels == std::vector<int>(tasks::kPositionAxes, n) : actions[0] == n * n * n;
+    if (!matches)
+      sim::fail("the agent's action levels do not match the config's ", n, " velocity levels per axis");
   } else {
     sim::fail("task = '", task, "' has no policy runtime (catch, position)");
   }

@@ -10,6 +10,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from splkeeper import _core
+from splkeeper import config as config_lib
 from splkeeper._files import atomic_write_bytes
 from splkeeper.agents.io import read_agent_file
 
@@ -24,7 +25,8 @@ def export_agent(
     format: str = "binary", name: str = "splkeeper_policy", comment: str = "splkeeper policy",
 ) -> bytes:
     """The policy bytes of an agent file's header and weights, trained on `task` ("catch" or
-    "position") with the resolved `config`; `name` is the header's C++ namespace."""
+    "position") with the resolved `config` (as a run's config.toml holds it); `name` is the
+    header's C++ namespace."""
     if format not in FORMATS:
         raise ValueError(f"format = {format!r} must be one of {', '.join(FORMATS)}")
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name or ""):
@@ -32,7 +34,7 @@ def export_agent(
     if "\n" in comment:
         raise ValueError("comment must be one line")
     weights = np.ascontiguousarray(weights, dtype=np.float64)
-    return _core.export_policy(task, dict(config), dict(header), weights, format, name, comment)
+    return _core.export_policy(task, config_lib.to_core(config, task), dict(header), weights, format, name, comment)
 
 
 def export_run(

@@ -34,8 +34,8 @@ from _common import emit, machine, pin_to_one_core
 # name, env id, native agent, env kwargs
 TASKS = (
     ("catch", "splkeeper/Catch-v0", "sarsa", {}),
-    ("position", "splkeeper/Position-v0", "sarsa", {"joint_action": True}),
-    ("position_decentralized", "splkeeper/Position-v0", "sarsa_decentralized", {}),
+    ("position", "splkeeper/Position-v0", "sarsa", {}),
+    ("position_decentralized", "splkeeper/Position-v0", "sarsa_decentralized", {"action_type": "multidiscrete"}),
 )
 
 
@@ -73,13 +73,11 @@ def main() -> None:
         obs = env_observations(env_id, kwargs, args.decisions, seed=1)
         runtime.time_decisions(obs[: min(1000, len(obs))])  # warm the caches
         ns = runtime.time_decisions(obs)
-        start = time.perf_counter_ns()
         python_ns = []
         for row in obs[: min(20_000, len(obs))]:
             t0 = time.perf_counter_ns()
             agent.act(row)
             python_ns.append(time.perf_counter_ns() - t0)
-        del start
         figures[f"runtime_{name}_median_ns"] = float(np.median(ns))
         figures[f"runtime_{name}_p99_ns"] = float(np.percentile(ns, 99))
         figures[f"python_act_{name}_median_ns"] = float(np.median(python_ns))

@@ -62,7 +62,7 @@ class LearnedKeeper {
     if (!has_command_ || now_s - command_time_s_ >= positioning_.data().decision_period_s - 1e-6) {
       const sim::BallModelState& m = perception_.model;
       positioning_.observe_position(keeper, {m.x, m.y}, position_observation_);
-      std::int32_t action[deploy::kMaxLearners];
+      std::int32_t action[deploy::kMaxLearners] = {};
       positioning_.decide(position_observation_, action);
       positioning_.action_levels(action, levels_);
       positioning_.walk_command(levels_, command_);

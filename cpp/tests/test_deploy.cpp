@@ -246,6 +246,11 @@ TEST(DeployRuntime, ACompiledInPolicyDecidesAsTheSameFile) {
   EXPECT_EQ(compiled.data().weights, owned.weights.data());  // used in place, not copied
   const std::vector<float> obs = random_observations(tasks::kCatchObservationLow, tasks::kCatchObservationHigh, 4, 7);
   for (int i = 0; i < 10000; ++i) ASSERT_EQ(compiled.decide(obs.data() + 4 * i), file.decide(obs.data() + 4 * i));
+  deploy::PolicyData without_weights = owned.data;
+  without_weights.weights = nullptr;
+  deploy::Policy refused;
+  EXPECT_EQ(refused.load(without_weights), deploy::Status::kBadValue);
+  EXPECT_STREQ(refused.error_field(), "weights");
   // The header names every field and array it sets.
   const std::string header = deploy::policy_header(owned.data, "catch_policy", "test");
   EXPECT_NE(header.find("p.weights = k_weights;"), std::string::npos);

@@ -326,6 +326,11 @@ class Policy {
   Status build() {
     if (const char* bad = check_scalars()) return fail(Status::kBadValue, bad);
     const PolicyData& p = data_;
+    const char* missing = nullptr;  // a compiled-in policy without an array it needs
+    visit_policy_arrays(p, [&](const char* name, const auto* pointer, std::uint64_t count) {
+      if (missing == nullptr && count > 0 && pointer == nullptr) missing = name;
+    });
+    if (missing != nullptr) return fail(Status::kBadValue, missing);
     const std::size_t dims = p.coder_dims;
     for (std::size_t d = 0; d < dims; ++d) {
       if (!std::isfinite(p.low[d])) return fail(Status::kBadValue, "low");

@@ -10,7 +10,7 @@
 //   splkeeper::deploy::Policy policy;
 //   if (policy.load_file("catch.splkpol") != splkeeper::deploy::Status::kOk) { /* error_message() */ }
 //   float obs[4];
-//   policy.observe_catch(keeper_pose, perception, obs);
+//   policy.observe_catch(splkeeper::sim::RobotFrame::of(keeper_pose), perception, obs);
 //   const bool block = policy.decide(obs) == splkeeper::tasks::kActionBlock;
 #pragma once
 
@@ -41,7 +41,7 @@ enum class Status : int {
   kWrongVersion,      // a format version this runtime does not read
   kBadChecksum,       // the CRC-32 does not match: the file is corrupt
   kBadValue,          // a field (error_field()) holds a value out of its range
-  kNotLoaded,         // decide() on a policy that holds none
+  kNotLoaded,         // nothing loaded yet (a fresh Policy's status; decide() then answers 0)
 };
 
 inline const char* status_message(Status s) {

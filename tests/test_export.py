@@ -153,3 +153,11 @@ def test_export_command_writes_the_file_and_refuses_bad_arguments(trained, tmp_p
     assert "does not exist" in capsys.readouterr().err
     assert main(["export", str(trained["catch"]), "--format", "header", "--name", "1bad", "--out", str(out)]) == 2
     assert "C++ identifier" in capsys.readouterr().err
+
+
+def test_fuzz_seed_corpus_holds_valid_policies_of_this_format():
+    """The loader's fuzz corpus (cpp/fuzz/make_corpus.cpp) must be regenerated when the format changes."""
+    corpus = sorted((REPO / "cpp" / "fuzz" / "corpus" / "policy_loader").iterdir())
+    assert len(corpus) >= 4
+    for path in corpus:
+        assert policy_status(path.read_bytes()) == ("ok", "", ""), path.name

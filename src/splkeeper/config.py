@@ -54,17 +54,36 @@ def schema() -> dict[str, list[tuple[str, Any, float, float, str]]]:
     return _core.config_schema()
 
 
+# A config file's table of learner settings (`splkeeper train --config`, a sweep's best.toml): not
+# part of the config; the learner reads it (splkeeper.agents.SarsaSettings' keys).
+AGENT_TABLE = "agent"
+
+
 def load_toml(path: str | Path) -> Config:
-    """Reads a TOML config file (sections as tables); refuses unknown sections and keys."""
+    """Reads a TOML config file (sections as tables); refuses unknown sections and keys. An
+    ``[agent]`` table of learner settings is left out (see `load_agent_table`)."""
+    data = _read_toml(path)
+    data.pop(AGENT_TABLE, None)
+    return _check_shape(data, source=str(path))
+
+
+def load_agent_table(path: str | Path) -> dict[str, Any]:
+    """The ``[agent]`` table of a config file (learner settings by their core keys), or {}."""
+    table = _read_toml(path).get(AGENT_TABLE, {})
+    if not isinstance(table, Mapping):
+        raise ValueError(f"[{AGENT_TABLE}] in config file {str(path)!r} must be a table of learner settings")
+    return dict(table)
+
+
+def _read_toml(path: str | Path) -> dict[str, Any]:
     path = Path(path)
     text = read_text(path, "config file")
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"config file {str(path)!r} is not valid TOML: {error}") from None
     except RecursionError:
         raise ValueError(f"config file {str(path)!r} is not a config: its tables or arrays nest too deeply") from None
-    return _check_shape(data, source=str(path))
 
 
 def load_preset(name: str) -> Config:

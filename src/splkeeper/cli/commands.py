@@ -229,3 +229,7 @@ def cmd_presets(args: argparse.Namespace) -> int:
 # The handler of each command of the parser.
 HANDLERS = {"train": cmd_train, "evaluate": cmd_evaluate, "compare": cmd_compare, "plot": cmd_plot, "render": cmd_render,
             "reproduce": cmd_reproduce, "presets": cmd_presets}
+# `splkeeper sweep` (splkeeper.cli.sweep).
+from splkeeper.cli.sweep import cmd_sweep  # noqa: E402
+
+HANDLERS["sweep"] = cmd_sweep

@@ -175,6 +175,11 @@ def build_parser(about: str) -> argparse.ArgumentParser:
     p.add_argument("--render-episodes", type=nonnegative_int, default=None, help=argparse.SUPPRESS)
     p.add_argument("--budget-s", type=positive_float, default=None, help=argparse.SUPPRESS)
 
+    # sweep (Ray Tune; splkeeper.cli.sweep) -------------------------------------------------------
+    from splkeeper.cli.sweep import add_sweep_command
+
+    add_sweep_command(command, EXIT_CODES)
+
     # presets ----------------------------------------------------------------------------------
     p = command(
         "presets", "list the shipped presets, or show one as TOML",

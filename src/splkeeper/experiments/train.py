@@ -39,7 +39,7 @@ class TrainSpec:
     preset: str = "paper"
     """shipped preset the config starts from"""
     config_file: str | None = None
-    """TOML file applied over the preset"""
+    """TOML file applied over the preset; its [agent] table over the learner's tuned settings"""
     overrides: Mapping[str, Any] | None = None
     """"section.key" config values applied last"""
     settings: Mapping[str, Any] | None = None
@@ -138,7 +138,7 @@ def train(
     check_spec(spec)
     resolved = config_lib.resolve(spec.preset, spec.config_file, spec.overrides)
     config_lib.check(resolved, spec.task)
-    settings = task_settings(spec.task, spec.settings).to_dict()
+    settings = _learner_settings(spec)
     num_weights = check_learner_settings(spec.task, spec.agent, settings, resolved)
     check_budget(spec.seeds, spec.episodes, num_weights, spec.threads, flags="--")
     steps = spec.max_episode_steps or MAX_EPISODE_STEPS[spec.task]
@@ -166,19 +166,49 @@ def train(
                        plot=plot, progress=progress, stream=stream)
 
 
+def _learner_settings(spec: TrainSpec) -> dict[str, Any]:
+    """The task's tuned settings, then the config file's [agent] table, then `spec.settings`."""
+    table = config_lib.load_agent_table(spec.config_file) if spec.config_file else {}
+    try:
+        task_settings(spec.task, table)
+    except ValueError as error:
+        raise ValueError(f"--config {spec.config_file}: [{config_lib.AGENT_TABLE}] {error}") from None
+    return task_settings(spec.task, {**table, **dict(spec.settings or {})}).to_dict()
+
+
 def resume(run_dir: str | os.PathLike, **finish: Any) -> Path:
     """Continues a stopped run from its checkpoints with its stored config, settings and budget;
     the result is bit for bit the run never stopped. Refuses a finished run or one still running.
     `finish` takes train()'s keyword arguments (evaluate, eval_episodes, plot, progress, stream)."""
+    return _continue(run_dir, None, finish)
+
+
+def extend(run_dir: str | os.PathLike, episodes: int, **finish: Any) -> Path:
+    """Trains a stopped or finished run on to `episodes` episodes per seed (at least its budget)
+    with its stored config and settings; the result is bit for bit the run trained for `episodes`
+    at once, as episode e of a seed plays the same scenario whatever the budget (sweeps report a
+    trial's learning curve this way, chunk by chunk). `finish` as for resume()."""
+    return _continue(run_dir, episodes, finish)
+
+
+def _continue(run_dir: str | os.PathLike, episodes: int | None, finish: Mapping[str, Any]) -> Path:
+    """resume() (`episodes` None) or extend() to `episodes`."""
     run_dir = runs.check_run_dir(run_dir)
     info = runs.read_json(run_dir / runs.RUN_FILE)
     status = runs.status_of(info)
-    if status == "finished":
+    if status == "finished" and episodes is None:
         raise ValueError(f"--resume {str(run_dir)!r}: the run is finished; nothing to resume")
     if status == "running":
         raise ValueError(f"--resume {str(run_dir)!r}: the run is still running (process {info.get('pid')})")
+    if episodes is not None:
+        if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or not 1 <= episodes < 2**31:
+            raise ValueError(f"episodes = {episodes!r} must be an integer in [1, 2**31)")
+        if episodes < int(info["episodes"]):
+            raise ValueError(f"episodes = {episodes} must be at least the run's budget, {info['episodes']}")
     resolved = runs.read_config(run_dir)
     identity = _identity(info)
+    if episodes is not None:
+        info["episodes"] = int(episodes)
     start: list[tuple[dict, np.ndarray, np.ndarray] | None] = []
     for s in range(int(info["seeds"])):
         path = checkpoints.checkpoint_path(run_dir, s)
@@ -186,7 +216,10 @@ def resume(run_dir: str | os.PathLike, **finish: Any) -> Path:
             start.append(None)
             continue
         header, weights, rows = checkpoints.read_checkpoint(path)
-        if header["run"] != identity or header["seed_index"] != s:
+        # A checkpoint of a smaller budget continues too when extending (the budget does not
+        # change an episode).
+        ran = dict(header["run"], episodes=identity["episodes"]) if episodes is not None else header["run"]
+        if ran != identity or header["seed_index"] != s:
             raise ValueError(f"checkpoint {str(path)!r} belongs to another run ({header['run']}, seed {header['seed_index']})")
         start.append((header, weights, rows))
     for key in ("status", "reason", "finished_utc", "diverged", "kept"):

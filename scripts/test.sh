@@ -7,9 +7,12 @@ cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3}
 JOBS=${JOBS:-2}
 
-echo "== installing splkeeper[test]"
+# EXTRAS: the pyproject extras installed with the tests (.ci/run adds sweep, so the Ray Tune
+# sweep tests run there; without Ray they are skipped).
+EXTRAS=${EXTRAS:-test}
+echo "== installing splkeeper[$EXTRAS]"
 "$PYTHON" -m pip install --quiet --upgrade pip >/dev/null 2>&1 || true
-"$PYTHON" -m pip install --quiet ".[test]"
+"$PYTHON" -m pip install --quiet ".[$EXTRAS]"
 
 echo "== C++ core tests (GoogleTest)"
 if ! cmake -S . -B build/cpp-tests -DSPLKEEPER_BUILD_TESTS=ON -DSPLKEEPER_BUILD_PYTHON=OFF \

@@ -13,8 +13,8 @@ curve and ASHA stops bad trials early. The sweep folder ``OUT/`` holds
 - ``best.toml``: the best finished trial's settings, for ``splkeeper train --config``;
 - ``scores.png``: the score against each swept setting.
 
-The score is the mean reward per episode over a trial's last chunk (a tenth of its episodes)
-of every seed, averaged over seeds. Determinism: a trial's name and training seed are a hash of
+The score is a trial's `metric` over its last chunk (a tenth of its episodes) of every seed,
+averaged over seeds: the mean reward per episode (default) or the reward per decision. Determinism: a trial's name and training seed are a hash of
 the sweep seed and its settings (and its repeat of the grid), never of Ray's order, and Tune's
 sampler is seeded with the sweep seed; so the same seed samples the same settings and each trial
 learns the same curve. With early stopping off (or one trial at a time) the whole table is the
@@ -53,6 +53,7 @@ BEST_FILE = "best.toml"
 PLOT_FILE = "scores.png"
 # Reports per trial (Tune's training iterations), and ASHA's first rung and reduction factor:
 # a trial is first judged after 2 of its 10 chunks, then after 6, against the others there.
+METRICS = ("mean_reward", "reward_per_step")
 CHUNKS = 10
 GRACE_CHUNKS = 2
 REDUCTION_FACTOR = 3
@@ -84,6 +85,9 @@ class SweepSpec:
     """trials at once (default: one per CPU of the Ray cluster)"""
     early_stop: bool = True
     """ASHA stops trials whose learning curve falls behind"""
+    metric: str = "mean_reward"
+    """the score: "mean_reward" (per episode, the paper's learning curves) or "reward_per_step"
+    (total reward over decisions, the Catch figure the tuned settings were chosen on)"""
 
 
 def require_tune():
@@ -114,6 +118,8 @@ def check_spec(spec: SweepSpec) -> tuple[space_lib.Space, str, int]:
                                     ("seed", spec.seed, 0, 2**63)):
         if isinstance(value, bool) or not isinstance(value, int) or not least <= value < top:
             raise ValueError(f"--{name} {value!r} must be an integer in [{least}, {top})")
+    if spec.metric not in METRICS:
+        raise ValueError(f"--metric {spec.metric!r} must be one of {', '.join(METRICS)}")
     if spec.max_concurrent is not None and (not isinstance(spec.max_concurrent, int) or spec.max_concurrent < 1):
         raise ValueError(f"--max-concurrent {spec.max_concurrent!r} must be a positive integer")
     space = space_lib.parse_space(spec.space, spec.task, spec.preset)
@@ -255,7 +261,8 @@ def _run_config(tune, out: Path, verbose: int):
 
 
 def _trainable(tune, stored: Mapping, space: space_lib.Space, out: Path):
-    plan = {key: stored[key] for key in ("task", "agent", "preset", "episodes", "seeds", "seed", "chunk")}
+    plan = {key: stored.get(key, "mean_reward") if key == "metric" else stored[key]
+            for key in ("task", "agent", "preset", "episodes", "seeds", "seed", "chunk", "metric")}
     plan.update(fixed=space.fixed, encoded=_encoded(space), trials_dir=str((out / TRIALS_DIR).resolve()))
     return tune.with_resources(tune.with_parameters(splkeeper_trial, plan=plan), {"cpu": 1})
 
@@ -303,7 +310,7 @@ def splkeeper_trial(config: dict, plan: dict) -> None:
                 train(spec, runs_root=root, name=name, **finish)
         info = runs.read_json(run_dir / runs.RUN_FILE)
         columns, _ = runs.read_episodes_csv(run_dir / runs.EPISODES_FILE)
-        score, ci95 = _score(columns["mean_reward"][:, previous:end])
+        score, ci95 = _score(_per_seed(plan["metric"], columns, previous, end))
         previous = end
         diverged = bool(info.get("diverged"))
         tune.report({"score": score, "score_ci95": ci95, "episodes": end, "trial": name, "seed": seed,
@@ -328,12 +335,20 @@ def _episodes_done(run_dir: Path) -> int:
     return int(completed.min()) if completed.size else 0
 
 
-def _score(per_episode: np.ndarray) -> tuple[float, float]:
-    """Mean over seeds of each seed's mean reward per episode, and its 95 % t-interval."""
+def _per_seed(metric: str, columns: Mapping[str, np.ndarray], first: int, end: int) -> np.ndarray:
+    """Each seed's `metric` over its episodes [first, end) (NaN where a seed has none)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if metric == "reward_per_step":
+            return (np.sum(columns["episode_return"][:, first:end], axis=1)
+                    / np.sum(columns["episode_length"][:, first:end], axis=1))
+        return np.mean(columns["mean_reward"][:, first:end], axis=1)
+
+
+def _score(per_seed: np.ndarray) -> tuple[float, float]:
+    """Mean over seeds and its 95 % t-interval (NaN when a seed has no score: it diverged)."""
     from splkeeper.experiments.metrics import _ci95
 
-    per_seed = np.nanmean(per_episode, axis=1) if per_episode.size else np.array([np.nan])
-    if not np.all(np.isfinite(per_seed)):
+    if not per_seed.size or not np.all(np.isfinite(per_seed)):
         return float("nan"), float("nan")
     return float(per_seed.mean()), _ci95(per_seed)
 
@@ -423,8 +438,8 @@ def _markdown(stored: Mapping, space: space_lib.Space, rows: list[dict], best: d
         "",
         f"{len(rows)} trials ({stored['search']} search, sweep seed {stored['seed']}), {stored['seeds']} seeds x "
         f"{stored['episodes']} episodes each, ASHA early stopping {'on' if stored['early_stop'] else 'off'}. "
-        f"Score: mean reward per episode over the last {chunk} episodes of each seed, mean over seeds "
-        "± the 95 % t-interval over seeds." + (f" Fixed: {fixed}." if fixed else ""),
+        f"Score: {_METRIC_TEXT[stored.get('metric', 'mean_reward')]} over the last {chunk} episodes of each "
+        "seed, mean over seeds ± the 95 % t-interval over seeds." + (f" Fixed: {fixed}." if fixed else ""),
         "",
         "| trial | " + " | ".join(f"`{n}`" for n in names) + " | score | episodes | status | time (s) |",
         "|---|" + "---|" * len(names) + "---:|---:|---|---:|",
@@ -439,6 +454,9 @@ def _markdown(stored: Mapping, space: space_lib.Space, rows: list[dict], best: d
                       f"`splkeeper train {stored['task']} --agent {stored['agent']} --preset {stored['preset']} "
                       f"--config {BEST_FILE}`."]
     return "\n".join(lines) + "\n"
+
+
+_METRIC_TEXT = {"mean_reward": "mean reward per episode", "reward_per_step": "reward per decision"}
 
 
 def _best_toml(stored: Mapping, space: space_lib.Space, best: dict, out: Path) -> str:

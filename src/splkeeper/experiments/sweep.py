@@ -32,6 +32,9 @@ import logging
 import math
 import os
 import shutil
+import signal
+import sys
+import threading
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -148,8 +151,9 @@ def sweep(spec: SweepSpec, out: str | os.PathLike | None = None, *, address: str
             _trainable(tune, stored, space, out), param_space=_param_space(tune, space, search, samples),
             tune_config=_tune_config(tune, stored, space), run_config=_run_config(tune, out, verbose),
         )
-        grid = tuner.fit()
-    return write_results(out, _rows(grid, stored, space))
+        with _CtrlC() as ctrl_c:
+            grid = tuner.fit()
+    return _finish(grid, stored, space, out, ctrl_c.caught)
 
 
 def resume_sweep(out: str | os.PathLike, *, address: str | None = None, verbose: int = 0) -> Path:
@@ -167,8 +171,45 @@ def resume_sweep(out: str | os.PathLike, *, address: str | None = None, verbose:
             raise ValueError(f"--resume {str(out)!r}: Tune saved no experiment state there yet; start the sweep again")
         tuner = tune.Tuner.restore(path, trainable=_trainable(tune, stored, space, out), resume_unfinished=True,
                                    restart_errored=True)
-        grid = tuner.fit()
-    return write_results(out, _rows(grid, stored, space))
+        with _CtrlC() as ctrl_c:
+            grid = tuner.fit()
+    return _finish(grid, stored, space, out, ctrl_c.caught)
+
+
+class _CtrlC:
+    """Tells whether Tune caught a Ctrl+C during fit (it then stops, saves its state and returns):
+    Tune puts back the SIGINT handler it found once it has caught one (ray.tune.tune's
+    _setup_signal_catching), so the handler set here is in place again afterwards."""
+
+    def __enter__(self):
+        self.caught = False
+        self.active = (threading.current_thread() is threading.main_thread()
+                       and os.environ.get("TUNE_DISABLE_SIGINT_HANDLER", "0") == "0")
+        if self.active:
+            self.handler = self._interrupt
+            self.previous = signal.signal(signal.SIGINT, self.handler)
+        return self
+
+    def _interrupt(self, signum, frame):  # noqa: ARG002 - a second Ctrl+C: stop now
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    def __exit__(self, *exc):
+        if self.active:
+            self.caught = signal.getsignal(signal.SIGINT) == self.handler
+            signal.signal(signal.SIGINT, self.previous)
+
+
+def _finish(grid, stored: Mapping, space: space_lib.Space, out: Path, ctrl_c: bool) -> Path:
+    """Writes the results; after Ctrl+C (Tune stops and saves its state), those of the trials so
+    far, then raises KeyboardInterrupt."""
+    expected = int(stored["samples"]) * (space.grid_size() if stored["search"] == "grid" else 1)
+    interrupted = ctrl_c or len(grid) < expected
+    write_results(out, _rows(grid, stored, space, interrupted))
+    if interrupted:
+        print(f"interrupted: {out} keeps its trials so far; continue with: splkeeper sweep --resume {out}",
+              file=sys.stderr)
+        raise KeyboardInterrupt(f"signal {int(signal.SIGINT)}")
+    return out
 
 
 # Tune's side -------------------------------------------------------------------------------
@@ -356,12 +397,14 @@ def _score(per_seed: np.ndarray) -> tuple[float, float]:
 # The sweep folder --------------------------------------------------------------------------
 
 
-def _rows(grid, stored: Mapping, space: space_lib.Space) -> list[dict]:
-    """One row per trial of Tune's results, best first."""
+def _rows(grid, stored: Mapping, space: space_lib.Space, interrupted: bool = False) -> list[dict]:
+    """One row per trial of Tune's results (that started), best first."""
     encoded = _encoded(space)
     names = [d.name for d in space.dimensions]
     rows = []
     for result in grid:
+        if not result.config or not result.metrics and result.error is None:
+            continue  # not started before an interruption
         chosen, repeat = chosen_of(result.config, encoded)
         name, seed = trial_identity(stored["seed"], chosen, repeat)
         metrics = result.metrics or {}
@@ -371,7 +414,9 @@ def _rows(grid, stored: Mapping, space: space_lib.Space) -> list[dict]:
         elif metrics.get("diverged"):
             status = "diverged"
         else:
-            status = "finished" if episodes == int(stored["episodes"]) else "stopped early"
+            # After a Ctrl+C, a trial that stopped short may have been stopped by ASHA or by it.
+            status = ("finished" if episodes == int(stored["episodes"]) else
+                      "unfinished" if interrupted else "stopped early")
         row = {"trial": name, **{n: chosen.get(n) for n in names}}
         if "repeat" in result.config:
             row["repeat"] = repeat

@@ -330,7 +330,7 @@ def splkeeper_trial(config: dict, plan: dict) -> None:
 
     chosen, repeat = chosen_of(config, plan["encoded"])
     name, seed = trial_identity(plan["seed"], chosen, repeat)
-    values = space_lib.values_of(space_lib.Space((), plan["fixed"], {}), chosen)
+    values = space_lib.values_of(plan["fixed"], chosen)
     root = Path(plan["trials_dir"])
     run_dir = root / name
     done = _episodes_done(run_dir)
@@ -508,7 +508,7 @@ def _best_toml(stored: Mapping, space: space_lib.Space, best: dict, out: Path) -
     import tomli_w
 
     chosen = {d.name: best[d.name] for d in space.dimensions}
-    values = space_lib.values_of(space, chosen)
+    values = space_lib.values_of(space.fixed, chosen)
     agent = values.pop(space_lib.AGENT, {})
     head = [
         f"# The best trial ({best['trial']}) of the sweep {out}: score {best['score']:.4f} ± {best['score_ci95']:.4f}",

@@ -124,7 +124,8 @@ def parse_space(data: Mapping[str, Any], task: str, preset: str = "paper") -> Sp
                 fixed.setdefault(section, {})[key] = value
     if not dimensions:
         raise ValueError("the space sweeps nothing: give at least one key a list of values or a range")
-    space = Space(tuple(dimensions), fixed, {s: dict(v) for s, v in data.items()})
+    # By name: the order of a file's keys does not change the sampling, nor a stored space's.
+    space = Space(tuple(sorted(dimensions, key=lambda d: d.name)), fixed, {s: dict(v) for s, v in data.items()})
     _check_together(space, task)
     return space
 
@@ -199,10 +200,10 @@ def _check_together(space: Space, task: str) -> None:
             raise ValueError(f"{named}: {error}") from None
 
 
-def values_of(space: Space, chosen: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """The settings of one trial by section: the fixed values and `chosen` (``section.key`` ->
-    value) over them."""
-    out = {section: dict(values) for section, values in space.fixed.items()}
+def values_of(fixed: Mapping[str, Mapping[str, Any]], chosen: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """The settings of one trial by section: the `fixed` values (a Space's) and `chosen`
+    (``section.key`` -> value) over them."""
+    out = {section: dict(values) for section, values in fixed.items()}
     for name, value in chosen.items():
         section, key = name.split(".", 1)
         out.setdefault(section, {})[key] = value

@@ -46,7 +46,7 @@ def add_sweep_command(command: Callable[..., argparse.ArgumentParser], exit_code
                    help="sweep seed: the sampled settings and every trial's training seed derive from it")
     p.add_argument("--metric", choices=("mean_reward", "reward_per_step"), default="mean_reward",
                    help="the score: mean reward per episode (the paper's curves) or reward per decision")
-    p.add_argument("--no-early-stop", dest="early_stop", action="store_false",
+    p.add_argument("--no-early-stop", action="store_true",
                    help="run every trial to the end (no ASHA)")
     p.add_argument("--max-concurrent", type=positive_int, metavar="M", help="trials at once (default: one per CPU)")
     p.add_argument("--address", metavar="ADDR",
@@ -74,7 +74,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         spec = sweep_lib.SweepSpec(
             task=args.task, space=space.source, agent=args.agent, preset=args.preset, episodes=args.episodes,
             seeds=args.seeds, samples=args.samples, search=args.search, seed=args.seed,
-            max_concurrent=args.max_concurrent, early_stop=args.early_stop, metric=args.metric,
+            max_concurrent=args.max_concurrent, early_stop=not args.no_early_stop, metric=args.metric,
         )
         out = sweep_lib.sweep(spec, args.out, address=args.address, verbose=args.verbose)
     print((out / sweep_lib.RESULTS_MD).read_text(encoding="utf-8"), end="", file=sys.stderr)

@@ -188,6 +188,11 @@ def build_parser(about: str) -> argparse.ArgumentParser:
     p.add_argument("--format", choices=("binary", "header"), default="binary", help="policy file or C++ header")
     p.add_argument("--name", metavar="IDENT", help="the header's C++ namespace (default: <task>_policy)")
 
+    # sweep (Ray Tune; splkeeper.cli.sweep) -------------------------------------------------------
+    from splkeeper.cli.sweep import add_sweep_command
+
+    add_sweep_command(command, EXIT_CODES)
+
     # presets ----------------------------------------------------------------------------------
     p = command(
         "presets", "list the shipped presets, or show one as TOML",

@@ -22,7 +22,7 @@ struct ObservationSpec {
 enum class ActionKind : int { kDiscrete = 0, kMultiDiscrete = 1 };
 inline constexpr const char* kActionKindNames[] = {"discrete", "multidiscrete"};
 
-inline constexpr int kMaxActionWidth = 3;
+inline constexpr int kMaxActionWidth = 4;
 
 // An action is `width` int32 numbers; number i is one of 0 .. sizes[i] - 1.
 struct ActionSpec {

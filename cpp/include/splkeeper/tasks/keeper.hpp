@@ -1,0 +1,400 @@
+// The joined goalkeeper (the paper's future work): positioning, side dives and catching in one
+// task. Each decision the keeper gives a walk command per axis (as the positioning task) and a
+// motion (none, genuflect, jump left, jump right) over shot scenarios: an SPL penalty kick, or
+// open play in which a striker kicks after a positioning phase of random length.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <iterator>
+#include <limits>
+
+#include "splkeeper/sim/geometry.hpp"
+#include "splkeeper/sim/params.hpp"
+#include "splkeeper/sim/scene.hpp"
+#include "splkeeper/tasks/common.hpp"
+#include "splkeeper/tasks/position.hpp"
+#include "splkeeper/tasks/spec.hpp"
+
+namespace splkeeper::tasks {
+
+// Where an episode's shot comes from.
+enum class KeeperScenario : int {
+  kPenalty = 0,   // SPL penalty shoot-out: ball on the mark, keeper centred on the line
+  kOpenPlay = 1,  // ball in front of the goal, keeper in the goal area, a kick after a while
+  kMix = 2,       // either, with equal probability per episode
+};
+inline constexpr const char* kKeeperScenarioNames[] = {"penalty", "open_play", "mix"};
+
+// Task constants. Shots are B-Human's strong standing kick (DOMAIN.md: 980-1643 mm/s) with the
+// direction and speed noise of B-Human's 2D simulator (sigma 7 deg, +-7 %).
+struct KeeperConfig {
+  int scenario = 0;                       // KeeperScenario
+  double decision_period_s = 1.0 / 30.0;  // camera rate; the walk command is held in between
+  // Walk commands: each axis split into `velocity_levels` evenly spaced commands (NAO limits).
+  double vx_min_mm_s = -150.0;
+  double vx_max_mm_s = 230.0;
+  double vy_min_mm_s = -190.0;
+  double vy_max_mm_s = 190.0;
+  double vtheta_min_deg_s = -90.0;
+  double vtheta_max_deg_s = 90.0;
+  int velocity_levels = 5;
+  // Penalty: the striker touches the ball this long after the start (the keeper may not dive
+  // before the touch, SPL rules).
+  double penalty_wait_min_s = 0.5;
+  double penalty_wait_max_s = 2.0;
+  // Open play: the ball at a uniform distance and bearing from the goal centre (the positioning
+  // task's ranges), at rest or rolling slowly in a uniform direction; the keeper uniform in the
+  // goal area; the kick after a positioning phase of uniform length.
+  double ball_distance_min_mm = 400.0;
+  double ball_distance_max_mm = 2000.0;
+  double ball_angle_max_deg = 70.0;
+  double ball_speed_max_mm_s = 300.0;
+  double keeper_heading_max_deg = 45.0;
+  double positioning_min_s = 1.0;
+  double positioning_max_s = 5.0;
+  // The kick: at a uniform point of the goal line within +- this (over and beyond the mouth).
+  double shot_target_half_width_mm = 1100.0;
+  double shot_speed_min_mm_s = 980.0;
+  double shot_speed_max_mm_s = 1643.0;
+  double kick_direction_sigma_deg = 7.0;
+  double kick_speed_spread = 0.07;  // the speed times a uniform factor in 1 +- this
+  // Reward: +1 save, -1 goal, minus this for a dive that standing would not have needed; plus,
+  // before the kick, this weight times the paper's positioning reward (equation 5) per decision.
+  double needless_dive_cost = 0.3;
+  double positioning_shaping = 0.0;
+  double angle_factor_deg = 90.0;  // equation (3), for the positioning reward
+  int observation_source = 0;      // ObservationSource
+  double resolve_horizon_s = 15.0;  // how long an outcome is simulated after a touch
+};
+
+template <class V>
+void visit_params(KeeperConfig& p, V&& v) {
+  v("scenario", p.scenario, 0, 2, "0 = penalty, 1 = open play, 2 = a mix of both");
+  v("decision_period_s", p.decision_period_s, 1e-3, 5.0, "time between decisions, s (rounded to whole camera frames)");
+  v("vx_min_mm_s", p.vx_min_mm_s, -2000.0, 2000.0, "slowest forward command (negative: backwards), mm/s");
+  v("vx_max_mm_s", p.vx_max_mm_s, -2000.0, 2000.0, "fastest forward command, mm/s");
+  v("vy_min_mm_s", p.vy_min_mm_s, -2000.0, 2000.0, "rightmost sideways command, mm/s");
+  v("vy_max_mm_s", p.vy_max_mm_s, -2000.0, 2000.0, "leftmost sideways command, mm/s");
+  v("vtheta_min_deg_s", p.vtheta_min_deg_s, -720.0, 720.0, "clockwise-most turn command, deg/s");
+  v("vtheta_max_deg_s", p.vtheta_max_deg_s, -720.0, 720.0, "counter-clockwise-most turn command, deg/s");
+  v("velocity_levels", p.velocity_levels, 2, 21, "commands per velocity axis");
+  v("penalty_wait_min_s", p.penalty_wait_min_s, 0.0, 30.0, "penalty: earliest touch of the ball by the striker, s");
+  v("penalty_wait_max_s", p.penalty_wait_max_s, 0.0, 30.0, "penalty: latest touch of the ball by the striker, s");
+  v("ball_distance_min_mm", p.ball_distance_min_mm, 0.0, 10000.0, "open play: closest ball start from the goal centre, mm");
+  v("ball_distance_max_mm", p.ball_distance_max_mm, 0.0, 10000.0, "open play: farthest ball start from the goal centre, mm");
+  v("ball_angle_max_deg", p.ball_angle_max_deg, 0.0, 90.0, "open play: ball start bearing from the goal centre within +-, deg");
+  v("ball_speed_max_mm_s", p.ball_speed_max_mm_s, 0.0, 2000.0, "open play: fastest rolling start, mm/s");
+  v("keeper_heading_max_deg", p.keeper_heading_max_deg, 0.0, 180.0, "open play: keeper start heading within +-, deg");
+  v("positioning_min_s", p.positioning_min_s, 0.0, 30.0, "open play: shortest time before the kick, s");
+  v("positioning_max_s", p.positioning_max_s, 0.0, 30.0, "open play: longest time before the kick, s");
+  v("shot_target_half_width_mm", p.shot_target_half_width_mm, 0.0, 10000.0, "kick targets on the goal line within +-, mm");
+  v("shot_speed_min_mm_s", p.shot_speed_min_mm_s, 0.0, 20000.0, "slowest kick before noise, mm/s");
+  v("shot_speed_max_mm_s", p.shot_speed_max_mm_s, 0.0, 20000.0, "fastest kick before noise, mm/s");
+  v("kick_direction_sigma_deg", p.kick_direction_sigma_deg, 0.0, 90.0, "kick direction noise, standard deviation, deg");
+  v("kick_speed_spread", p.kick_speed_spread, 0.0, 0.9, "kick speed noise: a uniform factor in 1 +- this");
+  v("needless_dive_cost", p.needless_dive_cost, 0.0, 10.0, "reward cost of a dive that standing would not have needed");
+  v("positioning_shaping", p.positioning_shaping, 0.0, 10.0, "weight of the paper's positioning reward before the kick");
+  v("angle_factor_deg", p.angle_factor_deg, 1e-3, 1e4, "equation (3): angle error divisor, deg");
+  v("observation_source", p.observation_source, 0, 2, "0 = ball model estimate, 1 = raw percept, 2 = true");
+  v("resolve_horizon_s", p.resolve_horizon_s, 0.1, 120.0, "outcome simulation horizon after a touch, s");
+}
+
+inline void check_keeper_config(KeeperConfig& c) {
+  sim::check_params("keeper_task", c);
+  const auto ordered = [](const char* low_key, double low, const char* high_key, double high) {
+    if (high < low) sim::fail("keeper_task.", high_key, " = ", high, " is below keeper_task.", low_key, " = ", low);
+  };
+  ordered("vx_min_mm_s", c.vx_min_mm_s, "vx_max_mm_s", c.vx_max_mm_s);
+  ordered("vy_min_mm_s", c.vy_min_mm_s, "vy_max_mm_s", c.vy_max_mm_s);
+  ordered("vtheta_min_deg_s", c.vtheta_min_deg_s, "vtheta_max_deg_s", c.vtheta_max_deg_s);
+  ordered("penalty_wait_min_s", c.penalty_wait_min_s, "penalty_wait_max_s", c.penalty_wait_max_s);
+  ordered("ball_distance_min_mm", c.ball_distance_min_mm, "ball_distance_max_mm", c.ball_distance_max_mm);
+  ordered("positioning_min_s", c.positioning_min_s, "positioning_max_s", c.positioning_max_s);
+  ordered("shot_speed_min_mm_s", c.shot_speed_min_mm_s, "shot_speed_max_mm_s", c.shot_speed_max_mm_s);
+}
+
+// The spec. Observation: the positioning task's five values, the seen ball in the keeper's frame
+// (signed: the side matters for a dive), the motion the keeper is in and whether the ball is kicked.
+inline constexpr int kKeeperObservationSize = 11;
+inline constexpr const char* kKeeperObservationNames[kKeeperObservationSize] = {
+    "alpha_GTR", "alpha_RTP", "alpha_RTB", "dist_GTR", "dist_RTB", "ball_x", "ball_y", "ball_vx", "ball_vy",
+    "motion",    "kicked"};
+inline constexpr const char* kKeeperObservationUnits[kKeeperObservationSize] = {
+    "deg", "deg", "deg", "mm", "mm", "mm", "mm", "mm/s", "mm/s", "motion row", "flag"};
+inline constexpr float kKeeperObservationLow[kKeeperObservationSize] = {
+    -90.f, -120.f, -120.f, 0.f, 0.f, -1500.f, -3000.f, -2500.f, -2500.f, 0.f, 0.f};
+inline constexpr float kKeeperObservationHigh[kKeeperObservationSize] = {
+    90.f, 120.f, 120.f, 1500.f, 1500.f, 3000.f, 3000.f, 2500.f, 2500.f, 3.f, 1.f};
+// Actions: a level per walk axis and a motion, or one joint index of all four (Vx major).
+inline constexpr int kKeeperAxes = 4;
+inline constexpr const char* kKeeperAxisNames[kKeeperAxes] = {"vx level", "vy level", "vtheta level", "motion"};
+inline constexpr const char* kKeeperMotionNames[] = {"none", "genuflect", "jump_left", "jump_right"};
+inline constexpr int kKeeperNumMotions = static_cast<int>(std::size(kKeeperMotionNames));
+// The motion table's row of each motion action (none starts nothing).
+inline constexpr int kKeeperMotionRows[kKeeperNumMotions] = {-1, sim::kMotionGenuflect, sim::kMotionJumpLeft,
+                                                             sim::kMotionJumpRight};
+inline constexpr Outcome kKeeperOutcomes[] = {Outcome::kSaved, Outcome::kGoal, Outcome::kWide, Outcome::kStopped};
+static_assert(kKeeperAxes <= kMaxActionWidth, "the keeper's actions must fit an ActionSpec");
+
+inline TaskSpec keeper_spec(const KeeperConfig& c, bool joint_action) {
+  const int n = c.velocity_levels;
+  ActionSpec action;
+  if (joint_action) {
+    action.sizes[0] = n * n * n * kKeeperNumMotions;
+    action.names[0] = "joint index (vx, vy, vtheta levels, motion)";
+  } else {
+    action.kind = ActionKind::kMultiDiscrete;
+    action.width = kKeeperAxes;
+    for (int i = 0; i < kKeeperAxes; ++i) {
+      action.sizes[i] = i < 3 ? n : kKeeperNumMotions;
+      action.names[i] = kKeeperAxisNames[i];
+    }
+  }
+  const ObservationSpec observation{kKeeperObservationSize, kKeeperObservationNames, kKeeperObservationUnits,
+                                    kKeeperObservationLow, kKeeperObservationHigh};
+  // 360 decisions: 12 s at camera rate, longer than a positioning phase and a shot.
+  return {"keeper", observation, action, kKeeperOutcomes, static_cast<int>(std::size(kKeeperOutcomes)), 360};
+}
+
+// An action as its parts: three walk levels and a motion (an index into kKeeperMotionNames).
+struct KeeperAction {
+  int levels[3];
+  int motion;
+};
+inline KeeperAction keeper_action(const KeeperConfig& c, bool joint_action, const std::int32_t* action) {
+  KeeperAction a{};
+  if (joint_action) {
+    const int n = c.velocity_levels;
+    int joint = action[0];
+    a.motion = joint % kKeeperNumMotions;
+    joint /= kKeeperNumMotions;
+    split_joint_action(n, joint, a.levels);
+  } else {
+    for (int i = 0; i < 3; ++i) a.levels[i] = action[i];
+    a.motion = action[3];
+  }
+  return a;
+}
+
+// Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis levels.
+inline sim::WalkVelocity keeper_command(const KeeperConfig& c, const int levels[3]) {
+  const int n = c.velocity_levels;
+  return {command_level(c.vx_min_mm_s, c.vx_max_mm_s, n, levels[0]),
+          command_level(c.vy_min_mm_s, c.vy_max_mm_s, n, levels[1]),
+          command_level(c.vtheta_min_deg_s, c.vtheta_max_deg_s, n, levels[2]) * sim::kRadPerDeg};
+}
+
+// The shot of an episode, fixed at its reset (what an oracle would know in advance).
+struct KeeperShot {
+  KeeperScenario scenario = KeeperScenario::kPenalty;
+  double kick_time_s = 0.0;   // when the striker touches the ball
+  double target_y_mm = 0.0;   // aimed at on the goal line, before the direction noise
+  double direction_noise_rad = 0.0;
+  double speed_mm_s = 0.0;    // with its noise
+};
+
+// What a step reports besides the reward.
+struct KeeperStepInfo {
+  Outcome outcome = Outcome::kNone;  // set when the episode ended
+  bool kicked = false;               // the striker has kicked
+  bool dived = false;                // a motion was started this episode (after the kick)
+  bool needless_dive = false;        // ... and standing instead would not have conceded (at the end)
+  double time_down_s = 0.0;          // this episode's time in motions (not walk-capable), s
+  PositionReward positioning{};      // the paper's equations (1)-(5) for the true ball, this step
+};
+
+class KeeperTask {
+ public:
+  static constexpr int kObservationSize = kKeeperObservationSize;
+
+  // The task offers the side jumps whatever the scene config's keeper.side_jumps says: they are
+  // what it is for.
+  KeeperTask(const sim::SceneConfig& scene_config, const KeeperConfig& config, bool joint_action)
+      : config_(config),
+        scene_(with_side_jumps(scene_config)),
+        joint_action_(joint_action),
+        dive_start_(scene_.physical_state()) {
+    frames_per_decision_ = scene_.frames_for(config_.decision_period_s);
+  }
+
+  const KeeperConfig& config() const { return config_; }
+  sim::Scene& scene() { return scene_; }
+  const sim::Scene& scene() const { return scene_; }
+  void seed(std::uint64_t seed, std::uint64_t stream) { scene_.seed(seed, stream); }
+  bool joint_action() const { return joint_action_; }
+  TaskSpec spec() const { return keeper_spec(config_, joint_action_); }
+  int action_width() const { return joint_action_ ? 1 : kKeeperAxes; }
+  int frames_per_decision() const { return frames_per_decision_; }
+  const KeeperStepInfo& last_info() const { return info_; }
+  const KeeperShot& shot() const { return shot_; }
+  bool kicked() const { return kicked_; }
+  // The kick, ignoring the keeper, ends wholly over the goal line inside the mouth (known once kicked).
+  bool shot_on_target() const { return shot_on_target_; }
+
+  // Samples a new episode and writes the first observation.
+  void reset(float* obs) {
+    sim::Rng& rng = scene_.rng();
+    const sim::Field& field = scene_.field();
+    const sim::FieldParams& fp = field.params;
+    const sim::Footprint& feet = scene_.keeper().motions().standing();
+    KeeperScenario scenario = static_cast<KeeperScenario>(config_.scenario);
+    if (scenario == KeeperScenario::kMix) scenario = rng.uniform() < 0.5 ? KeeperScenario::kPenalty : KeeperScenario::kOpenPlay;
+    shot_ = {};
+    shot_.scenario = scenario;
+    sim::BallState ball{};
+    sim::Pose2 keeper;
+    if (scenario == KeeperScenario::kPenalty) {
+      ball.position = {field.goal_line_x() + fp.penalty_mark_distance_mm, 0.0};
+      keeper = {{field.goal_line_x() + feet.forward_mm + feet.half_depth_mm, 0.0}, 0.0};  // feet on the line
+      shot_.kick_time_s = rng.uniform(config_.penalty_wait_min_s, config_.penalty_wait_max_s);
+    } else {
+      const sim::Vec2 goal = field.goal_center();
+      const double r = scene_.config().ball.radius_mm;
+      for (int attempt = 0;; ++attempt) {
+        const double distance = rng.uniform(config_.ball_distance_min_mm, config_.ball_distance_max_mm);
+        const double angle = rng.uniform(-config_.ball_angle_max_deg, config_.ball_angle_max_deg) * sim::kRadPerDeg;
+        ball.position = goal + sim::Vec2{std::cos(angle), std::sin(angle)} * distance;
+        keeper.position = {rng.uniform(field.goal_line_x(), field.goal_line_x() + fp.goal_area_depth_mm),
+                           rng.uniform(-0.5 * fp.goal_area_width_mm, 0.5 * fp.goal_area_width_mm)};
+        keeper.theta = rng.uniform(-config_.keeper_heading_max_deg, config_.keeper_heading_max_deg) * sim::kRadPerDeg;
+        const bool in_field = ball.position.x > field.goal_line_x() + r && std::abs(ball.position.y) < 0.5 * fp.width_mm - r;
+        const double clearance = feet.farthest_mm() + r;
+        if ((in_field && (ball.position - keeper.position).norm() > clearance) || attempt >= 32) break;
+      }
+      const double heading = rng.uniform(-sim::kPi, sim::kPi);
+      ball.velocity = sim::Vec2{std::cos(heading), std::sin(heading)} * rng.uniform(0.0, config_.ball_speed_max_mm_s);
+      shot_.kick_time_s = rng.uniform(config_.positioning_min_s, config_.positioning_max_s);
+    }
+    shot_.target_y_mm = rng.uniform(-config_.shot_target_half_width_mm, config_.shot_target_half_width_mm);
+    shot_.direction_noise_rad = rng.normal(0.0, config_.kick_direction_sigma_deg * sim::kRadPerDeg);
+    shot_.speed_mm_s = rng.uniform(config_.shot_speed_min_mm_s, config_.shot_speed_max_mm_s) *
+                       rng.uniform(1.0 - config_.kick_speed_spread, 1.0 + config_.kick_speed_spread);
+    scene_.place(ball, keeper);
+    kicked_ = shot_on_target_ = dived_ = false;
+    time_down_s_ = 0.0;
+    info_ = {};
+    kick_if_due();
+    observe(obs);
+  }
+
+  // Applies an action (one joint index, or one level per axis and a motion) for one decision.
+  double step(const std::int32_t* action, float* obs, bool* terminated) {
+    const KeeperAction a = keeper_action(config_, joint_action_, action);
+    sim::Keeper& keeper = scene_.keeper();
+    keeper.command(keeper_command(config_, a.levels));
+    // No motion before the kick: the rules forbid it at a penalty, and in open play it saves nothing.
+    const int row = kKeeperMotionRows[a.motion];
+    if (kicked_ && row >= 0 && keeper.is_walking_capable()) {
+      if (!dived_) {
+        dive_start_ = scene_.physical_state();  // the keeper as it was, to play standing out instead
+        dive_start_.keeper.command({});
+      }
+      keeper.start_motion(row);
+      dived_ = dived_ || keeper.motion() == row;
+    }
+    const bool kicked_before = kicked_;
+    std::uint32_t events = sim::kEventNone;
+    for (int f = 0; f < frames_per_decision_; ++f) {
+      events |= scene_.step_frames(1);
+      if (!scene_.keeper().is_walking_capable()) time_down_s_ += scene_.frame_s();
+    }
+    info_ = {};
+    info_.time_down_s = time_down_s_;
+    info_.positioning = position_reward(scene_.field().goal_center(), scene_.field().goal_radius(),
+                                        scene_.keeper().pose().position, scene_.ball().position,
+                                        config_.angle_factor_deg);
+    double reward = kicked_before ? 0.0 : config_.positioning_shaping * info_.positioning.total;
+    info_.outcome = outcome_of(events, kicked_before);
+    kick_if_due();
+    info_.kicked = kicked_;
+    info_.dived = dived_;
+    *terminated = info_.outcome != Outcome::kNone;
+    if (*terminated) reward += outcome_reward();
+    observe(obs);
+    return reward;
+  }
+
+  // Writes the observation, clipped to the spec's bounds.
+  void observe(float* obs) const {
+    const sim::RobotFrame& frame = scene_.keeper().frame();
+    const sim::PerceptionState& p = scene_.perception().state();
+    sim::Vec2 seen{}, seen_velocity{p.model.vx, p.model.vy};
+    with_observation_source(config_.observation_source, [&](auto source) {
+      seen = tasks::seen_ball<decltype(source)::value>(scene_.ball().position, p);
+    });
+    if (config_.observation_source == static_cast<int>(ObservationSource::kTrue)) seen_velocity = scene_.ball().velocity;
+    const PositionStepValues v = position_step_values(scene_.field().goal_center(), scene_.field().goal_radius(),
+                                                      config_.angle_factor_deg, scene_.keeper().pose(),
+                                                      scene_.ball().position, seen);
+    const sim::Vec2 local = frame.to_local(seen), local_velocity = frame.direction_to_local(seen_velocity);
+    const double values[kKeeperObservationSize] = {
+        v.observation[0], v.observation[1], v.observation[2], v.observation[3], v.observation[4], local.x, local.y,
+        local_velocity.x, local_velocity.y, static_cast<double>(scene_.keeper().motion()), kicked_ ? 1.0 : 0.0};
+    for (int i = 0; i < kKeeperObservationSize; ++i)
+      obs[i] = std::clamp(static_cast<float>(values[i]), kKeeperObservationLow[i], kKeeperObservationHigh[i]);
+  }
+
+ private:
+  static sim::SceneConfig with_side_jumps(sim::SceneConfig c) {
+    c.keeper.motions.side_jumps = 1;
+    return c;
+  }
+
+  // Kicks at the first decision at or after the kick time, from wherever the ball is then: at the
+  // target's bearing plus the direction noise, at the shot's speed. A touch before the kick
+  // does not count as a save.
+  void kick_if_due() {
+    if (kicked_ || scene_.time_s() + 1e-9 < shot_.kick_time_s) return;
+    const sim::Field& field = scene_.field();
+    const sim::Vec2 from = scene_.ball().position, target{field.goal_line_x(), shot_.target_y_mm};
+    const double bearing = (target - from).angle() + shot_.direction_noise_rad;
+    sim::Scene::PhysicalState s = scene_.physical_state();
+    s.touched_keeper = false;
+    scene_.set_physical_state(s);
+    scene_.kick(sim::Vec2{std::cos(bearing), std::sin(bearing)} * shot_.speed_mm_s);
+    kicked_ = true;
+    const double r = scene_.config().ball.radius_mm;
+    const sim::LineCrossing mouth = scene_.physics().crossing_of_x_line(scene_.ball(), field.goal_line_x());
+    const sim::LineCrossing over = scene_.physics().crossing_of_x_line(
+        scene_.ball(), field.goal_line_x() - 0.5 * field.params.line_width_mm - r);
+    shot_on_target_ = mouth.valid && over.valid && std::abs(mouth.offset_mm) < field.goal_radius();
+  }
+
+  // The episode's end, if the step's events make one: before the kick only a ball in the goal or
+  // out of the field ends it; after it, a touch is played out to the end.
+  Outcome outcome_of(std::uint32_t events, bool kicked_before) {
+    if (!kicked_before) {
+      if (events & sim::kEventBallInGoal) return Outcome::kGoal;
+      if (events & sim::kEventBallOut) return Outcome::kWide;
+      return Outcome::kNone;
+    }
+    const Outcome o = outcome_from_events(events, scene_.ball_touched_keeper());
+    if (o != Outcome::kNone || !(events & sim::kEventBallTouchedKeeper)) return o;
+    return resolve_outcome(scene_, config_.resolve_horizon_s);
+  }
+
+  double outcome_reward() {
+    double reward = info_.outcome == Outcome::kGoal ? -1.0 : info_.outcome == Outcome::kSaved ? 1.0 : 0.0;
+    if (dived_) {
+      sim::Scene standing = scene_;
+      standing.set_physical_state(dive_start_);
+      info_.needless_dive = resolve_outcome(standing, config_.resolve_horizon_s) != Outcome::kGoal;
+      if (info_.needless_dive) reward -= config_.needless_dive_cost;
+    }
+    return reward;
+  }
+
+  KeeperConfig config_;
+  sim::Scene scene_;
+  bool joint_action_;
+  int frames_per_decision_ = 1;
+  KeeperShot shot_;
+  bool kicked_ = false, shot_on_target_ = false, dived_ = false;
+  double time_down_s_ = 0.0;
+  sim::Scene::PhysicalState dive_start_;  // at the first dive of the episode
+  KeeperStepInfo info_;
+};
+
+}  // namespace splkeeper::tasks

@@ -1,0 +1,255 @@
+// The joined keeper task: the scenarios' start and shot distributions, no dive before the
+// touch, the side of a dive deciding a shot, the outcome reward with its needless-dive cost, and
+// the action coding.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "splkeeper/sim/scene.hpp"
+#include "splkeeper/tasks/keeper.hpp"
+
+namespace {
+
+using splkeeper::sim::SceneConfig;
+using splkeeper::tasks::KeeperConfig;
+using splkeeper::tasks::KeeperScenario;
+using splkeeper::tasks::KeeperTask;
+using splkeeper::tasks::kKeeperAxes;
+using splkeeper::tasks::kKeeperNumMotions;
+using splkeeper::tasks::kKeeperObservationHigh;
+using splkeeper::tasks::kKeeperObservationLow;
+using splkeeper::tasks::kKeeperObservationSize;
+using splkeeper::tasks::Outcome;
+
+constexpr int kStill = 2;  // the middle of 5 levels: no walk command
+constexpr int kNone = 0, kGenuflect = 1, kJumpLeft = 2, kJumpRight = 3;
+constexpr double kGoalLineX = -4500.0;
+
+struct Action {
+  std::int32_t v[kKeeperAxes];
+};
+Action still(int motion = kNone) { return {{kStill, kStill, kStill, motion}}; }
+
+// Steps until the episode ends; `choose` gives each decision's action. Returns the last reward.
+double play(KeeperTask& task, const std::function<Action(const KeeperTask&)>& choose, int max_steps = 400) {
+  float obs[kKeeperObservationSize];
+  bool terminated = false;
+  double reward = 0.0;
+  for (int i = 0; i < max_steps && !terminated; ++i) reward = task.step(choose(task).v, obs, &terminated);
+  EXPECT_TRUE(terminated);
+  return reward;
+}
+
+KeeperConfig exact_shots(int scenario) {
+  KeeperConfig c;
+  c.scenario = scenario;
+  c.kick_direction_sigma_deg = 0.0;
+  c.kick_speed_spread = 0.0;
+  c.observation_source = 2;  // the true ball
+  return c;
+}
+
+// The first seed from `first` whose episode `accept` takes (after reset).
+KeeperTask episode(const KeeperConfig& c, const std::function<bool(const KeeperTask&)>& accept,
+                   std::uint64_t first = 1) {
+  KeeperTask task(SceneConfig{}, c, false);
+  float obs[kKeeperObservationSize];
+  for (std::uint64_t seed = first; seed < first + 5000; ++seed) {
+    task.seed(seed, 0);
+    task.reset(obs);
+    if (accept(task)) return task;
+  }
+  ADD_FAILURE() << "no episode found";
+  return task;
+}
+
+TEST(KeeperTaskTest, APenaltyStartsOnTheMarkWithTheKeeperCentredOnTheLine) {
+  KeeperTask task(SceneConfig{}, KeeperConfig{}, false);
+  float obs[kKeeperObservationSize];
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    task.seed(seed, 0);
+    task.reset(obs);
+    EXPECT_DOUBLE_EQ(task.scene().ball().position.x, kGoalLineX + 1300.0);
+    EXPECT_DOUBLE_EQ(task.scene().ball().position.y, 0.0);
+    EXPECT_EQ(task.scene().ball().velocity.squared_norm(), 0.0);
+    const auto& keeper = task.scene().keeper().pose();
+    EXPECT_NEAR(keeper.position.x, kGoalLineX, 60.0);
+    EXPECT_EQ(keeper.position.y, 0.0);
+    EXPECT_EQ(keeper.theta, 0.0);
+    EXPECT_FALSE(task.kicked());
+    EXPECT_GE(task.shot().kick_time_s, 0.5);
+    EXPECT_LE(task.shot().kick_time_s, 2.0);
+    for (int i = 0; i < kKeeperObservationSize; ++i) {
+      EXPECT_GE(obs[i], kKeeperObservationLow[i]);
+      EXPECT_LE(obs[i], kKeeperObservationHigh[i]);
+    }
+  }
+}
+
+TEST(KeeperTaskTest, KicksHaveBHumanStrongKickSpeedsWithinTheirNoise) {
+  KeeperTask task(SceneConfig{}, KeeperConfig{}, false);
+  float obs[kKeeperObservationSize];
+  bool terminated = false;
+  double lowest = 1e9, highest = 0.0;
+  for (std::uint64_t seed = 0; seed < 300; ++seed) {
+    task.seed(seed, 0);
+    task.reset(obs);
+    while (!task.kicked()) task.step(still().v, obs, &terminated);
+    const double speed = task.scene().ball().velocity.norm();
+    lowest = std::min(lowest, speed), highest = std::max(highest, speed);
+  }
+  // 980-1643 mm/s times 1 +- 7 %, less what a frame of rolling takes off.
+  EXPECT_GE(lowest, 980.0 * 0.93 - 15.0);
+  EXPECT_LE(highest, 1643.0 * 1.07);
+  EXPECT_LT(lowest, 1000.0);
+  EXPECT_GT(highest, 1600.0);
+}
+
+TEST(KeeperTaskTest, NoMotionStartsBeforeTheStrikerTouchesTheBall) {
+  KeeperTask task(SceneConfig{}, KeeperConfig{}, false);
+  float obs[kKeeperObservationSize];
+  bool terminated = false;
+  for (std::uint64_t seed = 0; seed < 50; ++seed) {
+    task.seed(seed, 0);
+    task.reset(obs);
+    for (int motion : {kGenuflect, kJumpLeft, kJumpRight}) {
+      while (!task.kicked() && !terminated) {
+        task.step(still(motion).v, obs, &terminated);
+        if (task.kicked()) break;
+        EXPECT_EQ(task.scene().keeper().motion(), splkeeper::sim::kMotionStand);
+        EXPECT_FALSE(task.last_info().dived);
+      }
+    }
+    // After the touch the same request starts the dive.
+    task.step(still(kJumpLeft).v, obs, &terminated);
+    EXPECT_EQ(task.scene().keeper().motion(), splkeeper::sim::kMotionJumpLeft);
+    EXPECT_TRUE(task.last_info().dived);
+  }
+}
+
+TEST(KeeperTaskTest, ADiveToTheWrongSideConcedesAShotTheRightSideSaves) {
+  for (const double side : {1.0, -1.0}) {
+    // A penalty aimed between the standing keeper's reach and the jump's.
+    const KeeperTask start = episode(exact_shots(0), [&](const KeeperTask& t) {
+      const double y = side * t.shot().target_y_mm;
+      return y > 300.0 && y < 550.0 && t.shot().speed_mm_s > 1200.0;
+    });
+    const int right_way = side > 0 ? kJumpLeft : kJumpRight, wrong_way = side > 0 ? kJumpRight : kJumpLeft;
+    const auto dive = [](int motion) {
+      return [motion](const KeeperTask& t) { return still(t.kicked() ? motion : kNone); };
+    };
+    KeeperTask saving = start, conceding = start, standing = start;
+    EXPECT_DOUBLE_EQ(play(saving, dive(right_way)), 1.0);
+    EXPECT_EQ(saving.last_info().outcome, Outcome::kSaved);
+    EXPECT_FALSE(saving.last_info().needless_dive);
+    play(conceding, dive(wrong_way));
+    EXPECT_EQ(conceding.last_info().outcome, Outcome::kGoal);
+    play(standing, dive(kNone));
+    EXPECT_EQ(standing.last_info().outcome, Outcome::kGoal);
+    // The dive's time on the ground counts from its start.
+    EXPECT_GT(saving.last_info().time_down_s, 0.3);
+    EXPECT_EQ(standing.last_info().time_down_s, 0.0);
+  }
+}
+
+TEST(KeeperTaskTest, ADiveAtAShotThatMissesCostsTheNeedlessDiveCost) {
+  KeeperConfig c = exact_shots(0);
+  KeeperTask task = episode(c, [](const KeeperTask& t) { return std::abs(t.shot().target_y_mm) > 1000.0; });
+  const double reward = play(task, [](const KeeperTask& t) { return still(t.kicked() ? kGenuflect : kNone); });
+  EXPECT_EQ(task.last_info().outcome, Outcome::kWide);
+  EXPECT_TRUE(task.last_info().needless_dive);
+  EXPECT_DOUBLE_EQ(reward, -c.needless_dive_cost);
+}
+
+TEST(KeeperTaskTest, AStandingKeeperConcedesEveryShotOnTargetOutsideItsFeet) {
+  KeeperTask task = episode(exact_shots(0), [](const KeeperTask& t) {
+    return std::abs(t.shot().target_y_mm) > 250.0 && std::abs(t.shot().target_y_mm) < 650.0;
+  });
+  EXPECT_DOUBLE_EQ(play(task, [](const KeeperTask&) { return still(); }), -1.0);
+  EXPECT_EQ(task.last_info().outcome, Outcome::kGoal);
+  EXPECT_TRUE(task.shot_on_target());
+}
+
+TEST(KeeperTaskTest, OpenPlayKicksAfterThePositioningPhaseFromWhereTheBallIs) {
+  KeeperConfig c;
+  c.scenario = static_cast<int>(KeeperScenario::kOpenPlay);
+  KeeperTask task(SceneConfig{}, c, false);
+  float obs[kKeeperObservationSize];
+  bool terminated = false;
+  const splkeeper::sim::Vec2 goal{kGoalLineX, 0.0};
+  for (std::uint64_t seed = 0; seed < 100; ++seed) {
+    task.seed(seed, 0);
+    task.reset(obs);
+    const double distance = (task.scene().ball().position - goal).norm();
+    EXPECT_GE(distance, 400.0 - 1e-9);
+    EXPECT_LE(distance, 2000.0 + 1e-9);
+    EXPECT_LE(task.scene().ball().velocity.norm(), 300.0);
+    const auto& keeper = task.scene().keeper().pose().position;
+    EXPECT_GE(keeper.x, kGoalLineX);
+    EXPECT_LE(keeper.x, kGoalLineX + 600.0);
+    EXPECT_LE(std::abs(keeper.y), 1100.0);
+    EXPECT_GE(task.shot().kick_time_s, 1.0);
+    EXPECT_LE(task.shot().kick_time_s, 5.0);
+    terminated = false;
+    while (!task.kicked() && !terminated) task.step(still().v, obs, &terminated);
+    if (terminated) continue;  // the slow ball rolled out before the kick
+    EXPECT_GE(task.scene().time_s() + 1e-9, task.shot().kick_time_s);
+    EXPECT_LT(task.scene().time_s(), task.shot().kick_time_s + 1.0 / 30.0 + 1e-9);
+    EXPECT_EQ(obs[10], 1.0f);
+  }
+}
+
+TEST(KeeperTaskTest, TheMixHoldsBothScenarios) {
+  KeeperConfig c;
+  c.scenario = static_cast<int>(KeeperScenario::kMix);
+  KeeperTask task(SceneConfig{}, c, false);
+  float obs[kKeeperObservationSize];
+  int penalties = 0;
+  for (std::uint64_t seed = 0; seed < 400; ++seed) {
+    task.seed(seed, 0);
+    task.reset(obs);
+    penalties += task.shot().scenario == KeeperScenario::kPenalty;
+  }
+  EXPECT_GT(penalties, 150);
+  EXPECT_LT(penalties, 250);
+}
+
+TEST(KeeperTaskTest, TheObservationShowsTheSideOfTheBall) {
+  KeeperConfig c = exact_shots(1);
+  KeeperTask task = episode(c, [](const KeeperTask& t) { return t.scene().ball().position.y > 500.0; });
+  float obs[kKeeperObservationSize];
+  task.observe(obs);
+  const auto local = task.scene().keeper().frame().to_local(task.scene().ball().position);
+  EXPECT_NEAR(obs[5], local.x, 1e-3 * std::abs(local.x) + 1e-3);
+  EXPECT_NEAR(obs[6], local.y, 1e-3 * std::abs(local.y) + 1e-3);
+}
+
+TEST(KeeperTaskTest, AJointIndexStepsAsItsAxes) {
+  KeeperConfig c;
+  c.scenario = static_cast<int>(KeeperScenario::kMix);
+  KeeperTask axes(SceneConfig{}, c, false), joint(SceneConfig{}, c, true);
+  EXPECT_EQ(joint.spec().action.sizes[0], 5 * 5 * 5 * kKeeperNumMotions);
+  EXPECT_EQ(axes.spec().action.width, kKeeperAxes);
+  EXPECT_EQ(axes.spec().action.sizes[3], kKeeperNumMotions);
+  float a[kKeeperObservationSize], b[kKeeperObservationSize];
+  axes.seed(3, 0), joint.seed(3, 0);
+  axes.reset(a), joint.reset(b);
+  splkeeper::sim::Rng rng;
+  rng.seed(9, 0);
+  bool ta = false, tb = false;
+  for (int i = 0; i < 300 && !ta; ++i) {
+    const std::int32_t levels[kKeeperAxes] = {static_cast<std::int32_t>(rng.uniform() * 5),
+                                              static_cast<std::int32_t>(rng.uniform() * 5),
+                                              static_cast<std::int32_t>(rng.uniform() * 5),
+                                              static_cast<std::int32_t>(rng.uniform() * kKeeperNumMotions)};
+    const std::int32_t index = ((levels[0] * 5 + levels[1]) * 5 + levels[2]) * kKeeperNumMotions + levels[3];
+    EXPECT_EQ(axes.step(levels, a, &ta), joint.step(&index, b, &tb));
+    ASSERT_EQ(ta, tb);
+    for (int k = 0; k < kKeeperObservationSize; ++k) ASSERT_EQ(a[k], b[k]);
+  }
+}
+
+}  // namespace

@@ -149,7 +149,7 @@ def episodes_in(trajectory: list) -> int:
 
 
 def test_env_ids_are_registered():
-    assert set(splkeeper.ENV_IDS) == {CATCH, POSITION}
+    assert set(splkeeper.ENV_IDS) == {CATCH, POSITION, "splkeeper/Keeper-v0"}
     for env_id in splkeeper.ENV_IDS:
         assert env_id in gym.registry
         assert gym.spec(env_id).vector_entry_point is not None

@@ -15,6 +15,7 @@
 #include "config.hpp"
 #include "splkeeper/tasks/batch_env.hpp"
 #include "splkeeper/tasks/catch.hpp"
+#include "splkeeper/tasks/keeper.hpp"
 #include "splkeeper/tasks/position.hpp"
 
 namespace nb = nanobind;
@@ -35,6 +36,14 @@ tasks::PositionConfig position_config_from(const nb::dict& config) {
   tasks::PositionConfig c;
   read_section(config, "position", c);
   tasks::check_position_config(c);
+  return c;
+}
+
+tasks::KeeperConfig keeper_config_from(const nb::dict& config) {
+  check_sections(config, {"field", "ball", "keeper", "perception", "scene", "keeper_task"});
+  tasks::KeeperConfig c;
+  read_section(config, "keeper_task", c);
+  tasks::check_keeper_config(c);
   return c;
 }
 
@@ -161,6 +170,7 @@ struct SingleEnv {
 
 using CatchSingle = SingleEnv<tasks::CatchTask>;
 using PositionSingle = SingleEnv<tasks::PositionTask>;
+using KeeperSingle = SingleEnv<tasks::KeeperTask>;
 
 // N scenes of a task with the task's spec, which every step checks its actions against.
 template <class Task>
@@ -197,6 +207,7 @@ constexpr int kMaxBatchEnvs = 1 << 20;
 
 using CatchBatch = BatchCore<tasks::CatchTask>;
 using PositionBatch = BatchCore<tasks::PositionTask>;
+using KeeperBatch = BatchCore<tasks::KeeperTask>;
 
 template <class Batch>
 void check_batch_arrays(const Batch& env, const ObsArray& obs, const DoubleVector* rewards,
@@ -288,7 +299,8 @@ void bind_envs(nb::module_& m) {
 
   m.def("task_spec", [](const std::string& task, nb::dict config, bool joint_action) {
     if (task == "catch") return spec_dict(tasks::catch_spec());
-    if (task != "position") sim::fail("task = '", task, "' must be 'catch' or 'position'");
+    if (task == "keeper") return spec_dict(tasks::keeper_spec(keeper_config_from(config), joint_action));
+    if (task != "position") sim::fail("task = '", task, "' must be 'catch', 'position' or 'keeper'");
     return spec_dict(tasks::position_spec(position_config_from(config), joint_action));
   }, nb::arg("task"), nb::arg("config") = nb::dict(), nb::arg("joint_action") = true,
         "The spec of a task (observation names, units, bounds; actions; outcomes; time limit) under a config.");
@@ -302,6 +314,7 @@ void bind_envs(nb::module_& m) {
     d["scene"] = section_schema(sim::SceneConfig{});
     d["catch"] = section_schema(tasks::CatchConfig{});
     d["position"] = section_schema(tasks::PositionConfig{});
+    d["keeper_task"] = section_schema(tasks::KeeperConfig{});
     return d;
   }, "Rows (key, default, low, high, doc) of every config section.");
 
@@ -309,7 +322,8 @@ void bind_envs(nb::module_& m) {
     scene_config_from(config);
     if (task == "catch") catch_config_from(config);
     else if (task == "position") position_config_from(config);
-    else sim::fail("task = '", task, "' must be 'catch' or 'position'");
+    else if (task == "keeper") keeper_config_from(config);
+    else sim::fail("task = '", task, "' must be 'catch', 'position' or 'keeper'");
   }, nb::arg("config"), nb::arg("task"), "Raises ValueError naming the first bad key or value of a config.");
 
   nb::class_<CatchSingle>(m, "CatchCore", "One scene of the catching task.")
@@ -422,6 +436,69 @@ void bind_envs(nb::module_& m) {
   }, nb::arg("num_envs"), nb::arg("max_episode_steps"), nb::arg("config"), nb::arg("joint_action"));
   position_batch.def_prop_ro("velocity_levels", [](const PositionBatch& b) { return b.task(0).config().velocity_levels; });
   bind_batch_common(position_batch);
+
+  nb::class_<KeeperSingle>(m, "KeeperCore", "One scene of the joined keeper's task.")
+      .def("__init__", [](KeeperSingle* self, nb::dict config, bool joint_action) {
+        new (self) KeeperSingle(scene_config_from(config), keeper_config_from(config), joint_action);
+      }, nb::arg("config"), nb::arg("joint_action"))
+      .def("seed", [](KeeperSingle& e, std::uint64_t seed, std::uint64_t stream) { e.task.seed(seed, stream); },
+           nb::arg("seed"), nb::arg("stream") = 0)
+      .def("attach", &KeeperSingle::attach, nb::arg("obs"), "The float32 (observation size,) array reset and step write into.")
+      .def("reset", [](KeeperSingle& e) {
+        e.task.reset(e.obs);
+        e.publish();
+      })
+      .def("step", [](KeeperSingle& e, std::int64_t a0, std::int64_t a1, std::int64_t a2, std::int64_t a3) {
+        const std::int64_t given[tasks::kKeeperAxes] = {a0, a1, a2, a3};
+        check_action(e.spec.action, "action", -1, given);
+        std::int32_t action[tasks::kKeeperAxes];
+        for (int i = 0; i < tasks::kKeeperAxes; ++i) action[i] = static_cast<std::int32_t>(given[i]);
+        bool terminated = false;
+        const double reward = e.task.step(action, e.obs, &terminated);
+        e.publish();
+        return nb::make_tuple(reward, terminated, static_cast<int>(e.task.last_info().outcome));
+      }, nb::arg("a0"), nb::arg("a1") = 0, nb::arg("a2") = 0, nb::arg("a3") = 0,
+           "One decision (the joint index in a0 when joint); returns (reward, terminated, outcome code).")
+      .def("step_info", [](const KeeperSingle& e) {
+        const tasks::KeeperStepInfo& info = e.task.last_info();
+        nb::dict d;
+        d["kicked"] = info.kicked;
+        d["dived"] = info.dived;
+        d["needless_dive"] = info.needless_dive;
+        d["time_down_s"] = info.time_down_s;
+        d["shot_on_target"] = e.task.shot_on_target();
+        d["reward_positioning"] = info.positioning.positioning;
+        d["reward_ball"] = info.positioning.ball;
+        d["angle_error_deg"] = info.positioning.angle_error_deg;
+        d["distance_error_mm"] = info.positioning.distance_error_mm;
+        return d;
+      })
+      .def("shot", [](const KeeperSingle& e) {
+        const tasks::KeeperShot& s = e.task.shot();
+        nb::dict d;
+        d["scenario"] = tasks::kKeeperScenarioNames[static_cast<int>(s.scenario)];
+        d["kick_time_s"] = s.kick_time_s;
+        d["target_y_mm"] = s.target_y_mm;
+        d["direction_noise_deg"] = s.direction_noise_rad * sim::kDegPerRad;
+        d["speed_mm_s"] = s.speed_mm_s;
+        return d;
+      }, "The episode's shot as drawn at reset (what an oracle knows in advance).")
+      .def("scene_state", [](const KeeperSingle& e) { return scene_state(e.task.scene()); })
+      .def("field", [](const KeeperSingle& e) { return field_dict(e.task.scene()); })
+      .def_prop_ro("spec", [](const KeeperSingle& e) { return spec_dict(e.spec); })
+      .def_prop_ro("decision_period_s", [](const KeeperSingle& e) {
+        return e.task.scene().frames_for(e.task.config().decision_period_s) * e.task.scene().frame_s();
+      });
+
+  auto keeper_batch = nb::class_<KeeperBatch>(m, "KeeperBatch", "N scenes of the joined keeper's task stepped in one call.");
+  keeper_batch.def("__init__", [](KeeperBatch* self, int num_envs, int max_episode_steps, nb::dict config,
+                                  bool joint_action) {
+    if (num_envs < 1 || num_envs > kMaxBatchEnvs) sim::fail("num_envs = ", num_envs, " must be in [1, ", kMaxBatchEnvs, "]");
+    if (max_episode_steps < 0) sim::fail("max_episode_steps = ", max_episode_steps, " must be >= 0");
+    new (self) KeeperBatch("KeeperBatch", num_envs, max_episode_steps, scene_config_from(config), keeper_config_from(config),
+                           joint_action);
+  }, nb::arg("num_envs"), nb::arg("max_episode_steps"), nb::arg("config"), nb::arg("joint_action"));
+  bind_batch_common(keeper_batch);
 }
 
 }  // namespace splkeeper::bindings

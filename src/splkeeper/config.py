@@ -1,7 +1,7 @@
 """Presets and configs: nested dicts of sections, checked by the core.
 
 A config is a dict of sections (``field``, ``ball``, ``keeper``, ``perception``, ``scene``,
-``catch``, ``position``), each a dict of ``key: value`` with the unit in the key's name. Presets
+and the tasks' ``catch``, ``position`` and ``keeper_task``), each a dict of ``key: value`` with the unit in the key's name. Presets
 are TOML files shipped in :mod:`splkeeper.scenarios`; ``paper`` is complete, other presets
 override it. Overrides can be nested dicts or flat ``"section.key"`` names. Every key is checked
 against the core's schema: an unknown key or an out-of-range value raises :class:`ValueError`
@@ -27,8 +27,11 @@ else:  # pragma: no cover - Python 3.10
 from splkeeper import _core
 from splkeeper._files import read_text
 
-SECTIONS = ("field", "ball", "keeper", "perception", "scene", "catch", "position")
-TASKS = ("catch", "position")
+SECTIONS = ("field", "ball", "keeper", "perception", "scene", "catch", "position", "keeper_task")
+# Each task's own section (the joined keeper's is `keeper_task`: `keeper` holds the robot's walk
+# and motions, which every task shares).
+TASK_SECTIONS = {"catch": "catch", "position": "position", "keeper": "keeper_task"}
+TASKS = tuple(TASK_SECTIONS)
 
 # Options that the core stores as integers, spelled as words in configs.
 ENUMS: dict[tuple[str, str], dict[str, int]] = {
@@ -36,6 +39,8 @@ ENUMS: dict[tuple[str, str], dict[str, int]] = {
     ("catch", "observation_source"): {"estimate": 0, "percept": 1, "true": 2},
     ("catch", "previous_position"): {"smoothed": 0, "filtered": 1},
     ("position", "observation_source"): {"estimate": 0, "percept": 1, "true": 2},
+    ("keeper_task", "scenario"): {"penalty": 0, "open_play": 1, "mix": 2},
+    ("keeper_task", "observation_source"): {"estimate": 0, "percept": 1, "true": 2},
 }
 BOOLEANS = {("position", "ball_rolling")}
 
@@ -107,13 +112,14 @@ def to_core(config: Mapping[str, Mapping[str, Any]], task: str) -> dict[str, dic
     """The config with words turned into the core's integers, for one task's sections."""
     if task not in TASKS:
         raise ValueError(f"task = {task!r} must be one of {TASKS}")
-    other = "position" if task == "catch" else "catch"
+    others = {section: name for name, section in TASK_SECTIONS.items() if name != task}
     converted_all = _to_core_values(config)
-    out = {section: values for section, values in converted_all.items() if section != other}
+    out = {section: values for section, values in converted_all.items() if section not in others}
     _core.check_config(out, task)
-    if other in converted_all:
-        # The other task's section is not used, but a bad value there is still refused.
-        _core.check_config({other: converted_all[other]}, other)
+    for section, name in others.items():
+        if section in converted_all:
+            # Another task's section is not used, but a bad value there is still refused.
+            _core.check_config({section: converted_all[section]}, name)
     return out
 
 

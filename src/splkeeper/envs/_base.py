@@ -61,7 +61,8 @@ def configure(
     check_render_mode(render_mode)
     env.render_mode = render_mode
     merged = config_lib.resolve(preset, config_file, config)
-    overrides = {f"{task}.{key}": value for key, value in task_overrides.items() if value is not None}
+    section = config_lib.TASK_SECTIONS[task]
+    overrides = {f"{section}.{key}": value for key, value in task_overrides.items() if value is not None}
     env.config = config_lib.merge(merged, overrides)
     return config_lib.to_core(env.config, task)
 

@@ -1,0 +1,190 @@
+"""`splkeeper/Keeper-v0`: the joined goalkeeper: positioning, side dives and catching in one task."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.error import ResetNeeded
+
+from splkeeper import _core
+from splkeeper.envs import _base
+
+# The spec under the default config (an env's own, `env.unwrapped._core.spec`, follows its
+# velocity_levels and action_type): observation names, units and bounds; actions; outcomes.
+SPEC = _core.task_spec("keeper", {}, False)
+OBSERVATION_NAMES = SPEC["observation"]["names"]
+MOTIONS = ("none", "genuflect", "jump_left", "jump_right")  # the motion axis' values, in order
+SCENARIOS = ("penalty", "open_play", "mix")
+ACTION_TYPES = _core.ACTION_KINDS
+OUTCOMES = _core.OUTCOMES  # outcome names by code
+
+
+def _configure(
+    env,
+    action_type: str = _base.MULTIDISCRETE,
+    scenario: str | None = None,
+    observation: str | None = None,
+    velocity_levels: int | None = None,
+    preset: str = "nao",
+    **common: Any,
+) -> tuple[dict, bool]:
+    """The config for the core of a Keeper env's arguments (see `KeeperEnv`'s Arguments), kept on
+    `env`, and whether the action is one joint index."""
+    if action_type not in ACTION_TYPES:
+        raise ValueError(f"action_type = {action_type!r} must be one of {ACTION_TYPES}")
+    if scenario is not None and scenario not in SCENARIOS:
+        raise ValueError(f"scenario = {scenario!r} must be one of {SCENARIOS}")
+    env.action_type = action_type
+    overrides = {"scenario": scenario, "observation_source": observation, "velocity_levels": velocity_levels}
+    return _base.configure(env, "keeper", overrides, preset=preset, **common), action_type == _base.DISCRETE
+
+
+class KeeperEnv(gym.Env):
+    """The joined goalkeeper: positioning, side dives and catching in one learned keeper.
+
+    ## Description
+    The paper learns catching and positioning apart and names their fusion as future work; this
+    task joins them. A NAO keeper in front of its goal walks (as in `Position-v0`) and may start a
+    motion: the genuflect (the paper's spread-legs block) or a dive to the left or right, whose
+    lying body covers about 600 mm to that side (B-Human's keeper jump). Once down, the keeper
+    cannot act until it is up again, so a needless dive leaves the goal open for seconds. It sees
+    the ball through noisy percepts filtered by its ball model. Each episode is one shot:
+
+    * `scenario="penalty"` (default): an SPL penalty kick. Ball at rest on the penalty mark
+      1300 mm from the goal line, keeper centred with its feet on the line; the striker touches
+      the ball 0.5-2 s after the start; no motion may start before the touch (requests are ignored).
+    * `scenario="open_play"`: the ball at rest or rolling slowly (up to 300 mm/s) 400-2000 mm from
+      the goal centre within +-70 deg, the keeper anywhere in the goal area (heading within
+      +-45 deg); after a positioning phase of 1-5 s a striker kicks from wherever the ball is.
+    * `scenario="mix"`: either, with equal probability.
+
+    The kick is B-Human's strong standing kick (980-1643 mm/s) at a uniform point of the goal line
+    within +-1100 mm (over and beyond the 1500 mm mouth), with the direction noise (sigma 7 deg)
+    and speed noise (+-7 %) of B-Human's 2D simulator. The preset is `nao` (NAO walking limits,
+    B-Human's motion timings) unless `preset` says otherwise.
+
+    ## Action Space
+    Per decision (every camera frame by default, `decision_period_s`; the walk command is held
+    in between as the walking engine would): a walk command per axis, each split into
+    `velocity_levels` (default 5) evenly spaced values of Vx in [-150, 230] mm/s, Vy in
+    [-190, 190] mm/s and Vtheta in [-90, 90] deg/s, and a motion: 0 none, 1 genuflect,
+    2 jump left, 3 jump right (:data:`MOTIONS`). A motion starts only when the keeper can act and
+    the ball has been kicked; while it lasts, walk commands are ignored.
+    `action_type="multidiscrete"` (default): `MultiDiscrete([levels, levels, levels, 4])`, for
+    decentralized learners (one per axis and one for the motion).
+    `action_type="discrete"`: `Discrete(levels**3 * 4)`,
+    index = ((ix * levels + iy) * levels + itheta) * 4 + motion.
+
+    ## Observation Space
+    `Box(11,)` float32, clipped to the bounds below. The first five are `Position-v0`'s (G the
+    goal centre, R the keeper, B the seen ball, P the target point); the ball is seen through the
+    ball model by default (`observation="estimate"`; `"true"` for the simulator's ball).
+
+    | Num | Observation                                              | Min   | Max  | Unit       |
+    |-----|----------------------------------------------------------|-------|------|------------|
+    | 0   | alpha_GTR: direction of R seen from G                    | -90   | 90   | deg        |
+    | 1   | alpha_RTP: bearing of P from the keeper's heading        | -120  | 120  | deg        |
+    | 2   | alpha_RTB: bearing of the ball from the keeper's heading | -120  | 120  | deg        |
+    | 3   | dist_GTR                                                 | 0     | 1500 | mm         |
+    | 4   | dist_RTB                                                 | 0     | 1500 | mm         |
+    | 5   | ball_x: the ball ahead of the keeper (robot frame)       | -1500 | 3000 | mm         |
+    | 6   | ball_y: the ball to the keeper's left (signed)           | -3000 | 3000 | mm         |
+    | 7   | ball_vx (robot frame)                                    | -2500 | 2500 | mm/s       |
+    | 8   | ball_vy (robot frame)                                    | -2500 | 2500 | mm/s       |
+    | 9   | motion: the motion table's row the keeper is in (0 stand or walk, 1 genuflect, 2 jump left, 3 jump right) | 0 | 3 | row |
+    | 10  | kicked: 1 once the striker has kicked                    | 0     | 1    | flag       |
+
+    ## Rewards
+    At the end: +1 for a save (the ball touched the keeper and did not end in the goal), -1 for a
+    goal, 0 for a shot that missed or stopped, and minus `needless_dive_cost` (default 0.3) when
+    the keeper started a motion that standing still instead would not have needed (the stand is
+    played out from the moment of the first motion). Before the kick, optionally, the paper's
+    positioning reward (equations 1-5, as `Position-v0`) times `positioning_shaping` (default 0:
+    off) every decision. Both are keys of the config's `keeper_task` section.
+
+    ## Episode End
+    Termination: the ball enters the goal (`info["outcome"] == "goal"`), or after the kick it
+    touches the keeper (played out to `"saved"` or `"goal"`), leaves the field (`"wide"`; `"saved"`
+    after a touch) or stops (`"stopped"`). Before the kick only a ball in the goal or out of the
+    field ends the episode. Truncation: `max_episode_steps` (360 steps = 12 s through
+    `gymnasium.make`).
+
+    ## Info
+    Every step: `kicked`, `dived`, `needless_dive` (at the end), `time_down_s` (this episode's time
+    in a motion), `shot_on_target` (the kick, ignoring the keeper, ends wholly over the line inside
+    the mouth), and the paper's `reward_positioning`, `reward_ball`, `angle_error_deg`,
+    `distance_error_mm` for the true ball. At the end: `outcome`. `env.unwrapped.shot()` gives the
+    episode's shot as drawn at reset (scenario, kick time, target, noise, speed).
+
+    ## Arguments
+    `gymnasium.make("splkeeper/Keeper-v0", render_mode=None, preset="nao", config=None,
+    config_file=None, action_type="multidiscrete", scenario=None, observation=None,
+    velocity_levels=None)`.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": list(_base.RENDER_MODES), "render_fps": 30}
+
+    def __init__(self, render_mode: str | None = None, **arguments: Any):
+        _base.start_single(self, _core.KeeperCore(*_configure(self, render_mode=render_mode, **arguments)))
+        self._joint = self.action_type == _base.DISCRETE
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        seed = _base.check_seed(seed)
+        super().reset(seed=seed)
+        _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
+        self._core.reset()
+        self._needs_reset = None
+        self._last_reward = 0.0
+        return self._obs.copy(), self._core.step_info()
+
+    def step(self, action):
+        if self._needs_reset:
+            raise ResetNeeded(self._needs_reset)
+        if self._joint:
+            reward, terminated, outcome = self._core.step(_base.as_action_index(action))
+        else:
+            reward, terminated, outcome = self._core.step(
+                *_base.as_int_actions(action, self.action_space.shape, name="action").tolist()
+            )
+        info = self._core.step_info()
+        if terminated:
+            info["outcome"] = OUTCOMES[outcome]
+            self._needs_reset = _base.AFTER_END
+        self._last_reward = reward
+        return self._obs.copy(), reward, terminated, False, info
+
+    def shot(self) -> dict:
+        """The episode's shot as drawn at reset: scenario, kick time, target, noise and speed."""
+        return self._core.shot()
+
+    def scene_state(self) -> dict:
+        """The scene in the field frame (ball, keeper with its footprint and motion, estimate)."""
+        return self._core.scene_state()
+
+    def render(self):
+        def caption(state: dict) -> str:
+            return f"t={state['time_s']:.2f}s  {state['keeper_motion']}  r={self._last_reward:+.2f}"
+
+        return _base.render_single(self, caption)
+
+
+class KeeperVectorEnv(_base.NativeVectorEnv):
+    """`num_envs` joined-keeper scenes stepped in one native call (see :class:`KeeperEnv`).
+
+    Scene i is seeded with the stream (seed, i): env 0 equals a :class:`KeeperEnv` reset with the
+    same seed, step for step. Autoreset is Gymnasium's next-step mode; `info["outcome"]` holds the
+    outcome codes of the episodes that ended this step, masked by `info["_outcome"]`.
+    """
+
+    metadata = dict(_base.VECTOR_METADATA, render_fps=30)
+
+    def __init__(
+        self, num_envs: int = 1, max_episode_steps: int | None = SPEC["max_episode_steps"], **arguments: Any
+    ):
+        core_config, joint = _configure(self, **arguments)
+        self._start(_core.KeeperBatch(*_base.check_batch_size(num_envs, max_episode_steps), core_config, joint))

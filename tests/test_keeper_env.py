@@ -1,0 +1,147 @@
+"""`splkeeper/Keeper-v0`, the joined keeper: Gymnasium's checks, spaces from the core's spec,
+the scenarios, dives that decide a shot, seeded batches equal single envs, rendering."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import splkeeper
+from splkeeper import _core
+from splkeeper.envs import keeper as keeper_env
+
+KEEPER = "splkeeper/Keeper-v0"
+STILL = 2  # the middle of 5 walk levels
+
+
+def play(env, motion_after_kick: int, seed: int) -> dict:
+    """Plays one episode standing still and starting `motion_after_kick` at the kick; the last info."""
+    env.reset(seed=seed)
+    info: dict = {}
+    terminated = truncated = False
+    while not (terminated or truncated):
+        motion = motion_after_kick if info.get("kicked") else 0
+        _, _, terminated, truncated, info = env.step(np.array([STILL, STILL, STILL, motion]))
+    return info
+
+
+def test_is_registered_and_passes_gymnasiums_checks():
+    assert KEEPER in splkeeper.ENV_IDS
+    for action_type in ("multidiscrete", "discrete"):
+        env = gym.make(KEEPER, action_type=action_type).unwrapped
+        check_env(env, skip_render_check=True)
+
+
+def test_spaces_are_the_cores_spec():
+    env = gym.make(KEEPER).unwrapped
+    spec = _core.task_spec("keeper", {}, False)
+    assert env.observation_space.shape == (len(spec["observation"]["names"]),) == (11,)
+    np.testing.assert_array_equal(env.observation_space.low, np.array(spec["observation"]["low"], np.float32))
+    np.testing.assert_array_equal(env.observation_space.high, np.array(spec["observation"]["high"], np.float32))
+    assert list(env.action_space.nvec) == [5, 5, 5, len(keeper_env.MOTIONS)]
+    joint = gym.make(KEEPER, action_type="discrete", velocity_levels=3).unwrapped
+    assert joint.action_space.n == 3**3 * len(keeper_env.MOTIONS)
+    assert spec["outcomes"] == ("saved", "goal", "wide", "stopped")
+    assert gym.spec(KEEPER).max_episode_steps == spec["max_episode_steps"]
+
+
+def test_the_nao_preset_is_the_default():
+    assert gym.make(KEEPER).unwrapped.config["keeper"]["max_sideways_mm_s"] == 190.0
+
+
+def test_penalties_start_on_the_mark_and_no_dive_starts_before_the_touch():
+    env = gym.make(KEEPER).unwrapped
+    for seed in range(20):
+        env.reset(seed=seed)
+        state = env.scene_state()
+        assert state["ball_x_mm"] == pytest.approx(-4500.0 + 1300.0)
+        assert state["ball_y_mm"] == 0.0
+        assert env.shot()["scenario"] == "penalty"
+        kicked = False
+        while not kicked:
+            _, _, terminated, _, info = env.step(np.array([STILL, STILL, STILL, 2]))
+            kicked = info["kicked"]
+            if not kicked:
+                assert env.scene_state()["keeper_motion"] in ("standing", "walking")
+                assert not info["dived"]
+
+
+def test_the_side_of_the_dive_decides_a_shot_at_the_corner():
+    env = gym.make(KEEPER, observation="true", config={"keeper_task": {"kick_direction_sigma_deg": 0.0}}).unwrapped
+    found = 0
+    for seed in range(400):
+        env.reset(seed=seed)
+        shot = env.shot()
+        if not (350.0 < abs(shot["target_y_mm"]) < 550.0 and shot["speed_mm_s"] > 1200.0):
+            continue
+        toward, away = (2, 3) if shot["target_y_mm"] > 0 else (3, 2)
+        assert play(env, toward, seed)["outcome"] == "saved"
+        assert play(env, away, seed)["outcome"] == "goal"
+        assert play(env, 0, seed)["outcome"] == "goal"
+        found += 1
+        if found == 3:
+            break
+    assert found == 3
+
+
+def test_open_play_kicks_after_a_positioning_phase():
+    env = gym.make(KEEPER, scenario="open_play").unwrapped
+    for seed in range(10):
+        env.reset(seed=seed)
+        kick_time = env.shot()["kick_time_s"]
+        assert 1.0 <= kick_time <= 5.0
+        info = {"kicked": False}
+        terminated = False
+        while not info["kicked"] and not terminated:
+            _, _, terminated, _, info = env.step(env.action_space.sample())
+        if info["kicked"]:
+            assert env.scene_state()["time_s"] >= kick_time - 1e-9
+
+
+def test_a_seeded_batch_equals_single_envs():
+    n = 3
+    vector = gym.make_vec(KEEPER, num_envs=n, vectorization_mode="vector_entry_point", scenario="mix")
+    single = keeper_env.KeeperEnv(scenario="mix")
+    obs, _ = vector.reset(seed=11)
+    first, _ = single.reset(seed=11)
+    np.testing.assert_array_equal(obs[0], first)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        actions = np.stack([single.action_space.sample() for _ in range(n)]).astype(np.int64)
+        actions[:, 3] = rng.integers(0, 4, n) * (rng.random(n) < 0.05)
+        obs, rewards, terminated, truncated, _ = vector.step(actions)
+        o, r, te, tr, _ = single.step(actions[0])
+        np.testing.assert_array_equal(obs[0], o)
+        assert rewards[0] == r and terminated[0] == te
+        if te or tr:
+            vector.step(actions)  # next-step autoreset: the batch resets on this step
+            first, _ = single.reset()
+            break
+
+
+def test_bad_arguments_are_refused_naming_them():
+    with pytest.raises(ValueError, match="scenario = 'corner'"):
+        gym.make(KEEPER, scenario="corner")
+    with pytest.raises(ValueError, match="keeper_task.shot_speed_max_mm_s"):
+        gym.make(KEEPER, config={"keeper_task": {"shot_speed_min_mm_s": 1500.0, "shot_speed_max_mm_s": 1000.0}})
+    env = gym.make(KEEPER).unwrapped
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action\[3\] \(motion\) = 4"):
+        env.step(np.array([0, 0, 0, 4]))
+
+
+def test_render_shows_the_keeper_down_after_a_dive():
+    env = gym.make(KEEPER, render_mode="rgb_array").unwrapped
+    env.reset(seed=1)
+    info = {"kicked": False}
+    while not info["kicked"]:
+        _, _, _, _, info = env.step(np.array([STILL, STILL, STILL, 0]))
+    env.step(np.array([STILL, STILL, STILL, 2]))
+    for _ in range(10):
+        env.step(np.array([STILL, STILL, STILL, 0]))
+    frame = env.render()
+    assert frame.ndim == 3 and frame.shape[2] == 3
+    state = env.scene_state()
+    assert state["keeper_lateral_offset_mm"] > 0.0  # the body lies to the keeper's left

@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "splkeeper/sim/scene.hpp"
+#include "splkeeper/agents/keeper_baselines.hpp"
 #include "splkeeper/tasks/keeper.hpp"
+#include "splkeeper/tasks/metrics.hpp"
 
 namespace {
 
@@ -253,3 +255,67 @@ TEST(KeeperTaskTest, AJointIndexStepsAsItsAxes) {
 }
 
 }  // namespace
+
+// The hand-coded keepers on the same seeded shots: the oracle saves at least as many as every
+// other keeper on each shot set, and more than the keeper that stands in the centre.
+namespace keeper_baselines {
+
+using splkeeper::agents::CentreKeeper;
+using splkeeper::agents::OracleKeeper;
+using splkeeper::agents::RandomKeeper;
+
+template <class Agent>
+int saves(int scenario, int shots, Agent agent) {
+  KeeperConfig c;
+  c.scenario = scenario;
+  int saved = 0;
+  float obs[kKeeperObservationSize];
+  std::int32_t action[kKeeperAxes];
+  for (int s = 0; s < shots; ++s) {
+    KeeperTask task(SceneConfig{}, c, false);
+    task.seed(1000 + s, 0);
+    agent.seed(7, s);
+    task.reset(obs);
+    agent.start(task, obs, action);
+    bool terminated = false;
+    for (int i = 0; i < task.spec().max_episode_steps && !terminated; ++i) {
+      const double reward = task.step(action, obs, &terminated);
+      if (!terminated) agent.step(task, reward, obs, action);
+    }
+    saved += task.last_info().outcome == Outcome::kSaved;
+  }
+  return saved;
+}
+
+TEST(KeeperBaselinesTest, TheOracleSavesAtLeastWhatEveryOtherKeeperSaves) {
+  for (int scenario : {0, 1}) {
+    const int shots = 60;
+    const int oracle = saves(scenario, shots, OracleKeeper{});
+    const int centre = saves(scenario, shots, CentreKeeper{});
+    const int random = saves(scenario, shots, RandomKeeper{});
+    EXPECT_GE(oracle, centre) << "scenario " << scenario;
+    EXPECT_GE(oracle, random) << "scenario " << scenario;
+    EXPECT_GT(oracle, centre) << "scenario " << scenario;
+  }
+}
+
+TEST(KeeperBaselinesTest, TheOracleDivesToTheSideOfACornerShot) {
+  const KeeperTask start = episode(exact_shots(0), [](const KeeperTask& t) {
+    return t.shot().target_y_mm > 350.0 && t.shot().target_y_mm < 550.0 && t.shot().speed_mm_s > 1300.0;
+  });
+  KeeperTask task = start;
+  OracleKeeper oracle;
+  float obs[kKeeperObservationSize];
+  std::int32_t action[kKeeperAxes];
+  task.observe(obs);
+  oracle.start(task, obs, action);
+  EXPECT_TRUE(oracle.plan().motion == kJumpLeft || oracle.plan().walk) << oracle.plan().motion;
+  bool terminated = false;
+  while (!terminated) {
+    task.step(action, obs, &terminated);
+    if (!terminated) oracle.step(task, 0.0, obs, action);
+  }
+  EXPECT_EQ(task.last_info().outcome, Outcome::kSaved);
+}
+
+}  // namespace keeper_baselines

@@ -97,8 +97,8 @@ class KeeperEnv(gym.Env):
     | 10  | kicked: 1 once the striker has kicked                    | 0     | 1    | flag       |
 
     ## Rewards
-    At the end: +1 for a save (the ball touched the keeper and did not end in the goal), -1 for a
-    goal, 0 for a shot that missed or stopped, and minus `needless_dive_cost` (default 0.3) when
+    At the end: +1 for a save of a shot on target (the ball touched the keeper and did not end in
+    the goal), -1 for a goal, 0 for a shot that missed or stopped (touched or not), and minus `needless_dive_cost` (default 0.3) when
     the keeper started a motion that standing still instead would not have needed (the stand is
     played out from the moment of the first motion). Before the kick, optionally, the paper's
     positioning reward (equations 1-5, as `Position-v0`) times `positioning_shaping` (default 0:

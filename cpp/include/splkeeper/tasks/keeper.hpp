@@ -60,8 +60,9 @@ struct KeeperConfig {
   double shot_speed_max_mm_s = 1643.0;
   double kick_direction_sigma_deg = 7.0;
   double kick_speed_spread = 0.07;  // the speed times a uniform factor in 1 +- this
-  // Reward: +1 save, -1 goal, minus this for a dive that standing would not have needed; plus,
-  // before the kick, this weight times the paper's positioning reward (equation 5) per decision.
+  // Reward: +1 save of a shot on target, -1 goal, minus this for a dive that standing would not
+  // have needed; plus, before the kick, this weight times the paper's positioning reward
+  // (equation 5) per decision.
   double needless_dive_cost = 0.3;
   double positioning_shaping = 0.0;
   double angle_factor_deg = 90.0;  // equation (3), for the positioning reward
@@ -376,7 +377,10 @@ class KeeperTask {
   }
 
   double outcome_reward() {
-    double reward = info_.outcome == Outcome::kGoal ? -1.0 : info_.outcome == Outcome::kSaved ? 1.0 : 0.0;
+    // A touched ball that would have missed anyway earns nothing: only saves of shots on target count.
+    double reward = info_.outcome == Outcome::kGoal                        ? -1.0
+                    : info_.outcome == Outcome::kSaved && shot_on_target_ ? 1.0
+                                                                           : 0.0;
     if (dived_) {
       sim::Scene standing = scene_;
       standing.set_physical_state(dive_start_);

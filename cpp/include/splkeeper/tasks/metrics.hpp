@@ -10,6 +10,7 @@
 
 #include "splkeeper/tasks/catch.hpp"
 #include "splkeeper/tasks/common.hpp"
+#include "splkeeper/tasks/keeper.hpp"
 #include "splkeeper/tasks/position.hpp"
 
 namespace splkeeper::tasks {
@@ -114,6 +115,34 @@ struct EpisodeMetrics<PositionTask> {
     out[6] = time_to_position_s;
     out[7] = info.ball_touched;
     out[8] = info.ball_touched && info.dist_gtb_mm >= task.start_dist_gtb_mm() + kClearMarginMm;
+  }
+};
+
+// The joined keeper: what became of the shot and what the keeper's motions cost.
+template <>
+struct EpisodeMetrics<KeeperTask> {
+  static constexpr int kCount = 8;
+  static constexpr const char* kNames[kCount] = {
+      "outcome",                                                    // Outcome code (0: cut by the time limit)
+      outcome_name(Outcome::kSaved), outcome_name(Outcome::kGoal),  // 0/1
+      "shot_on_target",  // 0/1: the kick, ignoring the keeper, ends wholly over the line in the mouth
+      "dived",           // 0/1: a motion was started
+      "needless_dive",   // 0/1: ... and standing instead would not have conceded
+      "time_down_s",     // time in motions this episode
+      "penalty",         // 0/1: the episode's scenario was a penalty (else open play)
+  };
+  void begin(const KeeperTask&) {}
+  void on_step(const KeeperTask&, const std::int32_t*, double) {}
+  void finish(const KeeperTask& task, double* out) const {
+    const KeeperStepInfo& info = task.last_info();
+    out[0] = static_cast<double>(info.outcome);
+    out[1] = info.outcome == Outcome::kSaved;
+    out[2] = info.outcome == Outcome::kGoal;
+    out[3] = task.shot_on_target();
+    out[4] = info.dived;
+    out[5] = info.needless_dive;
+    out[6] = info.time_down_s;
+    out[7] = task.shot().scenario == KeeperScenario::kPenalty;
   }
 };
 

@@ -82,3 +82,18 @@ def test_the_sweep_command_without_ray_says_how_to_install_it(tmp_path, monkeypa
     assert main(["sweep", "catch", "--space", str(space), "--out", str(tmp_path / "s")]) == 2
     assert 'pip install "splkeeper[sweep]"' in capsys.readouterr().err
     assert not (tmp_path / "s").exists()
+
+
+def test_optuna_search_samples_the_ranges_within_their_bounds(tmp_path):
+    pytest.importorskip("optuna")
+    out = sweep(SweepSpec("catch", SPACE, episodes=20, seeds=2, samples=3, search="optuna", early_stop=False),
+                tmp_path / "optuna")
+    rows = read_results(out)
+    assert len(rows) == 3 and all(row["status"] == "finished" for row in rows)
+    assert all(0.05 <= float(row["agent.alpha"]) <= 0.5 and row["agent.lambda"] in ("0.5", "0.9") for row in rows)
+    assert (out / "best.toml").is_file()
+
+
+def test_resume_takes_no_new_space(tmp_path, capsys):
+    assert main(["sweep", "catch", "--resume", str(tmp_path), "--space", "x.toml"]) == 2
+    assert "cannot be given" in capsys.readouterr().err

@@ -6,6 +6,7 @@
     splkeeper plot runs/<name>                 # learning curve (the paper's Fig. 5 / Fig. 6)
     splkeeper render runs/<name>               # GIF of greedy episodes
     splkeeper reproduce                        # both experiments of the paper, with a report
+    splkeeper sweep catch --space FILE.toml    # tune settings on Ray Tune (splkeeper[sweep])
     splkeeper presets --show paper             # the shipped presets, as TOML
 
 Every command has --help. Exit codes: 0 success; 1 a file could not be read or written; 2 bad

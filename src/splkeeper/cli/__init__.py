@@ -6,6 +6,7 @@
     splkeeper plot runs/<name>                 # learning curve (the paper's Fig. 5 / Fig. 6)
     splkeeper render runs/<name>               # GIF of greedy episodes
     splkeeper reproduce                        # both experiments of the paper, with a report
+    splkeeper sweep catch --space FILE.toml    # tune settings on Ray Tune (splkeeper[sweep])
     splkeeper presets --show paper             # the shipped presets, as TOML
     splkeeper export runs/<name> --out k.splkpol  # the learned keeper for the robot's C++ runtime
 

@@ -304,11 +304,13 @@ class _Seeds:
 
     def _keep(self, s: int, state: Mapping, new: np.ndarray) -> None:
         rows = new if self.rows[s] is None else np.concatenate([self.rows[s], new])
-        checkpoints.write_checkpoint(checkpoints.checkpoint_path(self.run_dir, s), state, self.columns, rows,
-                                     self.identity)
-        self.rows[s] = rows
-        self.last[s] = {"seed_index": s, "completed": int(state["completed"]), "weights": np.asarray(state["weights"]),
-                        "learners": list(state["learners"])}
+        last = {"seed_index": s, "completed": int(state["completed"]), "weights": np.asarray(state["weights"]),
+                "learners": list(state["learners"])}
+        # A Ctrl+C waits for the file and the record of it, which must agree (rows and last).
+        with _signals_deferred():
+            checkpoints.write_checkpoint(checkpoints.checkpoint_path(self.run_dir, s), state, self.columns, rows,
+                                         self.identity)
+            self.rows[s], self.last[s] = rows, last
 
     def write_agent(self, s: int) -> None:
         last = self.last[s]

@@ -1,7 +1,8 @@
 """splkeeper: learned RoboCup SPL goalkeepers.
 
-A fast simulator of the SPL goal scene with the paper's catching and positioning tasks as
-Gymnasium environments (``splkeeper/Catch-v0``, ``splkeeper/Position-v0``), registered when this
+A fast simulator of the SPL goal scene with the paper's catching and positioning tasks and the
+joined keeper (positioning, side dives and catching) as Gymnasium environments
+(``splkeeper/Catch-v0``, ``splkeeper/Position-v0``, ``splkeeper/Keeper-v0``), registered when this
 package is imported, and a native SARSA(lambda) engine (:class:`SarsaLambda` for any Gymnasium
 env; :func:`splkeeper.agents.run_native` for the tasks and the hand-coded keepers).
 
@@ -13,7 +14,15 @@ timed phases and footprints) read them under a config.
 from splkeeper import _core
 from splkeeper._core import motion_table, task_spec
 from splkeeper.agents import SarsaLambda, SarsaSettings, run_native
-from splkeeper.envs import ENV_IDS, CatchEnv, CatchVectorEnv, PositionEnv, PositionVectorEnv
+from splkeeper.envs import (
+    ENV_IDS,
+    CatchEnv,
+    CatchVectorEnv,
+    KeeperEnv,
+    KeeperVectorEnv,
+    PositionEnv,
+    PositionVectorEnv,
+)
 
 __version__ = "0.1.0"
 
@@ -21,6 +30,8 @@ __all__ = [
     "ENV_IDS",
     "CatchEnv",
     "CatchVectorEnv",
+    "KeeperEnv",
+    "KeeperVectorEnv",
     "PositionEnv",
     "PositionVectorEnv",
     "SarsaLambda",

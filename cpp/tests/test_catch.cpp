@@ -446,3 +446,39 @@ TEST(CatchTaskTest, SpecNamesTheTwoDecisionsAndTheFourOutcomes) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CatchTaskTest, KickNoiseTurnsAndScalesTheAimedKickAsBHumansSimulatorDoes) {
+  // B-Human's 2D simulator: direction sigma 7 deg, speed +-7 %; off by default.
+  SceneConfig scene;
+  scene.perception.percept_noise_scale = 0.0;
+  CatchConfig aimed_config, noisy_config;
+  noisy_config.kick_direction_sigma_deg = 7.0;
+  noisy_config.kick_speed_noise = 0.07;
+  CatchTask aimed(scene, aimed_config), noisy(scene, noisy_config);
+  float obs[kCatchObservationSize];
+  double sum2 = 0.0, lowest = 2.0, highest = 0.0;
+  const int n = 2000;
+  for (int e = 0; e < n; ++e) {
+    aimed.seed(5, static_cast<std::uint64_t>(e));
+    noisy.seed(5, static_cast<std::uint64_t>(e));
+    aimed.start_episode();
+    noisy.start_episode();
+    const Vec2 a = aimed.scene().ball().velocity, b = noisy.scene().ball().velocity;
+    ASSERT_EQ(aimed.scene().ball().position.x, noisy.scene().ball().position.x);  // same shot, aimed alike
+    const double turn = std::atan2(a.x * b.y - a.y * b.x, a.x * b.x + a.y * b.y);
+    sum2 += turn * turn;
+    const double ratio = b.norm() / a.norm();
+    lowest = std::min(lowest, ratio);
+    highest = std::max(highest, ratio);
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / n) / splkeeper::sim::kRadPerDeg, 7.0, 0.4);
+  EXPECT_GE(lowest, 0.93 - 1e-12);
+  EXPECT_LE(highest, 1.07 + 1e-12);
+  EXPECT_LT(lowest, 0.935);
+  EXPECT_GT(highest, 1.065);
+  aimed.reset(obs);  // and the episode plays on from the kick as usual
+}
+
+}  // namespace

@@ -289,7 +289,7 @@ TEST(BallModelTest, AssumedCovarianceIsBHumansAtOneTwoAndThreeMetres) {
   const CameraFrameConstants k(p, 300.0);
   for (double d : {1000.0, 2000.0, 3000.0}) {
     const auto n = percept_noise(k, d, 0.0, 1.0, 0.0, k.tan_lateral_standing);
-    const auto r = assumed_covariance(k, n, d, 0.0);
+    const auto r = assumed_covariance(k, n);
     const double radial = std::min(radial_sigma_reference(500.0, d, 0.04), p.max_radial_sigma_mm);
     EXPECT_NEAR(std::sqrt(r.r0), radial, 1e-6 * radial) << d;
     EXPECT_NEAR(std::sqrt(r.r2), std::tan(0.06) * d, 1e-9 * d) << d;
@@ -298,8 +298,8 @@ TEST(BallModelTest, AssumedCovarianceIsBHumansAtOneTwoAndThreeMetres) {
     EXPECT_NEAR(n.radial_mm, radial_sigma_reference(500.0, d, 0.02), 1e-6 * d) << d;
   }
   const auto n2 = percept_noise(k, 2000.0, 0.0, 1.0, 0.0, k.tan_lateral_standing);
-  EXPECT_NEAR(std::sqrt(assumed_covariance(k, n2, 2000.0, 0.0).r0), 405.0, 5.0);
-  EXPECT_NEAR(std::sqrt(assumed_covariance(k, n2, 2000.0, 0.0).r2), 120.0, 1.0);
+  EXPECT_NEAR(std::sqrt(assumed_covariance(k, n2).r0), 405.0, 5.0);
+  EXPECT_NEAR(std::sqrt(assumed_covariance(k, n2).r2), 120.0, 1.0);
 }
 
 TEST(BallModelTest, TwoPerceptsStartTheRollingHypothesis) {
@@ -357,7 +357,7 @@ TEST(BallModelTest, WorldNoiseScaleLeavesTheAssumedCovarianceAlone) {
   const auto n1 = percept_noise(k1, 1500.0, 0.0, 1.0, 0.0, k1.tan_lateral_standing);
   const auto n0 = percept_noise(k0, 1500.0, 0.0, 1.0, 0.0, k0.tan_lateral_standing);
   EXPECT_EQ(n0.radial_mm, 0.0);
-  EXPECT_EQ(assumed_covariance(k0, n0, 1500.0, 0.0).r0, assumed_covariance(k1, n1, 1500.0, 0.0).r0);
+  EXPECT_EQ(assumed_covariance(k0, n0).r0, assumed_covariance(k1, n1).r0);
 }
 
 }  // namespace

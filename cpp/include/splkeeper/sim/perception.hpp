@@ -122,6 +122,7 @@ struct CameraFrameConstants {
 struct PerceptNoise {
   double radial_mm, lateral_mm;  // standard deviations along and across the ray
   double ux, uy;                 // unit ray towards the ball
+  double distance_mm;            // to the ball, at least 1 mm
   double r0, r1, r2;             // covariance, floored at 1 mm^2 per axis
 };
 
@@ -130,6 +131,7 @@ SPLKEEPER_LANE_INLINE PerceptNoise percept_noise(const CameraFrameConstants& k, 
   PerceptNoise n;
   const double d = std::sqrt(rx * rx + ry * ry);
   const double dc = d > 1.0 ? d : 1.0;
+  n.distance_mm = dc;
   // h / tan(atan(h/d) - e) - d as h (d + h tan e) / (h - d tan e) - d: one division, no atan.
   // Beyond the horizon (denominator <= 0) the model diverges and the cap applies.
   const double h = k.camera_height_mm, denom = h - dc * k.tan_radial;
@@ -152,17 +154,15 @@ SPLKEEPER_LANE_INLINE PerceptNoise percept_noise(const CameraFrameConstants& k, 
   return n;
 }
 
-// The percept covariance (r_xx, r_xy, r_yy) the ball model assumes for a percept with `noise`
-// drawn at offset distance d: the world's (assume_world_noise) or B-Human's model with the
-// filter's own angle errors, unscaled. Branch-free.
+// The percept covariance (r_xx, r_xy, r_yy) the ball model assumes for a percept with noise `n`:
+// the world's (assume_world_noise) or B-Human's model with the filter's own angle errors,
+// unscaled. Branch-free.
 struct AssumedCovariance {
   double r0, r1, r2;
 };
 
-SPLKEEPER_LANE_INLINE AssumedCovariance assumed_covariance(const CameraFrameConstants& k, const PerceptNoise& n,
-                                                           double rx, double ry) {
-  const double d = std::sqrt(rx * rx + ry * ry);
-  const double dc = d > 1.0 ? d : 1.0, h = k.camera_height_mm, denom = h - dc * k.assumed_tan_radial;
+SPLKEEPER_LANE_INLINE AssumedCovariance assumed_covariance(const CameraFrameConstants& k, const PerceptNoise& n) {
+  const double dc = n.distance_mm, h = k.camera_height_mm, denom = h - dc * k.assumed_tan_radial;
   const double radial = h * (dc + h * k.assumed_tan_radial) / (denom > 0.0 ? denom : 1.0) - dc;
   const double sr = denom > 0.0 && radial < k.max_radial_sigma_mm ? radial : k.max_radial_sigma_mm;
   const double sl = k.assumed_tan_lateral * dc;
@@ -259,7 +259,7 @@ SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, const Cam
                                         BallModelState& m, AssumedCovariance& r) {
   // Percept: noise along the camera ray and across it; the filter fuses it with its own covariance.
   const PerceptNoise noise = percept_noise(k, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
-  r = assumed_covariance(k, noise, in.bx - in.kx, in.by - in.ky);
+  r = assumed_covariance(k, noise);
   const double r0 = r.r0, r1 = r.r1, r2 = r.r2;
   z.x = in.bx + noise.ux * (noise.radial_mm * in.n1) - noise.uy * (noise.lateral_mm * in.n2);
   z.y = in.by + noise.uy * (noise.radial_mm * in.n1) + noise.ux * (noise.lateral_mm * in.n2);
@@ -479,8 +479,7 @@ class Perception {
     draw_percept_noise(rng, &n1, &n2);
     const PerceptNoise noise = percept_noise(constants_, ball.x - keeper.origin.x, ball.y - keeper.origin.y,
                                              keeper.cos_theta, keeper.sin_theta, tan_lateral(walking));
-    const AssumedCovariance assumed =
-        assumed_covariance(constants_, noise, ball.x - keeper.origin.x, ball.y - keeper.origin.y);
+    const AssumedCovariance assumed = assumed_covariance(constants_, noise);
     r[0] = assumed.r0;
     r[1] = assumed.r1;
     r[2] = assumed.r2;

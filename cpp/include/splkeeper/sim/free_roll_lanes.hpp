@@ -143,8 +143,12 @@ class FreeRollLanes : public SituationLanes<Hooks> {
   void perceive(int n, float* observations, LaneIsa isa = LaneIsa::kAvx512) {
     const Columns c = pointers();
     const Constants& k = *constants_;
-    Hooks::with_variant(k.task, [&](auto... variant) {
-      run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { perceive_body<decltype(variant)...>(k, c, n, observations); });
+    with_filter(k.camera, [&](auto world) {
+      Hooks::with_variant(k.task, [&](auto... variant) {
+        run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA {
+          perceive_body<decltype(world)::value, decltype(variant)...>(k, c, n, observations);
+        });
+      });
     });
   }
 
@@ -211,7 +215,7 @@ class FreeRollLanes : public SituationLanes<Hooks> {
     }
   }
 
-  template <class... Variant>
+  template <bool kWorldFilter, class... Variant>
   SPLKEEPER_LANE_INLINE static void perceive_body(const Constants& k, const Columns c, int n, float* observations) {
     const CameraFrameConstants camera = k.camera;
     const typename Hooks::Constants task = k.task;
@@ -232,7 +236,7 @@ class FreeRollLanes : public SituationLanes<Hooks> {
           [&]() SPLKEEPER_LANE_LAMBDA { s.ball = {{in.bx, in.by}, {f.next_vx, f.next_vy}}; });
       State::put(c.state, i, s);
       PerceptionState p = PerceptionLanes::State::get(c.shared.perception.state, i);
-      perception_frame(camera, in, p);
+      perception_frame<kWorldFilter>(camera, in, p);
       PerceptionLanes::State::put(c.shared.perception.state, i, p);
       Hooks::template observe<Variant...>(task, RobotFrame{{in.kx, in.ky}, in.kc, in.ks}, p,
                                           observations + static_cast<std::ptrdiff_t>(i) * Task::kObservationSize);

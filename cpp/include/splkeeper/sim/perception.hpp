@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <utility>
 
 #include "splkeeper/sim/ball.hpp"
@@ -255,11 +256,15 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(CameraFrameInput& in, V&& v) {
 // envs run it over many scenes at once in SIMD lanes (`PerceptionLanes`); the single scene runs
 // the very same arithmetic, so both give the same bits. Writes the percept of `in` to `z`, then
 // predicts the model one frame under the rolling model and fuses the percept.
+// `kWorldFilter`: the filter assumes the world's percept noise (world_filter(k)), so that the
+// paper's loops skip the covariance of the filter's own model.
+template <bool kWorldFilter>
 SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, const CameraFrameInput& in, Vec2& z,
                                         BallModelState& m, AssumedCovariance& r) {
   // Percept: noise along the camera ray and across it; the filter fuses it with its own covariance.
   const PerceptNoise noise = percept_noise(k, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
-  r = assumed_covariance(k, noise);
+  if constexpr (kWorldFilter) r = {noise.r0, noise.r1, noise.r2};
+  else r = assumed_covariance(k, noise);
   const double r0 = r.r0, r1 = r.r1, r2 = r.r2;
   z.x = in.bx + noise.ux * (noise.radial_mm * in.n1) - noise.uy * (noise.lateral_mm * in.n2);
   z.y = in.by + noise.uy * (noise.radial_mm * in.n1) + noise.ux * (noise.lateral_mm * in.n2);
@@ -362,6 +367,20 @@ class BallModel {
 // With start_from_two_percepts, the second percept restarts the filter as B-Human's rolling
 // hypothesis: position the percept, velocity the two percepts' difference over dt, covariance
 // R2 and (R1 + R2) / dt^2 (R1 is the first percept's, the filter's start covariance).
+// Whether a filter's frames need none of B-Human's rules: it assumes the world's percept noise
+// and starts from one percept (the paper's filter).
+inline bool world_filter(const CameraFrameConstants& k) {
+  return k.assume_world_noise != 0.0 && k.start_from_two_percepts == 0.0;
+}
+
+// Calls f with std::bool_constant<world_filter(k)>: the lane loops are built for both.
+template <class F>
+void with_filter(const CameraFrameConstants& k, F&& f) {
+  if (world_filter(k)) f(std::true_type{});
+  else f(std::false_type{});
+}
+
+template <bool kWorldFilter>
 SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const CameraFrameInput& in,
                                             PerceptionState& s) {
   BallModelState& m = s.model;
@@ -372,7 +391,11 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   memory.last_true = {in.bx, in.by};
   const double r1_00 = m.p00, r1_01 = m.p01, r1_11 = m.p11;
   AssumedCovariance r2;
-  camera_frame(k, in, memory.last_percept, m, r2);
+  camera_frame<kWorldFilter>(k, in, memory.last_percept, m, r2);
+  if constexpr (kWorldFilter) {
+    m.percepts += 1.0;
+    return;
+  }
   const bool restart = k.start_from_two_percepts != 0.0 && m.percepts == 1.0;
   const double inv_dt = 1.0 / k.frame_s, inv_dt2 = inv_dt * inv_dt;
   const Vec2 z = memory.last_percept, z1 = memory.previous_percept;
@@ -451,7 +474,7 @@ class Perception {
 
   // One camera frame: predicts the ball model over the frame period and fuses a new percept.
   void frame(const CameraFrameInput& in) {
-    perception_frame(constants_, in, state_);
+    with_filter(constants_, [&](auto world) { perception_frame<decltype(world)::value>(constants_, in, state_); });
   }
   void frame(const BallState& true_ball, const RobotFrame& keeper, bool walking, Rng& rng) {
     frame(frame_input(true_ball, keeper, walking, rng));

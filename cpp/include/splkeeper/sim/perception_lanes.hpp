@@ -31,7 +31,9 @@ class PerceptionLanes {
   void frame(const CameraFrameConstants& k, int first, int count, LaneIsa isa = LaneIsa::kAvx512) {
     const Columns c = pointers();
     const int end = first + count;
-    run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { frame_body(k, c, first, end); });
+    with_filter(k, [&](auto world) {
+      run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { frame_body<decltype(world)::value>(k, c, first, end); });
+    });
   }
 
   // Raw column pointers, for lane loops (other lane loops run `perception_frame` on lane i
@@ -49,12 +51,13 @@ class PerceptionLanes {
 
  private:
   // The loop the compiler vectorises: lanes never alias one another.
+  template <bool kWorldFilter>
   SPLKEEPER_LANE_INLINE static void frame_body(const CameraFrameConstants& k, const Columns c, int first, int end) {
     const CameraFrameConstants kk = k;
     SPLKEEPER_LANE_LOOP
     for (int i = first; i < end; ++i) {
       PerceptionState s = State::get(c.state, i);
-      perception_frame(kk, Input::get(c.input, i), s);
+      perception_frame<kWorldFilter>(kk, Input::get(c.input, i), s);
       State::put(c.state, i, s);
     }
   }

@@ -16,13 +16,14 @@ import pytest
 from PIL import Image
 
 from splkeeper.agents import BASELINES
+from splkeeper.cli.commands import HANDLERS
 
 CATCH_METRICS = ("decision_accuracy", "save_rate", "goals_conceded", "unnecessary_blocks", "late_blocks",
                  "out_of_reach_blocks", "mean_reward")
 POSITION_METRICS = ("mean_reward", "angle_error_deg", "distance_error_mm", "reached_position_rate",
                     "time_to_position_s", "balls_cleared", "goals_conceded")
 TINY = ["--episodes", "30", "--seeds", "2", "--eval-episodes", "10"]
-COMMANDS = ("train", "evaluate", "compare", "plot", "render", "reproduce", "presets")
+COMMANDS = tuple(HANDLERS)  # every command the CLI has
 
 
 def splkeeper(*args: str, cwd: Path | None = None, timeout: float = 120) -> subprocess.CompletedProcess:

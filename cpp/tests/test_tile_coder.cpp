@@ -314,6 +314,11 @@ TEST(TileCoderTest, InvalidConfigIsRefusedNamingTheField) {
   expect_invalid(c, "memory_size = 0");  // 21^8 tiles cannot be indexed exactly
   c.memory_size = 1u << 20;
   EXPECT_NO_THROW(TileCoder{c});
+  // Bounds a denormal apart: the tile width underflows and observations would scale to infinity
+  // (a policy file the runtime's fuzzing made).
+  c = good;
+  c.high = {1.0, std::nextafter(0.0, 1.0)};
+  expect_invalid(c, "high[1] = 4.94066e-324 must be far enough above low");
 }
 
 }  // namespace

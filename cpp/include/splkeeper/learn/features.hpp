@@ -226,6 +226,10 @@ class TileCoder {
       const int tiles = config_.tiles_per_dim[d];
       quant_scale_[d] = static_cast<double>(tiles) * static_cast<double>(num_tilings_) /
                         (config_.high[d] - config_.low[d]);
+      // Bounds a few denormals apart would scale observations to infinity (found by fuzzing).
+      if (!std::isfinite(quant_scale_[d]))
+        detail::throw_invalid(detail::indexed("TileCoderConfig.high", d), config_.high[d],
+                              "far enough above low for its tiles (the tile width underflows)");
       max_quant_[d] = tiles * num_tilings_;
       // Exact mode: mixed-radix strides (fit 32 bits there); hashed mode: odd random multipliers.
       multiplier_[d] = config_.memory_size == 0 ? stride : (splitmix64(seed) | 1);

@@ -114,24 +114,19 @@ class OracleKeeper {
 
   void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
 
-  // Plans the episode: every plan is played out on a copy of the task, and the best kept.
+  // Plans the episode, then follows the plan.
   void start(const tasks::KeeperTask& task, const float* /*obs*/, std::int32_t* action) {
-    spot_ = shot_path_spot(task);
-    double best = -std::numeric_limits<double>::infinity();
-    for (const KeeperPlan& plan : oracle_plans()) {
-      const double reward = play_out(task, plan, spot_);
-      if (reward > best) best = reward, plan_ = plan;
-    }
+    plan_episode(task);
     follow(task, plan_, spot_, action);
   }
   void step(const tasks::KeeperTask& task, double /*reward*/, const float* /*obs*/, std::int32_t* action) {
     follow(task, plan_, spot_, action);
   }
   void end(const tasks::KeeperTask&, double, bool, const float*) {}
-  // Greedy evaluation plans as start does (the oracle has no other mode).
-  void act(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) {
-    if (task.scene().time_s() == 0.0) start(task, obs, action);
-    else step(task, 0.0, obs, action);
+  // Evaluation: as start at an episode's first decision (time zero), as step after it.
+  void act(const tasks::KeeperTask& task, const float* /*obs*/, std::int32_t* action) const {
+    if (task.scene().time_s() == 0.0) plan_episode(task);
+    follow(task, plan_, spot_, action);
   }
 
   const KeeperPlan& plan() const { return plan_; }
@@ -174,6 +169,16 @@ class OracleKeeper {
     write_keeper_action(task, levels, due ? plan.motion : 0, action);
   }
 
+  // Every plan played out on a copy of the task; the best is kept.
+  void plan_episode(const tasks::KeeperTask& task) const {
+    spot_ = shot_path_spot(task);
+    double best = -std::numeric_limits<double>::infinity();
+    for (const KeeperPlan& plan : oracle_plans()) {
+      const double reward = play_out(task, plan, spot_);
+      if (reward > best) best = reward, plan_ = plan;
+    }
+  }
+
   // The return of the episode's rest under `plan`, on a copy.
   static double play_out(const tasks::KeeperTask& task, const KeeperPlan& plan, sim::Vec2 spot) {
     tasks::KeeperTask copy = task;
@@ -189,8 +194,9 @@ class OracleKeeper {
     return total;
   }
 
-  KeeperPlan plan_;
-  sim::Vec2 spot_{};
+  // Mutable because act() is const in the agent interface, yet it plans at an episode's start.
+  mutable KeeperPlan plan_;
+  mutable sim::Vec2 spot_{};
 };
 
 }  // namespace splkeeper::agents

@@ -385,7 +385,7 @@ void bind_envs(nb::module_& m) {
         const double reward = e.task.step(action, e.obs, &terminated);
         e.publish();
         return nb::make_tuple(reward, terminated, static_cast<int>(e.task.last_info().outcome));
-      }, nb::arg("vx"), nb::arg("vy"), nb::arg("vtheta"),
+      }, nb::arg("vx"), nb::arg("vy") = 0, nb::arg("vtheta") = 0,
            "One decision (joint index in vx when joint); returns (reward, terminated, outcome code).")
       .def("step_info", [](const PositionSingle& e) {
         const tasks::PositionStepInfo& info = e.task.last_info();

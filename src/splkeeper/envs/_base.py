@@ -46,6 +46,39 @@ def start_single(env, core) -> None:
     env._last_reward = 0.0
 
 
+def reset_single(env, seed: int | None) -> Any:
+    """A single env's reset up to its core: the seed checked, Gymnasium's np_random and the core
+    seeded (reseed_core), the core's episode started and the episode flags cleared; returns what
+    the core's reset returns."""
+    import gymnasium as gym
+
+    seed = check_seed(seed)
+    gym.Env.reset(env, seed=seed)
+    reseed_core(env, seed, lambda value: env._core.seed(value, 0))
+    result = env._core.reset()
+    env._needs_reset = None
+    env._last_reward = 0.0
+    return result
+
+
+def step_axes(env, action):
+    """A single env's step of a task whose action is one joint index (`env._joint`) or a level per
+    axis: Gymnasium's five values, the info the core's step_info gives and, at the end, the outcome."""
+    if env._needs_reset:
+        raise ResetNeeded(env._needs_reset)
+    if env._joint:
+        reward, terminated, outcome = env._core.step(as_action_index(action))
+    else:
+        # tolist(): the levels as Python ints in one call, for the binding's int arguments.
+        reward, terminated, outcome = env._core.step(*as_int_actions(action, env.action_space.shape, name="action").tolist())
+    info = env._core.step_info()
+    if terminated:
+        info["outcome"] = _core.OUTCOMES[outcome]
+        env._needs_reset = AFTER_END
+    env._last_reward = reward
+    return env._obs.copy(), reward, terminated, False, info
+
+
 def configure(
     env,
     task: str,

@@ -102,12 +102,8 @@ class CatchEnv(gym.Env):
         self._last_outcome: str | None = None  # the ended episode's, for the caption
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        seed = _base.check_seed(seed)
-        super().reset(seed=seed)
-        _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
-        possible = self._core.reset()
-        self._needs_reset = None
-        self._last_reward, self._last_outcome = 0.0, None
+        possible = _base.reset_single(self, seed)
+        self._last_outcome = None
         return self._obs.copy(), {"catching_possibility": possible}
 
     def step(self, action):

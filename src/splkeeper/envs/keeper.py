@@ -5,8 +5,6 @@ from __future__ import annotations
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
-from gymnasium.error import ResetNeeded
 
 from splkeeper import _core
 from splkeeper.envs import _base
@@ -134,29 +132,11 @@ class KeeperEnv(gym.Env):
         self._joint = self.action_type == _base.DISCRETE
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        seed = _base.check_seed(seed)
-        super().reset(seed=seed)
-        _base.reseed_core(self, seed, lambda value: self._core.seed(value, 0))
-        self._core.reset()
-        self._needs_reset = None
-        self._last_reward = 0.0
+        _base.reset_single(self, seed)
         return self._obs.copy(), self._core.step_info()
 
     def step(self, action):
-        if self._needs_reset:
-            raise ResetNeeded(self._needs_reset)
-        if self._joint:
-            reward, terminated, outcome = self._core.step(_base.as_action_index(action))
-        else:
-            reward, terminated, outcome = self._core.step(
-                *_base.as_int_actions(action, self.action_space.shape, name="action").tolist()
-            )
-        info = self._core.step_info()
-        if terminated:
-            info["outcome"] = OUTCOMES[outcome]
-            self._needs_reset = _base.AFTER_END
-        self._last_reward = reward
-        return self._obs.copy(), reward, terminated, False, info
+        return _base.step_axes(self, action)
 
     def shot(self) -> dict:
         """The episode's shot as drawn at reset: scenario, kick time, target, noise and speed."""

@@ -73,14 +73,7 @@ struct KeeperConfig {
 template <class V>
 void visit_params(KeeperConfig& p, V&& v) {
   v("scenario", p.scenario, 0, 2, "0 = penalty, 1 = open play, 2 = a mix of both");
-  v("decision_period_s", p.decision_period_s, 1e-3, 5.0, "time between decisions, s (rounded to whole camera frames)");
-  v("vx_min_mm_s", p.vx_min_mm_s, -2000.0, 2000.0, "slowest forward command (negative: backwards), mm/s");
-  v("vx_max_mm_s", p.vx_max_mm_s, -2000.0, 2000.0, "fastest forward command, mm/s");
-  v("vy_min_mm_s", p.vy_min_mm_s, -2000.0, 2000.0, "rightmost sideways command, mm/s");
-  v("vy_max_mm_s", p.vy_max_mm_s, -2000.0, 2000.0, "leftmost sideways command, mm/s");
-  v("vtheta_min_deg_s", p.vtheta_min_deg_s, -720.0, 720.0, "clockwise-most turn command, deg/s");
-  v("vtheta_max_deg_s", p.vtheta_max_deg_s, -720.0, 720.0, "counter-clockwise-most turn command, deg/s");
-  v("velocity_levels", p.velocity_levels, 2, 21, "commands per velocity axis");
+  visit_walk_command_params(p, v);
   v("penalty_wait_min_s", p.penalty_wait_min_s, 0.0, 30.0, "penalty: earliest touch of the ball by the striker, s");
   v("penalty_wait_max_s", p.penalty_wait_max_s, 0.0, 30.0, "penalty: latest touch of the ball by the striker, s");
   v("ball_distance_min_mm", p.ball_distance_min_mm, 0.0, 10000.0, "open play: closest ball start from the goal centre, mm");
@@ -104,12 +97,8 @@ void visit_params(KeeperConfig& p, V&& v) {
 
 inline void check_keeper_config(KeeperConfig& c) {
   sim::check_params("keeper_task", c);
-  const auto ordered = [](const char* low_key, double low, const char* high_key, double high) {
-    if (high < low) sim::fail("keeper_task.", high_key, " = ", high, " is below keeper_task.", low_key, " = ", low);
-  };
-  ordered("vx_min_mm_s", c.vx_min_mm_s, "vx_max_mm_s", c.vx_max_mm_s);
-  ordered("vy_min_mm_s", c.vy_min_mm_s, "vy_max_mm_s", c.vy_max_mm_s);
-  ordered("vtheta_min_deg_s", c.vtheta_min_deg_s, "vtheta_max_deg_s", c.vtheta_max_deg_s);
+  const OrderedKeys ordered{"keeper_task"};
+  check_walk_command_params(c, ordered);
   ordered("penalty_wait_min_s", c.penalty_wait_min_s, "penalty_wait_max_s", c.penalty_wait_max_s);
   ordered("ball_distance_min_mm", c.ball_distance_min_mm, "ball_distance_max_mm", c.ball_distance_max_mm);
   ordered("positioning_min_s", c.positioning_min_s, "positioning_max_s", c.positioning_max_s);

@@ -42,16 +42,38 @@ struct PositionConfig {
   int observation_source = 0;  // ObservationSource
 };
 
+// The keys of a task that commands walk velocities in per-axis levels (the positioning task
+// and the joined keeper): the decision period and the command ranges. `c` has these fields.
+template <class Config, class V>
+void visit_walk_command_params(Config& c, V&& v) {
+  v("decision_period_s", c.decision_period_s, 1e-3, 5.0, "time between decisions, s (rounded to whole camera frames)");
+  v("vx_min_mm_s", c.vx_min_mm_s, -2000.0, 2000.0, "slowest forward command (negative: backwards), mm/s");
+  v("vx_max_mm_s", c.vx_max_mm_s, -2000.0, 2000.0, "fastest forward command, mm/s");
+  v("vy_min_mm_s", c.vy_min_mm_s, -2000.0, 2000.0, "rightmost sideways command, mm/s");
+  v("vy_max_mm_s", c.vy_max_mm_s, -2000.0, 2000.0, "leftmost sideways command, mm/s");
+  v("vtheta_min_deg_s", c.vtheta_min_deg_s, -720.0, 720.0, "clockwise-most turn command, deg/s");
+  v("vtheta_max_deg_s", c.vtheta_max_deg_s, -720.0, 720.0, "counter-clockwise-most turn command, deg/s");
+  v("velocity_levels", c.velocity_levels, 2, 101, "commands per velocity axis");
+}
+
+// Refuses a `section` whose low and high keys are out of order, e.g. vx_max_mm_s below vx_min_mm_s.
+struct OrderedKeys {
+  const char* section;
+  void operator()(const char* low_key, double low, const char* high_key, double high) const {
+    if (high < low) sim::fail(section, ".", high_key, " = ", high, " is below ", section, ".", low_key, " = ", low);
+  }
+};
+
+template <class Config>
+void check_walk_command_params(const Config& c, const OrderedKeys& ordered) {
+  ordered("vx_min_mm_s", c.vx_min_mm_s, "vx_max_mm_s", c.vx_max_mm_s);
+  ordered("vy_min_mm_s", c.vy_min_mm_s, "vy_max_mm_s", c.vy_max_mm_s);
+  ordered("vtheta_min_deg_s", c.vtheta_min_deg_s, "vtheta_max_deg_s", c.vtheta_max_deg_s);
+}
+
 template <class V>
 void visit_params(PositionConfig& p, V&& v) {
-  v("decision_period_s", p.decision_period_s, 1e-3, 5.0, "time between decisions, s (rounded to whole camera frames)");
-  v("vx_min_mm_s", p.vx_min_mm_s, -2000.0, 2000.0, "slowest forward command (negative: backwards), mm/s");
-  v("vx_max_mm_s", p.vx_max_mm_s, -2000.0, 2000.0, "fastest forward command, mm/s");
-  v("vy_min_mm_s", p.vy_min_mm_s, -2000.0, 2000.0, "rightmost sideways command, mm/s");
-  v("vy_max_mm_s", p.vy_max_mm_s, -2000.0, 2000.0, "leftmost sideways command, mm/s");
-  v("vtheta_min_deg_s", p.vtheta_min_deg_s, -720.0, 720.0, "clockwise-most turn command, deg/s");
-  v("vtheta_max_deg_s", p.vtheta_max_deg_s, -720.0, 720.0, "counter-clockwise-most turn command, deg/s");
-  v("velocity_levels", p.velocity_levels, 2, 101, "commands per velocity axis");
+  visit_walk_command_params(p, v);
   v("angle_factor_deg", p.angle_factor_deg, 1e-3, 1e4, "equation (3): angle error divisor, deg");
   v("ball_distance_min_mm", p.ball_distance_min_mm, 0.0, 10000.0, "closest ball start from the goal centre, mm");
   v("ball_distance_max_mm", p.ball_distance_max_mm, 0.0, 10000.0, "farthest ball start from the goal centre, mm");
@@ -67,12 +89,8 @@ void visit_params(PositionConfig& p, V&& v) {
 
 inline void check_position_config(PositionConfig& c) {
   sim::check_params("position", c);
-  const auto ordered = [](const char* low_key, double low, const char* high_key, double high) {
-    if (high < low) sim::fail("position.", high_key, " = ", high, " is below position.", low_key, " = ", low);
-  };
-  ordered("vx_min_mm_s", c.vx_min_mm_s, "vx_max_mm_s", c.vx_max_mm_s);
-  ordered("vy_min_mm_s", c.vy_min_mm_s, "vy_max_mm_s", c.vy_max_mm_s);
-  ordered("vtheta_min_deg_s", c.vtheta_min_deg_s, "vtheta_max_deg_s", c.vtheta_max_deg_s);
+  const OrderedKeys ordered{"position"};
+  check_walk_command_params(c, ordered);
   ordered("ball_distance_min_mm", c.ball_distance_min_mm, "ball_distance_max_mm", c.ball_distance_max_mm);
   ordered("ball_speed_min_mm_s", c.ball_speed_min_mm_s, "ball_speed_max_mm_s", c.ball_speed_max_mm_s);
 }

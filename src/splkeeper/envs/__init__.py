@@ -7,31 +7,24 @@ from splkeeper.envs.catch import CatchEnv, CatchVectorEnv
 from splkeeper.envs.keeper import KeeperEnv, KeeperVectorEnv
 from splkeeper.envs.position import PositionEnv, PositionVectorEnv
 
-ENV_IDS = ("splkeeper/Catch-v0", "splkeeper/Position-v0", "splkeeper/Keeper-v0")
+# Each env id with the module that holds its single env, its batch env and its spec (the time limit).
+_ENVS = (
+    ("splkeeper/Catch-v0", catch, "CatchEnv", "CatchVectorEnv"),
+    ("splkeeper/Position-v0", position, "PositionEnv", "PositionVectorEnv"),
+    ("splkeeper/Keeper-v0", keeper, "KeeperEnv", "KeeperVectorEnv"),
+)
+ENV_IDS = tuple(env_id for env_id, *_ in _ENVS)
 
 
 def _register() -> None:
-    if "splkeeper/Catch-v0" not in registry:
-        register(
-            id="splkeeper/Catch-v0",
-            entry_point="splkeeper.envs.catch:CatchEnv",
-            vector_entry_point="splkeeper.envs.catch:CatchVectorEnv",
-            max_episode_steps=catch.SPEC["max_episode_steps"],
-        )
-    if "splkeeper/Position-v0" not in registry:
-        register(
-            id="splkeeper/Position-v0",
-            entry_point="splkeeper.envs.position:PositionEnv",
-            vector_entry_point="splkeeper.envs.position:PositionVectorEnv",
-            max_episode_steps=position.SPEC["max_episode_steps"],
-        )
-    if "splkeeper/Keeper-v0" not in registry:
-        register(
-            id="splkeeper/Keeper-v0",
-            entry_point="splkeeper.envs.keeper:KeeperEnv",
-            vector_entry_point="splkeeper.envs.keeper:KeeperVectorEnv",
-            max_episode_steps=keeper.SPEC["max_episode_steps"],
-        )
+    for env_id, module, single, vector in _ENVS:
+        if env_id not in registry:
+            register(
+                id=env_id,
+                entry_point=f"{module.__name__}:{single}",
+                vector_entry_point=f"{module.__name__}:{vector}",
+                max_episode_steps=module.SPEC["max_episode_steps"],
+            )
 
 
 _register()

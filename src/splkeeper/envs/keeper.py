@@ -135,8 +135,7 @@ class KeeperEnv(gym.Env):
         _base.reset_single(self, seed)
         return self._obs.copy(), self._core.step_info()
 
-    def step(self, action):
-        return _base.step_axes(self, action)
+    step = _base.step_axes  # a method as it stands: no call in between on the step path
 
     def shot(self) -> dict:
         """The episode's shot as drawn at reset: scenario, kick time, target, noise and speed."""

@@ -115,8 +115,7 @@ class PositionEnv(gym.Env):
         _base.reset_single(self, seed)
         return self._obs.copy(), {}
 
-    def step(self, action):
-        return _base.step_axes(self, action)
+    step = _base.step_axes  # a method as it stands: no call in between on the step path
 
     def command_of(self, vx_level: int, vy_level: int, vtheta_level: int) -> tuple[float, float, float]:
         """The walk command (mm/s, mm/s, deg/s) of per-axis levels."""

@@ -315,12 +315,14 @@ class KeeperTask {
       seen = tasks::seen_ball<decltype(source)::value>(scene_.ball().position, p);
     });
     if (config_.observation_source == static_cast<int>(ObservationSource::kTrue)) seen_velocity = scene_.ball().velocity;
-    const PositionStepValues v = position_step_values(scene_.field().goal_center(), scene_.field().goal_radius(),
-                                                      config_.angle_factor_deg, scene_.keeper().pose(),
-                                                      scene_.ball().position, seen);
+    // The positioning task's five values without its reward, which step() computes for the true ball.
+    const sim::Vec2 goal = scene_.field().goal_center(), gr = scene_.keeper().pose().position - goal;
+    double positioning[kPositionObservationSize];
+    position_observation_values(goal, scene_.field().goal_radius(), scene_.keeper().pose(), seen, gr.norm(), gr.angle(),
+                                positioning);
     const sim::Vec2 local = frame.to_local(seen), local_velocity = frame.direction_to_local(seen_velocity);
     const double values[kKeeperObservationSize] = {
-        v.observation[0], v.observation[1], v.observation[2], v.observation[3], v.observation[4], local.x, local.y,
+        positioning[0], positioning[1], positioning[2], positioning[3], positioning[4], local.x, local.y,
         local_velocity.x, local_velocity.y, static_cast<double>(scene_.keeper().motion()), kicked_ ? 1.0 : 0.0};
     for (int i = 0; i < kKeeperObservationSize; ++i)
       obs[i] = std::clamp(static_cast<float>(values[i]), kKeeperObservationLow[i], kKeeperObservationHigh[i]);

@@ -8,7 +8,8 @@ Measures, in one run and pinned to one core:
   probability 1/30 per frame (about one block per shot, as a trained or exploring keeper does),
   `catch_batch_random_steps_per_s` with uniformly random actions (a block every other frame),
   and `catch_batch_stand_steps_per_s` with a keeper that never blocks. Position uses uniformly
-  random actions;
+  random actions; the joined Keeper (`keeper_batch_steps_per_s`) random walk levels and a random
+  motion with probability 1/30 per decision (the task starts none before the kick);
 - one unwrapped env of each task stepped from Python, and Gymnasium's own `MountainCar-v0`
   unwrapped, each fed the same random actions twice: as Python ints (`*_single_steps_per_s`)
   and as the NumPy integers `action_space.sample()` gives, which Stable-Baselines3 hands an env
@@ -21,7 +22,8 @@ Measures, in one run and pinned to one core:
   batch of the same size on one thread, fed random actions, as a peer of the batch envs
   (`envpool_mountaincar_batch_steps_per_s`, `*_batch_vs_envpool_ratio`; null without EnvPool).
 
-Targets (issues 2 and 10): Catch batch >= 5e6 steps/s, Position batch >= 2e6 steps/s, the
+Targets (issues 2, 10 and 12): Catch batch >= 5e6 steps/s, Position batch >= 2e6 steps/s, Keeper
+batch >= 1.5e6 steps/s and >= 0.6x the Position batch of the same run, the
 unwrapped Catch env >= 3x MountainCar-v0 with ints and with NumPy actions, and NumPy actions
 >= 0.9x as fast as ints. The last line is one JSON object with the figures.
 
@@ -49,8 +51,15 @@ def batch_rate(env_id: str, num_envs: int, steps: int, repeats: int, actions: st
     if actions == "random":
         env.action_space.seed(0)
         pool = [env.action_space.sample() for _ in range(16)]
-    elif actions == "keeper-like":
+    elif actions == "keeper-like" and len(shape) == 1:  # Catch: a block with p = 1/30 per frame
         pool = [(rng.random(shape) < 1.0 / 30.0).astype(np.int64) for _ in range(16)]
+    elif actions == "keeper-like":  # Keeper: random walk levels, a random motion with p = 1/30
+        high = env.single_action_space.nvec
+        pool = []
+        for _ in range(16):
+            a = rng.integers(0, high, size=shape)
+            a[:, -1] = np.where(rng.random(shape[0]) < 1.0 / 30.0, rng.integers(1, high[-1], size=shape[0]), 0)
+            pool.append(a.astype(np.int64))
     else:  # "stand": action 0 everywhere
         pool = [np.zeros(shape, dtype=np.int64)]
 
@@ -151,7 +160,13 @@ def main() -> None:
         "position_batch_steps_per_s": batch_rate(
             "splkeeper/Position-v0", args.num_envs, args.batch_steps // 4, args.repeats, "random"
         ),
+        "keeper_batch_steps_per_s": batch_rate(
+            "splkeeper/Keeper-v0", args.num_envs, args.batch_steps // 4, args.repeats, "keeper-like"
+        ),
     }
+    figures["keeper_batch_vs_position_batch_ratio"] = (
+        figures["keeper_batch_steps_per_s"] / figures["position_batch_steps_per_s"]
+    )
     figures["envpool_mountaincar_batch_steps_per_s"] = envpool_rate(args.num_envs, args.batch_steps, args.repeats)
     envs = {
         "catch": gym.make("splkeeper/Catch-v0").unwrapped,
@@ -193,6 +208,8 @@ def main() -> None:
     targets = {
         "catch_batch_steps_per_s": 5e6,
         "position_batch_steps_per_s": 2e6,
+        "keeper_batch_steps_per_s": 1.5e6,
+        "keeper_batch_vs_position_batch_ratio": 0.6,
         "catch_single_vs_mountaincar_ratio": 3.0,
         "catch_single_numpy_vs_mountaincar_numpy_ratio": 3.0,
         "catch_single_numpy_over_int": 0.9,

@@ -10,7 +10,11 @@ several runs:
   - Position, joint learner over the 125 joint actions with 16 tilings
     (`position_train_steps_per_s`),
   - Position, decentralized learners (one per velocity axis, 5 levels each) with 16 tilings
-    (`position_decentralized_train_steps_per_s`);
+    (`position_decentralized_train_steps_per_s`),
+  - the joined Keeper (`keeper_train_steps_per_s`), its tuned learners (positioning and catching,
+    `sarsa_hierarchical`) on the `nao` preset's mix of penalties and open play, and the default
+    training (`splkeeper train keeper`: 10 seeds on every core) timed whole as
+    `keeper_default_train_s` (target < 120 s on 2 cores);
 - the Python facade (`splkeeper.agents.SarsaLambda`, start/step/end) driving the unwrapped
   `splkeeper/Catch-v0` env step by step from Python (`catch_facade_steps_per_s`).
 
@@ -32,6 +36,7 @@ Targets: Catch >= 2e6 steps/s, Position (125 joint actions) >= 5e5 steps/s, the 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -39,6 +44,7 @@ import gymnasium as gym
 
 import splkeeper  # noqa: F401  (registers the envs)
 from _common import emit, machine, pin_to_one_core
+from splkeeper import config as config_lib
 from splkeeper.agents import TASK_DEFAULTS, SarsaLambda, run_native, task_settings
 
 MIB = float(1 << 20)
@@ -49,15 +55,32 @@ def settings_of(task: str, num_tilings: int) -> dict:
     return task_settings(task, dict(TASK_DEFAULTS[task], num_tilings=num_tilings)).to_dict()
 
 
+def keeper_config() -> dict:
+    """The nao preset with the Keeper task's mix of penalties and open play."""
+    return config_lib.merge(config_lib.load_preset("nao"), {"keeper_task": {"scenario": "mix"}})
+
+
+def default_keeper_training_s() -> float:
+    """Wall time of the default keeper training (`splkeeper train keeper`'s episodes and seeds, on
+    every core, no evaluation), s. The process is pinned to one core, so it is let loose first."""
+    from splkeeper.experiments.train import TrainSpec
+
+    spec = TrainSpec(task="keeper")
+    os.sched_setaffinity(0, range(os.cpu_count() or 1))
+    start = time.perf_counter()
+    run_native("keeper", "sarsa_hierarchical", config=keeper_config(), episodes=spec.episodes, seeds=spec.seeds)
+    return time.perf_counter() - start
+
+
 def native_rate(
-    task: str, agent: str, settings: dict | None, episodes: int, repeats: int
+    task: str, agent: str, settings: dict | None, episodes: int, repeats: int, config: dict | None = None
 ) -> tuple[float, list[float], int, float]:
     """(median steps/s, all rates, weight count, mean episode length) of fresh native runs on one
     thread (hand-coded agents: settings None, weight count 0)."""
 
     def once() -> tuple[float, int, float]:
         start = time.perf_counter()
-        run = run_native(task, agent, settings=settings, episodes=episodes, seeds=1, threads=1)
+        run = run_native(task, agent, config=config, settings=settings, episodes=episodes, seeds=1, threads=1)
         elapsed = time.perf_counter() - start
         weights = 0 if run.weights[0] is None else int(run.weights[0].size)
         return float(run.episode_length.sum()) / elapsed, weights, float(run.episode_length.mean())
@@ -107,6 +130,7 @@ def main() -> None:
     parser.add_argument("--catch-episodes", type=int, default=100_000, help="Catch episodes per native run")
     parser.add_argument("--position-episodes", type=int, default=2_000, help="Position episodes per native run")
     parser.add_argument("--facade-steps", type=int, default=300_000, help="facade steps per run")
+    parser.add_argument("--keeper-episodes", type=int, default=2_000, help="Keeper episodes per native run")
     args = parser.parse_args()
     core = pin_to_one_core()
 
@@ -127,6 +151,9 @@ def main() -> None:
     catch_env, _, _, catch_env_length = native_rate("catch", "model_based", None, args.catch_episodes, args.repeats)
     position_env, _, _, _ = native_rate("position", "random", None, args.position_episodes, args.repeats)
     facade, facade_rates, facade_bytes = facade_rate(catch_settings, args.facade_steps, args.repeats)
+    keeper, keeper_rates, keeper_weights, _ = native_rate("keeper", "sarsa_hierarchical", None, args.keeper_episodes,
+                                                          args.repeats, config=keeper_config())
+    keeper_default_s = default_keeper_training_s()
 
     figures = {
         "repeats": args.repeats,
@@ -144,6 +171,11 @@ def main() -> None:
         "position_train_steps_per_s": position,
         "position_decentralized_train_steps_per_s": decentralized,
         "catch_facade_steps_per_s": facade,
+        "keeper_train_steps_per_s": keeper,
+        "keeper_train_steps_per_s_runs": keeper_rates,
+        "keeper_weights_bytes": 8 * keeper_weights,
+        "keeper_default_train_s": keeper_default_s,
+        "keeper_default_train_threads": os.cpu_count(),
         "catch_train_mean_episode_length_steps": catch_length,
         "catch_model_based_steps_per_s": catch_env,
         "catch_model_based_mean_episode_length_steps": catch_env_length,
@@ -162,17 +194,21 @@ def main() -> None:
         "position_train_steps_per_s": 5e5,
         "catch_facade_steps_per_s": 1e5,
     }
+    upper = {"keeper_default_train_s": 120.0}
     for name in ("catch_train_steps_per_s", "position_train_steps_per_s", "position_decentralized_train_steps_per_s",
-                 "catch_facade_steps_per_s", "catch_model_based_steps_per_s", "position_random_steps_per_s",
+                 "catch_facade_steps_per_s", "keeper_train_steps_per_s", "catch_model_based_steps_per_s",
+                 "position_random_steps_per_s",
                  "catch_train_mean_episode_length_steps", "catch_model_based_mean_episode_length_steps"):
         line = f"{name:42s} {figures[name]:>14,.1f}"
         if name in targets:
             line += f"   target >= {targets[name]:,.1f}   {'ok' if figures[name] >= targets[name] else 'BELOW'}"
         print(line)
+    for name, bound in upper.items():
+        print(f"{name:42s} {figures[name]:>14,.1f}   target <  {bound:,.1f}   {'ok' if figures[name] < bound else 'ABOVE'}")
     for name in ("catch_weights_bytes", "position_weights_bytes", "position_decentralized_weights_bytes",
-                 "catch_facade_weights_bytes"):
+                 "catch_facade_weights_bytes", "keeper_weights_bytes"):
         print(f"{name:42s} {figures[name]:>14,d} B = {figures[name] / MIB:10.2f} MiB")
-    figures["targets"] = targets
+    figures["targets"] = {**targets, **{f"{name}_below": bound for name, bound in upper.items()}}
     emit(figures)
 
 

@@ -52,7 +52,7 @@ def test_the_nao_preset_is_the_default():
 
 
 def test_penalties_start_on_the_mark_and_no_dive_starts_before_the_touch():
-    env = gym.make(KEEPER).unwrapped
+    env = gym.make(KEEPER, scenario="penalty").unwrapped
     for seed in range(20):
         env.reset(seed=seed)
         state = env.scene_state()

@@ -16,10 +16,13 @@
 #include "config.hpp"
 #include "learn_settings.hpp"
 #include "splkeeper/agents/catch_baselines.hpp"
+#include "splkeeper/agents/keeper_agent.hpp"
+#include "splkeeper/agents/keeper_baselines.hpp"
 #include "splkeeper/agents/position_baselines.hpp"
 #include "splkeeper/agents/sarsa_agent.hpp"
 #include "splkeeper/learn/trainer.hpp"
 #include "splkeeper/tasks/catch.hpp"
+#include "splkeeper/tasks/keeper.hpp"
 #include "splkeeper/tasks/metrics.hpp"
 #include "splkeeper/tasks/position.hpp"
 
@@ -30,6 +33,7 @@ namespace splkeeper::bindings {
 
 tasks::CatchConfig catch_config_from(const nb::dict& config);
 tasks::PositionConfig position_config_from(const nb::dict& config);
+tasks::KeeperConfig keeper_config_from(const nb::dict& config);
 
 namespace {
 
@@ -330,6 +334,57 @@ nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settin
             "' is not a positioning agent (sarsa, sarsa_decentralized, random, geometric, bhuman)");
 }
 
+// The learned joined keeper of `settings`: the catching learner's settings with the positioning
+// learners' under the key "walk" (absent: the core's defaults), over the bounds of the
+// positioning values and of the catching state; the sizes are checked before anything is allocated.
+struct KeeperLearners {
+  LearnerSetup walk, catching;
+};
+KeeperLearners keeper_learners_from(const nb::dict& settings, int velocity_levels) {
+  nb::dict catching, walk;
+  for (auto [key, value] : settings) {
+    if (nb::cast<std::string>(key) == "walk") walk = nb::cast<nb::dict>(value);
+    else catching[key] = value;
+  }
+  const float* low = tasks::kKeeperObservationLow;
+  const float* high = tasks::kKeeperObservationHigh;
+  KeeperLearners l{learner_setup_from(walk, bounds(low, tasks::kPositionObservationSize),
+                                      bounds(high, tasks::kPositionObservationSize)),
+                   learner_setup_from(catching, bounds(agents::kCatchStateLow, agents::kCatchStateSize),
+                                      bounds(agents::kCatchStateHigh, agents::kCatchStateSize))};
+  checked_num_weights(l.walk.coder, 3 * static_cast<std::uint64_t>(velocity_levels));
+  checked_num_weights(l.catching.coder, tasks::kKeeperNumMotions);
+  return l;
+}
+agents::HierarchicalKeeperAgent keeper_agent(const KeeperLearners& l, int velocity_levels) {
+  return agents::HierarchicalKeeperAgent(l.walk.coder, l.walk.transform, velocity_levels, l.walk.sarsa, l.catching.coder,
+                                         l.catching.transform, l.catching.sarsa);
+}
+
+nb::dict run_keeper(const std::string& agent, nb::dict config, nb::dict settings, const learn::RunOptions& options,
+                    nb::handle weights, nb::handle progress, const Hooks& hooks) {
+  const sim::SceneConfig scene = scene_config_from(config);
+  const tasks::KeeperConfig task_config = keeper_config_from(config);
+  auto make_task = [&] { return tasks::KeeperTask(scene, task_config, false); };
+  constexpr int width = tasks::kKeeperAxes;
+  if (agent == "sarsa_hierarchical") {
+    const KeeperLearners learners = keeper_learners_from(settings, task_config.velocity_levels);
+    auto make_agent = [&] { return keeper_agent(learners, task_config.velocity_levels); };
+    const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
+    return run_with<tasks::KeeperTask, agents::HierarchicalKeeperAgent>(options, make_task, make_agent, width, w,
+                                                                        progress, hooks);
+  }
+  if (nb::len(settings) != 0) sim::fail("agent = '", agent, "' takes no settings");
+  const std::vector<std::vector<double>> none;
+#define SPLKEEPER_KEEPER_BASELINE(NAME, TYPE)                                                               \
+  if (agent == NAME)                                                                                        \
+    return run_with<tasks::KeeperTask, TYPE>(options, make_task, [] { return TYPE(); }, width, none, progress, hooks);
+  SPLKEEPER_KEEPER_BASELINE("random", agents::RandomKeeper)
+  SPLKEEPER_KEEPER_BASELINE("centre", agents::CentreKeeper)
+  SPLKEEPER_KEEPER_BASELINE("oracle", agents::OracleKeeper)
+  sim::fail("agent = '", agent, "' is not a keeper agent (sarsa_hierarchical, random, centre, oracle)");
+}
+
 using ObsF32 = nb::ndarray<const float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using ObsF64 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
@@ -519,7 +574,8 @@ void bind_learn(nb::module_& m) {
         const Hooks hooks{checkpoint, start};
         if (task == "catch") return run_catch(agent, config, settings, options, weights, progress, hooks);
         if (task == "position") return run_position(agent, config, settings, options, weights, progress, hooks);
-        sim::fail("task = '", task, "' must be 'catch' or 'position'");
+        if (task == "keeper") return run_keeper(agent, config, settings, options, weights, progress, hooks);
+        sim::fail("task = '", task, "' must be 'catch', 'position' or 'keeper'");
       },
       nb::arg("task"), nb::arg("agent"), nb::arg("config"), nb::arg("settings"), nb::arg("episodes"), nb::arg("seeds"),
       nb::arg("seed"), nb::arg("max_episode_steps"), nb::arg("threads") = 0, nb::arg("learn") = true,
@@ -548,6 +604,18 @@ void bind_learn(nb::module_& m) {
       nb::arg("low"), nb::arg("high"), nb::arg("levels"), nb::arg("decentralized"), nb::arg("settings"),
       "The number of weights SarsaLambdaCore(low, high, levels, decentralized, settings) would allocate, without "
       "allocating them; ValueError for bad settings or more than MAX_WEIGHTS.");
+
+  m.def(
+      "keeper_agent_num_weights",
+      [](nb::dict config, nb::dict settings) {
+        const int levels = keeper_config_from(config).velocity_levels;
+        const KeeperLearners l = keeper_learners_from(settings, levels);
+        return std::uint64_t{l.walk.coder.num_features()} * 3 * levels +
+               std::uint64_t{l.catching.coder.num_features()} * tasks::kKeeperNumMotions;
+      },
+      nb::arg("config"), nb::arg("settings"),
+      "The number of weights the learned joined keeper (sarsa_hierarchical) has under a config and settings "
+      "(the catching learner's, with the positioning learners' under 'walk'), without allocating them.");
 
   nb::class_<SarsaLambdaCore>(m, "SarsaLambdaCore", "Feature coder and SARSA(lambda) learner(s) for the Python facade.")
       .def(nb::init<std::vector<double>, std::vector<double>, std::vector<int>, bool, nb::dict, std::uint64_t>(),

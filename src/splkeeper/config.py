@@ -32,6 +32,9 @@ SECTIONS = ("field", "ball", "keeper", "perception", "ball_model", "scene", "cat
 # and motions, which every task shares).
 TASK_SECTIONS = {"catch": "catch", "position": "position", "keeper": "keeper_task"}
 TASKS = tuple(TASK_SECTIONS)
+# The preset each task starts from: the paper's two tasks reproduce the paper, the joined keeper
+# plays the robot as it is (the paper gives it no figures).
+DEFAULT_PRESETS = {"catch": "paper", "position": "paper", "keeper": "nao"}
 
 # Options that the core stores as integers, spelled as words in configs.
 ENUMS: dict[tuple[str, str], dict[str, int]] = {

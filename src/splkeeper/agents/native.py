@@ -14,17 +14,20 @@ import numpy as np
 
 from splkeeper import _core
 from splkeeper import config as config_lib
-from splkeeper.agents.settings import SarsaSettings, task_settings
+from splkeeper.agents.settings import SarsaSettings, core_settings
 
 # Hand-coded keepers per task (implemented in the C++ core, cpp/include/splkeeper/agents/).
 BASELINES: dict[str, tuple[str, ...]] = {
     "catch": ("always_stand", "always_block", "random", "model_based", "bhuman"),
     "position": ("random", "geometric", "bhuman"),
+    "keeper": ("oracle", "centre", "random"),
 }
-# Learned agents per task: one joint SARSA(lambda) learner, or one per velocity axis.
+# Learned agents per task: one joint SARSA(lambda) learner, or one per velocity axis; the joined
+# keeper's positioning and catching learners (agents/keeper_agent.hpp).
 LEARNED: dict[str, tuple[str, ...]] = {
     "catch": ("sarsa",),
     "position": ("sarsa", "sarsa_decentralized"),
+    "keeper": ("sarsa_hierarchical",),
 }
 # Each task's time limit (decisions) and the outcome names by code, from the core's task specs.
 MAX_EPISODE_STEPS = {task: _core.task_spec(task)["max_episode_steps"] for task in BASELINES}
@@ -113,7 +116,7 @@ def run_native(
 ) -> NativeRun:
     """Runs `agent` on `task` for `episodes` x `seeds` in the C++ core (seeds in threads).
 
-    `config` is a resolved config (default: the paper preset); `settings` the learner's (default:
+    `config` is a resolved config (default: the task's preset, config.DEFAULT_PRESETS); `settings` the learner's (default:
     the task's tuned settings). With `learn=False` the agent plays greedily; learned agents then
     need `weights` (one array for all seeds or one per seed). `progress(done, total,
     recent_mean_reward)` is called a few times per second; returning False stops the run, which
@@ -130,14 +133,10 @@ def run_native(
     next checkpoint (`diverged`).
     """
     check_agent(task, agent)
-    resolved = config_lib.load_preset("paper") if config is None else config
+    resolved = config_lib.load_preset(config_lib.DEFAULT_PRESETS[task]) if config is None else config
     core_config = config_lib.to_core(resolved, task)
     if agent in LEARNED[task]:
-        if isinstance(settings, SarsaSettings):
-            learner = settings
-        else:
-            learner = task_settings(task, settings)
-        settings_dict = learner.to_dict()
+        settings_dict = core_settings(task, settings)
         if not learn and weights is None:
             raise ValueError(f"agent = {agent!r} with learn=False needs weights (a trained agent)")
     else:
@@ -223,6 +222,8 @@ def native_run_from_raw(task: str, agent: str, raw: dict, settings_dict: dict) -
 
 def _num_weights(task: str, agent: str, resolved: Mapping, settings: Mapping[str, Any]) -> int:
     """Weights of one agent of `agent` on `task` under the config, from the task's spec."""
+    if task == "keeper":
+        return int(_core.keeper_agent_num_weights(config_lib.to_core(resolved, task), dict(settings)))
     decentralized = agent == "sarsa_decentralized"
     levels = resolved.get("position", {}).get("velocity_levels", 5) if task == "position" else None
     spec = _core.task_spec(task, {"position": {"velocity_levels": int(levels)}} if levels else {},

@@ -140,14 +140,49 @@ TASK_DEFAULTS: dict[str, dict[str, Any]] = {
         "transform_high": [2750.0, 60.0, 1500.0, 60.0],
     },
     "position": {"num_tilings": 8, "tiles_per_dim": 2, "alpha": 0.6, "gamma": 0.99, "lambda_": 0.9},
+    # Keeper: the catching learner of the joined keeper (sarsa_hierarchical) over where and when
+    # the seen ball crosses the keeper's lateral axis (time, crossing point, speed). The outcome
+    # comes once per shot, so a long horizon; exploration stays at 2 % so that the motions the
+    # greedy keeper stops choosing keep being tried.
+    "keeper": {
+        "num_tilings": 16,
+        "tiles_per_dim": [12, 12, 3],
+        "alpha": 0.05,
+        "gamma": 0.99,
+        "lambda_": 0.9,
+        "epsilon_decay": 0.999,
+        "epsilon_min": 0.02,
+    },
 }
+# The joined keeper's positioning learners take the Position task's tuned settings; in the
+# settings the core gets they sit under this key (beside the catching learner's).
+WALK_SETTINGS_KEY = "walk"
+WALK_SETTINGS_TASK = "position"
 
 
 def task_settings(task: str, overrides: Mapping[str, Any] | None = None) -> SarsaSettings:
-    """The tuned settings of a task with overrides applied."""
+    """The tuned settings of a task with overrides applied (for the keeper: its catching
+    learner's; a `walk` table among the overrides is left to :func:`core_settings`)."""
     if task not in TASK_DEFAULTS:
         raise ValueError(f"task = {task!r} must be one of {sorted(TASK_DEFAULTS)}")
-    return SarsaSettings.from_dict(TASK_DEFAULTS[task], **dict(overrides or {}))
+    given = {k: v for k, v in dict(overrides or {}).items() if not (task == "keeper" and k == WALK_SETTINGS_KEY)}
+    return SarsaSettings.from_dict(TASK_DEFAULTS[task], **given)
+
+
+def core_settings(task: str, overrides: Mapping[str, Any] | SarsaSettings | None = None) -> dict[str, Any]:
+    """The settings dict the native trainer takes: the task's tuned settings with overrides; for
+    the keeper also its positioning learners' (the Position task's, with a `walk` table of
+    overrides) under `walk`."""
+    if isinstance(overrides, SarsaSettings):
+        settings, walk = overrides.to_dict(), {}
+    else:
+        settings = task_settings(task, overrides).to_dict()
+        walk = dict(overrides or {}).get(WALK_SETTINGS_KEY) or {}
+    if task != "keeper":
+        return settings
+    if not isinstance(walk, Mapping):
+        raise ValueError(f"settings {WALK_SETTINGS_KEY} = {walk!r} must be a table of learner settings")
+    return {**settings, WALK_SETTINGS_KEY: task_settings(WALK_SETTINGS_TASK, walk).to_dict()}
 
 
 # Command line -------------------------------------------------------------------------------
@@ -305,7 +340,9 @@ __all__ = [
     "DECLARATION",
     "SarsaSettings",
     "TASK_DEFAULTS",
+    "WALK_SETTINGS_KEY",
     "add_cli_arguments",
+    "core_settings",
     "flag_of",
     "settings_from_cli",
     "settings_markdown",

@@ -85,13 +85,16 @@ def _cmd_resume(args: argparse.Namespace) -> int:
 
 def cmd_train(args: argparse.Namespace) -> int:
     from splkeeper.agents.native import LEARNED
+    from splkeeper.config import DEFAULT_PRESETS
     from splkeeper.experiments import runs
     from splkeeper.experiments.train import TrainSpec, train
 
     if args.resume is not None:
         return _cmd_resume(args)
     if args.task is None:
-        raise ValueError("train needs a task (catch or position), or --resume RUN")
+        raise ValueError(f"train needs a task ({', '.join(LEARNED)}), or --resume RUN")
+    args.agent = args.agent or LEARNED[args.task][0]
+    args.preset = args.preset or DEFAULT_PRESETS[args.task]
     if args.agent not in LEARNED[args.task]:
         raise ValueError(f"--agent {args.agent} cannot be trained on {args.task} (choose from {', '.join(LEARNED[args.task])})")
     _check_preset(args.preset)

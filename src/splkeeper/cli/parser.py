@@ -6,12 +6,13 @@ import argparse
 import sys
 import textwrap
 
-from splkeeper.agents.native import MAX_EPISODE_STEPS
+from splkeeper.agents.native import LEARNED, MAX_EPISODE_STEPS
 from splkeeper.cli.arguments import nonnegative_int, positive_float, positive_int
 from splkeeper.cli.learner_flags import add_learner_arguments
+from splkeeper.config import DEFAULT_PRESETS
 
-TASKS = ("catch", "position")
-AGENTS = ("sarsa", "sarsa_decentralized")
+TASKS = tuple(LEARNED)
+AGENTS = tuple(dict.fromkeys(agent for agents in LEARNED.values() for agent in agents))
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_SIGINT, EXIT_SIGTERM = 0, 1, 2, 130, 143
 EXIT_CODES = (
     f"exit codes: {EXIT_OK} success, {EXIT_FAILURE} a file could not be read or written, {EXIT_USAGE} bad usage or "
@@ -71,6 +72,7 @@ def build_parser(about: str) -> argparse.ArgumentParser:
         "Trains SARSA(lambda) keepers natively (seeds in threads), writes runs/<name>/, then "
         "evaluates them against the hand-coded keepers and plots the learning curve.",
         "examples:\n  splkeeper train catch\n  splkeeper train position --agent sarsa_decentralized --seeds 5\n"
+        "  splkeeper train keeper --episodes 3000\n"
         "  splkeeper train catch --set catch.catching_threshold_mm=800 --alpha 0.1 --name thr800\n\n"
         "  splkeeper train --resume runs/catch-sarsa-s0-20250101-120000\n\n"
         "Ctrl+C stops the run; the folder keeps the finished episodes and agents (status \"interrupted\") and "
@@ -80,9 +82,12 @@ def build_parser(about: str) -> argparse.ArgumentParser:
         + EXIT_CODES,
     )
     p.add_argument("task", choices=TASKS, nargs="?",
-                   help="the paper's task: catch (stand or block) or position (walk commands); not with --resume")
+                   help="the paper's task: catch (stand or block) or position (walk commands), or keeper (the joined "
+                   "keeper: positioning, side jumps and catching); not with --resume")
     g = p.add_argument_group("config and budget")
-    g.add_argument("--preset", metavar="NAME", default="paper", help="shipped preset the config starts from (see `splkeeper presets`)")
+    g.add_argument("--preset", metavar="NAME",
+                   help="shipped preset the config starts from (see `splkeeper presets`; default: the task's, "
+                   + ", ".join(f"{t} {p}" for t, p in DEFAULT_PRESETS.items()) + ")")
     g.add_argument("--config", metavar="FILE.toml", help="TOML config file applied over the preset")
     g.add_argument("--set", dest="sets", metavar="SECTION.KEY=VALUE", action="append", default=[],
                    help="config value applied last, as TOML (repeatable), e.g. ball.rolling_deceleration_mm_s2=350")
@@ -98,8 +103,9 @@ def build_parser(about: str) -> argparse.ArgumentParser:
     g.add_argument("--resume", metavar="RUN",
                    help="continue the stopped run folder RUN with its stored config, settings and budget")
     a = p.add_argument_group("agent (defaults: the task's tuned settings, splkeeper.agents.TASK_DEFAULTS)")
-    a.add_argument("--agent", choices=AGENTS, default="sarsa",
-                   help="one joint learner, or (position) one learner per velocity axis")
+    a.add_argument("--agent", choices=AGENTS,
+                   help="one joint learner, or (position) one learner per velocity axis; default: the task's first, "
+                   + ", ".join(f"{t} {a[0]}" for t, a in LEARNED.items()))
     add_learner_arguments(a)
     o = p.add_argument_group("output")
     o.add_argument("--runs-dir", metavar="DIR", default="runs", help="folder the run folder is created in")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import inspect
 import os
 import signal
@@ -21,8 +22,10 @@ from splkeeper import _core
 from splkeeper import config as config_lib
 from splkeeper._files import remove_temporaries
 from splkeeper.agents import SarsaLambda, run_native, task_settings
+from splkeeper.agents.settings import core_settings
 from splkeeper.agents.native import LEARNED, MAX_EPISODE_STEPS, NativeRun, check_budget, native_run_from_raw
 from splkeeper.envs.catch import CatchEnv
+from splkeeper.envs.keeper import KeeperEnv
 from splkeeper.envs.position import PositionEnv
 from splkeeper.experiments import metrics as metrics_lib
 from splkeeper.experiments import checkpoints, runs
@@ -34,11 +37,12 @@ class TrainSpec:
     """What a training run does; every field has a command-line flag of the same name."""
 
     task: str
-    """"catch" or "position\""""
-    agent: str = "sarsa"
-    """"sarsa" (one joint learner) or, for position, "sarsa_decentralized" (one per velocity axis)"""
-    preset: str = "paper"
-    """shipped preset the config starts from"""
+    """"catch", "position" or "keeper\""""
+    agent: str | None = None
+    """"sarsa" (one joint learner) or, for position, "sarsa_decentralized" (one per velocity axis);
+    for keeper "sarsa_hierarchical"; default: the task's first (LEARNED)"""
+    preset: str | None = None
+    """shipped preset the config starts from; default: the task's (config.DEFAULT_PRESETS)"""
     config_file: str | None = None
     """TOML file applied over the preset; its [agent] table over the learner's tuned settings"""
     overrides: Mapping[str, Any] | None = None
@@ -52,30 +56,32 @@ class TrainSpec:
     seed: int = 0
     """base seed: episode scenarios and exploration derive from it"""
     max_episode_steps: int | None = None
-    """time limit; default 300 (catch) or 200 (position)"""
+    """time limit; default: the task's (MAX_EPISODE_STEPS)"""
     threads: int = 0
     """worker threads (0: one per core)"""
     checkpoint_every: int = 100
     """episodes of a seed between its checkpoints (0: only when the seed ends)"""
 
 
-def env_for(task: str, resolved_config: Mapping, **kwargs) -> CatchEnv | PositionEnv:
+def env_for(task: str, resolved_config: Mapping, **kwargs) -> CatchEnv | PositionEnv | KeeperEnv:
     """The single env of a task built from a resolved config (as stored in a run folder)."""
-    if task == "catch":
-        return CatchEnv(preset="paper", config=resolved_config, **kwargs)
-    return PositionEnv(preset="paper", config=resolved_config, **kwargs)
+    env = {"catch": CatchEnv, "position": PositionEnv, "keeper": KeeperEnv}[task]
+    return env(preset="paper", config=resolved_config, **kwargs)
 
 
 def agent_header(task: str, agent: str, settings: dict, seed: int, episodes: int, extra: Mapping) -> dict:
     """The agent file header of a natively trained agent (matches SarsaLambda's layout): the
     observation bounds and action sizes are the task's spec under the run's config."""
     decentralized = agent == "sarsa_decentralized"
-    config = {"position": {"velocity_levels": int(extra["velocity_levels"])}} if task == "position" else {}
-    spec = _core.task_spec(task, config, joint_action=not decentralized)
+    section = config_lib.TASK_SECTIONS[task]
+    config = {section: {"velocity_levels": int(extra["velocity_levels"])}} if "velocity_levels" in extra else {}
+    spec = _core.task_spec(task, config, joint_action=agent == "sarsa")
     low, high = spec["observation"]["low"], spec["observation"]["high"]
     levels, action_type = list(spec["action"]["sizes"]), spec["action"]["kind"]
     return {
-        "kind": "sarsa_lambda",
+        # The joined keeper's file holds its positioning learners, then its catching learner
+        # (agents/keeper_agent.hpp); the settings hold both.
+        "kind": "hierarchical_keeper" if agent == "sarsa_hierarchical" else "sarsa_lambda",
         "observation_low": [float(v) for v in low],
         "observation_high": [float(v) for v in high],
         "action_levels": levels,
@@ -91,6 +97,9 @@ def agent_header(task: str, agent: str, settings: dict, seed: int, episodes: int
 def check_learner_settings(task: str, agent: str, settings: Mapping[str, Any], resolved: Mapping) -> int:
     """Builds the learner once (ValueError naming a bad setting) before anything is written;
     returns its number of weights."""
+    if task == "keeper":
+        return int(_core.keeper_agent_num_weights(config_lib.to_core(resolved, task) if resolved else {},
+                                                  core_settings(task, settings)))
     extra = {"velocity_levels": int(resolved.get("position", {}).get("velocity_levels", 5))}
     header = agent_header(task, agent, dict(settings), 0, 0, extra)
     levels = header["action_levels"]
@@ -134,6 +143,8 @@ def train(
     """
     if spec.task not in LEARNED:
         raise ValueError(f"task = {spec.task!r} must be one of {sorted(LEARNED)}")
+    spec = dataclasses.replace(spec, agent=spec.agent or LEARNED[spec.task][0],
+                               preset=spec.preset or config_lib.DEFAULT_PRESETS[spec.task])
     if spec.agent not in LEARNED[spec.task]:
         raise ValueError(f"agent = {spec.agent!r} cannot be trained on {spec.task} (choose from {LEARNED[spec.task]})")
     check_spec(spec)
@@ -174,7 +185,7 @@ def _learner_settings(spec: TrainSpec) -> dict[str, Any]:
         task_settings(spec.task, table)
     except ValueError as error:
         raise ValueError(f"--config {spec.config_file}: [{config_lib.AGENT_TABLE}] {error}") from None
-    return task_settings(spec.task, {**table, **dict(spec.settings or {})}).to_dict()
+    return core_settings(spec.task, {**table, **dict(spec.settings or {})})
 
 
 def resume(run_dir: str | os.PathLike, **finish: Any) -> Path:
@@ -255,8 +266,9 @@ class _Seeds:
         self.run_dir, self.info = run_dir, info
         self.identity = _identity(info)
         self.extra = {"preset": info["preset"]}
-        if info["task"] == "position":
-            self.extra["velocity_levels"] = int(resolved["position"].get("velocity_levels", 5))
+        section = config_lib.TASK_SECTIONS[info["task"]]
+        if info["task"] != "catch":
+            self.extra["velocity_levels"] = int(resolved[section].get("velocity_levels", 5))
         seeds = int(info["seeds"])
         self.columns: list[str] | None = None
         self.rows: list[np.ndarray | None] = [None] * seeds

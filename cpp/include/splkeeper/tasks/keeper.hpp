@@ -117,6 +117,14 @@ inline constexpr float kKeeperObservationLow[kKeeperObservationSize] = {
     -90.f, -120.f, -120.f, 0.f, 0.f, -1500.f, -3000.f, -2500.f, -2500.f, 0.f, 0.f};
 inline constexpr float kKeeperObservationHigh[kKeeperObservationSize] = {
     90.f, 120.f, 120.f, 1500.f, 1500.f, 3000.f, 3000.f, 2500.f, 2500.f, 3.f, 1.f};
+// Where agents find the seen ball (its x, y, vx, vy follow), the motion and the kick flag.
+inline constexpr int kKeeperBallObservation = 5;
+inline constexpr int kKeeperMotionObservation = 9;
+inline constexpr int kKeeperKickedObservation = 10;
+static_assert(kKeeperObservationNames[kKeeperBallObservation][5] == 'x' &&
+                  kKeeperObservationNames[kKeeperMotionObservation][0] == 'm' &&
+                  kKeeperObservationNames[kKeeperKickedObservation][0] == 'k',
+              "the indices above must name ball_x, motion and kicked");
 // Actions: a level per walk axis and a motion, or one joint index of all four (Vx major).
 inline constexpr int kKeeperAxes = 4;
 inline constexpr const char* kKeeperAxisNames[kKeeperAxes] = {"vx level", "vy level", "vtheta level", "motion"};

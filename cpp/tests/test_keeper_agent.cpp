@@ -1,0 +1,167 @@
+// The learned joined keeper (agents/keeper_agent.hpp): its catching state, the switch between
+// its learners, and that training it on the penalty task beats a keeper that only stands.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "splkeeper/agents/keeper_agent.hpp"
+#include "splkeeper/agents/keeper_baselines.hpp"
+#include "splkeeper/learn/trainer.hpp"
+#include "splkeeper/tasks/keeper.hpp"
+#include "splkeeper/tasks/metrics.hpp"
+
+namespace {
+
+namespace agents = splkeeper::agents;
+namespace learn = splkeeper::learn;
+namespace sim = splkeeper::sim;
+namespace tasks = splkeeper::tasks;
+
+using KeeperMetrics = tasks::EpisodeMetrics<tasks::KeeperTask>;
+
+learn::FeatureCoder tiles_over(const float* low, const float* high, int dims, std::vector<int> tiles, int tilings) {
+  learn::TileCoderConfig c;
+  c.low.assign(low, low + dims);
+  c.high.assign(high, high + dims);
+  c.tiles_per_dim = std::move(tiles);
+  c.num_tilings = tilings;
+  return learn::FeatureCoder(learn::TileCoder(c));
+}
+
+// The project's tuned keeper settings in short (agents/settings.py TASK_DEFAULTS).
+agents::HierarchicalKeeperAgent make_keeper() {
+  learn::SarsaConfig walk;
+  walk.alpha = 0.6;
+  learn::SarsaConfig catching;
+  catching.alpha = 0.05;
+  catching.epsilon_decay = 0.999;
+  catching.epsilon_min = 0.02;
+  return agents::HierarchicalKeeperAgent(
+      tiles_over(tasks::kKeeperObservationLow, tasks::kKeeperObservationHigh, tasks::kPositionObservationSize,
+                 {2, 2, 2, 2, 2}, 8),
+      learn::ObservationTransform(tasks::kPositionObservationSize), 5, walk,
+      tiles_over(agents::kCatchStateLow, agents::kCatchStateHigh, agents::kCatchStateSize, {12, 12, 3}, 16),
+      learn::ObservationTransform(agents::kCatchStateSize), catching);
+}
+
+float* ball_at(float* obs, float x, float y, float vx, float vy) {
+  obs[tasks::kKeeperBallObservation] = x;
+  obs[tasks::kKeeperBallObservation + 1] = y;
+  obs[tasks::kKeeperBallObservation + 2] = vx;
+  obs[tasks::kKeeperBallObservation + 3] = vy;
+  return obs;
+}
+
+TEST(KeeperAgentTest, TheCatchingStateIsWhereAndWhenTheBallCrossesTheKeepersAxis) {
+  float obs[tasks::kKeeperObservationSize] = {};
+  float state[agents::kCatchStateSize];
+  const double period = 0.1;  // s between the two positions
+  // 1 m ahead, having come 100 mm nearer and drifted 20 mm left in 0.1 s: 1 s, 200 mm left.
+  const float before[2] = {1100.f, -20.f};
+  agents::catch_state(ball_at(obs, 1000.f, 0.f, 0.f, 0.f), before, period, state);
+  EXPECT_NEAR(state[0], 1.f, 1e-5);
+  EXPECT_NEAR(state[1], 200.f, 1e-2);
+  EXPECT_NEAR(state[2], std::hypot(1000.f, 200.f), 1e-1);
+  // Rolling away: it never crosses; the crossing point is where the ball is.
+  const float nearer[2] = {750.f, -300.f};
+  agents::catch_state(ball_at(obs, 800.f, -300.f, 0.f, 0.f), nearer, period, state);
+  EXPECT_FLOAT_EQ(state[0], agents::kCatchStateHigh[0]);
+  EXPECT_FLOAT_EQ(state[1], -300.f);
+  // Slow and far off to a side: clipped to the state's bounds.
+  const float far[2] = {2020.f, 2800.f};
+  agents::catch_state(ball_at(obs, 2000.f, 2900.f, 0.f, 0.f), far, period, state);
+  EXPECT_FLOAT_EQ(state[0], agents::kCatchStateHigh[0]);
+  EXPECT_FLOAT_EQ(state[1], agents::kCatchStateHigh[1]);
+}
+
+TEST(KeeperAgentTest, NoMotionBeforeTheKickAndNoneWhileInAMotion) {
+  agents::HierarchicalKeeperAgent keeper = make_keeper();
+  tasks::KeeperTask task(sim::SceneConfig{}, tasks::KeeperConfig{}, false);
+  // Weights that favour a jump left everywhere: the agent may only start it when allowed.
+  std::vector<double> w(keeper.num_weights(), 0.0);
+  const std::size_t walk = w.size() - keeper.catching().q().num_weights();
+  for (std::size_t i = walk; i < w.size(); ++i) w[i] = (i - walk) % tasks::kKeeperNumMotions == 2 ? 1.0 : 0.0;
+  keeper.set_weights(w.data());
+  float obs[tasks::kKeeperObservationSize] = {};
+  std::int32_t action[tasks::kKeeperAxes];
+  ball_at(obs, 1000.f, 0.f, 0.f, 0.f);
+  keeper.act(task, obs, action);
+  EXPECT_EQ(action[3], 0) << "not kicked";
+  obs[tasks::kKeeperKickedObservation] = 1.f;
+  ball_at(obs, 970.f, 0.f, 0.f, 0.f);
+  keeper.act(task, obs, action);
+  EXPECT_EQ(action[3], 2) << "kicked and standing";
+  obs[tasks::kKeeperMotionObservation] = static_cast<float>(sim::kMotionJumpLeft);
+  keeper.act(task, obs, action);
+  EXPECT_EQ(action[3], 0) << "already in a motion";
+}
+
+TEST(KeeperAgentTest, WeightsAndLearnerStatesRoundTrip) {
+  agents::HierarchicalKeeperAgent a = make_keeper(), b = make_keeper();
+  std::vector<double> w(a.num_weights());
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = std::sin(static_cast<double>(i));
+  a.set_weights(w.data());
+  std::vector<double> back(w.size());
+  a.get_weights(back.data());
+  EXPECT_EQ(back, w);
+  EXPECT_EQ(a.learner_states().size(), 4u) << "three positioning learners and the catching learner";
+  b.set_weights(w.data());
+  tasks::KeeperTask task(sim::SceneConfig{}, tasks::KeeperConfig{}, false);
+  float obs[tasks::kKeeperObservationSize];
+  task.seed(3, 0);
+  task.reset(obs);
+  std::int32_t x[tasks::kKeeperAxes], y[tasks::kKeeperAxes];
+  a.act(task, obs, x);
+  b.act(task, obs, y);
+  EXPECT_TRUE(std::equal(x, x + tasks::kKeeperAxes, y));
+}
+
+// On-target saves of `agent` over `shots` fresh penalty shots (greedy).
+template <class Agent>
+double penalty_save_rate(Agent agent, const std::vector<double>& weights, int shots) {
+  learn::RunOptions o;
+  o.episodes = shots;
+  o.seeds = 1;
+  o.seed = 12345;
+  o.learn = false;
+  o.max_episode_steps = 360;
+  auto make_task = [] { return tasks::KeeperTask(sim::SceneConfig{}, tasks::KeeperConfig{}, false); };
+  auto make_agent = [&] {
+    Agent a = agent;
+    if constexpr (Agent::kLearns) a.set_weights(weights.data());
+    return a;
+  };
+  auto none = [](const Agent&) { return std::vector<double>{}; };
+  const learn::RunResult r =
+      learn::run<tasks::KeeperTask, Agent, KeeperMetrics>(o, make_task, make_agent, none, tasks::kKeeperAxes);
+  int on = 0, saved = 0;
+  for (int e = 0; e < shots; ++e) {
+    const double* m = r.metrics.data() + static_cast<std::size_t>(e) * KeeperMetrics::kCount;
+    on += m[3] > 0.5;
+    saved += m[3] > 0.5 && m[1] > 0.5;
+  }
+  return static_cast<double>(saved) / on;
+}
+
+TEST(KeeperAgentTest, TrainedOnPenaltiesItSavesMoreThanTheKeeperWhoStandsInTheCentre) {
+  learn::RunOptions o;
+  o.episodes = 2000;
+  o.seeds = 1;
+  o.seed = 0;
+  o.max_episode_steps = 360;
+  auto make_task = [] { return tasks::KeeperTask(sim::SceneConfig{}, tasks::KeeperConfig{}, false); };
+  auto weights = [](const agents::HierarchicalKeeperAgent& a) {
+    std::vector<double> w(a.num_weights());
+    a.get_weights(w.data());
+    return w;
+  };
+  const learn::RunResult trained = learn::run<tasks::KeeperTask, agents::HierarchicalKeeperAgent, KeeperMetrics>(
+      o, make_task, make_keeper, weights, tasks::kKeeperAxes);
+  const double learned = penalty_save_rate(make_keeper(), trained.weights[0], 300);
+  const double centre = penalty_save_rate(agents::CentreKeeper{}, {}, 300);
+  EXPECT_GT(learned, centre + 0.2) << "learned " << learned << ", centre " << centre;
+}
+
+}  // namespace

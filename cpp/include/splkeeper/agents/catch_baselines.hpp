@@ -192,26 +192,93 @@ struct BHumanCatchDecision {
   bool keeps = false;             // preparingCatch -> notCatching does not
 };
 
-// B-Human's keeper catch behaviour on this task's motions: notCatching until the trigger holds
-// (rolling towards the own goal, 0.3-3 s to the keeper's y-axis, closer than 3 m, |crossing| <=
-// 1200 mm), then standing 100 ms (preparingCatch; given up when the looser 0.1-4 s test fails),
-// then InterceptBall's choice among the task's motions: stand and, where the task has no jumps,
-// the genuflect (the paper's block). Offered only stand and genuflect, InterceptBall genuflects
-// for any crossing beyond the stand radius. "Ball seen in the last 100 ms" always holds: the
-// simulated camera sees the ball every frame. The state lives in the agent and restarts when the
-// scene's time goes back (a new episode).
+// Refuses out-of-range or contradicting trigger thresholds.
+inline void check_bhuman_catch_config(BHumanCatchConfig& c) {
+  sim::check_params("bhuman_catch", c);
+  if (c.max_time_to_keeper_s < c.min_time_to_keeper_s)
+    sim::fail("bhuman_catch.max_time_to_keeper_s = ", c.max_time_to_keeper_s,
+              " is below bhuman_catch.min_time_to_keeper_s = ", c.min_time_to_keeper_s);
+  if (!(c.walk_radius_max_time_s > c.walk_radius_min_time_s))
+    sim::fail("bhuman_catch.walk_radius_max_time_s = ", c.walk_radius_max_time_s,
+              " must exceed bhuman_catch.walk_radius_min_time_s = ", c.walk_radius_min_time_s);
+}
+
+// Whether the ray from the ball along its velocity (field frame) crosses the own goal line
+// between the post centres widened by goal_post_widening_mm.
+inline bool bhuman_rolling_towards_goal(const BHumanCatchConfig& c, const sim::Field& field, const sim::BallState& ball) {
+  const double line_x = field.goal_line_x();
+  if (!(ball.velocity.x < 0.0 && ball.position.x >= line_x)) return false;
+  const double y = ball.position.y + ball.velocity.y * ((line_x - ball.position.x) / ball.velocity.x);
+  return std::abs(y) <= field.post_y() + c.goal_post_widening_mm;
+}
+
+// The trigger's tests on the keeper's current ball estimate in `scene` (any task's).
+inline BHumanCatchDecision bhuman_catch_decision(const BHumanCatchConfig& config, const sim::Scene& scene) {
+  BHumanCatchDecision d;
+  d.towards_goal = bhuman_rolling_towards_goal(config, scene.field(), scene.perception().estimate());
+  const sim::BallState local = tasks::to_robot_frame(scene.perception().estimate(), scene.keeper().frame());
+  d.ball_distance_mm = local.position.norm();
+  const sim::LineCrossing c = scene.physics().crossing_of_x_line(local, 0.0);
+  d.crossing_valid = c.valid;
+  d.time_to_keeper_s = c.time_s;
+  d.crossing_y_mm = c.offset_mm;
+  const bool common = d.towards_goal && c.valid && d.ball_distance_mm < config.max_ball_distance_mm;
+  d.triggered = common && c.time_s >= config.min_time_to_keeper_s && c.time_s <= config.max_time_to_keeper_s &&
+                std::abs(c.offset_mm) <= config.max_crossing_y_mm;
+  d.keeps = common && c.time_s >= config.keep_min_time_to_keeper_s && c.time_s <= config.keep_max_time_to_keeper_s;
+  return d;
+}
+
+// HandleGoalkeeperCatchBall's state between decisions; restarts when the scene's time goes back
+// (a new episode).
+struct BHumanCatchState {
+  double preparing_since_s = -1.0;  // scene time the trigger fired, or -1
+  double last_time_s = 0.0;
+  bool catching = false;            // past the wait (doingCatch)
+  bool was_standing = false;        // InterceptBall's last choice was to stand
+};
+
+// What one decision of the catch behaviour chose, and the trigger's tests it chose on.
+struct BHumanCatchChoice {
+  Interception method = Interception::kStand;  // kStand while not catching
+  BHumanCatchDecision decision;
+};
+
+// One decision of B-Human's catch behaviour: notCatching until the trigger holds (rolling
+// towards the own goal, 0.3-3 s to the keeper's y-axis, closer than 3 m, |crossing| <= 1200 mm),
+// then standing `wait_s` (preparingCatch; given up when the looser 0.1-4 s test fails), then
+// InterceptBall's choice among `methods`. "Ball seen in the last 100 ms" always holds: the
+// simulated camera sees the ball every frame.
+inline BHumanCatchChoice bhuman_catch_step(const BHumanCatchConfig& config, const sim::Scene& scene, unsigned methods,
+                                           BHumanCatchState& s) {
+  const double now = scene.time_s();
+  if (now <= s.last_time_s) s.preparing_since_s = -1.0, s.catching = false, s.was_standing = false;
+  s.last_time_s = now;
+  BHumanCatchChoice choice;
+  const BHumanCatchDecision& d = choice.decision = bhuman_catch_decision(config, scene);
+  if (s.preparing_since_s < 0.0) {
+    if (d.triggered) s.preparing_since_s = now;
+  } else if (!d.keeps) {
+    s.preparing_since_s = -1.0;
+  }
+  // 1e-9: the wait is whole camera frames, whose sum may round below it.
+  s.catching = s.preparing_since_s >= 0.0 && now - s.preparing_since_s >= config.wait_s - 1e-9;
+  if (!s.catching) {
+    s.was_standing = false;
+    return choice;
+  }
+  choice.method = bhuman_interception(config, d.crossing_y_mm, d.time_to_keeper_s, methods, s.was_standing);
+  s.was_standing = choice.method == Interception::kStand;
+  return choice;
+}
+
+// B-Human's keeper catch behaviour (bhuman_catch_step) on this task's motions: stand and, where
+// the task has no jumps, the genuflect (the paper's block). Offered only stand and genuflect,
+// InterceptBall genuflects for any crossing beyond the stand radius.
 class BHumanCatch : public HandCodedKeeper<BHumanCatch, tasks::CatchTask> {
  public:
   // Refuses out-of-range thresholds.
-  explicit BHumanCatch(const BHumanCatchConfig& config = {}) : config_(config) {
-    sim::check_params("bhuman_catch", config_);
-    if (config_.max_time_to_keeper_s < config_.min_time_to_keeper_s)
-      sim::fail("bhuman_catch.max_time_to_keeper_s = ", config_.max_time_to_keeper_s,
-                " is below bhuman_catch.min_time_to_keeper_s = ", config_.min_time_to_keeper_s);
-    if (!(config_.walk_radius_max_time_s > config_.walk_radius_min_time_s))
-      sim::fail("bhuman_catch.walk_radius_max_time_s = ", config_.walk_radius_max_time_s,
-                " must exceed bhuman_catch.walk_radius_min_time_s = ", config_.walk_radius_min_time_s);
-  }
+  explicit BHumanCatch(const BHumanCatchConfig& config = {}) : config_(config) { check_bhuman_catch_config(config_); }
 
   const BHumanCatchConfig& config() const { return config_; }
 
@@ -224,65 +291,24 @@ class BHumanCatch : public HandCodedKeeper<BHumanCatch, tasks::CatchTask> {
   }
 
   // Whether the behaviour is past its wait (doingCatch) after the last decision.
-  bool catching() const { return catching_; }
+  bool catching() const { return state_.catching; }
 
   // One decision of the state machine; kStand while not catching.
   Interception step_behaviour(const tasks::CatchTask& task) const {
-    const double now = task.scene().time_s();
-    if (now <= last_time_s_) preparing_since_s_ = -1.0, catching_ = false, was_standing_ = false;
-    last_time_s_ = now;
-    const BHumanCatchDecision d = decide(task);
-    if (preparing_since_s_ < 0.0) {
-      if (d.triggered) preparing_since_s_ = now;
-    } else if (!d.keeps) {
-      preparing_since_s_ = -1.0;
-    }
-    // 1e-9: the wait is whole camera frames, whose sum may round below it.
-    catching_ = preparing_since_s_ >= 0.0 && now - preparing_since_s_ >= config_.wait_s - 1e-9;
-    if (!catching_) {
-      was_standing_ = false;
-      return Interception::kStand;
-    }
-    const Interception m =
-        bhuman_interception(config_, d.crossing_y_mm, d.time_to_keeper_s, kCatchMethods, was_standing_);
-    was_standing_ = m == Interception::kStand;
-    return m;
+    return bhuman_catch_step(config_, task.scene(), kCatchMethods, state_).method;
   }
 
   // The trigger's tests on the keeper's current ball estimate.
-  BHumanCatchDecision decide(const tasks::CatchTask& task) const {
-    const sim::Scene& scene = task.scene();
-    BHumanCatchDecision d;
-    d.towards_goal = rolling_towards_goal(scene.field(), scene.perception().estimate());
-    const sim::BallState local = estimated_ball_in_robot_frame(task);
-    d.ball_distance_mm = local.position.norm();
-    const sim::LineCrossing c = scene.physics().crossing_of_x_line(local, 0.0);
-    d.crossing_valid = c.valid;
-    d.time_to_keeper_s = c.time_s;
-    d.crossing_y_mm = c.offset_mm;
-    const bool common = d.towards_goal && c.valid && d.ball_distance_mm < config_.max_ball_distance_mm;
-    d.triggered = common && c.time_s >= config_.min_time_to_keeper_s && c.time_s <= config_.max_time_to_keeper_s &&
-                  std::abs(c.offset_mm) <= config_.max_crossing_y_mm;
-    d.keeps = common && c.time_s >= config_.keep_min_time_to_keeper_s && c.time_s <= config_.keep_max_time_to_keeper_s;
-    return d;
-  }
+  BHumanCatchDecision decide(const tasks::CatchTask& task) const { return bhuman_catch_decision(config_, task.scene()); }
 
-  // Whether the ray from the ball along its velocity (field frame) crosses the own goal line
-  // between the post centres widened by goal_post_widening_mm.
+  // Whether the estimated ball (field frame) rolls towards the widened goal mouth.
   bool rolling_towards_goal(const sim::Field& field, const sim::BallState& ball) const {
-    const double line_x = field.goal_line_x();
-    if (!(ball.velocity.x < 0.0 && ball.position.x >= line_x)) return false;
-    const double y = ball.position.y + ball.velocity.y * ((line_x - ball.position.x) / ball.velocity.x);
-    return std::abs(y) <= field.post_y() + config_.goal_post_widening_mm;
+    return bhuman_rolling_towards_goal(config_, field, ball);
   }
 
  private:
   BHumanCatchConfig config_;
-  // The behaviour's state: mutable because act() is const in the agent interface.
-  mutable double preparing_since_s_ = -1.0;  // scene time the trigger fired, or -1
-  mutable double last_time_s_ = 0.0;
-  mutable bool catching_ = false;
-  mutable bool was_standing_ = false;
+  mutable BHumanCatchState state_;  // mutable because act() is const in the agent interface
 };
 
 }  // namespace splkeeper::agents

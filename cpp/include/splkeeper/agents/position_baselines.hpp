@@ -176,22 +176,57 @@ void visit_params(BHumanPositionConfig& p, V&& v) {
   visit_params(p.walk, v);
 }
 
-// B-Human's keeper position: the ball (clamped 200 mm in front of the goal line and to the field
-// border) sees the post centres under an opening angle theta; on its bisector at
-// r / sin(theta / 2) a block of half-width r spans it (the "bob" pose, facing the ball). The
-// keeper stands where the line from the ball through that point meets the line through the near
-// post (the side the ball is on, seen from that point) turned by 120 deg from the bob heading;
-// beyond 450 mm from the goal line the spot slides back along the ball line to 450 mm, and it is
-// kept 200 mm in front of the goal line in x only. The keeper faces the ball; the walk uses the
-// same nearest-level controller as GeometricPosition.
+// B-Human's keeper position for a ball at `ball` (field frame, mm): the ball (clamped 200 mm in
+// front of the goal line and to the field border) sees the post centres under an opening angle
+// theta; on its bisector at r / sin(theta / 2) a block of half-width r spans it (the "bob" pose,
+// facing the ball). The keeper stands where the line from the ball through that point meets the
+// line through the near post (the side the ball is on, seen from that point) turned by 120 deg
+// from the bob heading; beyond 450 mm from the goal line the spot slides back along the ball line
+// to 450 mm, and it is kept 200 mm in front of the goal line in x only.
+inline sim::Vec2 bhuman_keeper_position(const BHumanPositionConfig& c, const sim::Field& field, sim::Vec2 ball) {
+  const double line_x = field.goal_line_x(), post_y = field.post_y();
+  const double border_y = 0.5 * field.params.width_mm + field.params.border_strip_mm;
+  const sim::Vec2 b{std::max(ball.x, line_x + c.min_distance_from_goal_line_mm),
+                    std::clamp(ball.y, -border_y, border_y)};
+  const sim::Vec2 to_left = sim::Vec2{line_x, post_y} - b, to_right = sim::Vec2{line_x, -post_y} - b;
+  const double left_angle = std::atan2(to_left.y, to_left.x);
+  // Counter-clockwise from the left post's direction to the right one's, in (0, 2 pi).
+  double opening = std::atan2(to_right.y, to_right.x) - left_angle;
+  if (opening <= 0.0) opening += 2.0 * sim::kPi;
+  const double r = c.block_half_width_mm;
+  const double distance = std::sqrt(4.0 * r * r / (2.0 * (1.0 - std::cos(opening))));
+  const double bisector = left_angle + 0.5 * opening;
+  const sim::Vec2 bob = b + sim::Vec2{std::cos(bisector), std::sin(bisector)} * distance;
+  const double heading = std::atan2(b.y - bob.y, b.x - bob.x);  // the bob pose faces the ball
+  // The line through the near post at +-120 deg from the heading, cut with the ball line.
+  const double turn = (heading > 0.0 ? 1.0 : -1.0) * c.position_angle_deg * sim::kRadPerDeg;
+  const sim::Vec2 post{line_x, heading > 0.0 ? post_y : -post_y};
+  const sim::Vec2 u{std::cos(heading), std::sin(heading)}, w{std::cos(heading + turn), std::sin(heading + turn)};
+  // bob + s u = post + t w, solved for s by Cramer's rule.
+  const double det = u.x * (-w.y) - u.y * (-w.x);
+  const sim::Vec2 rhs = post - bob;
+  sim::Vec2 p = std::abs(det) > 1e-12 ? bob + u * ((rhs.x * (-w.y) - rhs.y * (-w.x)) / det) : bob;
+  const double max_x = line_x + c.max_distance_from_goal_line_mm;
+  if (p.x > max_x && std::abs(u.x) > 1e-12) p = p + u * ((max_x - p.x) / u.x);
+  p.x = std::max(p.x, line_x + c.min_distance_from_goal_line_mm);
+  return p;
+}
+
+// Refuses out-of-range or contradicting parameters.
+inline void check_bhuman_position_config(BHumanPositionConfig& c) {
+  sim::check_params("bhuman_position", c);
+  if (c.max_distance_from_goal_line_mm < c.min_distance_from_goal_line_mm)
+    sim::fail("bhuman_position.max_distance_from_goal_line_mm = ", c.max_distance_from_goal_line_mm,
+              " is below bhuman_position.min_distance_from_goal_line_mm = ", c.min_distance_from_goal_line_mm);
+}
+
+// B-Human's keeper position (bhuman_keeper_position) for the keeper's ball estimate, facing the
+// ball; the walk uses the same nearest-level controller as GeometricPosition.
 class BHumanPosition : public HandCodedKeeper<BHumanPosition, tasks::PositionTask> {
  public:
   // Refuses out-of-range or contradicting parameters.
   explicit BHumanPosition(const BHumanPositionConfig& config = {}) : config_(config) {
-    sim::check_params("bhuman_position", config_);
-    if (config_.max_distance_from_goal_line_mm < config_.min_distance_from_goal_line_mm)
-      sim::fail("bhuman_position.max_distance_from_goal_line_mm = ", config_.max_distance_from_goal_line_mm,
-                " is below bhuman_position.min_distance_from_goal_line_mm = ", config_.min_distance_from_goal_line_mm);
+    check_bhuman_position_config(config_);
   }
 
   const BHumanPositionConfig& config() const { return config_; }
@@ -205,32 +240,7 @@ class BHumanPosition : public HandCodedKeeper<BHumanPosition, tasks::PositionTas
 
   // B-Human's keeper position for a ball at `ball` (field frame, mm).
   sim::Vec2 target_point(const sim::Field& field, sim::Vec2 ball) const {
-    const double line_x = field.goal_line_x(), post_y = field.post_y();
-    const double border_y = 0.5 * field.params.width_mm + field.params.border_strip_mm;
-    const sim::Vec2 b{std::max(ball.x, line_x + config_.min_distance_from_goal_line_mm),
-                      std::clamp(ball.y, -border_y, border_y)};
-    const sim::Vec2 to_left = sim::Vec2{line_x, post_y} - b, to_right = sim::Vec2{line_x, -post_y} - b;
-    const double left_angle = std::atan2(to_left.y, to_left.x);
-    // Counter-clockwise from the left post's direction to the right one's, in (0, 2 pi).
-    double opening = std::atan2(to_right.y, to_right.x) - left_angle;
-    if (opening <= 0.0) opening += 2.0 * sim::kPi;
-    const double r = config_.block_half_width_mm;
-    const double distance = std::sqrt(4.0 * r * r / (2.0 * (1.0 - std::cos(opening))));
-    const double bisector = left_angle + 0.5 * opening;
-    const sim::Vec2 bob = b + sim::Vec2{std::cos(bisector), std::sin(bisector)} * distance;
-    const double heading = std::atan2(b.y - bob.y, b.x - bob.x);  // the bob pose faces the ball
-    // The line through the near post at +-120 deg from the heading, cut with the ball line.
-    const double turn = (heading > 0.0 ? 1.0 : -1.0) * config_.position_angle_deg * sim::kRadPerDeg;
-    const sim::Vec2 post{line_x, heading > 0.0 ? post_y : -post_y};
-    const sim::Vec2 u{std::cos(heading), std::sin(heading)}, w{std::cos(heading + turn), std::sin(heading + turn)};
-    // bob + s u = post + t w, solved for s by Cramer's rule.
-    const double det = u.x * (-w.y) - u.y * (-w.x);
-    const sim::Vec2 rhs = post - bob;
-    sim::Vec2 p = std::abs(det) > 1e-12 ? bob + u * ((rhs.x * (-w.y) - rhs.y * (-w.x)) / det) : bob;
-    const double max_x = line_x + config_.max_distance_from_goal_line_mm;
-    if (p.x > max_x && std::abs(u.x) > 1e-12) p = p + u * ((max_x - p.x) / u.x);
-    p.x = std::max(p.x, line_x + config_.min_distance_from_goal_line_mm);
-    return p;
+    return bhuman_keeper_position(config_, field, ball);
   }
 
   // Target from the keeper's ball estimate, field frame, mm.

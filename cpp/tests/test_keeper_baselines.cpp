@@ -493,7 +493,7 @@ TEST(PaperFusedKeeperTest, PositionsBeforeTheTriggerAndGenuflectsOnlyAfterIt) {
   const agents::PaperFusedKeeper<agents::DecentralizedSarsaAgent> prototype(positioner, position_config, blocker,
                                                                           catch_config);
   EXPECT_FALSE(agents::PaperFusedKeeper<agents::DecentralizedSarsaAgent>::kLearns);
-  int positioning = 0, walking = 0, genuflects = 0, saved = 0, on_target = 0;
+  int positioning = 0, walking = 0, genuflects = 0, genuflected = 0, saved = 0, on_target = 0;
   for (const int s : {0, 1}) {
     KeeperTask task(scene, scenario(s), false);
     float obs[kKeeperObservationSize];
@@ -501,20 +501,29 @@ TEST(PaperFusedKeeperTest, PositionsBeforeTheTriggerAndGenuflectsOnlyAfterIt) {
       task.seed(seed, 7);
       task.reset(obs);
       auto keeper = prototype;
+      int expected[3] = {};
+      double decided_at = -1.0;
+      bool was_triggered = true;
       play(task, keeper, [&](const KeeperTask& t, const auto& k, const Decision& d) {
         if (!k.triggered()) {
-          // The positioner's greedy levels, mapped through their command to the Keeper task's.
-          std::int32_t levels[tasks::kPositionAxes];
-          positioner.act(t, obs_of(t).data(), levels);
-          int expected[3];
-          const int position_levels[3] = {levels[0], levels[1], levels[2]};
-          agents::nearest_keeper_levels(t.config(), tasks::position_command(position_config, position_levels),
-                                        expected);
+          // Every 0.2 s (6 camera frames; at once after the trigger let go) the positioner's greedy
+          // levels, mapped through their command to the Keeper task's; held in between.
+          const bool due = was_triggered || d.time_s - decided_at > position_config.decision_period_s - 1e-6;
+          EXPECT_EQ(k.positioner_decided(), due) << d.time_s;
+          if (due) {
+            std::int32_t levels[tasks::kPositionAxes];
+            positioner.act(t, obs_of(t).data(), levels);
+            const int position_levels[3] = {levels[0], levels[1], levels[2]};
+            agents::nearest_keeper_levels(t.config(), tasks::position_command(position_config, position_levels),
+                                          expected);
+            decided_at = d.time_s;
+          }
           for (int a = 0; a < 3; ++a) EXPECT_EQ(d.action[a], expected[a]);
           EXPECT_EQ(d.action[3], kNone);
           ++positioning;
           walking += d.action[0] != 2 || d.action[1] != 2 || d.action[2] != 2;
         }
+        was_triggered = k.triggered();
         if (d.action[3] != kNone) {
           EXPECT_EQ(d.action[3], kGenuflect);  // the paper's catcher knows no side
           EXPECT_TRUE(k.catching());
@@ -523,15 +532,17 @@ TEST(PaperFusedKeeperTest, PositionsBeforeTheTriggerAndGenuflectsOnlyAfterIt) {
           ++genuflects;
         }
       });
+      genuflected += task.last_info().dived;
       on_target += task.shot_on_target();
       saved += task.shot_on_target() && task.last_info().outcome == Outcome::kSaved;
     }
   }
   std::printf("[ figures  ] paper fused keeper (briefly trained): %d positioning decisions (%d walking), "
-              "%d genuflects, %d of %d on target saved\n",
-              positioning, walking, genuflects, saved, on_target);
+              "genuflects in %d of 200 episodes, %d of %d on target saved\n",
+              positioning, walking, genuflected, saved, on_target);
   EXPECT_GT(walking, 100);
-  EXPECT_GT(genuflects, 5);
+  EXPECT_GT(genuflects, 0);
+  EXPECT_GT(genuflected, 5);
 }
 
 }  // namespace

@@ -174,8 +174,8 @@ class BHumanKeeper : public HandCodedKeeper<BHumanKeeper, tasks::KeeperTask> {
 };
 
 // The paper's two learned behaviours fused by B-Human's trigger: until the trigger (with its
-// 100 ms wait, as BHumanKeeper) the learned positioner walks, greedy on the Keeper observation's
-// first five values (exactly the Position task's observation: tasks::position_observation_values of
+// 100 ms wait, as BHumanKeeper) the learned positioner walks, greedy every Position decision
+// period (0.2 s in the paper) on the Keeper observation's first five values (exactly the Position task's observation: tasks::position_observation_values of
 // the same seen ball, clipped to Table II), its command mapped to the Keeper task's nearest levels
 // (the two tasks' level ranges may differ); during the wait the keeper stands; from then on the
 // learned catcher decides each decision on the Catch task's observation, built by the same
@@ -214,13 +214,23 @@ class PaperFusedKeeper : public HandCodedKeeper<PaperFusedKeeper<PositionAgent>,
 
   void act(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) const {
     const sim::Scene& scene = task.scene();
+    const double now = scene.time_s();
+    if (now <= state_.last_time_s) position_time_s_ = -1.0;  // a new episode (as bhuman_catch_step sees it)
     bhuman_catch_step(trigger_, scene, BHumanCatch::kCatchMethods, state_);
     int levels[3];
     int motion = 0;
-    blocks_ = false;
+    blocks_ = positioner_decided_ = false;
     if (!triggered()) {
-      position_levels(task, obs, levels);
+      // The positioner decides once per Position decision period, as it was trained, and its walk
+      // is held in between (1e-9: whole camera frames whose sum may round below the period).
+      if (position_time_s_ < 0.0 || now - position_time_s_ >= position_config_.decision_period_s - 1e-9) {
+        position_levels(task, obs, held_levels_);
+        position_time_s_ = now;
+        positioner_decided_ = true;
+      }
+      std::copy(held_levels_, held_levels_ + 3, levels);
     } else {
+      position_time_s_ = -1.0;  // after the trigger lets go the positioner decides afresh
       stand_levels(task, levels);
       if (state_.catching) {
         float catch_obs[tasks::kCatchObservationSize];
@@ -261,6 +271,8 @@ class PaperFusedKeeper : public HandCodedKeeper<PaperFusedKeeper<PositionAgent>,
   bool catching() const { return state_.catching; }
   // The catcher said block at the last decision.
   bool catcher_blocks() const { return blocks_; }
+  // The positioner made the last decision's walk (else it was held, or the trigger had fired).
+  bool positioner_decided() const { return positioner_decided_; }
   const PositionAgent& positioner() const { return positioner_; }
   const SarsaAgent& catcher() const { return catcher_; }
 
@@ -272,7 +284,9 @@ class PaperFusedKeeper : public HandCodedKeeper<PaperFusedKeeper<PositionAgent>,
   BHumanCatchConfig trigger_;
   // The trigger's state: mutable because act() is const in the agent interface.
   mutable BHumanCatchState state_;
-  mutable bool blocks_ = false;
+  mutable bool blocks_ = false, positioner_decided_ = false;
+  mutable double position_time_s_ = -1.0;  // scene time of the positioner's held decision, or -1
+  mutable int held_levels_[3] = {};
 };
 
 // One of the oracle's plans: walk to the point of the shot's path nearest the keeper (or stay),

@@ -125,6 +125,7 @@ inline int keeper_motion_of(Interception m) {
 // needs a rolling ball, and in open play a ball rolling slowly before the kick may trigger it.
 class BHumanKeeper : public HandCodedKeeper<BHumanKeeper, tasks::KeeperTask> {
  public:
+  // InterceptBall's methods offered to the goalkeeper.
   static constexpr unsigned kKeeperMethods = bit(Interception::kStand) | bit(Interception::kWalk) |
                                              bit(Interception::kJumpLeft) | bit(Interception::kJumpRight);
 
@@ -175,12 +176,13 @@ class BHumanKeeper : public HandCodedKeeper<BHumanKeeper, tasks::KeeperTask> {
 
 // The paper's two learned behaviours fused by B-Human's trigger: until the trigger (with its
 // 100 ms wait, as BHumanKeeper) the learned positioner walks, greedy every Position decision
-// period (0.2 s in the paper) on the Keeper observation's first five values (exactly the Position task's observation: tasks::position_observation_values of
-// the same seen ball, clipped to Table II), its command mapped to the Keeper task's nearest levels
-// (the two tasks' level ranges may differ); during the wait the keeper stands; from then on the
-// learned catcher decides each decision on the Catch task's observation, built by the same
-// tasks::catch_observation from this scene's perception, and the keeper genuflects (after the
-// kick) when it says block: the paper's catcher knows only stand and block.
+// period (0.2 s in the paper) on the Keeper observation's first five values (exactly the Position
+// task's observation: tasks::position_observation_values of the same seen ball, clipped to
+// Table II), its command mapped to the Keeper task's nearest levels (the two tasks' level ranges
+// may differ); during the wait the keeper stands; from then on the learned catcher decides each
+// decision on the Catch task's observation, built by the same tasks::catch_observation from this
+// scene's perception, and the keeper genuflects (after the kick) when it says block: the paper's
+// catcher knows only stand and block.
 //
 // The catcher's observation is built as the Catch task builds it; what differs is the situation
 // it is asked in: the keeper may still be walking (the walking percept noise), stands where the
@@ -212,6 +214,7 @@ class PaperFusedKeeper : public HandCodedKeeper<PaperFusedKeeper<PositionAgent>,
     check_bhuman_catch_config(trigger_);
   }
 
+  // Advances the trigger by one decision and writes the positioner's walk or the catcher's motion.
   void act(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) const {
     const sim::Scene& scene = task.scene();
     const double now = scene.time_s();

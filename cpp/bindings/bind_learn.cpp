@@ -356,9 +356,11 @@ KeeperLearners keeper_learners_from(const nb::dict& settings, int velocity_level
   checked_num_weights(l.catching.coder, tasks::kKeeperNumMotions);
   return l;
 }
-agents::HierarchicalKeeperAgent keeper_agent(const KeeperLearners& l, int velocity_levels) {
-  return agents::HierarchicalKeeperAgent(l.walk.coder, l.walk.transform, velocity_levels, l.walk.sarsa, l.catching.coder,
-                                         l.catching.transform, l.catching.sarsa);
+// The positioning learners decide every positioning_period_s (the paper's RL step).
+agents::HierarchicalKeeperAgent keeper_agent(const KeeperLearners& l, const tasks::KeeperConfig& keeper) {
+  const int hold = static_cast<int>(std::lround(keeper.positioning_period_s / keeper.decision_period_s));
+  return agents::HierarchicalKeeperAgent({l.walk.coder, l.walk.transform, keeper.velocity_levels, hold, l.walk.sarsa},
+                                         l.catching.coder, l.catching.transform, l.catching.sarsa);
 }
 
 nb::dict run_keeper(const std::string& agent, nb::dict config, nb::dict settings, const learn::RunOptions& options,
@@ -369,7 +371,7 @@ nb::dict run_keeper(const std::string& agent, nb::dict config, nb::dict settings
   constexpr int width = tasks::kKeeperAxes;
   if (agent == "sarsa_hierarchical") {
     const KeeperLearners learners = keeper_learners_from(settings, task_config.velocity_levels);
-    auto make_agent = [&] { return keeper_agent(learners, task_config.velocity_levels); };
+    auto make_agent = [&] { return keeper_agent(learners, task_config); };
     const auto w = weights_from(weights, options.seeds, make_agent().num_weights());
     return run_with<tasks::KeeperTask, agents::HierarchicalKeeperAgent>(options, make_task, make_agent, width, w,
                                                                         progress, hooks);
@@ -382,7 +384,8 @@ nb::dict run_keeper(const std::string& agent, nb::dict config, nb::dict settings
   SPLKEEPER_KEEPER_BASELINE("random", agents::RandomKeeper)
   SPLKEEPER_KEEPER_BASELINE("centre", agents::CentreKeeper)
   SPLKEEPER_KEEPER_BASELINE("oracle", agents::OracleKeeper)
-  sim::fail("agent = '", agent, "' is not a keeper agent (sarsa_hierarchical, random, centre, oracle)");
+  SPLKEEPER_KEEPER_BASELINE("bhuman", agents::BHumanKeeper)
+  sim::fail("agent = '", agent, "' is not a keeper agent (sarsa_hierarchical, random, centre, oracle, bhuman)");
 }
 
 using ObsF32 = nb::ndarray<const float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;

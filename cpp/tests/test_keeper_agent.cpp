@@ -35,13 +35,15 @@ agents::HierarchicalKeeperAgent make_keeper() {
   learn::SarsaConfig walk;
   walk.alpha = 0.6;
   learn::SarsaConfig catching;
-  catching.alpha = 0.05;
+  catching.alpha = 0.5;
+  catching.gamma = 1.0;
+  catching.lambda = 0.2;
   catching.epsilon_decay = 0.999;
   catching.epsilon_min = 0.02;
   return agents::HierarchicalKeeperAgent(
-      tiles_over(tasks::kKeeperObservationLow, tasks::kKeeperObservationHigh, tasks::kPositionObservationSize,
-                 {2, 2, 2, 2, 2}, 8),
-      learn::ObservationTransform(tasks::kPositionObservationSize), 5, walk,
+      {tiles_over(tasks::kKeeperObservationLow, tasks::kKeeperObservationHigh, tasks::kPositionObservationSize,
+                  {2, 2, 2, 2, 2}, 8),
+       learn::ObservationTransform(tasks::kPositionObservationSize), 5, 6, walk},
       tiles_over(agents::kCatchStateLow, agents::kCatchStateHigh, agents::kCatchStateSize, {12, 12, 3}, 16),
       learn::ObservationTransform(agents::kCatchStateSize), catching);
 }

@@ -20,7 +20,7 @@ from splkeeper.agents.settings import SarsaSettings, core_settings
 BASELINES: dict[str, tuple[str, ...]] = {
     "catch": ("always_stand", "always_block", "random", "model_based", "bhuman"),
     "position": ("random", "geometric", "bhuman"),
-    "keeper": ("oracle", "centre", "random"),
+    "keeper": ("oracle", "bhuman", "centre", "random"),
 }
 # Learned agents per task: one joint SARSA(lambda) learner, or one per velocity axis; the joined
 # keeper's positioning and catching learners (agents/keeper_agent.hpp).

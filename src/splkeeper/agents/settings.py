@@ -141,15 +141,16 @@ TASK_DEFAULTS: dict[str, dict[str, Any]] = {
     },
     "position": {"num_tilings": 8, "tiles_per_dim": 2, "alpha": 0.6, "gamma": 0.99, "lambda_": 0.9},
     # Keeper: the catching learner of the joined keeper (sarsa_hierarchical) over where and when
-    # the seen ball crosses the keeper's lateral axis (time, crossing point, speed). The outcome
-    # comes once per shot, so a long horizon; exploration stays at 2 % so that the motions the
+    # the seen ball crosses the keeper's lateral axis (time, crossing point, speed). Its reward
+    # is the shot's outcome alone, so no discount (waiting must not look worse than a blind dive),
+    # short traces and a large step size; exploration stays at 2 % so that the motions the
     # greedy keeper stops choosing keep being tried.
     "keeper": {
         "num_tilings": 16,
         "tiles_per_dim": [12, 12, 3],
-        "alpha": 0.05,
-        "gamma": 0.99,
-        "lambda_": 0.9,
+        "alpha": 0.5,
+        "gamma": 1.0,
+        "lambda_": 0.2,
         "epsilon_decay": 0.999,
         "epsilon_min": 0.02,
     },

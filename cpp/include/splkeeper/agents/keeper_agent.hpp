@@ -2,8 +2,10 @@
 // hierarchical keepers do.
 //
 //   positioning  one learner per walk axis (the paper's decentralized positioning) over the
-//                Keeper observation's five positioning values, at every decision, learning from
-//                the paper's positioning reward (equation 5, tasks::KeeperStepInfo::positioning)
+//                Keeper observation's five positioning values, learning from the paper's
+//                positioning reward (equation 5, tasks::KeeperStepInfo::positioning) summed over
+//                its own decision period (the Position task's 0.2 s RL step: its command is held
+//                for `walk_hold` of the task's decisions, as a walking engine would hold it)
 //   catching     one learner choosing the motion (none, genuflect, jump left, jump right) over
 //                where and when the seen ball (its positions in the keeper's frame at this
 //                decision and the one before) crosses the keeper's lateral axis, as B-Human's
@@ -59,12 +61,19 @@ class HierarchicalKeeperAgent {
   static constexpr bool kLearns = true;
 
   // `walk_coder` spans the five positioning values, `catch_coder` the catching state (kCatchState*).
-  HierarchicalKeeperAgent(learn::FeatureCoder walk_coder, learn::ObservationTransform walk_transform,
-                          int velocity_levels, const learn::SarsaConfig& walk_config, learn::FeatureCoder catch_coder,
-                          learn::ObservationTransform catch_transform, const learn::SarsaConfig& catch_config)
-      : walk_encoder_(std::move(walk_coder), std::move(walk_transform)),
+  struct Walk {
+    learn::FeatureCoder coder;
+    learn::ObservationTransform transform;
+    int velocity_levels = 5;
+    int hold = 1;  // task decisions per positioning decision
+    learn::SarsaConfig config;
+  };
+  HierarchicalKeeperAgent(Walk walk, learn::FeatureCoder catch_coder, learn::ObservationTransform catch_transform,
+                          const learn::SarsaConfig& catch_config)
+      : walk_encoder_(std::move(walk.coder), std::move(walk.transform)),
+        walk_hold_(std::max(1, walk.hold)),
         walk_(walk_encoder_.coder().num_features(), walk_encoder_.coder().max_active(),
-              {velocity_levels, velocity_levels, velocity_levels}, walk_config),
+              {walk.velocity_levels, walk.velocity_levels, walk.velocity_levels}, walk.config),
         catch_encoder_(std::move(catch_coder), std::move(catch_transform)),
         catch_(catch_encoder_.coder().num_features(), catch_encoder_.coder().max_active(), tasks::kKeeperNumMotions,
                catch_config) {}
@@ -78,6 +87,8 @@ class HierarchicalKeeperAgent {
 
   void start(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) {
     walk_.start(walk_encoder_.encode(obs), levels_);
+    held_ = 0;
+    walk_reward_ = 0.0;
     catching_ = committed_ = false;
     motion_ = 0;
     remember(obs);
@@ -85,12 +96,17 @@ class HierarchicalKeeperAgent {
     write(action);
   }
   void step(const tasks::KeeperTask& task, double reward, const float* obs, std::int32_t* action) {
-    walk_.step(task.last_info().positioning.total, walk_encoder_.encode(obs), levels_);
+    walk_reward_ += task.last_info().positioning.total;
+    if (++held_ == walk_hold_) {
+      walk_.step(walk_reward_, walk_encoder_.encode(obs), levels_);
+      held_ = 0;
+      walk_reward_ = 0.0;
+    }
     decide_motion(task, reward, obs);
     write(action);
   }
   void end(const tasks::KeeperTask& task, double reward, bool terminated, const float* obs) {
-    const double walk_reward = task.last_info().positioning.total;
+    const double walk_reward = walk_reward_ + task.last_info().positioning.total;
     if (terminated) walk_.end(walk_reward);
     else walk_.truncate(walk_reward, walk_encoder_.encode(obs));
     if (!catching_) return;  // no kick this episode: nothing for the catching learner
@@ -99,10 +115,14 @@ class HierarchicalKeeperAgent {
   }
   // Greedy: the positioning learners' levels and, once kicked and standing, the catching
   // learner's motion.
-  // The ball's previous position restarts with an episode (time zero).
+  // The ball's previous position and the walk's hold restart with an episode (time zero).
   void act(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) const {
-    if (task.scene().time_s() == 0.0) remember(obs);
-    walk_.act(walk_encoder_.encode(obs), levels_);
+    if (task.scene().time_s() == 0.0) {
+      remember(obs);
+      held_ = 0;
+    }
+    if (held_ == 0) walk_.act(walk_encoder_.encode(obs), levels_);
+    held_ = (held_ + 1) % walk_hold_;
     motion_ = may_start_motion(obs) ? catch_.act(catch_features(task, obs)) : 0;
     remember(obs);
     write(action);
@@ -183,10 +203,13 @@ class HierarchicalKeeperAgent {
   }
 
   learn::ObservationEncoder walk_encoder_;
+  int walk_hold_ = 1;
   learn::DecentralizedSarsa walk_;
   learn::ObservationEncoder catch_encoder_;
   learn::SarsaLambda catch_;
-  bool catching_ = false;   // the catching learner's episode has begun (the ball was kicked)
+  mutable int held_ = 0;      // task decisions the walk command has been held
+  double walk_reward_ = 0.0;  // the positioning reward over them
+  bool catching_ = false;     // the catching learner's episode has begun (the ball was kicked)
   bool committed_ = false;  // ... and it has started a motion
   mutable int levels_[3] = {0, 0, 0};
   mutable int motion_ = 0;

@@ -68,6 +68,9 @@ struct KeeperConfig {
   double angle_factor_deg = 90.0;  // equation (3), for the positioning reward
   int observation_source = 0;      // ObservationSource
   double resolve_horizon_s = 15.0;  // how long an outcome is simulated after a touch
+  // Keepers that position at the paper's RL step (the learned keeper's positioning learners)
+  // decide their walk this often and hold it in between.
+  double positioning_period_s = 0.2;
 };
 
 template <class V>
@@ -93,6 +96,8 @@ void visit_params(KeeperConfig& p, V&& v) {
   v("angle_factor_deg", p.angle_factor_deg, 1e-3, 1e4, "equation (3): angle error divisor, deg");
   v("observation_source", p.observation_source, 0, 2, "0 = ball model estimate, 1 = raw percept, 2 = true");
   v("resolve_horizon_s", p.resolve_horizon_s, 0.1, 120.0, "outcome simulation horizon after a touch, s");
+  v("positioning_period_s", p.positioning_period_s, 1e-3, 10.0,
+    "walk decision period of keepers that position at the paper's RL step (the learned keeper), s");
 }
 
 inline void check_keeper_config(KeeperConfig& c) {

@@ -163,7 +163,7 @@ TEST(BatchEnvTest, EveryEnvOfALargeCatchBatchEqualsASingleTaskInEveryLanePath) {
   // the lanes, the rest (blocks, contacts, ends, resets) run on the tasks. Every observation
   // source, both previous positions, the outcome reward, exact percepts, and a decision period
   // of three frames (no lanes at all).
-  std::vector<Variant<CatchConfig>> variants(6);
+  std::vector<Variant<CatchConfig>> variants(7);
   variants[0].name = "paper";
   variants[1].name = "percept source, outcome reward";
   variants[1].task.observation_source = static_cast<int>(splkeeper::tasks::ObservationSource::kPercept);
@@ -178,6 +178,11 @@ TEST(BatchEnvTest, EveryEnvOfALargeCatchBatchEqualsASingleTaskInEveryLanePath) {
   variants[4].task.shot_speed_max_mm_s = 4000.0;
   variants[5].name = "three frames a decision";
   variants[5].task.decision_period_s = 0.1;
+  variants[6].name = "domain randomisation";  // each lane rolls at its episode's deceleration
+  variants[6].scene.ball.world_deceleration_min_mm_s2 = 250.0;
+  variants[6].scene.ball.world_deceleration_max_mm_s2 = 400.0;
+  variants[6].scene.perception.world_noise_scale_min = 0.5;
+  variants[6].scene.perception.world_noise_scale_max = 1.5;
   for (const auto& v : variants) {
     int terminations = 0, truncations = 0, free_rolls = 0, others = 0;
     expect_batch_equals_single_tasks<CatchTask>(
@@ -189,8 +194,10 @@ TEST(BatchEnvTest, EveryEnvOfALargeCatchBatchEqualsASingleTaskInEveryLanePath) {
           const splkeeper::sim::BallState& b = scene.ball();
           splkeeper::sim::BallState next;
           double events;
+          const double deceleration = scene.world_physics().deceleration();
           const bool free = scene.keeper_stands_still() &&
-                            splkeeper::sim::free_roll_frame(scene.free_roll_constants(), f, b, next, events) != 0.0;
+                            splkeeper::sim::free_roll_frame(scene.free_roll_constants(), deceleration, f, b, next,
+                                                            events) != 0.0;
           (free ? free_rolls : others) += 1;
         },
         &terminations, &truncations, v.scene, v.task);
@@ -301,7 +308,7 @@ TEST(BatchEnvTest, EveryEnvOfALargePositionBatchEqualsASingleTaskInEveryLanePath
   // tasks; other observation sources, exact percepts, one frame a decision and commands the
   // keeper clips to its limits vary the lanes. Commands are held for a few steps at a time
   // so that walks ramp up to speed.
-  std::vector<Variant<PositionConfig>> variants(6);
+  std::vector<Variant<PositionConfig>> variants(7);
   variants[0].name = "paper";
   variants[1].name = "fast walk";
   variants[1].scene.keeper.max_forward_mm_s = variants[1].task.vx_max_mm_s = 250.0;
@@ -323,6 +330,11 @@ TEST(BatchEnvTest, EveryEnvOfALargePositionBatchEqualsASingleTaskInEveryLanePath
   variants[5].task.vy_max_mm_s = 500.0;
   variants[5].task.vtheta_min_deg_s = -200.0;
   variants[5].task.vtheta_max_deg_s = 200.0;
+  variants[6].name = "domain randomisation";  // each lane perceives with its episode's noise factor
+  variants[6].scene.ball.world_deceleration_min_mm_s2 = 250.0;
+  variants[6].scene.ball.world_deceleration_max_mm_s2 = 400.0;
+  variants[6].scene.perception.world_noise_scale_min = 0.5;
+  variants[6].scene.perception.world_noise_scale_max = 1.5;
   for (const auto& v : variants) {
     int terminations = 0, truncations = 0, walk_only = 0, not_walk_only = 0;
     int held = 0;

@@ -60,7 +60,8 @@ TEST(FreeRollFrameTest, AFreeRollIsTheScenesOwnFrameAndMostShotFramesAreFree) {
       const splkeeper::sim::RobotFrame& f = scene.keeper().frame();
       BallState next;
       double events;
-      const double free = splkeeper::sim::free_roll_frame(k, f, before, next, events);
+      const double free =
+          splkeeper::sim::free_roll_frame(k, scene.world_physics().deceleration(), f, before, next, events);
       const double nx = next.position.x, ny = next.position.y, nvx = next.velocity.x, nvy = next.velocity.y;
       const std::uint32_t scene_events = scene.step_frames(1, false);
       if (scene_events & splkeeper::sim::kEventBallTouchedKeeper) {

@@ -18,6 +18,7 @@ PRESETS = ("paper", "nao")
 _FIELD_TESTS = "test_field.cpp"
 _MOTION_TESTS = "test_motions.cpp, test_keeper.cpp, tests/test_fidelity.py"
 _FILTER_TESTS = "test_perception.cpp (BallModelTest)"
+_RANDOMISATION_TESTS = "test_domain_randomisation.cpp, tests/test_domain_randomisation.py"
 
 # (pattern over "section.key", source, tests), first match wins.
 SOURCES: tuple[tuple[str, str, str], ...] = (
@@ -28,6 +29,8 @@ SOURCES: tuple[tuple[str, str, str], ...] = (
     ("field.*", "SPL rules since 2020", _FIELD_TESTS),
     ("ball.radius_mm", "SPL rules", "test_ball.cpp"),
     ("ball.rolling_deceleration_mm_s2", "B-Human `BallPhysics`, current releases (0.30 m/s^2)", "test_ball.cpp"),
+    ("ball.world_deceleration_*", "DOMAIN.md: B-Human's 2D simulator rolls at 350 while its robots assume 300, "
+     "its friction learning suggests about 250-400 mm/s^2; off (0, 0) in both presets", _RANDOMISATION_TESTS),
     ("ball.*_restitution", "assumption", "test_scene.cpp"),
     ("keeper.max_*", "the paper, Table III (paper); B-Human `walkingEngine.cfg` (nao)", "test_keeper.cpp"),
     ("keeper.*_forward_mm_s2", "B-Human `walkingEngineCommon.cfg`: 75 / 300 mm/s per 250 ms step", "test_keeper.cpp"),
@@ -51,6 +54,8 @@ SOURCES: tuple[tuple[str, str, str], ...] = (
     ("keeper.side_jumps", "the tasks: Catch and Position offer no jump", "test_motions.cpp"),
     ("perception.camera_*", "B-Human: 30 Hz per camera, camera about 500 mm high", "test_perception.cpp"),
     ("perception.max_radial_sigma_mm", "assumption (the model diverges near the horizon)", "test_perception.cpp"),
+    ("perception.world_noise_scale_*", "assumption (B-Human's covariance is the filter's, not a measured noise "
+     "level: DOMAIN.md); off (1, 1) in both presets", _RANDOMISATION_TESTS),
     ("perception.percept_noise_scale", "assumption (1: the world's noise as modelled)", "test_perception.cpp"),
     ("perception.*", "assumption: B-Human's covariance model with its feature defaults (0.02, 0.04 / 0.06 rad) "
      "as the world's true noise", "test_perception.cpp"),

@@ -24,6 +24,11 @@ struct BallParams {
   double post_restitution = 0.5;              // normal speed kept after hitting a post
   double net_restitution = 0.1;
   double keeper_restitution = 0.3;            // legs and body absorb most of the impact
+  // Domain randomisation (off at 0, 0): the world's rolling deceleration per episode, uniform in
+  // [min, max], an end at 0 being the model's value above (so that each end can be set alone);
+  // a point range gives that value without a draw. The keeper's model keeps the value above.
+  double world_deceleration_min_mm_s2 = 0.0;
+  double world_deceleration_max_mm_s2 = 0.0;
 };
 
 template <class V>
@@ -34,6 +39,34 @@ void visit_params(BallParams& p, V&& v) {
   v("post_restitution", p.post_restitution, 0.0, 1.0, "restitution off the goal posts");
   v("net_restitution", p.net_restitution, 0.0, 1.0, "restitution off the goal net");
   v("keeper_restitution", p.keeper_restitution, 0.0, 1.0, "restitution off the keeper");
+  v("world_deceleration_min_mm_s2", p.world_deceleration_min_mm_s2, 0.0, 20000.0,
+    "lowest world rolling deceleration of an episode (0: the model's), mm/s^2");
+  v("world_deceleration_max_mm_s2", p.world_deceleration_max_mm_s2, 0.0, 20000.0,
+    "highest world rolling deceleration of an episode (0: the model's), mm/s^2");
+}
+
+// The ends of the world's deceleration range, mm/s^2 (an end at 0 is the model's value).
+inline double world_deceleration_low(const BallParams& p) {
+  return p.world_deceleration_min_mm_s2 > 0.0 ? p.world_deceleration_min_mm_s2 : p.rolling_deceleration_mm_s2;
+}
+inline double world_deceleration_high(const BallParams& p) {
+  return p.world_deceleration_max_mm_s2 > 0.0 ? p.world_deceleration_max_mm_s2 : p.rolling_deceleration_mm_s2;
+}
+// Whether each episode draws the world's deceleration: a wide range. Else it is the low end.
+inline bool draws_world_deceleration(const BallParams& p) {
+  return world_deceleration_high(p) > world_deceleration_low(p);
+}
+
+// Range- and consistency-checks the ball section: the world's deceleration range is not empty
+// and rolls at 1 mm/s^2 at least.
+inline void check_ball(BallParams& p) {
+  check_params("ball", p);
+  if (world_deceleration_high(p) < world_deceleration_low(p))
+    fail("ball.world_deceleration_max_mm_s2 = ", p.world_deceleration_max_mm_s2,
+         " is below ball.world_deceleration_min_mm_s2 = ", p.world_deceleration_min_mm_s2,
+         " (an end at 0 is ball.rolling_deceleration_mm_s2 = ", p.rolling_deceleration_mm_s2, ")");
+  if (world_deceleration_low(p) < 1.0)
+    fail("ball.world_deceleration_min_mm_s2 = ", p.world_deceleration_min_mm_s2, " is below 1 (0: the model's)");
 }
 
 // dt seconds of free rolling under `deceleration` (mm/s^2) on plain numbers, in place: the ball

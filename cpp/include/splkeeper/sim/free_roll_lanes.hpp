@@ -75,7 +75,7 @@ class FreeRollLanes : public SituationLanes<Hooks> {
     const RobotFrame& keeper = scene.keeper().frame();
     Base::load(i, scene,
                {s.ball.position.x, s.ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
-                keeper.sin_theta, scene.perception().tan_lateral(false), 0.0, 0.0});
+                keeper.sin_theta, scene.perception().tan_lateral(false), 0.0, 0.0, scene.perception().noise_factor()});
     return true;
   }
 
@@ -205,7 +205,7 @@ class FreeRollLanes : public SituationLanes<Hooks> {
       const RobotFrame keeper{{in.kx, in.ky}, in.kc, in.ks};
       FreeRollFrame f;
       BallState next;
-      f.free = free_roll_frame(roll, keeper, b, next, f.events);
+      f.free = free_roll_frame(roll, s.deceleration_mm_s2, keeper, b, next, f.events);
       c.true_x[i] = next.position.x, c.true_y[i] = next.position.y;
       f.next_vx = next.velocity.x, f.next_vy = next.velocity.y;
       Frame::put(c.frame, i, f);

@@ -67,6 +67,10 @@ struct PerceptionParams {
   double lateral_angle_error_walking_rad = 0.06;
   double max_radial_sigma_mm = 3000.0;  // the radial model diverges near the horizon
   double percept_noise_scale = 1.0;      // 0 gives exact percepts
+  // Domain randomisation (off at 1, 1): per episode the world's percept deviations (not the
+  // filter's assumption) times a factor uniform in [min, max] (a point range: that factor, no draw).
+  double world_noise_scale_min = 1.0;
+  double world_noise_scale_max = 1.0;
   BallModelParams model;
 };
 
@@ -81,6 +85,18 @@ void visit_params(PerceptionParams& p, V&& v) {
     "camera ray azimuth error while walking, rad");
   v("max_radial_sigma_mm", p.max_radial_sigma_mm, 1.0, 1e5, "cap of the radial percept sigma, mm");
   v("percept_noise_scale", p.percept_noise_scale, 0.0, 10.0, "multiplies both percept sigmas");
+  v("world_noise_scale_min", p.world_noise_scale_min, 0.0, 10.0,
+    "lowest factor of an episode on the world's percept sigmas (the filter's assumption stays)");
+  v("world_noise_scale_max", p.world_noise_scale_max, 0.0, 10.0,
+    "highest factor of an episode on the world's percept sigmas (the filter's assumption stays)");
+}
+
+// Range- and consistency-checks the perception section.
+inline void check_perception(PerceptionParams& p) {
+  check_params("perception", p);
+  if (p.world_noise_scale_max < p.world_noise_scale_min)
+    fail("perception.world_noise_scale_max = ", p.world_noise_scale_max,
+         " is below perception.world_noise_scale_min = ", p.world_noise_scale_min);
 }
 
 // The numbers one camera frame of perception needs besides the scene's own state: the percept
@@ -241,15 +257,24 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(PerceptionState& s, V&& v) {
 
 // What one camera frame needs from the scene: the true ball (bx, by), the keeper's position
 // (kx, ky) and heading (kc, ks: cosine and sine), the tangent of the lateral angle error for
-// its gait, and the percept's two standard normal samples (zero for exact percepts).
+// its gait, the percept's two standard normal samples (zero for exact percepts) and the
+// episode's factor on the world's percept deviations (Perception::noise_factor).
 struct CameraFrameInput {
-  double bx, by, kx, ky, kc, ks, tan_lateral, n1, n2;
+  double bx, by, kx, ky, kc, ks, tan_lateral, n1, n2, noise_factor;
 };
 
 template <class V>
 constexpr SPLKEEPER_LANE_INLINE void visit_fields(CameraFrameInput& in, V&& v) {
   v("bx", in.bx), v("by", in.by), v("kx", in.kx), v("ky", in.ky), v("kc", in.kc), v("ks", in.ks);
-  v("tan_lateral", in.tan_lateral), v("n1", in.n1), v("n2", in.n2);
+  v("tan_lateral", in.tan_lateral), v("n1", in.n1), v("n2", in.n2), v("noise_factor", in.noise_factor);
+}
+
+// The percept of the ball at (bx, by) with noise `n` and standard normal samples n1 (along the
+// ray), n2 (across it) scaled by the episode's `factor` (1 leaves them bit for bit).
+SPLKEEPER_LANE_INLINE Vec2 noisy_percept(const PerceptNoise& n, double bx, double by, double n1, double n2,
+                                         double factor) {
+  const double e_radial = n.radial_mm * (n1 * factor), e_lateral = n.lateral_mm * (n2 * factor);
+  return {bx + n.ux * e_radial - n.uy * e_lateral, by + n.uy * e_radial + n.ux * e_lateral};
 }
 
 // One camera frame of perception for one scene, written without branches so that the batch
@@ -266,8 +291,7 @@ SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, const Cam
   if constexpr (kWorldFilter) r = {noise.r0, noise.r1, noise.r2};
   else r = assumed_covariance(k, noise);
   const double r0 = r.r0, r1 = r.r1, r2 = r.r2;
-  z.x = in.bx + noise.ux * (noise.radial_mm * in.n1) - noise.uy * (noise.lateral_mm * in.n2);
-  z.y = in.by + noise.uy * (noise.radial_mm * in.n1) + noise.ux * (noise.lateral_mm * in.n2);
+  z = noisy_percept(noise, in.bx, in.by, in.n1, in.n2, in.noise_factor);
   const double zx = z.x, zy = z.y;
 
   // Predict: the estimate rolls one frame under the rolling model, P <- F P F^T + Q.
@@ -428,14 +452,17 @@ inline BallState reported_estimate(const CameraFrameConstants& k, const BallMode
 class Perception {
  public:
   explicit Perception(const PerceptionParams& params = {}, double deceleration_mm_s2 = 300.0)
-      : params_(params), constants_(params, deceleration_mm_s2) {}
+      : params_(params), constants_(params, deceleration_mm_s2), noise_factor_(params.world_noise_scale_min) {}
 
   const PerceptionParams& params() const { return params_; }
   const CameraFrameConstants& constants() const { return constants_; }
   double frame_period_s() const { return constants_.frame_s; }
 
-  // Starts a new episode from a first percept of the true ball (field frame).
+  // Starts a new episode: draws its noise factor (only for a wide world_noise_scale range), then
+  // takes a first percept of the true ball (field frame).
   void start(const BallState& true_ball, const RobotFrame& keeper, bool walking, Rng& rng) {
+    if (params_.world_noise_scale_max > params_.world_noise_scale_min)
+      noise_factor_ = rng.uniform(params_.world_noise_scale_min, params_.world_noise_scale_max);
     double r[3];
     const Vec2 z = first_percept(true_ball.position, keeper, walking, rng, r);
     BallModel model;
@@ -460,6 +487,8 @@ class Perception {
     *n1 = rng.normal();
     *n2 = rng.normal();
   }
+  // This episode's factor on the world's percept deviations (world_noise_scale_*).
+  double noise_factor() const { return noise_factor_; }
   double tan_lateral(bool walking) const {
     return walking ? constants_.tan_lateral_walking : constants_.tan_lateral_standing;
   }
@@ -467,7 +496,7 @@ class Perception {
   // What a camera frame needs from the scene, with the percept's noise drawn from `rng`.
   CameraFrameInput frame_input(const BallState& true_ball, const RobotFrame& keeper, bool walking, Rng& rng) const {
     CameraFrameInput in{true_ball.position.x, true_ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
-                        keeper.sin_theta, tan_lateral(walking), 0.0, 0.0};
+                        keeper.sin_theta, tan_lateral(walking), 0.0, 0.0, noise_factor_};
     draw_percept_noise(rng, &in.n1, &in.n2);
     return in;
   }
@@ -506,12 +535,12 @@ class Perception {
     r[0] = assumed.r0;
     r[1] = assumed.r1;
     r[2] = assumed.r2;
-    return {ball.x + noise.ux * (noise.radial_mm * n1) - noise.uy * (noise.lateral_mm * n2),
-            ball.y + noise.uy * (noise.radial_mm * n1) + noise.ux * (noise.lateral_mm * n2)};
+    return noisy_percept(noise, ball.x, ball.y, n1, n2, noise_factor_);
   }
 
   PerceptionParams params_;
   CameraFrameConstants constants_;
+  double noise_factor_;
   PerceptionState state_;
 };
 

@@ -40,9 +40,9 @@ void visit_params(SceneConfig& p, V&& v) {
 // Range- and consistency-checks a whole scene configuration.
 inline void check_scene_config(SceneConfig& c) {
   check_field(c.field);
-  check_params("ball", c.ball);
+  check_ball(c.ball);
   check_keeper(c.keeper);
-  check_params("perception", c.perception);
+  check_perception(c.perception);
   check_params("scene", c);
 }
 
@@ -90,30 +90,31 @@ SPLKEEPER_LANE_INLINE double footprint_entry(Vec2 p, Vec2 d, const Footprint& bo
 // same for every scene of a config.
 struct FreeRollConstants {
   Field field;
-  double deceleration_mm_s2, frame_s, ball_radius_mm;
+  double frame_s, ball_radius_mm;
   Footprint standing;   // the standing keeper's footprint (MotionTable::standing)
   double goal_grow_mm;  // the goal's box grown by ball and post
   double near_goal_reach_mm;
 };
 
 // One camera frame of a scene whose keeper stands still (Scene::keeper_stands_still) at `keeper`
-// with the ball at `ball`. Writes the ball at the frame's end to `next` and that end's events
-// (kEventBallOut, kEventBallStopped, as a double). Returns 1 when the frame is a free roll, which
+// with the ball at `ball`, rolling at the episode's world `deceleration` (mm/s^2). Writes the
+// ball at the frame's end to `next` and that end's events (kEventBallOut, kEventBallStopped, as
+// a double). Returns 1 when the frame is a free roll, which
 // is when the scene's own frame does exactly this arithmetic: the ball rolls, no contact is
 // possible along its path (the scene's test), and at the frame's end the ball neither touches the
 // footprint nor lies near the goal. Otherwise returns 0, and the outputs mean nothing.
-SPLKEEPER_LANE_INLINE double free_roll_frame(const FreeRollConstants& k, const RobotFrame& keeper,
+SPLKEEPER_LANE_INLINE double free_roll_frame(const FreeRollConstants& k, double deceleration, const RobotFrame& keeper,
                                              const BallState& ball, BallState& next, double& events) {
   const double x = ball.position.x, y = ball.position.y, vx = ball.velocity.x, vy = ball.velocity.y;
   // The scene's contact test: the path against the standing keeper's box and the goal's box.
   double end_x, end_y;
-  rolled_path_end(k.deceleration_mm_s2, k.frame_s, x, y, vx, vy, end_x, end_y);
+  rolled_path_end(deceleration, k.frame_s, x, y, vx, vy, end_x, end_y);
   const Vec2 p = keeper.to_local({x, y}), d = keeper.to_local({end_x, end_y}) - p;
   const double keeper_box = footprint_entry(p, d, k.standing.grown(k.ball_radius_mm));
   const double goal_box = goal_box_touched(k.field, x, y, end_x, end_y, k.goal_grow_mm);
   // One sub-step of rolling (BallPhysics::advance: a stopped ball's velocity is +0).
   double nx = x, ny = y, nvx = vx, nvy = vy;
-  roll_freely(k.deceleration_mm_s2, k.frame_s, nx, ny, nvx, nvy);
+  roll_freely(deceleration, k.frame_s, nx, ny, nvx, nvy);
   const bool stopped = std::abs(nvx) + std::abs(nvy) == 0.0;
   next = {{nx, ny}, {stopped ? 0.0 : nvx, stopped ? 0.0 : nvy}};
   // The path's test already keeps the ball out of the footprint's box but for the rounding
@@ -158,6 +159,7 @@ class Scene {
       : config_(config),
         field_{config.field},
         physics_(config.ball.rolling_deceleration_mm_s2),
+        world_(world_deceleration_low(config.ball)),
         keeper_(config.keeper, std::move(motions)),
         perception_(config.perception, config.ball.rolling_deceleration_mm_s2) {
     frame_s_ = perception_.frame_period_s();
@@ -175,7 +177,11 @@ class Scene {
 
   const SceneConfig& config() const { return config_; }
   const Field& field() const { return field_; }
+  // The rolling model the keeper predicts with (ball.rolling_deceleration_mm_s2): its ball model,
+  // the catching possibility, the baselines. The ball itself rolls by world_physics().
   const BallPhysics& physics() const { return physics_; }
+  // How the ball rolls in this episode: the model's, or a draw of ball.world_deceleration_*.
+  const BallPhysics& world_physics() const { return world_; }
   Rng& rng() { return rng_; }
   const Rng& rng() const { return rng_; }
   const BallState& ball() const { return ball_; }
@@ -189,8 +195,14 @@ class Scene {
 
   void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream); }
 
-  // Starts an episode: ball and keeper placed, time zero, the first percept taken.
+  // Starts an episode: ball and keeper placed, time zero, the first percept taken. The episode's
+  // randomisation draws from the scene's RNG, each only when its range is wide: the world's
+  // deceleration (ball.world_deceleration_*), then the percept noise factor
+  // (perception.world_noise_scale_*), then the first percept's noise.
   void place(const BallState& ball, const Pose2& keeper_pose) {
+    const BallParams& b = config_.ball;
+    if (draws_world_deceleration(b))
+      world_ = BallPhysics(rng_.uniform(world_deceleration_low(b), world_deceleration_high(b)));
     ball_ = ball;
     keeper_.place(keeper_pose);
     time_s_ = 0.0;
@@ -222,7 +234,7 @@ class Scene {
     double horizon = max_duration_s;
     const double speed = ball_.velocity.norm();
     // No use jumping past the ball's stop (plus a frame, so that the stop is seen).
-    if (speed > 0.0) horizon = std::min(horizon, physics_.stop_time(speed) + frame_s_);
+    if (speed > 0.0) horizon = std::min(horizon, world_.stop_time(speed) + frame_s_);
     horizon = contact_free_time(horizon);
     if (horizon <= frame_s_) return advance_frame();
     return substep(horizon);
@@ -270,16 +282,18 @@ class Scene {
            std::abs(p.x) <= carpet_half_length_mm() && std::abs(p.y) <= carpet_half_width_mm();
   }
   FreeRollConstants free_roll_constants() const {
-    return {field_,         physics_.deceleration(), frame_s_, config_.ball.radius_mm, keeper_.motions().standing(),
+    return {field_,        frame_s_, config_.ball.radius_mm, keeper_.motions().standing(),
             goal_grow_mm(), near_goal_reach_mm()};
   }
-  // What a free-rolling frame changes, for frames stepped elsewhere.
+  // What a free-rolling frame changes, for frames stepped elsewhere, and the episode's world
+  // deceleration it rolls at (read only: set_free_roll_state leaves it).
   struct FreeRollState {
     BallState ball;
     double time_s;
     double keeper_motion_time_s;
+    double deceleration_mm_s2;
   };
-  FreeRollState free_roll_state() const { return {ball_, time_s_, keeper_.motion_time_s()}; }
+  FreeRollState free_roll_state() const { return {ball_, time_s_, keeper_.motion_time_s(), world_.deceleration()}; }
   void set_free_roll_state(const FreeRollState& s) {
     ball_ = s.ball;
     ball_stopped_ = ball_.velocity.squared_norm() == 0.0;
@@ -340,7 +354,7 @@ class Scene {
   // Where the ball's straight path (it rolls without turning) ends after `horizon` seconds.
   Vec2 path_end(double horizon) const {
     Vec2 end;
-    rolled_path_end(physics_.deceleration(), horizon, ball_.position.x, ball_.position.y, ball_.velocity.x,
+    rolled_path_end(world_.deceleration(), horizon, ball_.position.x, ball_.position.y, ball_.velocity.x,
                     ball_.velocity.y, end.x, end.y);
     return end;
   }
@@ -401,7 +415,7 @@ class Scene {
     if (keeper_stationary()) {
       // Until the path enters the footprint's box: the distance there, rolled in closed form.
       const double entry = stationary_keeper_entry(end);
-      if (entry >= 0.0) t = std::min(t, physics_.time_to_distance(speed, entry * (end - ball_.position).norm()));
+      if (entry >= 0.0) t = std::min(t, world_.time_to_distance(speed, entry * (end - ball_.position).norm()));
     } else if (keeper_contact_possible(end, horizon)) {
       const double gap = (ball_.position - keeper_.pose().position).norm() - keeper_reach_mm_;
       t = std::min(t, gap / (speed + keeper_speed_bound() + 1e-9));
@@ -420,7 +434,7 @@ class Scene {
     keeper_.advance(dt);
     keep_keeper_on_carpet();
     const bool was_rolling = !ball_stopped_;
-    physics_.advance(ball_, dt);
+    world_.advance(ball_, dt);
     time_s_ += dt;
     events |= collide_with_keeper();
     if (near_goal()) events |= collide_with_goal();
@@ -518,7 +532,8 @@ class Scene {
 
   SceneConfig config_;
   Field field_;
-  BallPhysics physics_;
+  BallPhysics physics_;  // the keeper's model
+  BallPhysics world_;    // the world's, this episode
   Keeper keeper_;
   Perception perception_;
   Rng rng_;
@@ -543,6 +558,7 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(Scene::FreeRollState& s, V&& v
   v("ball_x", s.ball.position.x), v("ball_y", s.ball.position.y);
   v("ball_vx", s.ball.velocity.x), v("ball_vy", s.ball.velocity.y);
   v("time_s", s.time_s), v("keeper_motion_time_s", s.keeper_motion_time_s);
+  v("deceleration_mm_s2", s.deceleration_mm_s2);
 }
 
 }  // namespace splkeeper::sim

@@ -61,7 +61,8 @@ class WalkLanes : public SituationLanes<Hooks> {
       return false;
     walk_.load(i, scene.walk_only_state());
     const Vec2 ball = scene.ball().position;
-    Base::load(i, scene, {ball.x, ball.y, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0});  // the keeper's part: each frame
+    // The keeper's part of the input is written each frame.
+    Base::load(i, scene, {ball.x, ball.y, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, scene.perception().noise_factor()});
     return true;
   }
 

@@ -348,8 +348,8 @@ class KeeperTask {
     scene_.kick(sim::Vec2{std::cos(bearing), std::sin(bearing)} * shot_.speed_mm_s);
     kicked_ = true;
     const double r = scene_.config().ball.radius_mm;
-    const sim::LineCrossing mouth = scene_.physics().crossing_of_x_line(scene_.ball(), field.goal_line_x());
-    const sim::LineCrossing over = scene_.physics().crossing_of_x_line(
+    const sim::LineCrossing mouth = scene_.world_physics().crossing_of_x_line(scene_.ball(), field.goal_line_x());
+    const sim::LineCrossing over = scene_.world_physics().crossing_of_x_line(
         scene_.ball(), field.goal_line_x() - 0.5 * field.params.line_width_mm - r);
     shot_on_target_ = mouth.valid && over.valid && std::abs(mouth.offset_mm) < field.goal_radius();
   }

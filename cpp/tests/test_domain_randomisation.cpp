@@ -170,8 +170,8 @@ TEST(DomainRandomisationTest, ThePerceptSpreadScalesWithTheEpisodesFactorAndTheF
   Scene scene(randomised());
   scene.seed(13, 0);
   Scene off{SceneConfig{}};
-  int far_from_one = 0;
-  for (int episode = 0; episode < 12; ++episode) {
+  double low = 2.0, high = 0.0;  // the factors seen
+  for (int episode = 0; episode < 16; ++episode) {
     scene.place(ball, kKeeper);
     off.seed(13, static_cast<std::uint64_t>(episode) + 1);
     off.place(ball, kKeeper);
@@ -184,9 +184,10 @@ TEST(DomainRandomisationTest, ThePerceptSpreadScalesWithTheEpisodesFactorAndTheF
     // About 1.3 % standard error at 3000 frames: 6 % fails a factor ignored beyond 0.94-1.06.
     EXPECT_NEAR(radial / (f * nominal.radial_mm), 1.0, 0.06) << "factor " << f;
     EXPECT_NEAR(lateral / (f * nominal.lateral_mm), 1.0, 0.06) << "factor " << f;
-    far_from_one += std::abs(f - 1.0) > 0.15;
+    low = std::min(low, f), high = std::max(high, f);
   }
-  EXPECT_GE(far_from_one, 6);
+  EXPECT_LT(low, 0.75);  // factors the test tells from 1
+  EXPECT_GT(high, 1.25);
 }
 
 TEST(DomainRandomisationTest, AFreeRollFrameRollsAtTheLanesDeceleration) {

@@ -4,7 +4,8 @@
 //   p(t) = p + v t - a v/|v| t^2 / 2 for t <= t_stop = |v| / a, stop distance |v|^2 / (2 a).
 // The simulation advances the ball with these closed forms, and every prediction (stop point,
 // time to a distance, crossing of a line) uses the same model, so predictions made without
-// noise match the simulation up to collisions.
+// noise match the simulation up to collisions, unless domain randomisation gives the world's
+// ball another deceleration than the keeper's model (world_deceleration_*).
 #pragma once
 
 #include <algorithm>

@@ -3,9 +3,9 @@
 // Percept noise follows B-Human's measurement covariance model: an angular error of the camera
 // ray turns into a radial error h / tan(atan(h/d) - e_r) - d (camera height h, distance d) and a
 // lateral error tan(e_l) d, with e_l larger while walking. Like the robot, the keeper filters
-// percepts with a Kalman filter whose prediction uses the same constant-deceleration rolling
-// model as the simulation. The filter runs in the field frame (self-localisation is taken as
-// exact), so the keeper's own motion does not disturb it.
+// percepts with a Kalman filter whose prediction uses the constant-deceleration rolling model
+// at the nominal deceleration (the world's too, unless randomised). The filter runs in the field
+// frame (self-localisation is taken as exact), so the keeper's own motion does not disturb it.
 #pragma once
 
 #include <algorithm>

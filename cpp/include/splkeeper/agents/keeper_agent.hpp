@@ -10,10 +10,10 @@
 //                where and when the seen ball (its positions in the keeper's frame at this
 //                decision and the one before) crosses the keeper's lateral axis, as B-Human's
 //                keeper reasons: time to the crossing, lateral crossing point, ball speed
-//                (catch_state below); it takes over
-//                the motion once the striker has kicked and decides each decision until it
-//                starts a motion, then learns from the shot's outcome (the task's reward: +1
-//                save, -1 goal, the cost of a needless dive)
+//                (catch_state below); it decides each decision from the kick on, while the
+//                ball comes towards the keeper's axis, until it starts a motion, then learns from
+//                the shot's outcome (the task's reward: +1 save, -1 goal, the cost of a needless
+//                dive)
 //
 // The switch is the observation's `kicked` flag: before the kick there is nothing to catch (the
 // task starts no motion then); from the kick on both learners act, the positioning learner
@@ -72,6 +72,7 @@ class HierarchicalKeeperAgent {
                           const learn::SarsaConfig& catch_config)
       : walk_encoder_(std::move(walk.coder), std::move(walk.transform)),
         walk_hold_(std::max(1, walk.hold)),
+        walk_levels_(walk.velocity_levels),
         walk_(walk_encoder_.coder().num_features(), walk_encoder_.coder().max_active(),
               {walk.velocity_levels, walk.velocity_levels, walk.velocity_levels}, walk.config),
         catch_encoder_(std::move(catch_coder), std::move(catch_transform)),
@@ -89,45 +90,57 @@ class HierarchicalKeeperAgent {
     walk_.start(walk_encoder_.encode(obs), levels_);
     held_ = 0;
     walk_reward_ = 0.0;
+    positioning_ = true;
     catching_ = committed_ = false;
-    motion_ = 0;
     remember(obs);
     decide_motion(task, 0.0, obs);
     write(action);
   }
   void step(const tasks::KeeperTask& task, double reward, const float* obs, std::int32_t* action) {
-    walk_reward_ += task.last_info().positioning.total;
-    if (++held_ == walk_hold_) {
-      walk_.step(walk_reward_, walk_encoder_.encode(obs), levels_);
-      held_ = 0;
-      walk_reward_ = 0.0;
+    if (positioning_) {
+      walk_reward_ += task.last_info().positioning.total;
+      if (++held_ == walk_hold_) {
+        walk_.step(walk_reward_, walk_encoder_.encode(obs), levels_);
+        held_ = 0;
+        walk_reward_ = 0.0;
+      }
     }
+    const bool was_positioning = positioning_;
     decide_motion(task, reward, obs);
+    if (was_positioning && !positioning_) walk_.end(walk_reward_);  // the switch ends their episode
     write(action);
   }
   void end(const tasks::KeeperTask& task, double reward, bool terminated, const float* obs) {
-    const double walk_reward = walk_reward_ + task.last_info().positioning.total;
-    if (terminated) walk_.end(walk_reward);
-    else walk_.truncate(walk_reward, walk_encoder_.encode(obs));
-    if (!catching_) return;  // no kick this episode: nothing for the catching learner
+    if (positioning_) {
+      const double walk_reward = walk_reward_ + task.last_info().positioning.total;
+      if (terminated) walk_.end(walk_reward);
+      else walk_.truncate(walk_reward, walk_encoder_.encode(obs));
+    }
+    if (!catching_) return;  // no shot came this episode: nothing for the catching learner
     if (terminated) catch_.end(reward);
     else catch_.truncate(reward, catch_features(task, obs));
   }
-  // Greedy: the positioning learners' levels and, once kicked and standing, the catching
-  // learner's motion.
-  // The ball's previous position and the walk's hold restart with an episode (time zero).
+  // Greedy: the positioning learners' levels until the shot comes, then the catching learner's
+  // motion. The ball's previous position and the walk's hold restart with an episode (time zero).
   void act(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) const {
     if (task.scene().time_s() == 0.0) {
       remember(obs);
       held_ = 0;
+      positioning_ = true;
     }
-    if (held_ == 0) walk_.act(walk_encoder_.encode(obs), levels_);
+    if (positioning_ && held_ == 0) walk_.act(walk_encoder_.encode(obs), levels_);
     held_ = (held_ + 1) % walk_hold_;
-    motion_ = may_start_motion(obs) ? catch_.act(catch_features(task, obs)) : 0;
+    motion_ = 0;
+    if (may_start_motion(obs)) {
+      const learn::SparseFeatures& phi = catch_features(task, obs);
+      if (coming()) {
+        motion_ = catch_.act(phi);
+        stand_still();
+      }
+    }
     remember(obs);
     write(action);
   }
-
   // Weights: the three positioning learners in axis order, then the catching learner.
   std::size_t num_weights() const { return walk_weights() + catch_.q().num_weights(); }
   void get_weights(double* out) const {
@@ -165,12 +178,24 @@ class HierarchicalKeeperAgent {
     motion_ = 0;
     if (!committed_ && may_start_motion(obs)) {
       const learn::SparseFeatures& phi = catch_features(task, obs);
-      motion_ = catching_ ? catch_.step(reward, phi) : catch_.start(phi);
-      catching_ = true;
-      committed_ = motion_ != 0;
+      if (coming()) {
+        motion_ = catching_ ? catch_.step(reward, phi) : catch_.start(phi);
+        catching_ = true;
+        committed_ = motion_ != 0;
+        stand_still();
+      }
     }
     remember(obs);
   }
+  // While the shot comes the keeper stops walking (B-Human's keeper stands to prepare a catch):
+  // its own turning would move the ball's positions in its frame, which the catching state reads.
+  void stand_still() const {
+    positioning_ = false;
+    for (int& level : levels_) level = walk_levels_ / 2;
+  }
+  // The catching learner decides only while the ball comes towards the keeper's axis: a dive at
+  // a ball that does not is blind, and these states would teach it nothing.
+  bool coming() const { return state_[0] < kCatchStateHigh[0]; }
 
   const learn::SparseFeatures& catch_features(const tasks::KeeperTask& task, const float* obs) const {
     catch_state(obs, previous_ball_, task.config().decision_period_s, state_);
@@ -204,10 +229,12 @@ class HierarchicalKeeperAgent {
 
   learn::ObservationEncoder walk_encoder_;
   int walk_hold_ = 1;
+  int walk_levels_ = 5;
   learn::DecentralizedSarsa walk_;
   learn::ObservationEncoder catch_encoder_;
   learn::SarsaLambda catch_;
   mutable int held_ = 0;      // task decisions the walk command has been held
+  mutable bool positioning_ = true;  // the positioning learners walk the keeper (until the shot comes)
   double walk_reward_ = 0.0;  // the positioning reward over them
   bool catching_ = false;     // the catching learner's episode has begun (the ball was kicked)
   bool committed_ = false;  // ... and it has started a motion

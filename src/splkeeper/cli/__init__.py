@@ -9,6 +9,7 @@
     splkeeper sweep catch --space FILE.toml    # tune settings on Ray Tune (splkeeper[sweep])
     splkeeper presets --show paper             # the shipped presets, as TOML
     splkeeper export runs/<name> --out k.splkpol  # the learned keeper for the robot's C++ runtime
+    splkeeper benchmark runs/<keeper run>      # the joined keeper vs the hand-coded ones, same shots
 
 Every command has --help. Exit codes: 0 success; 1 a file could not be read or written; 2 bad
 usage or input ("error: ..." on stderr, naming the argument, value or file; also sizes too large

@@ -241,3 +241,7 @@ HANDLERS = {"train": cmd_train, "evaluate": cmd_evaluate, "compare": cmd_compare
 from splkeeper.cli.sweep import cmd_sweep  # noqa: E402
 
 HANDLERS["sweep"] = cmd_sweep
+# `splkeeper benchmark` (splkeeper.cli.benchmark).
+from splkeeper.cli.benchmark import cmd_benchmark  # noqa: E402
+
+HANDLERS["benchmark"] = cmd_benchmark

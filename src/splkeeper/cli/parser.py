@@ -193,6 +193,11 @@ def build_parser(about: str) -> argparse.ArgumentParser:
 
     add_sweep_command(command, EXIT_CODES)
 
+    # benchmark (the joined keeper's; splkeeper.cli.benchmark) -----------------------------------
+    from splkeeper.cli.benchmark import add_benchmark_command
+
+    add_benchmark_command(command, EXIT_CODES)
+
     # presets ----------------------------------------------------------------------------------
     p = command(
         "presets", "list the shipped presets, or show one as TOML",

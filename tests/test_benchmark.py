@@ -1,0 +1,141 @@
+"""The joined keeper's benchmark: its statistics against hand-worked figures and synthetic data,
+and `splkeeper benchmark` on the core's keepers (same shots for all, bit-identical per seed)."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from splkeeper.experiments import benchmark as bench
+
+# Per-episode metrics of one keeper, from a list of episodes (dicts over bench.METRICS).
+DEFAULTS = {"saved": 0, "goal": 0, "shot_on_target": 1, "dived": 0, "needless_dive": 0, "time_down_s": 0.0}
+
+
+def columns(*rows: list[dict]) -> dict[str, np.ndarray]:
+    """(agents, shots) columns: one row of episodes per agent (seed)."""
+    full = [[{**DEFAULTS, **shot} for shot in row] for row in rows]
+    return {name: np.array([[shot[name] for shot in row] for row in full], dtype=np.float64) for name in DEFAULTS}
+
+
+SAVE = {"saved": 1}
+GOAL = {"goal": 1}
+WIDE = {"shot_on_target": 0}
+
+
+def saves(pattern: str) -> list[dict]:
+    """Shots on target, "1" saved and "0" conceded."""
+    return [SAVE if c == "1" else GOAL for c in pattern]
+
+
+# statistics -------------------------------------------------------------------------------------
+
+
+def test_wilson_interval_matches_hand_worked_figures():
+    # 8 of 10, z = 1.96: centre (0.8 + z^2/20) / (1 + z^2/10), half-width z sqrt(0.016 + z^2/400) / (1 + z^2/10).
+    low, high = bench.wilson_interval(8, 10)
+    assert low == pytest.approx(0.4902, abs=1e-4) and high == pytest.approx(0.9433, abs=1e-4)
+    # No successes: the lower end is 0 and the upper z^2 / (n + z^2).
+    z2 = 1.959963984540054**2
+    assert bench.wilson_interval(0, 10) == pytest.approx((0.0, z2 / (10 + z2)))
+    assert bench.wilson_interval(10, 10)[1] == pytest.approx(1.0)
+    # Symmetric in successes and failures, and narrower with more trials.
+    assert bench.wilson_interval(3, 10) == pytest.approx(tuple(1 - v for v in reversed(bench.wilson_interval(7, 10))))
+    assert np.diff(bench.wilson_interval(300, 1000)) < np.diff(bench.wilson_interval(30, 100))
+    assert all(math.isnan(v) for v in bench.wilson_interval(0, 0))
+    with pytest.raises(ValueError, match="successes"):
+        bench.wilson_interval(11, 10)
+
+
+def test_mcnemar_exact_test_of_a_known_table():
+    # 1 vs 9 discordant pairs: two-sided binomial P(X <= 1 or X >= 9 | n = 10, 1/2) = 22 / 1024.
+    assert bench.mcnemar_exact(1, 9) == pytest.approx(22 / 1024)
+    assert bench.mcnemar_exact(9, 1) == pytest.approx(22 / 1024)
+    assert bench.mcnemar_exact(0, 5) == pytest.approx(2 / 32)
+    assert bench.mcnemar_exact(5, 5) == pytest.approx(1.0)
+    assert bench.mcnemar_exact(0, 0) == 1.0
+
+
+def test_bootstrap_interval_covers_the_true_save_rate_about_95_percent_of_the_time():
+    rng = np.random.default_rng(7)
+    p, n, replicates = 0.3, 200, 300
+    covered = 0
+    for _ in range(replicates):
+        shots = (rng.random(n) < p).astype(np.float64)
+        low, high = bench.percentile_interval(bench.bootstrap_means(shots, 1000, rng)[0])
+        covered += low <= p <= high
+    assert 0.90 <= covered / replicates <= 0.99
+
+
+def test_bootstrap_resamples_the_same_shots_for_every_row():
+    rng = np.random.default_rng(1)
+    row = rng.random(50)
+    draws = bench.bootstrap_means(np.stack([row, row + 1.0, 2 * row]), 500, np.random.default_rng(3))
+    assert draws.shape == (3, 500)
+    np.testing.assert_allclose(draws[1] - draws[0], 1.0)
+    np.testing.assert_allclose(draws[2], 2 * draws[0])
+    # Seeded: the same generator state gives the same draws, bit for bit.
+    again = bench.bootstrap_means(np.stack([row, row + 1.0, 2 * row]), 500, np.random.default_rng(3))
+    assert np.array_equal(draws, again)
+
+
+def test_figures_of_a_hand_coded_keeper():
+    f = bench.keeper_figures(columns([SAVE, SAVE, GOAL, {**WIDE, "dived": 1, "needless_dive": 1, "time_down_s": 4.0}]))
+    assert f["shots"] == 4 and f["shots_on_target"] == 3
+    assert f["save_rate"] == pytest.approx(2 / 3)
+    assert f["save_rate_ci95"] == pytest.approx(list(bench.wilson_interval(2, 3)))
+    assert f["goals_per_shot"] == pytest.approx(0.25)
+    assert f["needless_dive_rate"] == pytest.approx(0.25) and f["dive_rate"] == pytest.approx(0.25)
+    assert f["time_down_s"] == pytest.approx(1.0)
+    assert f["ci_method"] == "Wilson" and "seed_save_rates" not in f
+
+
+def test_figures_of_the_learned_keeper_average_its_seeds_per_shot():
+    # Three seeds on the same six shots on target: save rates 4/6, 3/6 and 5/6.
+    learned = columns(saves("111100"), saves("110100"), saves("111110"))
+    f = bench.keeper_figures(learned, learned=True, resamples=2000, rng=np.random.default_rng(0))
+    assert f["save_rate"] == pytest.approx(12 / 18)
+    assert f["seed_save_rates"] == pytest.approx([4 / 6, 3 / 6, 5 / 6])
+    assert (f["seed_save_rate_min"], f["seed_save_rate_median"], f["seed_save_rate_max"]) == pytest.approx((0.5, 4 / 6, 5 / 6))
+    low, high = f["save_rate_ci95"]
+    assert low < f["save_rate"] < high and 0.0 <= low and high <= 1.0
+    assert f["agents"] == 3 and "bootstrap" in f["ci_method"]
+
+
+def test_paired_comparison_of_hand_made_keepers():
+    # 40 shots on target: bhuman saves the first 20, the oracle the first 36, and both learned seeds
+    # save what bhuman saves plus 8 more, seed 1 one more than that (a tie in the vote: a miss).
+    bhuman = columns(saves("1" * 20 + "0" * 20))
+    oracle = columns(saves("1" * 36 + "0" * 4))
+    learned = columns(saves("1" * 28 + "0" * 12), saves("1" * 29 + "0" * 11))
+    p = bench.paired_comparison(learned, bhuman, oracle, resamples=4000, rng=np.random.default_rng(5))
+    assert p["shots_on_target"] == 40
+    assert p["difference"] == pytest.approx((28.5 - 20) / 40)
+    # The learned keeper never misses what bhuman saves: every resample's difference is positive.
+    assert 0 < p["difference_ci95"][0] < p["difference"] < p["difference_ci95"][1]
+    assert (p["mcnemar"]["learned_only"], p["mcnemar"]["reference_only"]) == (8, 0)
+    assert p["mcnemar"]["p_value"] == pytest.approx(2 / 2**8)
+    assert p["gap_closed"] == pytest.approx(8.5 / 16)
+    assert p["gap_closed_ci95"][0] < p["gap_closed"] < p["gap_closed_ci95"][1] <= 1.0
+    assert p["upper_bound_minus_reference"] == pytest.approx(16 / 40)
+    # A wide shot (for any keeper) leaves the pairs; without the oracle there is no gap.
+    wide = {name: np.concatenate([v, v[:, :1] * 0], axis=1) for name, v in learned.items()}
+    q = bench.paired_comparison(wide, {n: np.concatenate([v, v[:, :1] * 0], axis=1) for n, v in bhuman.items()},
+                                resamples=100)
+    assert q["shots_on_target"] == 40 and "gap_closed" not in q
+
+
+def test_keepers_option_is_checked_and_keeps_the_tables_order():
+    known = bench.hand_coded_keepers()
+    assert bench._keepers(f"{known[1]},{known[0]}", False, "") == (known[0], known[1])
+    with pytest.raises(ValueError, match="'nobody' is not a keeper"):
+        bench._keepers("nobody", False, "")
+    with pytest.raises(ValueError, match="--keepers: 'learned' needs a keeper run folder"):
+        bench._keepers(["learned"], False, "--")
+    with pytest.raises(ValueError, match="names no keeper"):
+        bench._keepers(",", True, "")

@@ -470,6 +470,9 @@ def plot_benchmark(result: Mapping[str, Any], path: str | os.PathLike) -> Path:
             low, high = (np.nan if v is None else v for v in f["save_rate_ci95"])
             ax.errorbar([i], [rate], yerr=[[rate - low], [high - rate]], fmt="o", color=f"C{i % 10}", capsize=4,
                         markersize=6, linewidth=1.4)
+            if np.isfinite(rate):
+                ax.annotate(f"{rate:.3f}", (i, rate), xytext=(7, 0), textcoords="offset points", va="center",
+                            fontsize="x-small")
         ax.set_xticks(x, keepers, rotation=30, ha="right")
         ax.set_title(f"{shot_set} ({result[shot_set][keepers[0]]['shots_on_target']} on target)")
         ax.grid(True, axis="y", alpha=0.35, linewidth=0.6)

@@ -139,3 +139,163 @@ def test_keepers_option_is_checked_and_keeps_the_tables_order():
         bench._keepers(["learned"], False, "--")
     with pytest.raises(ValueError, match="names no keeper"):
         bench._keepers(",", True, "")
+
+
+# the benchmark on the core's keepers ------------------------------------------------------------
+
+SHOTS = 300
+RESAMPLES = 500
+TRAINING_SEED = bench.BENCHMARK_SEED_OFFSET + 2
+
+
+def splkeeper(*args: str, cwd=None, timeout: float = 300) -> subprocess.CompletedProcess:
+    """`python -m splkeeper.cli ARGS`, as the `splkeeper` script runs it."""
+    return subprocess.run([sys.executable, "-m", "splkeeper.cli", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def ok(result: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
+    assert result.returncode == 0, f"exit {result.returncode}\nstdout:\n{result.stdout}\nstderr:\n{result.stderr}"
+    return result
+
+
+@pytest.fixture(scope="module")
+def hand_coded(tmp_path_factory):
+    out = tmp_path_factory.mktemp("hand-coded")
+    return out, bench.benchmark(None, out=out, shots=SHOTS, resamples=RESAMPLES)
+
+
+@pytest.fixture(scope="module")
+def keeper_run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("runs")
+    ok(splkeeper("train", "keeper", "--episodes", "20", "--seeds", "2", "--seed", str(TRAINING_SEED), "--no-eval",
+                 "--no-plot", "--quiet", "--runs-dir", str(root), "--name", "keeper-tiny"))
+    return root / "keeper-tiny"
+
+
+def test_every_hand_coded_keeper_plays_both_shot_sets_and_the_files_are_written(hand_coded):
+    out, result = hand_coded
+    keepers = bench.hand_coded_keepers()
+    assert {"oracle", "bhuman", "centre", "random"} <= set(keepers)
+    assert json.loads((out / bench.BENCHMARK_JSON).read_text()) == json.loads(json.dumps(result))
+    for shot_set in bench.SHOT_SETS:
+        assert list(result[shot_set]) == list(keepers)
+        for figures in result[shot_set].values():
+            assert figures["shots"] == SHOTS and 0 < figures["shots_on_target"] <= SHOTS
+            low, high = figures["save_rate_ci95"]
+            assert 0.0 <= low <= figures["save_rate"] <= high <= 1.0
+            assert 0.0 <= figures["goals_per_shot"] <= 1.0 and figures["time_down_s"] >= 0.0
+            assert figures["needless_dive_rate"] <= figures["dive_rate"]
+    assert "paired" not in result  # no learned keeper
+    assert result["settings"]["stream_seed"] == bench.BENCHMARK_SEED_OFFSET
+    markdown = (out / bench.BENCHMARK_MD).read_text()
+    assert markdown.count("| keeper | save rate |") == len(bench.SHOT_SETS)
+    assert all(f"## {shot_set}" in markdown for shot_set in bench.SHOT_SETS)
+    assert (out / bench.BENCHMARK_PNG).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_every_keeper_faces_the_same_shots(hand_coded):
+    from splkeeper import config as config_lib
+    from splkeeper.agents import run_native
+
+    _, result = hand_coded
+    for shot_set in bench.SHOT_SETS:
+        assert len({f["shots_on_target"] for f in result[shot_set].values()}) == 1
+    # Shot for shot: which shots are on target depends on the shot set and seed alone, and the
+    # penalty set holds penalties only, the open-play set none.
+    base = config_lib.load_preset(bench.PRESET_WITHOUT_RUN)
+    for shot_set in bench.SHOT_SETS:
+        config = bench.shot_set_config(base, shot_set)
+        played = [run_native("keeper", k, config=config, episodes=100, seeds=1, seed=result["settings"]["stream_seed"],
+                             learn=False).metrics for k in ("centre", "random", "bhuman")]
+        for metrics in played[1:]:
+            assert np.array_equal(metrics["shot_on_target"], played[0]["shot_on_target"])
+        assert np.all(played[0]["penalty"] == (shot_set == "penalty"))
+
+
+def test_the_oracle_saves_at_least_as_much_as_every_keeper_on_every_set(hand_coded):
+    _, result = hand_coded
+    for shot_set in bench.SHOT_SETS:
+        oracle = result[shot_set]["oracle"]["save_rate"]
+        assert all(oracle >= f["save_rate"] for f in result[shot_set].values()), (shot_set, result[shot_set])
+        assert oracle > result[shot_set]["random"]["save_rate"]
+
+
+def test_the_benchmark_is_bit_identical_per_seed(hand_coded, tmp_path):
+    out, _ = hand_coded
+    bench.benchmark(None, out=tmp_path / "again", shots=SHOTS, resamples=RESAMPLES, threads=1)
+    assert (tmp_path / "again" / bench.BENCHMARK_JSON).read_bytes() == (out / bench.BENCHMARK_JSON).read_bytes()
+    other = bench.benchmark(None, out=tmp_path / "other", shots=SHOTS, seed=1, resamples=RESAMPLES,
+                            keepers=["bhuman"], plot=False)
+    assert other["settings"]["stream_seed"] == bench.BENCHMARK_SEED_OFFSET + 1
+    assert not (tmp_path / "other" / bench.BENCHMARK_PNG).exists()
+    assert list(other["penalty"]) == ["bhuman"]
+
+
+def test_benchmark_of_a_keeper_run_has_the_learned_keeper_and_the_paired_comparison(keeper_run):
+    result = ok(splkeeper("benchmark", str(keeper_run), "--shots", str(SHOTS), "--resamples", str(RESAMPLES),
+                          "--quiet"))
+    assert "| learned (2 seeds:" in result.stdout and "learned - bhuman:" in result.stdout
+    written = json.loads((keeper_run / bench.BENCHMARK_JSON).read_text())
+    assert (keeper_run / bench.BENCHMARK_MD).is_file() and (keeper_run / bench.BENCHMARK_PNG).is_file()
+    assert written["settings"]["learned_seeds"] == 2 and written["settings"]["run"] == keeper_run.name
+    for shot_set in bench.SHOT_SETS:
+        learned = written[shot_set]["learned"]
+        assert list(written[shot_set])[0] == "learned"
+        # The seeds play the same shots as every other keeper; the row is their mean.
+        assert learned["shots_on_target"] == written[shot_set]["bhuman"]["shots_on_target"]
+        assert len(learned["seed_save_rates"]) == 2
+        assert learned["save_rate"] == pytest.approx(np.mean(learned["seed_save_rates"]))
+        assert learned["seed_save_rate_min"] <= learned["save_rate"] <= learned["seed_save_rate_max"]
+        paired = written["paired"][shot_set]
+        difference = learned["save_rate"] - written[shot_set]["bhuman"]["save_rate"]
+        assert paired["difference"] == pytest.approx(difference)
+        assert paired["difference_ci95"][0] <= paired["difference"] <= paired["difference_ci95"][1]
+        assert 0.0 <= paired["mcnemar"]["p_value"] <= 1.0 and "gap_closed" in paired
+    # --baselines-only leaves the learned keeper out; --json prints benchmark.json.
+    only = ok(splkeeper("benchmark", str(keeper_run), "--baselines-only", "--shots", "50", "--keepers", "centre",
+                        "--out", str(keeper_run / "only"), "--json", "--quiet"))
+    assert list(json.loads(only.stdout)["penalty"]) == ["centre"]
+
+
+def test_a_run_trained_on_the_benchmark_seed_is_refused(keeper_run):
+    # keeper_run was trained on seed 2 + the offset: the shots of benchmark seed 2.
+    with pytest.raises(ValueError, match="the training seed of"):
+        bench.benchmark(keeper_run, shots=10, seed=TRAINING_SEED - bench.BENCHMARK_SEED_OFFSET)
+
+
+@pytest.mark.parametrize(
+    "args, named",
+    [
+        (["benchmark", "no-such-run"], "no-such-run"),
+        (["benchmark", "--out", "x", "--shots", "0"], "--shots"),
+        (["benchmark", "--out", "x", "--shots", f"{bench.MAX_SHOTS + 1}"], "--shots"),
+        (["benchmark"], "--out"),
+        (["benchmark", "--out", "x", "--keepers", "learned"], "--keepers"),
+        (["benchmark", "--out", "x", "--keepers", "goalie"], "goalie"),
+        (["benchmark", "--out", "x", "--preset", "nope"], "nope"),
+    ],
+)
+def test_bad_input_exits_2_naming_the_argument(args, named, tmp_path):
+    result = splkeeper(*args, cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    assert "error: " in result.stderr and named in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr and not (tmp_path / "x").exists()
+
+
+def test_a_run_of_another_task_is_not_a_keeper_run(tmp_path):
+    ok(splkeeper("train", "catch", "--episodes", "2", "--seeds", "1", "--no-eval", "--no-plot", "--quiet",
+                 "--runs-dir", str(tmp_path), "--name", "catch"))
+    result = splkeeper("benchmark", str(tmp_path / "catch"), "--shots", "10")
+    assert result.returncode == 2 and "is not a keeper run" in result.stderr and "catch" in result.stderr
+    with pytest.raises(ValueError, match="is not a run folder"):
+        bench.benchmark(tmp_path, shots=10)
+
+
+def test_benchmark_section_for_a_report(tmp_path):
+    result, text = bench.benchmark_section(None, out=tmp_path / "bench", report_dir=tmp_path, shots=50,
+                                           keepers=["centre", "bhuman"], resamples=100)
+    assert text.startswith("## Beyond the paper")
+    assert all(f"### {shot_set}" in text for shot_set in bench.SHOT_SETS)
+    assert "](bench/benchmark.png)" in text and (tmp_path / "bench" / bench.BENCHMARK_PNG).is_file()
+    assert result["settings"]["keepers"] == ["bhuman", "centre"] or result["settings"]["keepers"] == ["centre", "bhuman"]

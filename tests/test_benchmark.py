@@ -298,4 +298,4 @@ def test_benchmark_section_for_a_report(tmp_path):
     assert text.startswith("## Beyond the paper")
     assert all(f"### {shot_set}" in text for shot_set in bench.SHOT_SETS)
     assert "](bench/benchmark.png)" in text and (tmp_path / "bench" / bench.BENCHMARK_PNG).is_file()
-    assert result["settings"]["keepers"] == ["bhuman", "centre"] or result["settings"]["keepers"] == ["centre", "bhuman"]
+    assert result["settings"]["keepers"] == [k for k in bench.hand_coded_keepers() if k in ("centre", "bhuman")]

@@ -329,28 +329,27 @@ def benchmark(
         for keeper in chosen:
             if keeper == LEARNED_KEEPER:
                 for s, w in enumerate(weights):
-                    jobs.append((shot_set, keeper, s, dict(agent=info["agent"], settings=info["settings"], weights=w)))
+                    jobs.append((shot_set, keeper, s, info["agent"], dict(settings=info["settings"], weights=w)))
             else:
-                jobs.append((shot_set, keeper, 0, dict(agent=keeper)))
+                jobs.append((shot_set, keeper, 0, keeper, {}))
     if progress:
         learned_note = f" (learned: {len(weights)} seeds)" if weights and LEARNED_KEEPER in chosen else ""
         log.write(f"benchmark: {', '.join(chosen)}{learned_note} on {len(SHOT_SETS)} shot sets x {shots} shots, "
                   f"seed {seed} (streams of seed {stream_seed}), config of {config_from}\n")
 
     def play(job):
-        shot_set, keeper, _, kwargs = job
-        agent = kwargs.pop("agent")
+        shot_set, keeper, seed_index, agent, learned = job
         result = run_native(TASK, agent, config=configs[shot_set], episodes=shots, seeds=1, seed=stream_seed,
-                            max_episode_steps=steps, threads=1, learn=False, **kwargs)
+                            max_episode_steps=steps, threads=1, learn=False, **learned)
         if progress:
-            log.write(f"  {shot_set} {keeper}{' seed ' + str(job[2]) if keeper == LEARNED_KEEPER else ''} done\n")
+            log.write(f"  {shot_set}: {keeper}{f' seed {seed_index}' if learned else ''} done\n")
         return _columns(result)
 
     workers = min(len(jobs), threads or os.cpu_count() or 1)
     with ThreadPoolExecutor(max_workers=workers) as pool:
         played = list(pool.map(play, jobs))
     data: dict[str, dict[str, dict[str, np.ndarray]]] = {shot_set: {} for shot_set in SHOT_SETS}
-    for (shot_set, keeper, _, _), columns in zip(jobs, played):
+    for (shot_set, keeper, *_), columns in zip(jobs, played):
         rows = data[shot_set].setdefault(keeper, {name: [] for name in METRICS})
         for name in METRICS:
             rows[name].append(columns[name][0])

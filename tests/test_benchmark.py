@@ -176,7 +176,7 @@ def keeper_run(tmp_path_factory):
 def test_every_hand_coded_keeper_plays_both_shot_sets_and_the_files_are_written(hand_coded):
     out, result = hand_coded
     keepers = bench.hand_coded_keepers()
-    assert {"oracle", "bhuman", "centre", "random"} <= set(keepers)
+    assert {"oracle", "centre", "random"} <= set(keepers)
     assert json.loads((out / bench.BENCHMARK_JSON).read_text()) == json.loads(json.dumps(result))
     for shot_set in bench.SHOT_SETS:
         assert list(result[shot_set]) == list(keepers)
@@ -199,18 +199,21 @@ def test_every_keeper_faces_the_same_shots(hand_coded):
     from splkeeper.agents import run_native
 
     _, result = hand_coded
-    for shot_set in bench.SHOT_SETS:
-        assert len({f["shots_on_target"] for f in result[shot_set].values()}) == 1
-    # Shot for shot: which shots are on target depends on the shot set and seed alone, and the
+    assert len({f["shots_on_target"] for f in result["penalty"].values()}) == 1
+    # Shot for shot: which shots are on target depends on the shot set and seed alone, except in
+    # open play when a keeper touches the rolling ball before the kick (the oracle, rarely); the
     # penalty set holds penalties only, the open-play set none.
     base = config_lib.load_preset(bench.PRESET_WITHOUT_RUN)
     for shot_set in bench.SHOT_SETS:
         config = bench.shot_set_config(base, shot_set)
-        played = [run_native("keeper", k, config=config, episodes=100, seeds=1, seed=result["settings"]["stream_seed"],
-                             learn=False).metrics for k in ("centre", "random", "bhuman")]
-        for metrics in played[1:]:
-            assert np.array_equal(metrics["shot_on_target"], played[0]["shot_on_target"])
-        assert np.all(played[0]["penalty"] == (shot_set == "penalty"))
+        played = {k: run_native("keeper", k, config=config, episodes=200, seeds=1,
+                                seed=result["settings"]["stream_seed"], learn=False).metrics
+                  for k in bench.hand_coded_keepers()}
+        centre = played["centre"]["shot_on_target"]
+        for keeper, metrics in played.items():
+            agree = np.mean(metrics["shot_on_target"] == centre)
+            assert agree == 1.0 if shot_set == "penalty" or keeper == "random" else agree >= 0.99, (shot_set, keeper)
+            assert np.all(metrics["penalty"] == (shot_set == "penalty"))
 
 
 def test_the_oracle_saves_at_least_as_much_as_every_keeper_on_every_set(hand_coded):
@@ -226,27 +229,32 @@ def test_the_benchmark_is_bit_identical_per_seed(hand_coded, tmp_path):
     bench.benchmark(None, out=tmp_path / "again", shots=SHOTS, resamples=RESAMPLES, threads=1)
     assert (tmp_path / "again" / bench.BENCHMARK_JSON).read_bytes() == (out / bench.BENCHMARK_JSON).read_bytes()
     other = bench.benchmark(None, out=tmp_path / "other", shots=SHOTS, seed=1, resamples=RESAMPLES,
-                            keepers=["bhuman"], plot=False)
+                            keepers=["centre"], plot=False)
     assert other["settings"]["stream_seed"] == bench.BENCHMARK_SEED_OFFSET + 1
     assert not (tmp_path / "other" / bench.BENCHMARK_PNG).exists()
-    assert list(other["penalty"]) == ["bhuman"]
+    assert list(other["penalty"]) == ["centre"]
 
 
 def test_benchmark_of_a_keeper_run_has_the_learned_keeper_and_the_paired_comparison(keeper_run):
     result = ok(splkeeper("benchmark", str(keeper_run), "--shots", str(SHOTS), "--resamples", str(RESAMPLES),
                           "--quiet"))
-    assert "| learned (2 seeds:" in result.stdout and "learned - bhuman:" in result.stdout
+    assert "| learned (2 seeds:" in result.stdout
     written = json.loads((keeper_run / bench.BENCHMARK_JSON).read_text())
     assert (keeper_run / bench.BENCHMARK_MD).is_file() and (keeper_run / bench.BENCHMARK_PNG).is_file()
     assert written["settings"]["learned_seeds"] == 2 and written["settings"]["run"] == keeper_run.name
     for shot_set in bench.SHOT_SETS:
         learned = written[shot_set]["learned"]
-        assert list(written[shot_set])[0] == "learned"
+        assert written["settings"]["keepers"][0] == "learned" and "learned" in written[shot_set]
         # The seeds play the same shots as every other keeper; the row is their mean.
-        assert learned["shots_on_target"] == written[shot_set]["bhuman"]["shots_on_target"]
+        assert learned["shots_on_target"] == written[shot_set]["centre"]["shots_on_target"]
         assert len(learned["seed_save_rates"]) == 2
         assert learned["save_rate"] == pytest.approx(np.mean(learned["seed_save_rates"]))
         assert learned["seed_save_rate_min"] <= learned["save_rate"] <= learned["seed_save_rate_max"]
+        # The paired comparison is against bhuman, where the core has it.
+        assert (shot_set in written.get("paired", {})) == (bench.REFERENCE in bench.hand_coded_keepers())
+        if "paired" not in written:
+            continue
+        assert "learned - bhuman:" in result.stdout
         paired = written["paired"][shot_set]
         difference = learned["save_rate"] - written[shot_set]["bhuman"]["save_rate"]
         assert paired["difference"] == pytest.approx(difference)
@@ -294,8 +302,8 @@ def test_a_run_of_another_task_is_not_a_keeper_run(tmp_path):
 
 def test_benchmark_section_for_a_report(tmp_path):
     result, text = bench.benchmark_section(None, out=tmp_path / "bench", report_dir=tmp_path, shots=50,
-                                           keepers=["centre", "bhuman"], resamples=100)
+                                           keepers=["random", "centre"], resamples=100)
     assert text.startswith("## Beyond the paper")
     assert all(f"### {shot_set}" in text for shot_set in bench.SHOT_SETS)
     assert "](bench/benchmark.png)" in text and (tmp_path / "bench" / bench.BENCHMARK_PNG).is_file()
-    assert result["settings"]["keepers"] == [k for k in bench.hand_coded_keepers() if k in ("centre", "bhuman")]
+    assert result["settings"]["keepers"] == [k for k in bench.hand_coded_keepers() if k in ("centre", "random")]

@@ -5,7 +5,10 @@ Two shot sets, ``penalty`` and ``open_play`` (the Keeper task's ``keeper_task.sc
 whichever keeper plays it, so every keeper faces the same shots. The stream seed is the
 benchmark seed + BENCHMARK_SEED_OFFSET, apart from training (a run of seed S plays streams
 (S, s * 2^32 + e)) and from evaluation (seed S + 1000003); a run whose seed is the stream seed is
-refused. Keepers: ``learned`` (every seed's agent of a keeper run folder, greedy, each on the
+refused. (In open play a keeper that touches the rolling ball before the kick changes where it
+is kicked from, so which shots are on target can differ, rarely, between keepers: each keeper's
+save rate is over its own shots on target, the paired figures over those on target for both.)
+Keepers: ``learned`` (every seed's agent of a keeper run folder, greedy, each on the
 whole shot set) and the core's hand-coded keepers (splkeeper.agents.native.BASELINES["keeper"]).
 
 Per shot set and keeper (`keeper_figures`): the save rate on shots on target with its 95 %

@@ -89,7 +89,8 @@ def wilson_interval(successes: int, trials: int, level: float = LEVEL) -> tuple[
     denominator = 1.0 + z * z / trials
     centre = (p + z * z / (2 * trials)) / denominator
     half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denominator
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # Exactly 0 and 1 at the ends (rounding would leave them a hair inside).
+    return (0.0 if successes == 0 else centre - half), (1.0 if successes == trials else centre + half)
 
 
 def mcnemar_exact(first_only: int, second_only: int) -> float:
@@ -470,13 +471,14 @@ def plot_benchmark(result: Mapping[str, Any], path: str | os.PathLike) -> Path:
             f = result[shot_set][keeper]
             rate = np.nan if f["save_rate"] is None else f["save_rate"]
             low, high = (np.nan if v is None else v for v in f["save_rate_ci95"])
-            ax.errorbar([i], [rate], yerr=[[rate - low], [high - rate]], fmt="o", color=f"C{i % 10}", capsize=4,
+            yerr = np.maximum([[rate - low], [high - rate]], 0.0)  # a percentile interval may sit off its mean
+            ax.errorbar([i], [rate], yerr=yerr, fmt="o", color=f"C{i % 10}", capsize=4,
                         markersize=6, linewidth=1.4)
             if np.isfinite(rate):
                 ax.annotate(f"{rate:.3f}", (i, rate), xytext=(7, 0), textcoords="offset points", va="center",
                             fontsize="x-small")
         ax.set_xticks(x, keepers, rotation=30, ha="right")
-        ax.set_title(f"{shot_set} ({result[shot_set][keepers[0]]['shots_on_target']} on target)")
+        ax.set_title(shot_set)
         ax.grid(True, axis="y", alpha=0.35, linewidth=0.6)
         ax.set_xlim(-0.6, len(keepers) - 0.4)
     axes[0].set_ylabel("save rate on shots on target (95 % interval)")

@@ -43,7 +43,7 @@ def test_wilson_interval_matches_hand_worked_figures():
     # No successes: the lower end is 0 and the upper z^2 / (n + z^2).
     z2 = 1.959963984540054**2
     assert bench.wilson_interval(0, 10) == pytest.approx((0.0, z2 / (10 + z2)))
-    assert bench.wilson_interval(10, 10)[1] == pytest.approx(1.0)
+    assert bench.wilson_interval(10, 10)[1] == 1.0 and bench.wilson_interval(0, 10)[0] == 0.0
     # Symmetric in successes and failures, and narrower with more trials.
     assert bench.wilson_interval(3, 10) == pytest.approx(tuple(1 - v for v in reversed(bench.wilson_interval(7, 10))))
     assert np.diff(bench.wilson_interval(300, 1000)) < np.diff(bench.wilson_interval(30, 100))

@@ -120,6 +120,7 @@ def test_paired_comparison_of_hand_made_keepers():
     assert 0 < p["difference_ci95"][0] < p["difference"] < p["difference_ci95"][1]
     assert (p["mcnemar"]["learned_only"], p["mcnemar"]["reference_only"]) == (8, 0)
     assert p["mcnemar"]["p_value"] == pytest.approx(2 / 2**8)
+    assert p["mcnemar"]["learned_vote_save_rate"] == pytest.approx(28 / 40)
     assert p["gap_closed"] == pytest.approx(8.5 / 16)
     assert p["gap_closed_ci95"][0] < p["gap_closed"] < p["gap_closed_ci95"][1] <= 1.0
     assert p["upper_bound_minus_reference"] == pytest.approx(16 / 40)

@@ -205,6 +205,8 @@ def paired_comparison(
             "reference_only": reference_only,
             "p_value": mcnemar_exact(learned_only, reference_only),
             "learned_vote": "saved by more than half of the seeds",
+            # The vote is a keeper of its own: its save rate can differ from the seeds' mean.
+            "learned_vote_save_rate": float(vote.mean()) if n else float("nan"),
         },
     }
     if upper_bound is not None:
@@ -431,7 +433,8 @@ def paired_text(p: Mapping[str, Any], reference: str = REFERENCE) -> str:
     m = p["mcnemar"]
     text = (f"learned - {reference}: {p['difference']:+.3f} (95 % interval {_interval(p['difference_ci95'], signed=True)}, "
             f"{p['method']}, {p['shots_on_target']} shots on target); McNemar exact p = {m['p_value']:.3g} "
-            f"(majority vote of the seeds: learned only {m['learned_only']}, {reference} only {m['reference_only']}).")
+            f"(the seeds' majority vote, which saves {_rate(m['learned_vote_save_rate'])}: learned only {m['learned_only']}, "
+            f"{reference} only {m['reference_only']}).")
     if "gap_closed" in p:
         text += (f" Share of the {reference}-to-oracle gap ({_rate(p['upper_bound_minus_reference'])}) closed: "
                  f"{_rate(p['gap_closed'], 2)} (95 % interval {_interval(p['gap_closed_ci95'], 2)}).")

@@ -69,7 +69,8 @@ def test_penalties_start_on_the_mark_and_no_dive_starts_before_the_touch():
 
 
 def test_the_side_of_the_dive_decides_a_shot_at_the_corner():
-    env = gym.make(KEEPER, observation="true", config={"keeper_task": {"kick_direction_sigma_deg": 0.0}}).unwrapped
+    env = gym.make(KEEPER, scenario="penalty", observation="true",
+                   config={"keeper_task": {"kick_direction_sigma_deg": 0.0}}).unwrapped
     found = 0
     for seed in range(400):
         env.reset(seed=seed)

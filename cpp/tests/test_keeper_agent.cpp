@@ -2,6 +2,7 @@
 // its learners, and that training it on the penalty task beats a keeper that only stands.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -87,7 +88,11 @@ TEST(KeeperAgentTest, NoMotionBeforeTheKickAndNoneWhileInAMotion) {
   for (std::size_t i = walk; i < w.size(); ++i) w[i] = (i - walk) % tasks::kKeeperNumMotions == 2 ? 1.0 : 0.0;
   keeper.set_weights(w.data());
   float obs[tasks::kKeeperObservationSize] = {};
-  std::int32_t action[tasks::kKeeperAxes];
+  std::int32_t action[tasks::kKeeperAxes] = {2, 2, 2, 0};
+  bool terminated = false;
+  task.reset(obs);
+  task.step(action, obs, &terminated);  // past time zero, where the agent restarts its memory
+  std::fill(obs, obs + tasks::kKeeperObservationSize, 0.f);
   ball_at(obs, 1000.f, 0.f, 0.f, 0.f);
   keeper.act(task, obs, action);
   EXPECT_EQ(action[3], 0) << "not kicked";

@@ -334,6 +334,11 @@ def settings_markdown() -> str:
     for task, tuned in TASK_DEFAULTS.items():
         values = ", ".join(f"`{'lambda' if name == 'lambda_' else name} = {value}`" for name, value in tuned.items())
         lines.append(f"| {task} | {values} |")
+    lines += [
+        "",
+        "The keeper's row is its catching learner's; its positioning learners take the "
+        f"{WALK_SETTINGS_TASK} row (a `{WALK_SETTINGS_KEY}` table of settings overrides them).",
+    ]
     return "\n".join(lines) + "\n"
 
 

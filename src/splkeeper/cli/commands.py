@@ -26,7 +26,7 @@ def _config_overrides(args: argparse.Namespace) -> dict[str, Any]:
     """The --set values, each checked alone so an error names the one that is wrong."""
     from splkeeper import config as config_lib
 
-    base = config_lib.load_preset(args.preset)
+    base = config_lib.load_preset(args.preset or config_lib.DEFAULT_PRESETS[args.task])
     if args.config:
         try:
             base = config_lib.merge(base, config_lib.load_toml(args.config))

@@ -79,11 +79,11 @@ class HierarchicalKeeperAgent {
         catch_(catch_encoder_.coder().num_features(), catch_encoder_.coder().max_active(), tasks::kKeeperNumMotions,
                catch_config) {}
 
-  // The positioning learners explore with streams (seed, 2 stream * 3 + axis), the catching
-  // learner with (seed, 2 stream + 1): disjoint, one agent per seed index.
+  // The positioning learners explore with streams (seed, 6 stream + axis), the catching learner
+  // with (seed, 6 stream + 3): disjoint, one agent per seed index.
   void seed(std::uint64_t seed, std::uint64_t stream) {
-    walk_.reseed(seed, 2 * stream);
-    catch_.reseed(seed, 2 * stream + 1);
+    walk_.reseed(seed, 2 * stream);  // DecentralizedSarsa: (2 stream) * 3 axes + axis
+    catch_.reseed(seed, 6 * stream + 3);
   }
 
   void start(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) {

@@ -116,8 +116,8 @@ def run_native(
 ) -> NativeRun:
     """Runs `agent` on `task` for `episodes` x `seeds` in the C++ core (seeds in threads).
 
-    `config` is a resolved config (default: the task's preset, config.DEFAULT_PRESETS); `settings` the learner's (default:
-    the task's tuned settings). With `learn=False` the agent plays greedily; learned agents then
+    `config` is a resolved config (default: the task's preset, config.DEFAULT_PRESETS);
+    `settings` the learner's (default: the task's tuned settings). With `learn=False` the agent plays greedily; learned agents then
     need `weights` (one array for all seeds or one per seed). `progress(done, total,
     recent_mean_reward)` is called a few times per second; returning False stops the run, which
     then returns what it finished. `first_episode` shifts the scenarios: episode e plays the

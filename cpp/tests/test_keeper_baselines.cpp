@@ -213,7 +213,9 @@ TEST(BHumanKeeperTest, NeverDivesInAPenaltyBeforeTheKick) {
         if (t.kicked()) return;
         ++decisions_before_kick;
         triggered = triggered || k.triggered();
-        if (exact) EXPECT_FALSE(k.triggered()) << "seed " << seed << " at " << d.time_s << " s";
+        if (exact) {
+          EXPECT_FALSE(k.triggered()) << "seed " << seed << " at " << d.time_s << " s";
+        }
         EXPECT_EQ(d.action[3], kNone);
         EXPECT_FALSE(t.last_info().dived);
       });
@@ -377,8 +379,10 @@ TEST(KeeperBaselinesTest, BHumanSavesBetweenTheCentreKeeperAndTheOracleOnTheSame
                   100.0 * random.rate());
       // A penalty's shot is fixed at its reset; in open play the striker kicks the ball from
       // where it is, which a keeper that walked into it before the kick has moved.
-      if (s == 0) ASSERT_EQ(bhuman.on_target, centre.on_target) << "the same shots";
-      if (s == 0) ASSERT_EQ(bhuman.on_target, oracle.on_target) << "the same shots";
+      if (s == 0) {
+        ASSERT_EQ(bhuman.on_target, centre.on_target) << "the same shots";
+        ASSERT_EQ(bhuman.on_target, oracle.on_target) << "the same shots";
+      }
       ASSERT_GT(bhuman.on_target, half);
       EXPECT_GE(bhuman.rate(), centre.rate()) << tasks::kKeeperScenarioNames[s];
       EXPECT_LE(bhuman.rate(), oracle.rate()) << tasks::kKeeperScenarioNames[s];

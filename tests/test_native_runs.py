@@ -337,3 +337,12 @@ def test_settings_object_is_accepted_for_learners():
     run = run_native("catch", "sarsa", episodes=2, seeds=1, settings=SarsaSettings(num_tilings=4, tiles_per_dim=4))
     assert run.weights[0].size == 4 * 5**4 * 2
     assert run.settings["num_tilings"] == 4
+
+
+def test_the_keepers_weight_count_refuses_a_walk_setting_that_is_not_a_table():
+    from splkeeper import _core
+    from splkeeper import config as config_lib
+
+    config = config_lib.to_core(config_lib.load_preset("nao"), "keeper")
+    with pytest.raises(ValueError, match="agent setting walk"):
+        _core.keeper_agent_num_weights(config, {"walk": 3})

@@ -339,12 +339,14 @@ nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settin
 // positioning values and of the catching state; the sizes are checked before anything is allocated.
 struct KeeperLearners {
   LearnerSetup walk, catching;
+  std::uint64_t num_weights = 0;  // both learners' (positioning: 3 axes)
 };
 KeeperLearners keeper_learners_from(const nb::dict& settings, int velocity_levels) {
   nb::dict catching, walk;
   for (auto [key, value] : settings) {
-    if (nb::cast<std::string>(key) == "walk") walk = nb::cast<nb::dict>(value);
-    else catching[key] = value;
+    if (nb::cast<std::string>(key) != "walk") catching[key] = value;
+    else if (nb::isinstance<nb::dict>(value)) walk = nb::cast<nb::dict>(value);
+    else sim::fail("agent setting walk must be a table of the positioning learners' settings");
   }
   const float* low = tasks::kKeeperObservationLow;
   const float* high = tasks::kKeeperObservationHigh;
@@ -352,8 +354,8 @@ KeeperLearners keeper_learners_from(const nb::dict& settings, int velocity_level
                                       bounds(high, tasks::kPositionObservationSize)),
                    learner_setup_from(catching, bounds(agents::kCatchStateLow, agents::kCatchStateSize),
                                       bounds(agents::kCatchStateHigh, agents::kCatchStateSize))};
-  checked_num_weights(l.walk.coder, 3 * static_cast<std::uint64_t>(velocity_levels));
-  checked_num_weights(l.catching.coder, tasks::kKeeperNumMotions);
+  l.num_weights = checked_num_weights(l.walk.coder, 3 * static_cast<std::uint64_t>(velocity_levels)) +
+                  checked_num_weights(l.catching.coder, tasks::kKeeperNumMotions);
   return l;
 }
 // The positioning learners decide every positioning_period_s (the paper's RL step).
@@ -611,10 +613,7 @@ void bind_learn(nb::module_& m) {
   m.def(
       "keeper_agent_num_weights",
       [](nb::dict config, nb::dict settings) {
-        const int levels = keeper_config_from(config).velocity_levels;
-        const KeeperLearners l = keeper_learners_from(settings, levels);
-        return std::uint64_t{l.walk.coder.num_features()} * 3 * levels +
-               std::uint64_t{l.catching.coder.num_features()} * tasks::kKeeperNumMotions;
+        return keeper_learners_from(settings, keeper_config_from(config).velocity_levels).num_weights;
       },
       nb::arg("config"), nb::arg("settings"),
       "The number of weights the learned joined keeper (sarsa_hierarchical) has under a config and settings "

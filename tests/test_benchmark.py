@@ -147,6 +147,7 @@ def test_keepers_option_is_checked_and_keeps_the_tables_order():
 SHOTS = 300
 RESAMPLES = 500
 TRAINING_SEED = bench.BENCHMARK_SEED_OFFSET + 2
+PAPER_EPISODES = 300  # paper_fused's behaviours: fewer than the paper's 1000, for speed
 
 
 def splkeeper(*args: str, cwd=None, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -163,7 +164,7 @@ def ok(result: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def hand_coded(tmp_path_factory):
     out = tmp_path_factory.mktemp("hand-coded")
-    return out, bench.benchmark(None, out=out, shots=SHOTS, resamples=RESAMPLES)
+    return out, bench.benchmark(None, out=out, shots=SHOTS, resamples=RESAMPLES, paper_episodes=PAPER_EPISODES)
 
 
 @pytest.fixture(scope="module")
@@ -174,10 +175,10 @@ def keeper_run(tmp_path_factory):
     return root / "keeper-tiny"
 
 
-def test_every_hand_coded_keeper_plays_both_shot_sets_and_the_files_are_written(hand_coded):
+def test_every_keeper_plays_both_shot_sets_and_the_files_are_written(hand_coded):
     out, result = hand_coded
-    keepers = bench.hand_coded_keepers()
-    assert {"oracle", "centre", "random"} <= set(keepers)
+    keepers = bench.fused_keepers() + bench.hand_coded_keepers()
+    assert {"paper_fused", "oracle", "centre", "random"} <= set(keepers)
     assert json.loads((out / bench.BENCHMARK_JSON).read_text()) == json.loads(json.dumps(result))
     for shot_set in bench.SHOT_SETS:
         assert list(result[shot_set]) == list(keepers)
@@ -188,6 +189,11 @@ def test_every_hand_coded_keeper_plays_both_shot_sets_and_the_files_are_written(
             assert 0.0 <= figures["goals_per_shot"] <= 1.0 and figures["time_down_s"] >= 0.0
             assert figures["needless_dive_rate"] <= figures["dive_rate"]
     assert "paired" not in result  # no learned keeper
+    # The fused keeper's behaviours were trained for it, one positioner and catcher per seed.
+    fused = result["penalty"]["paper_fused"]
+    assert len(fused["seed_save_rates"]) == fused["agents"] == bench.FUSED_SEEDS
+    assert result["settings"]["paper_fused"] == {"seeds": bench.FUSED_SEEDS, "episodes": PAPER_EPISODES,
+                                                 "training_seed": 0}
     assert result["settings"]["stream_seed"] == bench.BENCHMARK_SEED_OFFSET
     markdown = (out / bench.BENCHMARK_MD).read_text()
     assert markdown.count("| keeper | save rate |") == len(bench.SHOT_SETS)
@@ -227,7 +233,8 @@ def test_the_oracle_saves_at_least_as_much_as_every_keeper_on_every_set(hand_cod
 
 def test_the_benchmark_is_bit_identical_per_seed(hand_coded, tmp_path):
     out, _ = hand_coded
-    bench.benchmark(None, out=tmp_path / "again", shots=SHOTS, resamples=RESAMPLES, threads=1)
+    bench.benchmark(None, out=tmp_path / "again", shots=SHOTS, resamples=RESAMPLES, threads=1,
+                    paper_episodes=PAPER_EPISODES)
     assert (tmp_path / "again" / bench.BENCHMARK_JSON).read_bytes() == (out / bench.BENCHMARK_JSON).read_bytes()
     other = bench.benchmark(None, out=tmp_path / "other", shots=SHOTS, seed=1, resamples=RESAMPLES,
                             keepers=["centre"], plot=False)
@@ -238,11 +245,12 @@ def test_the_benchmark_is_bit_identical_per_seed(hand_coded, tmp_path):
 
 def test_benchmark_of_a_keeper_run_has_the_learned_keeper_and_the_paired_comparison(keeper_run):
     result = ok(splkeeper("benchmark", str(keeper_run), "--shots", str(SHOTS), "--resamples", str(RESAMPLES),
-                          "--quiet"))
+                          "--paper-episodes", str(PAPER_EPISODES), "--quiet"))
     assert "| learned (2 seeds:" in result.stdout
     written = json.loads((keeper_run / bench.BENCHMARK_JSON).read_text())
     assert (keeper_run / bench.BENCHMARK_MD).is_file() and (keeper_run / bench.BENCHMARK_PNG).is_file()
     assert written["settings"]["learned_seeds"] == 2 and written["settings"]["run"] == keeper_run.name
+    assert written["settings"]["paper_fused"]["seeds"] == 2  # as many as the learned keeper's
     for shot_set in bench.SHOT_SETS:
         learned = written[shot_set]["learned"]
         assert written["settings"]["keepers"][0] == "learned" and "learned" in written[shot_set]
@@ -283,6 +291,7 @@ def test_a_run_trained_on_the_benchmark_seed_is_refused(keeper_run):
         (["benchmark", "--out", "x", "--keepers", "learned"], "--keepers"),
         (["benchmark", "--out", "x", "--keepers", "goalie"], "goalie"),
         (["benchmark", "--out", "x", "--preset", "nope"], "nope"),
+        (["benchmark", "--out", "x", "--paper-episodes", "0"], "--paper-episodes"),
     ],
 )
 def test_bad_input_exits_2_naming_the_argument(args, named, tmp_path):
@@ -308,3 +317,23 @@ def test_benchmark_section_for_a_report(tmp_path):
     assert all(f"### {shot_set}" in text for shot_set in bench.SHOT_SETS)
     assert "](bench/benchmark.png)" in text and (tmp_path / "bench" / bench.BENCHMARK_PNG).is_file()
     assert result["settings"]["keepers"] == [k for k in bench.hand_coded_keepers() if k in ("centre", "random")]
+
+
+def test_paper_fused_plays_only_trained_behaviours_of_the_paper():
+    from splkeeper import config as config_lib
+    from splkeeper.agents import native
+
+    config = config_lib.load_preset("nao")
+    settings, weights = bench.train_paper_fused(config, seeds=2, seed=5, episodes=20)
+    assert len(weights) == 2 and set(settings) == {"position", "position_task", "catch", "catch_task"}
+    played = native.run_native("keeper", "paper_fused", config=config, settings=settings, weights=weights,
+                               episodes=30, seeds=2, seed=9, learn=False)
+    assert played.metrics["saved"].shape == (2, 30)
+    with pytest.raises(ValueError, match="paper_fused.*learn=False"):
+        native.run_native("keeper", "paper_fused", config=config, settings=settings, weights=weights, episodes=3)
+    with pytest.raises(ValueError, match="weights\\[0\\] has"):
+        native.run_native("keeper", "paper_fused", config=config, settings=settings, weights=[w[:-1] for w in weights],
+                          episodes=3, seeds=2, learn=False)
+    catcher = native.run_native("catch", "sarsa", config=config, episodes=2, seeds=1)
+    with pytest.raises(ValueError, match="positioner is a catch sarsa run"):
+        native.paper_fused_parts(config, catcher, catcher)

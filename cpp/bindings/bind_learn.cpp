@@ -7,10 +7,12 @@
 
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "config.hpp"
@@ -212,8 +214,12 @@ nb::dict run_with(const learn::RunOptions& options, MakeTask make_task, MakeAgen
     }
     return w;
   };
+  // make_agent(seed index) for an agent built from given weights (a fused keeper), else make_agent().
   auto make = [&](int seed_index) {
-    Agent agent = make_agent();
+    Agent agent = [&] {
+      if constexpr (std::is_invocable_v<MakeAgent, int>) return make_agent(seed_index);
+      else return make_agent();
+    }();
     if constexpr (Agent::kLearns) {
       if (!weights.empty()) agent.set_weights(weights[static_cast<std::size_t>(seed_index)].data());
     }
@@ -365,6 +371,52 @@ agents::HierarchicalKeeperAgent keeper_agent(const KeeperLearners& l, const task
                                          l.catching.coder, l.catching.transform, l.catching.sarsa);
 }
 
+// The paper's learned positioner (decentralized) and catcher fused by B-Human's trigger
+// (agents::PaperFusedKeeper), played from given weights. `settings` holds each behaviour's learner
+// settings ("position", "catch") and the core section of the task it was trained on
+// ("position_task", "catch_task"); each seed's weights are the positioner's, then the catcher's.
+nb::dict run_paper_fused(const sim::SceneConfig& scene, const tasks::KeeperConfig& task_config, const nb::dict& settings,
+                         const learn::RunOptions& options, nb::handle weights, nb::handle progress, const Hooks& hooks) {
+  constexpr const char* kParts[] = {"position", "position_task", "catch", "catch_task"};
+  for (const char* part : kParts)
+    if (!settings.contains(part) || !nb::isinstance<nb::dict>(settings[part]))
+      sim::fail("agent = 'paper_fused' needs settings ", part, " (a table)");
+  if (nb::len(settings) != std::size(kParts))
+    sim::fail("agent = 'paper_fused' takes only the settings position, position_task, catch and catch_task");
+  if (options.learn) sim::fail("agent = 'paper_fused' plays trained behaviours: run it with learn=False");
+  auto part = [&](const char* key) { return nb::cast<nb::dict>(settings[key]); };
+  auto section = [&](const char* name, const char* key) {
+    nb::dict d;
+    d[name] = settings[key];
+    return d;
+  };
+  const tasks::PositionConfig position = position_config_from(section("position", "position_task"));
+  const tasks::CatchConfig catching = catch_config_from(section("catch", "catch_task"));
+  const LearnerSetup p = learner_setup_from(part("position"), bounds(tasks::kPositionObservationLow, tasks::kPositionObservationSize),
+                                            bounds(tasks::kPositionObservationHigh, tasks::kPositionObservationSize));
+  const LearnerSetup c = learner_setup_from(part("catch"), bounds(tasks::kCatchObservationLow, tasks::kCatchObservationSize),
+                                            bounds(tasks::kCatchObservationHigh, tasks::kCatchObservationSize));
+  const int levels = position.velocity_levels;
+  checked_num_weights(p.coder, 3 * static_cast<std::uint64_t>(levels));
+  checked_num_weights(c.coder, tasks::kCatchNumActions);
+  auto positioner = [&] { return agents::DecentralizedSarsaAgent(p.coder, p.transform, {levels, levels, levels}, p.sarsa); };
+  auto catcher = [&] { return agents::SarsaAgent(c.coder, c.transform, tasks::kCatchNumActions, c.sarsa); };
+  const std::size_t position_weights = positioner().num_weights();
+  const auto w = weights_from(weights, options.seeds, position_weights + catcher().num_weights());
+  if (w.empty()) sim::fail("agent = 'paper_fused' needs weights (the positioner's, then the catcher's, per seed)");
+  using Fused = agents::PaperFusedKeeper<agents::DecentralizedSarsaAgent>;
+  auto make_agent = [&](int seed_index) {
+    const double* seed_weights = w[static_cast<std::size_t>(seed_index)].data();
+    agents::DecentralizedSarsaAgent pos = positioner();
+    pos.set_weights(seed_weights);
+    agents::SarsaAgent cat = catcher();
+    cat.set_weights(seed_weights + position_weights);
+    return Fused(std::move(pos), position, std::move(cat), catching);
+  };
+  auto make_task = [&] { return tasks::KeeperTask(scene, task_config, false); };
+  return run_with<tasks::KeeperTask, Fused>(options, make_task, make_agent, tasks::kKeeperAxes, {}, progress, hooks);
+}
+
 nb::dict run_keeper(const std::string& agent, nb::dict config, nb::dict settings, const learn::RunOptions& options,
                     nb::handle weights, nb::handle progress, const Hooks& hooks) {
   const sim::SceneConfig scene = scene_config_from(config);
@@ -378,6 +430,7 @@ nb::dict run_keeper(const std::string& agent, nb::dict config, nb::dict settings
     return run_with<tasks::KeeperTask, agents::HierarchicalKeeperAgent>(options, make_task, make_agent, width, w,
                                                                         progress, hooks);
   }
+  if (agent == "paper_fused") return run_paper_fused(scene, task_config, settings, options, weights, progress, hooks);
   if (nb::len(settings) != 0) sim::fail("agent = '", agent, "' takes no settings");
   const std::vector<std::vector<double>> none;
 #define SPLKEEPER_KEEPER_BASELINE(NAME, TYPE)                                                               \
@@ -387,7 +440,7 @@ nb::dict run_keeper(const std::string& agent, nb::dict config, nb::dict settings
   SPLKEEPER_KEEPER_BASELINE("centre", agents::CentreKeeper)
   SPLKEEPER_KEEPER_BASELINE("oracle", agents::OracleKeeper)
   SPLKEEPER_KEEPER_BASELINE("bhuman", agents::BHumanKeeper)
-  sim::fail("agent = '", agent, "' is not a keeper agent (sarsa_hierarchical, random, centre, oracle, bhuman)");
+  sim::fail("agent = '", agent, "' is not a keeper agent (sarsa_hierarchical, paper_fused, random, centre, oracle, bhuman)");
 }
 
 using ObsF32 = nb::ndarray<const float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;

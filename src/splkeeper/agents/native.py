@@ -29,6 +29,10 @@ LEARNED: dict[str, tuple[str, ...]] = {
     "position": ("sarsa", "sarsa_decentralized"),
     "keeper": ("sarsa_hierarchical",),
 }
+# Keepers fused from other tasks' learned agents, played greedily from their weights: paper_fused
+# is the paper's decentralized positioner and its catcher switched by B-Human's trigger
+# (agents/keeper_baselines.hpp; its settings and weights come from `paper_fused_parts`).
+FUSED: dict[str, tuple[str, ...]] = {"keeper": ("paper_fused",)}
 # Each task's time limit (decisions) and the outcome names by code, from the core's task specs.
 MAX_EPISODE_STEPS = {task: _core.task_spec(task)["max_episode_steps"] for task in BASELINES}
 OUTCOMES = _core.OUTCOMES
@@ -65,7 +69,7 @@ class NativeRun:
 def check_agent(task: str, agent: str) -> None:
     if task not in BASELINES:
         raise ValueError(f"task = {task!r} must be one of {sorted(BASELINES)}")
-    known = LEARNED[task] + BASELINES[task]
+    known = LEARNED[task] + FUSED.get(task, ()) + BASELINES[task]
     if agent not in known:
         raise ValueError(f"agent = {agent!r} is not an agent of task {task!r} (known: {', '.join(known)})")
 
@@ -139,6 +143,11 @@ def run_native(
         settings_dict = core_settings(task, settings)
         if not learn and weights is None:
             raise ValueError(f"agent = {agent!r} with learn=False needs weights (a trained agent)")
+    elif agent in FUSED.get(task, ()):
+        if learn or weights is None or not isinstance(settings, Mapping):
+            raise ValueError(f"agent = {agent!r} plays trained behaviours: it needs learn=False and the settings "
+                             "and weights of paper_fused_parts")
+        settings_dict = dict(settings)
     else:
         if settings:
             given = settings.to_dict() if isinstance(settings, SarsaSettings) else dict(settings)
@@ -173,7 +182,7 @@ def run_native(
 
     if start is not None and (isinstance(start, (str, bytes, Mapping)) or len(start) != seeds):
         raise ValueError(f"start must hold one state (or None) per seed, {seeds} in all")
-    if agent not in LEARNED[task]:
+    if agent in BASELINES[task]:
         num_weights = 0
     elif weights is not None:
         num_weights = int(weights.size if isinstance(weights, np.ndarray) else max((w.size for w in weights), default=0))
@@ -231,3 +240,26 @@ def _num_weights(task: str, agent: str, resolved: Mapping, settings: Mapping[str
     core = _core.SarsaLambdaCore(spec["observation"]["low"], spec["observation"]["high"],
                                  list(spec["action"]["sizes"]), decentralized, dict(settings), 0)
     return int(core.num_weights)
+
+
+def paper_fused_parts(
+    config: Mapping[str, Mapping[str, Any]], positioner: NativeRun, catcher: NativeRun,
+) -> tuple[dict[str, Any], list[np.ndarray]]:
+    """The settings and per-seed weights of the keeper ``paper_fused`` (FUSED) from the paper's
+    two learned behaviours: a ``sarsa_decentralized`` Position run and a ``sarsa`` Catch run of
+    as many seeds, both trained on `config` (its position and catch sections); seed i of the fused
+    keeper joins seed i of each."""
+    if (positioner.task, positioner.agent) != ("position", "sarsa_decentralized"):
+        raise ValueError(f"positioner is a {positioner.task} {positioner.agent} run; paper_fused needs a "
+                         "position sarsa_decentralized run")
+    if (catcher.task, catcher.agent) != ("catch", "sarsa"):
+        raise ValueError(f"catcher is a {catcher.task} {catcher.agent} run; paper_fused needs a catch sarsa run")
+    if positioner.seeds != catcher.seeds or any(w is None for w in positioner.weights + catcher.weights):
+        raise ValueError(f"positioner ({positioner.seeds} seeds) and catcher ({catcher.seeds} seeds) need the "
+                         "same seeds, each with weights")
+    settings = {
+        "position": positioner.settings, "catch": catcher.settings,
+        "position_task": config_lib.to_core(config, "position")["position"],
+        "catch_task": config_lib.to_core(config, "catch")["catch"],
+    }
+    return settings, [np.concatenate([p, c]) for p, c in zip(positioner.weights, catcher.weights)]

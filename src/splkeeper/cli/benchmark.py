@@ -18,9 +18,10 @@ def add_benchmark_command(command: Callable[..., argparse.ArgumentParser], exit_
     p = command(
         "benchmark", "the joined keeper against the hand-coded keepers on fixed seeded shot sets",
         "Plays every keeper on the same two shot sets, penalty and open_play (keeper_task.scenario), --shots "
-        "shots each: the learned keeper of the keeper run RUN (every seed's agent, greedy) and the core's "
-        "hand-coded keepers. Per set and keeper: the save rate on shots on target with its 95 % interval "
-        "(Wilson; for the learned keeper a bootstrap over shots of the seeds' mean), goals per shot, needless "
+        "shots each: the learned keeper of the keeper run RUN (every seed's agent, greedy), the paper's two "
+        "learned behaviours fused by B-Human's trigger (paper_fused: trained first, for --paper-episodes, as many "
+        "seeds as RUN has) and the core's hand-coded keepers. Per set and keeper: the save rate on shots on target with its 95 % interval "
+        "(Wilson; for learned and paper_fused a bootstrap over shots of the seeds' mean), goals per shot, needless "
         "dives, dives and time on the ground; then learned minus bhuman on the same shots (paired bootstrap, "
         "McNemar's exact test) and the share of the bhuman-to-oracle gap closed. Writes benchmark.json, "
         "benchmark.md and benchmark.png into RUN (or --out) and prints the tables.",
@@ -39,7 +40,9 @@ def add_benchmark_command(command: Callable[..., argparse.ArgumentParser], exit_
                    help=f"shipped preset the shot sets are played in (default: RUN's config; without RUN, "
                    f"{lib.PRESET_WITHOUT_RUN})")
     p.add_argument("--keepers", metavar="K1,K2,...",
-                   help="the keepers to play (default: all, i.e. learned and the hand-coded ones)")
+                   help="the keepers to play (default: all, i.e. learned, paper_fused and the hand-coded ones)")
+    p.add_argument("--paper-episodes", type=positive_int, metavar="N", default=lib.PAPER_EPISODES,
+                   help="training episodes of paper_fused's positioner and catcher (the paper's 1000)")
     p.add_argument("--resamples", type=positive_int, metavar="N", default=lib.DEFAULT_RESAMPLES,
                    help="bootstrap resamples of shots")
     p.add_argument("--threads", type=nonnegative_int, metavar="N", default=0, help="keepers played at once (0: one per core)")
@@ -53,6 +56,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
     result = lib.benchmark(
         args.run, out=args.out, shots=args.shots, seed=args.seed, preset=args.preset, keepers=args.keepers,
         baselines_only=args.baselines_only, threads=args.threads, resamples=args.resamples,
+        paper_episodes=args.paper_episodes,
         progress=not args.quiet, stream=sys.stderr, flags="--",
     )
     out = Path(args.out if args.out is not None else args.run)

@@ -9,12 +9,17 @@ refused. (In open play a keeper that touches the rolling ball before the kick ch
 is kicked from, so which shots are on target can differ, rarely, between keepers: each keeper's
 save rate is over its own shots on target, the paired figures over those on target for both.)
 Keepers: ``learned`` (every seed's agent of a keeper run folder, greedy, each on the
-whole shot set) and the core's hand-coded keepers (splkeeper.agents.native.BASELINES["keeper"]).
+whole shot set), ``paper_fused`` (the paper's two learned behaviours switched by B-Human's
+trigger, splkeeper.agents.native.FUSED: per seed a decentralized positioner and a catcher trained
+natively for `paper_episodes` on the benchmark's config, its Position and Catch tasks, streams of
+the benchmark seed; as many seeds as the learned keeper has, else FUSED_SEEDS) and the core's
+hand-coded keepers (splkeeper.agents.native.BASELINES["keeper"]).
 
 Per shot set and keeper (`keeper_figures`): the save rate on shots on target with its 95 %
-interval (Wilson for a hand-coded keeper; for ``learned``, where each shot's value is the fraction
-of the run's seeds that saved it, the percentile bootstrap over shots), goals per shot, needless
-dives and dives per shot, mean time on the ground, and for ``learned`` each seed's save rate.
+interval (Wilson for a hand-coded keeper; for the seeded keepers ``learned`` and ``paper_fused``,
+where each shot's value is the fraction of the seeds that saved it, the percentile bootstrap over
+shots), goals per shot, needless dives and dives per shot, mean time on the ground, and for a
+seeded keeper each seed's save rate.
 Per shot set, learned minus bhuman on the same shots on target (`paired_comparison`): the
 difference with its paired bootstrap interval, McNemar's exact test of bhuman against the
 learned keeper's majority vote per shot (saved by more than half of the seeds; a tie is a miss),
@@ -37,7 +42,7 @@ import numpy as np
 
 from splkeeper import config as config_lib
 from splkeeper._files import atomic_path
-from splkeeper.agents.native import BASELINES, LEARNED, MAX_EPISODE_STEPS, run_native
+from splkeeper.agents.native import BASELINES, FUSED, LEARNED, MAX_EPISODE_STEPS, paper_fused_parts, run_native
 from splkeeper.experiments import runs
 from splkeeper.experiments.compare import gap_closed
 
@@ -50,6 +55,9 @@ DEFAULT_SHOTS = 5000
 MAX_SHOTS = 2**24
 DEFAULT_RESAMPLES = 10_000
 LEARNED_KEEPER = "learned"
+# The fused keeper's behaviours train for the paper's episodes, with the learned keeper's seeds
+# (without a run: this many).
+PAPER_FUSED, PAPER_EPISODES, FUSED_SEEDS = "paper_fused", 1000, 10
 # The keeper the learned one is compared with, and the upper bound of the gap.
 REFERENCE, UPPER_BOUND = "bhuman", "oracle"
 PRESET_WITHOUT_RUN = "nao"
@@ -64,6 +72,22 @@ _CHUNK_CELLS = 2**21
 def hand_coded_keepers() -> tuple[str, ...]:
     """The core's hand-coded keepers of the Keeper task (new ones join by themselves)."""
     return tuple(BASELINES.get(TASK, ()))
+
+
+def fused_keepers() -> tuple[str, ...]:
+    """The keepers fused from the paper's learned behaviours (trained by the benchmark)."""
+    return tuple(FUSED.get(TASK, ()))
+
+
+def train_paper_fused(
+    config: Mapping[str, Mapping[str, Any]], *, seeds: int, seed: int, episodes: int = PAPER_EPISODES, threads: int = 0,
+) -> tuple[dict[str, Any], list[np.ndarray]]:
+    """The paper's positioner (``sarsa_decentralized``) and catcher (``sarsa``), tuned settings,
+    trained natively on `config`'s Position and Catch tasks: paper_fused's settings and weights."""
+    positioner = run_native("position", "sarsa_decentralized", config=config, episodes=episodes, seeds=seeds,
+                            seed=seed, threads=threads)
+    catcher = run_native("catch", "sarsa", config=config, episodes=episodes, seeds=seeds, seed=seed, threads=threads)
+    return paper_fused_parts(config, positioner, catcher)
 
 
 # ---------------------------------------------------------------------------------------
@@ -231,7 +255,7 @@ def _check_int(name: str, value: Any, least: int, most: int, flags: str) -> int:
 
 
 def _keepers(keepers: Sequence[str] | None, learned: bool, flags: str) -> tuple[str, ...]:
-    known = ((LEARNED_KEEPER,) if learned else ()) + hand_coded_keepers()
+    known = ((LEARNED_KEEPER,) if learned else ()) + fused_keepers() + hand_coded_keepers()
     if keepers is None:
         return known
     if isinstance(keepers, str):
@@ -275,6 +299,7 @@ def benchmark(
     threads: int = 0,
     resamples: int = DEFAULT_RESAMPLES,
     plot: bool = True,
+    paper_episodes: int = PAPER_EPISODES,
     progress: bool = False,
     stream: TextIO | None = None,
     flags: str = "",
@@ -285,6 +310,7 @@ def benchmark(
     `run_dir`: a keeper run folder, whose learned agents (every seed) join as ``learned``, and
     whose config the shot sets use unless `preset` is given (without a run: the nao preset).
     `keepers` picks a subset (names or "a,b"). `threads` plays keepers at once (0: one per core).
+    `paper_episodes`: the training episodes of paper_fused's behaviours.
     `flags` = "--" names command-line flags in errors instead of the arguments.
     """
     log = stream if stream is not None else sys.stderr
@@ -292,6 +318,7 @@ def benchmark(
     seed = _check_int("seed", seed, 0, 2**64 - 1 - BENCHMARK_SEED_OFFSET, flags)
     threads = _check_int("threads", threads, 0, 1024, flags)
     resamples = _check_int("resamples", resamples, 1, 10**6, flags)
+    paper_episodes = _check_int("paper_episodes", paper_episodes, 1, 10**7, flags)
     stream_seed = seed + BENCHMARK_SEED_OFFSET
     if TASK not in BASELINES:
         raise ValueError("this build's core has no native runs of the keeper task")
@@ -328,14 +355,25 @@ def benchmark(
         out = run_dir
     out = Path(out)
 
-    # One native run per (shot set, keeper, learned seed), each with seeds=1: the same shots.
+    fused_seeds = len(weights) or FUSED_SEEDS
+    seeded = {LEARNED_KEEPER: (info["agent"] if weights else None, info["settings"] if weights else None, weights)}
+    if PAPER_FUSED in chosen:
+        if progress:
+            log.write(f"benchmark: training paper_fused's positioner and catcher, {fused_seeds} seeds x "
+                      f"{paper_episodes} episodes\n")
+        fused_settings, fused_weights = train_paper_fused(base, seeds=fused_seeds, seed=seed, episodes=paper_episodes,
+                                                          threads=threads)
+        seeded[PAPER_FUSED] = (PAPER_FUSED, fused_settings, fused_weights)
+
+    # One native run per (shot set, keeper, seed of a seeded keeper), each with seeds=1: the same shots.
     steps = MAX_EPISODE_STEPS[TASK]
     jobs = []
     for shot_set in SHOT_SETS:
         for keeper in chosen:
-            if keeper == LEARNED_KEEPER:
-                for s, w in enumerate(weights):
-                    jobs.append((shot_set, keeper, s, info["agent"], dict(settings=info["settings"], weights=w)))
+            if keeper in seeded:
+                agent, settings, agents = seeded[keeper]
+                for s, w in enumerate(agents):
+                    jobs.append((shot_set, keeper, s, agent, dict(settings=settings, weights=w)))
             else:
                 jobs.append((shot_set, keeper, 0, keeper, {}))
     if progress:
@@ -369,7 +407,7 @@ def benchmark(
         for keeper in chosen:
             rng = np.random.default_rng(np.random.SeedSequence([stream_seed, index, 0]))
             result[shot_set][keeper] = keeper_figures(
-                data[shot_set][keeper], learned=keeper == LEARNED_KEEPER, resamples=resamples, rng=rng)
+                data[shot_set][keeper], learned=keeper in seeded, resamples=resamples, rng=rng)
         if LEARNED_KEEPER in chosen and REFERENCE in chosen:
             rng = np.random.default_rng(np.random.SeedSequence([stream_seed, index, 1]))
             paired[shot_set] = paired_comparison(
@@ -385,6 +423,8 @@ def benchmark(
         "level": LEVEL,
         "run": None if run_dir is None else run_dir.name,
         "learned_agent": info["agent"] if weights else None, "learned_seeds": len(weights) if weights else 0,
+        "paper_fused": {"seeds": fused_seeds, "episodes": paper_episodes, "training_seed": seed}
+        if PAPER_FUSED in chosen else None,
     }
     runs.write_json(out / BENCHMARK_JSON, result)
     runs.atomic_write_text(out / BENCHMARK_MD, benchmark_markdown(result))

@@ -11,6 +11,7 @@ import sys
 import numpy as np
 import pytest
 
+from splkeeper import _core
 from splkeeper.experiments import benchmark as bench
 
 # Per-episode metrics of one keeper, from a list of episodes (dicts over bench.METRICS).
@@ -147,6 +148,7 @@ def test_keepers_option_is_checked_and_keeps_the_tables_order():
 SHOTS = 300
 RESAMPLES = 500
 TRAINING_SEED = bench.BENCHMARK_SEED_OFFSET + 2
+OUTCOMES = _core.OUTCOMES  # outcome names by code
 PAPER_EPISODES = 300  # paper_fused's behaviours: fewer than the paper's 1000, for speed
 
 
@@ -170,9 +172,54 @@ def hand_coded(tmp_path_factory):
 @pytest.fixture(scope="module")
 def keeper_run(tmp_path_factory):
     root = tmp_path_factory.mktemp("runs")
-    ok(splkeeper("train", "keeper", "--episodes", "20", "--seeds", "2", "--seed", str(TRAINING_SEED), "--no-eval",
-                 "--no-plot", "--quiet", "--runs-dir", str(root), "--name", "keeper-tiny"))
+    ok(splkeeper("train", "keeper", "--episodes", "20", "--seeds", "2", "--seed", str(TRAINING_SEED),
+                 "--eval-episodes", "10", "--quiet", "--runs-dir", str(root), "--name", "keeper-tiny"))
     return root / "keeper-tiny"
+
+
+def test_a_keeper_run_is_evaluated_plotted_and_rendered(keeper_run, tmp_path):
+    from splkeeper.experiments import metrics as metrics_lib
+    from splkeeper.experiments.render_run import render_run
+
+    summary = json.loads((keeper_run / "summary.json").read_text())
+    assert summary["evaluation"]["metric_names"] == list(metrics_lib.KEEPER_METRICS)
+    policies = summary["evaluation"]["policies"]
+    assert {"learned", "oracle", "bhuman"} <= set(policies)
+    for figures in policies.values():
+        assert 0.0 <= figures["save_rate"] <= 1.0 and figures["shots"] == 2 * 10
+        assert figures["needless_dive_rate"] <= figures["dive_rate"]
+    assert policies["oracle"]["save_rate"] >= policies["centre"]["save_rate"]
+    assert (keeper_run / "learning_curve.png").is_file()
+    # The native keeper plays in the env's own scene; each episode's last frame names its outcome.
+    rendered = render_run(keeper_run, episodes=2, out=tmp_path / "keeper.gif", every=4)
+    assert len(rendered["episodes"]) == 2 and (tmp_path / "keeper.gif").read_bytes()[:6] == b"GIF89a"
+    assert all(e["outcome"] in set(OUTCOMES) | {"time limit"} for e in rendered["episodes"])
+
+
+@pytest.mark.parametrize("agent", ["learned", "bhuman", "oracle"])
+def test_a_native_keeper_played_in_the_env_plays_as_in_the_native_run(keeper_run, agent):
+    from splkeeper.agents import run_native
+    from splkeeper.experiments import runs
+    from splkeeper.experiments.evaluate import load_weights
+    from splkeeper.experiments.render_run import keeper_actor
+    from splkeeper.experiments.train import env_for
+
+    info, config = runs.read_json(keeper_run / runs.RUN_FILE), runs.read_config(keeper_run)
+    learned = agent == "learned"
+    name = info["agent"] if learned else agent
+    settings, weights = (info["settings"], load_weights(keeper_run, 1)[0]) if learned else ({}, None)
+    env = env_for("keeper", config, action_type="multidiscrete")
+    act = keeper_actor(env, name, config, settings, weights)
+    for seed in (3, 4, 5):
+        native = run_native("keeper", name, config=config, episodes=1, seeds=1, seed=seed, learn=False,
+                            **(dict(settings=settings, weights=weights) if learned else {}))
+        obs, _ = env.reset(seed=seed)
+        total, steps, done = 0.0, 0, False
+        while not done:
+            obs, reward, terminated, truncated, step_info = env.step(act(obs))
+            total, steps, done = total + reward, steps + 1, terminated or truncated
+        assert steps == native.episode_length[0, 0] and total == pytest.approx(native.episode_return[0, 0], abs=1e-9)
+        assert step_info["outcome"] == OUTCOMES[int(native.metrics["outcome"][0, 0])]
 
 
 def test_every_keeper_plays_both_shot_sets_and_the_files_are_written(hand_coded):

@@ -320,25 +320,28 @@ def test_an_interrupted_run_keeps_what_it_wrote(signum, code, tmp_path):
 
 def test_reproduce_with_a_tiny_budget(tmp_path):
     out = tmp_path / "report"
-    started = time.monotonic()
     result = ok(splkeeper("reproduce", "--out", str(out), "--episodes", "12", "--seeds", "2", "--eval-episodes", "4",
-                          "--render-episodes", "1", "--decentralized", "yes", timeout=60))
-    assert time.monotonic() - started < 30
+                          "--render-episodes", "1", "--decentralized", "yes", "--benchmark-shots", "30", timeout=300))
     assert result.stdout.strip().splitlines()[-1] == str(out / "report.md")
-    assert "of the gap closed" in result.stdout
+    assert "of the gap closed" in result.stdout and "keeper   penalty save rates on target: learned" in result.stdout
     report = (out / "report.md").read_text()
-    for text in ("Fig. 5", "Fig. 6", "yet to be defined", "save_rate", "Reduced budget", "random -> geometric"):
+    for text in ("Fig. 5", "Fig. 6", "yet to be defined", "save_rate", "Reduced budget", "random -> geometric",
+                 "## Beyond the paper", "### open_play", "learned - bhuman:"):
         assert text in report, text
     # Every embedded image exists beside the report.
     import re
 
     images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report)
-    assert {"fig5_catch.png", "fig6_position.png", "catch.gif", "position.gif"} <= set(images)
+    assert {"fig5_catch.png", "fig6_position.png", "catch.gif", "position.gif", "keeper.gif",
+            "benchmark/benchmark.png"} <= set(images)
     for image in images:
         assert (out / image).is_file(), image
-    for name in ("catch-sarsa", "position-sarsa", "position-sarsa_decentralized"):
+    for name in ("catch-sarsa", "position-sarsa", "position-sarsa_decentralized", "keeper-sarsa_hierarchical"):
         assert (out / "runs" / name / "summary.json").is_file(), name
     figures = json.loads((out / "reproduce.json").read_text())
+    bench = json.loads((out / "benchmark" / "benchmark.json").read_text())
+    assert figures["keeper_benchmark"]["penalty"] == bench["penalty"] and bench["settings"]["shots"] == 30
+    assert {"learned", "paper_fused", "bhuman", "oracle"} <= set(bench["open_play"])
     assert set(figures["position"]) == {"sarsa", "sarsa_decentralized"}
     assert set(figures["catch"]["save_rates"]) == {"learned", *BASELINES["catch"]}
     again = splkeeper("reproduce", "--out", str(out), "--episodes", "2", "--seeds", "1")

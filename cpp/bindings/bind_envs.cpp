@@ -13,6 +13,7 @@
 #include <string>
 
 #include "config.hpp"
+#include "keeper_policy.hpp"
 #include "splkeeper/tasks/batch_env.hpp"
 #include "splkeeper/tasks/catch.hpp"
 #include "splkeeper/tasks/keeper.hpp"
@@ -486,6 +487,13 @@ void bind_envs(nb::module_& m) {
       }, "The episode's shot as drawn at reset (what an oracle knows in advance).")
       .def("scene_state", [](const KeeperSingle& e) { return scene_state(e.task.scene()); })
       .def("field", [](const KeeperSingle& e) { return field_dict(e.task.scene()); })
+      .def("act", [](const KeeperSingle& e, const KeeperPolicy& policy) {
+        if (e.task.joint_action())
+          sim::fail("KeeperCore.act plays per-axis actions: make the env with action_type 'multidiscrete'");
+        std::int32_t action[tasks::kKeeperAxes];
+        policy.act(e.task, e.obs, action);
+        return nb::make_tuple(action[0], action[1], action[2], action[3]);
+      }, nb::arg("policy"), "The action `policy` (a KeeperPolicy) takes in the scene now (walk levels and motion).")
       .def_prop_ro("spec", [](const KeeperSingle& e) { return spec_dict(e.spec); })
       .def_prop_ro("decision_period_s", [](const KeeperSingle& e) {
         return e.task.scene().frames_for(e.task.config().decision_period_s) * e.task.scene().frame_s();

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "config.hpp"
+#include "keeper_policy.hpp"
 #include "learn_settings.hpp"
 #include "splkeeper/agents/catch_baselines.hpp"
 #include "splkeeper/agents/keeper_agent.hpp"
@@ -372,18 +373,17 @@ agents::HierarchicalKeeperAgent keeper_agent(const KeeperLearners& l, const task
 }
 
 // The paper's learned positioner (decentralized) and catcher fused by B-Human's trigger
-// (agents::PaperFusedKeeper), played from given weights. `settings` holds each behaviour's learner
-// settings ("position", "catch") and the core section of the task it was trained on
+// (agents::PaperFusedKeeper), one per seed from given weights. `settings` holds each behaviour's
+// learner settings ("position", "catch") and the core section of the task it was trained on
 // ("position_task", "catch_task"); each seed's weights are the positioner's, then the catcher's.
-nb::dict run_paper_fused(const sim::SceneConfig& scene, const tasks::KeeperConfig& task_config, const nb::dict& settings,
-                         const learn::RunOptions& options, nb::handle weights, nb::handle progress, const Hooks& hooks) {
+using PaperFused = agents::PaperFusedKeeper<agents::DecentralizedSarsaAgent>;
+std::vector<PaperFused> paper_fused_keepers(const nb::dict& settings, nb::handle weights, int seeds) {
   constexpr const char* kParts[] = {"position", "position_task", "catch", "catch_task"};
   for (const char* part : kParts)
     if (!settings.contains(part) || !nb::isinstance<nb::dict>(settings[part]))
       sim::fail("agent = 'paper_fused' needs settings ", part, " (a table)");
   if (nb::len(settings) != std::size(kParts))
     sim::fail("agent = 'paper_fused' takes only the settings position, position_task, catch and catch_task");
-  if (options.learn) sim::fail("agent = 'paper_fused' plays trained behaviours: run it with learn=False");
   auto part = [&](const char* key) { return nb::cast<nb::dict>(settings[key]); };
   auto section = [&](const char* name, const char* key) {
     nb::dict d;
@@ -399,22 +399,27 @@ nb::dict run_paper_fused(const sim::SceneConfig& scene, const tasks::KeeperConfi
   const int levels = position.velocity_levels;
   checked_num_weights(p.coder, 3 * static_cast<std::uint64_t>(levels));
   checked_num_weights(c.coder, tasks::kCatchNumActions);
-  auto positioner = [&] { return agents::DecentralizedSarsaAgent(p.coder, p.transform, {levels, levels, levels}, p.sarsa); };
-  auto catcher = [&] { return agents::SarsaAgent(c.coder, c.transform, tasks::kCatchNumActions, c.sarsa); };
-  const std::size_t position_weights = positioner().num_weights();
-  const auto w = weights_from(weights, options.seeds, position_weights + catcher().num_weights());
+  agents::DecentralizedSarsaAgent positioner(p.coder, p.transform, {levels, levels, levels}, p.sarsa);
+  agents::SarsaAgent catcher(c.coder, c.transform, tasks::kCatchNumActions, c.sarsa);
+  const std::size_t position_weights = positioner.num_weights();
+  const auto w = weights_from(weights, seeds, position_weights + catcher.num_weights());
   if (w.empty()) sim::fail("agent = 'paper_fused' needs weights (the positioner's, then the catcher's, per seed)");
-  using Fused = agents::PaperFusedKeeper<agents::DecentralizedSarsaAgent>;
-  auto make_agent = [&](int seed_index) {
-    const double* seed_weights = w[static_cast<std::size_t>(seed_index)].data();
-    agents::DecentralizedSarsaAgent pos = positioner();
-    pos.set_weights(seed_weights);
-    agents::SarsaAgent cat = catcher();
-    cat.set_weights(seed_weights + position_weights);
-    return Fused(std::move(pos), position, std::move(cat), catching);
-  };
+  std::vector<PaperFused> keepers;
+  for (const std::vector<double>& seed_weights : w) {
+    positioner.set_weights(seed_weights.data());
+    catcher.set_weights(seed_weights.data() + position_weights);
+    keepers.emplace_back(positioner, position, catcher, catching);
+  }
+  return keepers;
+}
+
+nb::dict run_paper_fused(const sim::SceneConfig& scene, const tasks::KeeperConfig& task_config, const nb::dict& settings,
+                         const learn::RunOptions& options, nb::handle weights, nb::handle progress, const Hooks& hooks) {
+  if (options.learn) sim::fail("agent = 'paper_fused' plays trained behaviours: run it with learn=False");
+  const std::vector<PaperFused> keepers = paper_fused_keepers(settings, weights, options.seeds);
+  auto make_agent = [&](int seed_index) { return keepers[static_cast<std::size_t>(seed_index)]; };
   auto make_task = [&] { return tasks::KeeperTask(scene, task_config, false); };
-  return run_with<tasks::KeeperTask, Fused>(options, make_task, make_agent, tasks::kKeeperAxes, {}, progress, hooks);
+  return run_with<tasks::KeeperTask, PaperFused>(options, make_task, make_agent, tasks::kKeeperAxes, {}, progress, hooks);
 }
 
 nb::dict run_keeper(const std::string& agent, nb::dict config, nb::dict settings, const learn::RunOptions& options,
@@ -442,6 +447,42 @@ nb::dict run_keeper(const std::string& agent, nb::dict config, nb::dict settings
   SPLKEEPER_KEEPER_BASELINE("bhuman", agents::BHumanKeeper)
   sim::fail("agent = '", agent, "' is not a keeper agent (sarsa_hierarchical, paper_fused, random, centre, oracle, bhuman)");
 }
+
+template <class Agent>
+KeeperPolicy policy_of(const std::string& name, Agent agent) {
+  auto held = std::make_shared<Agent>(std::move(agent));
+  return {name, [held](const tasks::KeeperTask& task, const float* obs, std::int32_t* action) {
+            held->act(task, obs, action);
+          }};
+}
+
+}  // namespace
+
+KeeperPolicy keeper_policy(const std::string& agent, const nb::dict& config, const nb::dict& settings,
+                           nb::handle weights) {
+  const tasks::KeeperConfig task_config = keeper_config_from(config);
+  if (agent == "sarsa_hierarchical") {
+    agents::HierarchicalKeeperAgent keeper = keeper_agent(keeper_learners_from(settings, task_config.velocity_levels),
+                                                          task_config);
+    const auto w = weights_from(weights, 1, keeper.num_weights());
+    if (w.empty()) sim::fail("agent = 'sarsa_hierarchical' needs weights (a trained agent)");
+    keeper.set_weights(w.front().data());
+    return policy_of(agent, std::move(keeper));
+  }
+  if (agent == "paper_fused") return policy_of(agent, paper_fused_keepers(settings, weights, 1).front());
+  if (nb::len(settings) != 0 || !weights.is_none()) sim::fail("agent = '", agent, "' is hand-coded: no settings, no weights");
+  if (agent == "random") {
+    agents::RandomKeeper keeper;
+    keeper.seed(0, 0);
+    return policy_of(agent, keeper);
+  }
+  if (agent == "centre") return policy_of(agent, agents::CentreKeeper());
+  if (agent == "oracle") return policy_of(agent, agents::OracleKeeper());
+  if (agent == "bhuman") return policy_of(agent, agents::BHumanKeeper());
+  sim::fail("agent = '", agent, "' is not a keeper agent (sarsa_hierarchical, paper_fused, random, centre, oracle, bhuman)");
+}
+
+namespace {
 
 using ObsF32 = nb::ndarray<const float, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using ObsF64 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
@@ -671,6 +712,16 @@ void bind_learn(nb::module_& m) {
       nb::arg("config"), nb::arg("settings"),
       "The number of weights the learned joined keeper (sarsa_hierarchical) has under a config and settings "
       "(the catching learner's, with the positioning learners' under 'walk'), without allocating them.");
+
+  nb::class_<KeeperPolicy>(m, "KeeperPolicy",
+                           "A native keeper (learned from settings and weights, or hand-coded) that KeeperCore.act "
+                           "plays in one scene.")
+      .def("__init__",
+           [](KeeperPolicy* self, const std::string& agent, nb::dict config, nb::dict settings, nb::handle weights) {
+             new (self) KeeperPolicy(keeper_policy(agent, config, settings, weights));
+           },
+           nb::arg("agent"), nb::arg("config"), nb::arg("settings") = nb::dict(), nb::arg("weights") = nb::none())
+      .def_prop_ro("agent", [](const KeeperPolicy& p) { return p.agent; });
 
   nb::class_<SarsaLambdaCore>(m, "SarsaLambdaCore", "Feature coder and SARSA(lambda) learner(s) for the Python facade.")
       .def(nb::init<std::vector<double>, std::vector<double>, std::vector<int>, bool, nb::dict, std::uint64_t>(),

@@ -192,9 +192,11 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         kwargs["render_episodes"] = args.render_episodes
     if args.budget_s is not None:
         kwargs["budget_s"] = args.budget_s
+    if args.benchmark_shots is not None:
+        kwargs["benchmark_shots"] = args.benchmark_shots
     result = reproduce_lib.reproduce(
         args.out, seeds=args.seeds, episodes=args.episodes, threads=args.threads, eval_episodes=args.eval_episodes,
-        decentralized=args.decentralized, command=" ".join(["splkeeper", *sys.argv[1:]]) if sys.argv else None,
+        decentralized=args.decentralized, keeper=not args.no_keeper, command=" ".join(["splkeeper", *sys.argv[1:]]) if sys.argv else None,
         **kwargs,
     )
     print(result["summary_text"])

@@ -169,7 +169,9 @@ def build_parser(about: str) -> argparse.ArgumentParser:
         "Trains the catching keeper (sarsa) and the positioning keeper (sarsa, and "
         "sarsa_decentralized when the time budget allows) for the paper's 1000 episodes x 10 seeds, "
         "evaluates them against the hand-coded keepers, draws the learning curves, renders a short GIF "
-        "per task and writes DIR/report.md beside what the paper reports. Under a minute on 2 cores.",
+        "per task and writes DIR/report.md beside what the paper reports. Beyond the paper it trains the "
+        "joined keeper (splkeeper train keeper), benchmarks it against B-Human's keeper, the paper's fused "
+        "behaviours and the oracle (splkeeper benchmark) and renders its shots. About two minutes on 2 cores.",
     )
     p.add_argument("--out", metavar="DIR", help="report folder (default: reports/reproduce-<UTC time>)")
     p.add_argument("--seeds", type=positive_int, default=10, metavar="N", help="seeds per experiment (the paper's figures: 10)")
@@ -178,6 +180,9 @@ def build_parser(about: str) -> argparse.ArgumentParser:
     p.add_argument("--eval-episodes", type=positive_int, default=200, metavar="N", help="evaluation episodes per seed")
     p.add_argument("--decentralized", choices=("auto", "yes", "no"), default="auto",
                    help="also train position/sarsa_decentralized: auto = if the time budget allows")
+    p.add_argument("--no-keeper", action="store_true", help="leave out the joined keeper (beyond the paper)")
+    p.add_argument("--benchmark-shots", type=positive_int, default=None, metavar="N",
+                   help="shots per shot set of the joined keeper's benchmark (default: the benchmark's 5000)")
     p.add_argument("--render-episodes", type=nonnegative_int, default=None, help=argparse.SUPPRESS)
     p.add_argument("--budget-s", type=positive_float, default=None, help=argparse.SUPPRESS)
 

@@ -50,13 +50,13 @@ class KeeperEnv(gym.Env):
     cannot act until it is up again, so a needless dive leaves the goal open for seconds. It sees
     the ball through noisy percepts filtered by its ball model. Each episode is one shot:
 
-    * `scenario="penalty"` (default): an SPL penalty kick. Ball at rest on the penalty mark
+    * `scenario="penalty"`: an SPL penalty kick. Ball at rest on the penalty mark
       1300 mm from the goal line, keeper centred with its feet on the line; the striker touches
       the ball 0.5-2 s after the start; no motion may start before the touch (requests are ignored).
     * `scenario="open_play"`: the ball at rest or rolling slowly (up to 300 mm/s) 400-2000 mm from
       the goal centre within +-70 deg, the keeper anywhere in the goal area (heading within
       +-45 deg); after a positioning phase of 1-5 s a striker kicks from wherever the ball is.
-    * `scenario="mix"`: either, with equal probability.
+    * `scenario="mix"` (default): either, with equal probability.
 
     The kick is B-Human's strong standing kick (980-1643 mm/s) at a uniform point of the goal line
     within +-1100 mm (over and beyond the 1500 mm mouth), with the direction noise (sigma 7 deg)

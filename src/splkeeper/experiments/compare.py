@@ -29,13 +29,14 @@ TABLE_METRICS: dict[str, tuple[str, ...]] = {
         "mean_reward", "angle_error_deg", "distance_error_mm", "reached_position_rate", "time_to_position_s",
         "balls_cleared", "goals_conceded",
     ),
+    "keeper": ("save_rate", "goals_conceded", "dive_rate", "needless_dive_rate", "time_down_s", "mean_reward"),
 }
 _PERCENT = {"decision_accuracy", "save_rate", "goal_rate", "block_rate", "unnecessary_block_rate",
-            "reached_position_rate", "clear_rate"}
+            "reached_position_rate", "clear_rate", "dive_rate", "needless_dive_rate"}
 _COUNTS = {"goals_conceded", "unnecessary_blocks", "late_blocks", "out_of_reach_blocks", "balls_cleared", "shots",
            "shots_on_target"}
 _DIGITS = {"angle_error_deg": 1, "distance_error_mm": 0, "mean_angle_error_deg": 1, "mean_distance_error_mm": 0,
-           "time_to_position_s": 1}
+           "time_to_position_s": 1, "time_down_s": 2}
 
 
 def format_metric(name: str, metrics: Mapping[str, float]) -> str:

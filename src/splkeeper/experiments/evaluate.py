@@ -108,7 +108,7 @@ def evaluate_run(
             "episodes": episodes,
             "seeds": len(weights),
             "seed": eval_seed,
-            "metric_names": list(metrics_lib.CATCH_METRICS if task == "catch" else metrics_lib.POSITION_METRICS),
+            "metric_names": list(metrics_lib.METRICS[task]),
             "policies": policies,
         },
     }

@@ -25,6 +25,14 @@ Position (per policy):
     balls_cleared       episodes in which the keeper touched the ball and it ended >= 200 mm
                         farther from the goal than it started, count; clear_rate per episode
     goals_conceded      balls that went into the own goal, count
+Keeper (per policy; `splkeeper benchmark` is its full evaluation):
+    mean_reward         mean over episodes of the reward per decision
+    save_rate           on-target shots saved (by the keeper, or the ball stopped short)
+    goals_conceded, goal_rate   goals, count and per shot
+    dive_rate           episodes with a motion (genuflect or jump)
+    needless_dive_rate  episodes with a motion that standing would not have needed
+    time_down_s         time on the ground per episode, mean
+    shots, shots_on_target
 Each also carries `<name>_ci95`: the half-width of a 95 % t-interval over seeds where it is a
 per-seed average (mean_reward, save_rate, decision_accuracy).
 """
@@ -47,6 +55,13 @@ POSITION_METRICS = (
 )
 
 
+KEEPER_METRICS = (
+    "mean_reward", "save_rate", "goals_conceded", "goal_rate", "dive_rate", "needless_dive_rate", "time_down_s",
+    "shots", "shots_on_target",
+)
+METRICS = {"catch": CATCH_METRICS, "position": POSITION_METRICS, "keeper": KEEPER_METRICS}
+
+
 def _ci95(per_seed: np.ndarray) -> float:
     from splkeeper.plots import student_t_quantile
 
@@ -67,7 +82,9 @@ def summarize(task: str, columns: Mapping[str, np.ndarray]) -> dict[str, float]:
         return _summarize_catch(columns)
     if task == "position":
         return _summarize_position(columns)
-    raise ValueError(f"task = {task!r} must be 'catch' or 'position'")
+    if task == "keeper":
+        return _summarize_keeper(columns)
+    raise ValueError(f"task = {task!r} must be one of {sorted(METRICS)}")
 
 
 def _summarize_catch(c: Mapping[str, np.ndarray]) -> dict[str, float]:
@@ -125,6 +142,29 @@ def _summarize_position(c: Mapping[str, np.ndarray]) -> dict[str, float]:
         "clear_rate": float(np.where(ok, c["ball_cleared"], 0.0).sum() / episodes),
         "goals_conceded": float(np.where(ok, c["goal"], 0.0).sum()),
         "mean_reward_ci95": _ci95(seeds_reward),
+    }
+
+
+def _summarize_keeper(c: Mapping[str, np.ndarray]) -> dict[str, float]:
+    ok = _finished(c)
+    shots = max(float(ok.sum()), 1.0)
+    on_target = np.where(ok, c["shot_on_target"], 0.0)
+    saved = np.where(ok, c["saved"], 0.0) * on_target
+    goals = np.where(ok, c["goal"], 0.0)
+    seeds_reward = np.nanmean(np.where(ok, c["mean_reward"], np.nan), axis=1)
+    seeds_save = saved.sum(axis=1) / np.maximum(on_target.sum(axis=1), 1)
+    return {
+        "mean_reward": float(np.nanmean(np.where(ok, c["mean_reward"], np.nan))),
+        "save_rate": float(saved.sum() / max(on_target.sum(), 1)),
+        "goals_conceded": float(goals.sum()),
+        "goal_rate": float(goals.sum() / shots),
+        "dive_rate": float(np.where(ok, c["dived"], 0.0).sum() / shots),
+        "needless_dive_rate": float(np.where(ok, c["needless_dive"], 0.0).sum() / shots),
+        "time_down_s": float(np.where(ok, c["time_down_s"], 0.0).sum() / shots),
+        "shots": float(ok.sum()),
+        "shots_on_target": float(on_target.sum()),
+        "mean_reward_ci95": _ci95(seeds_reward),
+        "save_rate_ci95": _ci95(seeds_save),
     }
 
 

@@ -13,6 +13,7 @@ from splkeeper.plots import plot_learning_curves
 FIGURE_TITLES = {
     "catch": "Catching: mean reward per episode (cf. the paper's Fig. 5)",
     "position": "Positioning: mean reward per episode (cf. the paper's Fig. 6)",
+    "keeper": "Joined keeper: mean reward per decision of each episode",
 }
 
 

@@ -2,8 +2,9 @@
 
 The env is rebuilt from the run's config.toml (with ``render_mode="rgb_array"``), the agent
 from ``agents/seed_<i>.splk``; each episode is played with ``agent.act`` (no exploration, no
-learning) until it ends or reaches the time limit, and its last frame is held a moment so the
-outcome can be read.
+learning) until it ends or reaches the time limit, and its last frame is held a moment, labelled
+with the outcome. A keeper run's agent is a native one (the joined keeper keeps state between
+decisions): it is played by the core (``_core.KeeperPolicy``) in the env's own scene.
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from splkeeper.agents import read_agent_file
+from splkeeper.envs._base import MULTIDISCRETE
 from splkeeper.experiments import runs
 from splkeeper.experiments.evaluate import EVALUATION_SEED_OFFSET
 
@@ -46,6 +49,22 @@ def _label(frame: np.ndarray, text: str) -> np.ndarray:
     draw.rectangle([x, 4, image.width - 4, 4 + (bottom - top) + 2 * pad + 2], fill=(20, 20, 24))
     draw.text((x + pad - left, 4 + pad - top + 1), text, fill=(245, 245, 245), font=font)
     return np.asarray(image)
+
+
+def keeper_actor(env, agent: str, config, settings, weights: np.ndarray | None = None):
+    """`act(obs)` of the native keeper `agent` (a keeper run's, with its settings and weights, or
+    a hand-coded one) in `env`'s scene (a multidiscrete Keeper env)."""
+    from splkeeper import _core
+    from splkeeper import config as config_lib
+    from splkeeper.agents.native import LEARNED
+    from splkeeper.agents.settings import core_settings
+
+    core_config = config_lib.to_core(config, "keeper")
+    learned = agent in LEARNED["keeper"]
+    policy = _core.KeeperPolicy(agent, core_config, core_settings("keeper", settings) if learned else dict(settings or {}),
+                                weights)
+    scene = env.unwrapped._core
+    return lambda obs: np.asarray(scene.act(policy), dtype=np.int64)
 
 
 def render_run(
@@ -89,10 +108,16 @@ def render_run(
     out_path = Path(out) if out is not None else run_dir / "render.gif"
     if out_path.suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"out = {str(out_path)!r} must end in .gif or .mp4")
-    agent = splkeeper.SarsaLambda.load(path)
     task = info["task"]
-    kwargs = {"action_type": agent.action_type} if task == "position" else {}
-    env = env_for(task, runs.read_config(run_dir), render_mode="rgb_array", **kwargs)
+    config = runs.read_config(run_dir)
+    if task == "keeper":
+        env = env_for(task, config, render_mode="rgb_array", action_type=MULTIDISCRETE)
+        act = keeper_actor(env, info["agent"], config, info["settings"], read_agent_file(path)[1])
+    else:
+        agent = splkeeper.SarsaLambda.load(path)
+        kwargs = {"action_type": agent.action_type} if task == "position" else {}
+        env = env_for(task, config, render_mode="rgb_array", **kwargs)
+        act = agent.act
     limit = int(max_steps if max_steps is not None else info["max_episode_steps"])
     rate = float(fps) if fps is not None else env.metadata["render_fps"] / every
     if not 0 < rate <= MAX_FPS:
@@ -107,7 +132,7 @@ def render_run(
         frames.append(_label(env.render(), label))
         outcome, total, steps = "time limit", 0.0, 0
         while steps < limit:
-            obs, reward, terminated, truncated, step_info = env.step(agent.act(obs))
+            obs, reward, terminated, truncated, step_info = env.step(act(obs))
             total += float(reward)
             steps += 1
             last = terminated or truncated or steps >= limit
@@ -117,7 +142,7 @@ def render_run(
                 outcome = step_info.get("outcome", "ended")
                 break
         # Held frames are identical, so the GIF stores them once with a longer delay.
-        frames.extend([frames[-1]] * hold)
+        frames.extend([_label(env.render(), f"{label}: {outcome}")] * hold)
         played.append({"outcome": outcome, "steps": steps, "return": total})
     env.close()
     try:

@@ -6,7 +6,10 @@ DIR/ (default reports/reproduce-<UTC time>) receives
 - ``runs/catch-sarsa``, ``runs/position-sarsa`` and, when the time budget allows,
   ``runs/position-sarsa_decentralized``: ordinary run folders (`splkeeper evaluate` etc. work);
 - ``fig5_catch.png``, ``fig6_position.png``: the learning curves as the paper's Fig. 5 and 6;
-- ``catch.gif``, ``position.gif``: a few greedy episodes of the learned keepers;
+- ``runs/keeper-sarsa_hierarchical`` and ``benchmark/`` (benchmark.json, .md, .png): beyond the
+  paper, the joined keeper and its benchmark against B-Human's keeper, the paper's fused
+  behaviours, the oracle and the others (`splkeeper benchmark`), unless ``keeper=False``;
+- ``catch.gif``, ``position.gif``, ``keeper.gif``: a few greedy episodes of the learned keepers;
 - ``report.md``: the report (figures embedded by relative path) and ``reproduce.json`` (its
   numbers).
 
@@ -31,6 +34,7 @@ import numpy as np
 import splkeeper
 from splkeeper.experiments import metrics as metrics_lib
 from splkeeper.experiments import runs
+from splkeeper.experiments.benchmark import DEFAULT_SHOTS, SHOT_SETS, benchmark_section
 from splkeeper.experiments.compare import compare_runs, format_table, gap_closed, ordered, policies_table
 from splkeeper.experiments.train import TrainSpec, train
 
@@ -47,7 +51,8 @@ CATCH_RULE_SHARE_TARGET = 0.97
 POSITION_GAP_TARGET = 0.80
 # Renders: catching episodes are short (about 20 decisions at 30 Hz), positioning ones are 40 s at
 # 5 Hz, so those are cut and thinned to keep the GIF small.
-RENDER_EPISODES = {"catch": 6, "position": 2}
+RENDER_EPISODES = {"catch": 6, "position": 2, "keeper": 8}
+KEEPER_RENDER_EVERY = 2  # 15 frames per second of a 30 Hz task
 CATCH_RENDER_EVERY = 2  # 15 frames per second of a 30 Hz task
 POSITION_RENDER_STEPS = 100
 POSITION_RENDER_EVERY = 3
@@ -118,17 +123,22 @@ def reproduce(
     eval_episodes: int = 200,
     decentralized: str = "auto",
     render_episodes: int | None = None,
+    keeper: bool = True,
+    benchmark_shots: int = DEFAULT_SHOTS,
     budget_s: float = BUDGET_S,
     command: str | None = None,
     stream: TextIO | None = None,
 ) -> dict[str, Any]:
-    """Runs the paper's two experiments into `out` and writes the report; returns
-    {"report": path, "out": folder, "summary_text": a few lines, "figures": the numbers}."""
+    """Runs the paper's two experiments into `out` and, with `keeper`, beyond the paper the joined
+    keeper (trained as `splkeeper train keeper`, then `splkeeper benchmark` on `benchmark_shots`
+    shots per set); writes the report and returns {"report": path, "out": folder,
+    "summary_text": a few lines, "figures": the numbers}."""
     log = stream if stream is not None else sys.stderr
     started = time.perf_counter()
     if decentralized not in ("auto", "yes", "no"):
         raise ValueError(f"decentralized = {decentralized!r} must be 'auto', 'yes' or 'no'")
-    for name, value in (("seeds", seeds), ("episodes", episodes), ("eval_episodes", eval_episodes)):
+    for name, value in (("seeds", seeds), ("episodes", episodes), ("eval_episodes", eval_episodes),
+                        ("benchmark_shots", benchmark_shots)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ValueError(f"{name} = {value!r} must be a positive integer")
     folder = Path(out) if out is not None else Path("reports") / f"reproduce-{_utc('%Y%m%d-%H%M%S')}"
@@ -167,6 +177,13 @@ def reproduce(
     else:
         skipped_reason = (f"the time budget: {elapsed:.0f} s spent, about {predicted:.0f} s more needed, "
                           f"budget {budget_s:.0f} s")
+
+    # Beyond the paper: the joined keeper against B-Human's and the others on fixed shot sets.
+    keeper_dir = beyond = None
+    if keeper:
+        keeper_dir = train_one("keeper", "sarsa_hierarchical")
+        beyond = stage("keeper benchmark", benchmark_section, keeper_dir, out=folder / "benchmark", report_dir=folder,
+                       shots=benchmark_shots, threads=threads, paper_episodes=episodes, progress=True, stream=log)
 
     catch_summary = runs.read_json(catch_dir / runs.SUMMARY_FILE)
     position_summaries = {agent: runs.read_json(d / runs.SUMMARY_FILE) for agent, d in position_dirs.items()}
@@ -219,10 +236,15 @@ def reproduce(
             position_dirs[best_position], episodes=n_position, out=folder / "position.gif",
             max_steps=POSITION_RENDER_STEPS, every=POSITION_RENDER_EVERY, fps=POSITION_RENDER_FPS,
         )
+    n_keeper = RENDER_EPISODES["keeper"] if render_episodes is None else render_episodes
+    if keeper_dir is not None and n_keeper:
+        renders["keeper"] = render_run(keeper_dir, episodes=n_keeper, out=folder / "keeper.gif", every=KEEPER_RENDER_EVERY)
     timings["renders"] = time.perf_counter() - t
 
     figures = _figures(catch_dir, catch_summary, position_dirs, position_summaries, comparison)
     figures["catch_exact"] = _catch_figures(catch_exact_dir, runs.read_json(catch_exact_dir / runs.SUMMARY_FILE))
+    if beyond is not None:
+        figures["keeper_benchmark"] = {k: v for k, v in beyond[0].items() if k != "settings"}
     figures["timings_s"] = timings
     figures["decentralized_skipped"] = skipped_reason
     figures["total_s"] = time.perf_counter() - started
@@ -230,7 +252,8 @@ def reproduce(
         folder=folder, command=command, seeds=seeds, episodes=episodes, catch_dir=catch_dir,
         catch_exact_dir=catch_exact_dir, catch_summary=catch_summary, position_dirs=position_dirs,
         position_summaries=position_summaries, comparison=comparison, figures=figures, fig_catch=fig_catch,
-        fig_position=fig_position, renders=renders, best_position=best_position,
+        fig_position=fig_position, renders=renders, best_position=best_position, keeper_dir=keeper_dir,
+        beyond=None if beyond is None else beyond[1],
     ))
     report = runs.atomic_write_text(folder / "report.md", text)
     runs.write_json(folder / "reproduce.json", figures)
@@ -324,6 +347,11 @@ def _summary_text(figures: Mapping) -> str:
     if figures.get("decentralized_skipped"):
         lines.append(f"position sarsa_decentralized: skipped ({figures['decentralized_skipped']})")
     lines.append(_position_verdict(figures["position"]))
+    bench = figures.get("keeper_benchmark")
+    if bench:
+        for shot_set in SHOT_SETS:
+            rates = ", ".join(f"{k} {_pct(v['save_rate'])}" for k, v in bench[shot_set].items())
+            lines.append(f"keeper   {shot_set} save rates on target: {rates}")
     lines.append(f"total {figures['total_s']:.1f} s")
     return "\n".join(lines)
 
@@ -343,7 +371,8 @@ def _training_table(summary: Mapping, learned_label: str) -> str:
 
 
 def _report_values(*, folder, command, seeds, episodes, catch_dir, catch_exact_dir, catch_summary, position_dirs,
-                   position_summaries, comparison, figures, fig_catch, fig_position, renders, best_position) -> dict:
+                   position_summaries, comparison, figures, fig_catch, fig_position, renders, best_position,
+                   keeper_dir=None, beyond=None) -> dict:
     """What the report template states, computed: figures, tables and paths relative to `folder`."""
     c = figures["catch"]
     catch_evaluation = catch_summary["evaluation"]
@@ -375,8 +404,13 @@ def _report_values(*, folder, command, seeds, episodes, catch_dir, catch_exact_d
         position_render = {"path": _rel(r["path"], folder), "episodes": len(r["episodes"]), "agent": best_position,
                            "steps": POSITION_RENDER_STEPS, "seconds": POSITION_RENDER_STEPS * period,
                            "speedup": POSITION_RENDER_EVERY * POSITION_RENDER_FPS * period}
+    keeper_render = None
+    if "keeper" in renders:
+        r = renders["keeper"]
+        keeper_render = {"path": _rel(r["path"], folder), "outcomes": [e["outcome"] for e in r["episodes"]]}
     timings = figures["timings_s"]
     return {
+        "beyond": beyond, "keeper_render": keeper_render,
         "generated": _utc(), "command": command or "splkeeper reproduce", "version": splkeeper.__version__,
         "python": platform.python_version(), "total_s": figures["total_s"], "cores": os.cpu_count(),
         "cpu": _cpu_name(), "episodes": episodes, "seeds": seeds, "paper_episodes": PAPER_EPISODES,
@@ -406,7 +440,8 @@ def _report_values(*, folder, command, seeds, episodes, catch_dir, catch_exact_d
         "position_render": position_render,
         "runs_table": format_table(
             ["run folder", "re-evaluate"],
-            [[f"`{_rel(d, folder)}`", f"`splkeeper evaluate {d}`"] for d in [catch_dir, *position_dirs.values()]],
+            [[f"`{_rel(d, folder)}`", f"`splkeeper evaluate {d}`"] for d in [catch_dir, *position_dirs.values()]]
+            + ([[f"`{_rel(keeper_dir, folder)}`", f"`splkeeper benchmark {keeper_dir}`"]] if keeper_dir else []),
             markdown=True, numeric=False),
         "timings_table": format_table(
             ["stage (training includes its evaluation and plot)", "seconds"],

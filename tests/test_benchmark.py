@@ -339,6 +339,8 @@ def test_a_run_trained_on_the_benchmark_seed_is_refused(keeper_run):
         (["benchmark", "--out", "x", "--keepers", "goalie"], "goalie"),
         (["benchmark", "--out", "x", "--preset", "nope"], "nope"),
         (["benchmark", "--out", "x", "--paper-episodes", "0"], "--paper-episodes"),
+        (["benchmark", "--out", "x", "--set", "ball.no_such_key=1"], "no_such_key"),
+        (["benchmark", "--out", "x", "--set", "ball"], "--set"),
     ],
 )
 def test_bad_input_exits_2_naming_the_argument(args, named, tmp_path):
@@ -355,6 +357,21 @@ def test_a_run_of_another_task_is_not_a_keeper_run(tmp_path):
     assert result.returncode == 2 and "is not a keeper run" in result.stderr and "catch" in result.stderr
     with pytest.raises(ValueError, match="is not a run folder"):
         bench.benchmark(tmp_path, shots=10)
+
+
+def test_overrides_change_the_world_of_every_keeper_and_are_recorded(tmp_path):
+    world = {"ball.world_deceleration_min_mm_s2": 250.0, "ball.world_deceleration_max_mm_s2": 400.0}
+    result = bench.benchmark(None, out=tmp_path, shots=100, resamples=50, keepers=["centre", "oracle"],
+                             overrides=world, plot=False)
+    assert result["settings"]["overrides"] == world and "world_deceleration_max_mm_s2=400.0" in result["settings"]["config_from"]
+    nominal = bench.benchmark(None, out=tmp_path / "nominal", shots=100, resamples=50, keepers=["centre", "oracle"],
+                              plot=False)
+    assert nominal["settings"]["overrides"] == {}
+    # Slower and faster rolling moves where shots stop: some outcome differs over 100 shots.
+    assert any(result[s]["centre"]["goals_per_shot"] != nominal[s]["centre"]["goals_per_shot"] for s in bench.SHOT_SETS)
+    with pytest.raises(ValueError, match="^--set: .*world_deceleration"):
+        bench.benchmark(None, out=tmp_path, shots=10, keepers=["centre"], flags="--",
+                        overrides={"ball.world_deceleration_max_mm_s2": -1.0})
 
 
 def test_benchmark_section_for_a_report(tmp_path):

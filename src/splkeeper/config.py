@@ -194,6 +194,11 @@ def to_toml(config: Mapping[str, Mapping[str, Any]]) -> str:
     return tomli_w.dumps(ordered)
 
 
+def flatten(overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """Nested or flat overrides as flat ``"section.key"`` values."""
+    return {f"{section}.{key}": value for section, values in _unflatten(overrides).items() for key, value in values.items()}
+
+
 def _unflatten(overrides: Mapping[str, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key, value in overrides.items():

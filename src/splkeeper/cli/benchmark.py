@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Callable
 
-from splkeeper.cli.arguments import nonnegative_int, positive_int
+from splkeeper.cli.arguments import key_value, nonnegative_int, positive_int
 
 
 def add_benchmark_command(command: Callable[..., argparse.ArgumentParser], exit_codes: str) -> None:
@@ -43,6 +43,9 @@ def add_benchmark_command(command: Callable[..., argparse.ArgumentParser], exit_
                    help="the keepers to play (default: all, i.e. learned, paper_fused and the hand-coded ones)")
     p.add_argument("--paper-episodes", type=positive_int, metavar="N", default=lib.PAPER_EPISODES,
                    help="training episodes of paper_fused's positioner and catcher (the paper's 1000)")
+    p.add_argument("--set", dest="sets", metavar="SECTION.KEY=VALUE", action="append", default=[],
+                   help="a config value of the world the shots are played in, for every keeper (repeatable), e.g. "
+                   "ball.world_deceleration_max_mm_s2=400")
     p.add_argument("--resamples", type=positive_int, metavar="N", default=lib.DEFAULT_RESAMPLES,
                    help="bootstrap resamples of shots")
     p.add_argument("--threads", type=nonnegative_int, metavar="N", default=0, help="keepers played at once (0: one per core)")
@@ -56,7 +59,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
     result = lib.benchmark(
         args.run, out=args.out, shots=args.shots, seed=args.seed, preset=args.preset, keepers=args.keepers,
         baselines_only=args.baselines_only, threads=args.threads, resamples=args.resamples,
-        paper_episodes=args.paper_episodes,
+        paper_episodes=args.paper_episodes, overrides=dict(key_value("--set", item) for item in args.sets),
         progress=not args.quiet, stream=sys.stderr, flags="--",
     )
     out = Path(args.out if args.out is not None else args.run)

@@ -295,6 +295,7 @@ def benchmark(
     seed: int = 0,
     preset: str | None = None,
     keepers: Sequence[str] | str | None = None,
+    overrides: Mapping[str, Any] | None = None,
     baselines_only: bool = False,
     threads: int = 0,
     resamples: int = DEFAULT_RESAMPLES,
@@ -310,7 +311,9 @@ def benchmark(
     `run_dir`: a keeper run folder, whose learned agents (every seed) join as ``learned``, and
     whose config the shot sets use unless `preset` is given (without a run: the nao preset).
     `keepers` picks a subset (names or "a,b"). `threads` plays keepers at once (0: one per core).
-    `paper_episodes`: the training episodes of paper_fused's behaviours.
+    `paper_episodes`: the training episodes of paper_fused's behaviours. `overrides` ("section.key"
+    values) change the world the shots are played in, e.g. the ball's rolling deceleration drawn
+    per episode (``ball.world_deceleration_min_mm_s2`` / ``_max_``), for every keeper alike.
     `flags` = "--" names command-line flags in errors instead of the arguments.
     """
     log = stream if stream is not None else sys.stderr
@@ -346,6 +349,13 @@ def benchmark(
         base, config_from = runs.read_config(run_dir), f"run {run_dir.name}"
     else:
         base, config_from = config_lib.load_preset(PRESET_WITHOUT_RUN), f"preset {PRESET_WITHOUT_RUN}"
+    if overrides:
+        try:
+            base = config_lib.merge(base, overrides)
+            config_lib.check(base, TASK)
+        except ValueError as error:
+            raise ValueError(f"{'--set' if flags else 'overrides'}: {error}") from None
+        config_from += " with " + ", ".join(f"{k}={v}" for k, v in config_lib.flatten(overrides).items())
     configs = {shot_set: shot_set_config(base, shot_set) for shot_set in SHOT_SETS}
     for shot_set, config in configs.items():
         config_lib.check(config, TASK)
@@ -419,7 +429,8 @@ def benchmark(
     result["settings"] = {
         "shots": shots, "seed": seed, "stream_seed": stream_seed, "seed_offset": BENCHMARK_SEED_OFFSET,
         "shot_sets": {shot_set: {"keeper_task.scenario": shot_set} for shot_set in SHOT_SETS},
-        "config_from": config_from, "keepers": list(chosen), "max_episode_steps": steps, "resamples": resamples,
+        "config_from": config_from, "overrides": config_lib.flatten(overrides) if overrides else {},
+        "keepers": list(chosen), "max_episode_steps": steps, "resamples": resamples,
         "level": LEVEL,
         "run": None if run_dir is None else run_dir.name,
         "learned_agent": info["agent"] if weights else None, "learned_seeds": len(weights) if weights else 0,

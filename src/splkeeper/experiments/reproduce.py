@@ -34,7 +34,7 @@ import numpy as np
 import splkeeper
 from splkeeper.experiments import metrics as metrics_lib
 from splkeeper.experiments import runs
-from splkeeper.experiments.benchmark import DEFAULT_SHOTS, SHOT_SETS, benchmark_section
+from splkeeper.experiments.benchmark import DEFAULT_SHOTS, LEARNED_KEEPER, SHOT_SETS, benchmark_section
 from splkeeper.experiments.compare import compare_runs, format_table, gap_closed, ordered, policies_table
 from splkeeper.experiments.train import TrainSpec, train
 
@@ -238,7 +238,10 @@ def reproduce(
         )
     n_keeper = RENDER_EPISODES["keeper"] if render_episodes is None else render_episodes
     if keeper_dir is not None and n_keeper:
-        renders["keeper"] = render_run(keeper_dir, episodes=n_keeper, out=folder / "keeper.gif", every=KEEPER_RENDER_EVERY)
+        best_keeper = _best_seed(beyond[0])
+        renders["keeper"] = render_run(keeper_dir, episodes=n_keeper, out=folder / "keeper.gif", every=KEEPER_RENDER_EVERY,
+                                       seed_index=best_keeper)
+        renders["keeper"]["seed_index"] = best_keeper
     timings["renders"] = time.perf_counter() - t
 
     figures = _figures(catch_dir, catch_summary, position_dirs, position_summaries, comparison)
@@ -258,6 +261,12 @@ def reproduce(
     report = runs.atomic_write_text(folder / "report.md", text)
     runs.write_json(folder / "reproduce.json", figures)
     return {"report": report, "out": folder, "figures": figures, "summary_text": _summary_text(figures)}
+
+
+def _best_seed(benchmark_result: Mapping) -> int:
+    """The learned keeper's seed with the highest save rate, averaged over the shot sets."""
+    rates = np.mean([benchmark_result[shot_set][LEARNED_KEEPER]["seed_save_rates"] for shot_set in SHOT_SETS], axis=0)
+    return int(np.nanargmax(rates))
 
 
 def _catch_figures(catch_dir: Path, catch_summary: Mapping) -> dict[str, Any]:
@@ -407,7 +416,8 @@ def _report_values(*, folder, command, seeds, episodes, catch_dir, catch_exact_d
     keeper_render = None
     if "keeper" in renders:
         r = renders["keeper"]
-        keeper_render = {"path": _rel(r["path"], folder), "outcomes": [e["outcome"] for e in r["episodes"]]}
+        keeper_render = {"path": _rel(r["path"], folder), "outcomes": [e["outcome"] for e in r["episodes"]],
+                         "seed_index": r["seed_index"]}
     timings = figures["timings_s"]
     return {
         "beyond": beyond, "keeper_render": keeper_render,

@@ -367,6 +367,8 @@ def test_overrides_change_the_world_of_every_keeper_and_are_recorded(tmp_path):
     nominal = bench.benchmark(None, out=tmp_path / "nominal", shots=100, resamples=50, keepers=["centre", "oracle"],
                               plot=False)
     assert nominal["settings"]["overrides"] == {}
+    # The oracle plans with the world's drawn deceleration, so it still bounds the others.
+    assert all(result[s]["oracle"]["save_rate"] >= result[s]["centre"]["save_rate"] for s in bench.SHOT_SETS)
     # Slower and faster rolling moves where shots stop: some outcome differs over 100 shots.
     assert any(result[s]["centre"]["goals_per_shot"] != nominal[s]["centre"]["goals_per_shot"] for s in bench.SHOT_SETS)
     with pytest.raises(ValueError, match="^--set: .*world_deceleration"):

@@ -351,7 +351,8 @@ class OracleKeeper {
     const sim::Vec2 keeper = task.scene().keeper().pose().position;
     const double speed = ball.velocity.norm();
     if (speed == 0.0) return keeper;
-    const sim::Vec2 end = probe.scene().physics().stop_point(ball);
+    // Where the world's ball stops (the oracle knows the episode's deceleration, drawn or not).
+    const sim::Vec2 end = probe.scene().world_physics().stop_point(ball);
     sim::Vec2 spot = sim::closest_point_on_segment(keeper, ball.position, end);
     // In front of the goal line: a keeper behind it would stand in the goal.
     spot.x = std::max(spot.x, goal_line_centre(task).x);

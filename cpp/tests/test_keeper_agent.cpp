@@ -1,10 +1,13 @@
 // The learned joined keeper (agents/keeper_agent.hpp): its catching state, the switch between
-// its learners, and that training it on the penalty task beats a keeper that only stands.
+// its learners, that it walks without turning once the ball is kicked, that its positioning
+// reward teaches it to face the ball, and that training it on the penalty task beats a keeper
+// that only stands.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <vector>
 
 #include "splkeeper/agents/keeper_agent.hpp"
@@ -34,9 +37,11 @@ learn::FeatureCoder tiles_over(const float* low, const float* high, int dims, st
 // The project's tuned keeper settings in short (agents/settings.py TASK_DEFAULTS).
 agents::HierarchicalKeeperAgent make_keeper() {
   learn::SarsaConfig walk;
-  walk.alpha = 0.6;
+  walk.alpha = 0.2;
+  walk.gamma = 0.8;
+  walk.lambda = 0.5;
   learn::SarsaConfig catching;
-  catching.alpha = 0.5;
+  catching.alpha = 0.05;
   catching.gamma = 1.0;
   catching.lambda = 0.2;
   catching.epsilon_decay = 0.999;
@@ -45,7 +50,7 @@ agents::HierarchicalKeeperAgent make_keeper() {
       {tiles_over(tasks::kKeeperObservationLow, tasks::kKeeperObservationHigh, tasks::kPositionObservationSize,
                   {2, 2, 2, 2, 2}, 8),
        learn::ObservationTransform(tasks::kPositionObservationSize), 5, 6, walk},
-      tiles_over(agents::kCatchStateLow, agents::kCatchStateHigh, agents::kCatchStateSize, {12, 12, 3}, 16),
+      tiles_over(agents::kCatchStateLow, agents::kCatchStateHigh, agents::kCatchStateSize, {6, 6, 3}, 16),
       learn::ObservationTransform(agents::kCatchStateSize), catching);
 }
 
@@ -61,22 +66,36 @@ TEST(KeeperAgentTest, TheCatchingStateIsWhereAndWhenTheBallCrossesTheKeepersAxis
   float obs[tasks::kKeeperObservationSize] = {};
   float state[agents::kCatchStateSize];
   const double period = 0.1;  // s between the two positions
+  const float standing[2] = {0.f, 0.f};
   // 1 m ahead, having come 100 mm nearer and drifted 20 mm left in 0.1 s: 1 s, 200 mm left.
   const float before[2] = {1100.f, -20.f};
-  agents::catch_state(ball_at(obs, 1000.f, 0.f, 0.f, 0.f), before, period, state);
+  agents::catch_state(ball_at(obs, 1000.f, 0.f, 0.f, 0.f), before, standing, period, state);
   EXPECT_NEAR(state[0], 1.f, 1e-5);
   EXPECT_NEAR(state[1], 200.f, 1e-2);
   EXPECT_NEAR(state[2], std::hypot(1000.f, 200.f), 1e-1);
   // Rolling away: it never crosses; the crossing point is where the ball is.
   const float nearer[2] = {750.f, -300.f};
-  agents::catch_state(ball_at(obs, 800.f, -300.f, 0.f, 0.f), nearer, period, state);
+  agents::catch_state(ball_at(obs, 800.f, -300.f, 0.f, 0.f), nearer, standing, period, state);
   EXPECT_FLOAT_EQ(state[0], agents::kCatchStateHigh[0]);
   EXPECT_FLOAT_EQ(state[1], -300.f);
   // Slow and far off to a side: clipped to the state's bounds.
-  const float far[2] = {2020.f, 2800.f};
-  agents::catch_state(ball_at(obs, 2000.f, 2900.f, 0.f, 0.f), far, period, state);
+  const float far[2] = {1020.f, 1400.f};
+  agents::catch_state(ball_at(obs, 1000.f, 1450.f, 0.f, 0.f), far, standing, period, state);
   EXPECT_FLOAT_EQ(state[0], agents::kCatchStateHigh[0]);
   EXPECT_FLOAT_EQ(state[1], agents::kCatchStateHigh[1]);
+}
+
+TEST(KeeperAgentTest, AKeeperWalkingSidewaysSeesTheCrossingItWouldMeetStandingStill) {
+  float obs[tasks::kKeeperObservationSize] = {};
+  float standing_state[agents::kCatchStateSize], walking_state[agents::kCatchStateSize];
+  const double period = 0.1;
+  // The ball as above (1 s away, to cross 200 mm left of a standing keeper); a keeper stepping
+  // left at 190 mm/s sees it come 19 mm further right in the same 0.1 s.
+  const float standing[2] = {0.f, 0.f}, left[2] = {0.f, 190.f};
+  const float before[2] = {1100.f, -20.f}, before_walking[2] = {1100.f, -20.f + 19.f};
+  agents::catch_state(ball_at(obs, 1000.f, 0.f, 0.f, 0.f), before, standing, period, standing_state);
+  agents::catch_state(ball_at(obs, 1000.f, 0.f, 0.f, 0.f), before_walking, left, period, walking_state);
+  for (int i = 0; i < agents::kCatchStateSize; ++i) EXPECT_NEAR(walking_state[i], standing_state[i], 1e-2) << i;
 }
 
 TEST(KeeperAgentTest, NoMotionBeforeTheKickAndNoneWhileInAMotion) {
@@ -125,6 +144,82 @@ TEST(KeeperAgentTest, WeightsAndLearnerStatesRoundTrip) {
   EXPECT_TRUE(std::equal(x, x + tasks::kKeeperAxes, y));
 }
 
+learn::RunResult trained_keeper(int scenario, int episodes) {
+  learn::RunOptions o;
+  o.episodes = episodes;
+  o.seeds = 1;
+  o.seed = 0;
+  o.max_episode_steps = 360;
+  tasks::KeeperConfig config;
+  config.scenario = scenario;
+  auto make_task = [config] { return tasks::KeeperTask(sim::SceneConfig{}, config, false); };
+  auto weights = [](const agents::HierarchicalKeeperAgent& a) {
+    std::vector<double> w(a.num_weights());
+    a.get_weights(w.data());
+    return w;
+  };
+  return learn::run<tasks::KeeperTask, agents::HierarchicalKeeperAgent, KeeperMetrics>(o, make_task, make_keeper,
+                                                                                    weights, tasks::kKeeperAxes);
+}
+
+// Plays `shots` greedy open-play episodes; returns the mean |bearing| of the true ball from the
+// keeper at the kick (deg) and counts the decisions after the kick that turn and that walk.
+struct OpenPlayWalk {
+  double bearing_at_kick_deg = 0.0;
+  int turning = 0, walking = 0;
+};
+OpenPlayWalk play_open(const std::vector<double>& weights, int shots) {
+  agents::HierarchicalKeeperAgent keeper = make_keeper();
+  keeper.set_weights(weights.data());
+  tasks::KeeperConfig config;
+  config.scenario = static_cast<int>(tasks::KeeperScenario::kOpenPlay);
+  tasks::KeeperTask task(sim::SceneConfig{}, config, false);
+  const int still = config.velocity_levels / 2;
+  OpenPlayWalk out;
+  for (int e = 0; e < shots; ++e) {
+    task.seed(99, static_cast<std::uint64_t>(e));
+    float obs[tasks::kKeeperObservationSize];
+    task.reset(obs);
+    std::int32_t action[tasks::kKeeperAxes];
+    bool terminated = false, kicked = false;
+    for (int i = 0; i < 360 && !terminated; ++i) {
+      keeper.act(task, obs, action);
+      if (task.kicked()) {
+        out.turning += action[2] != still;
+        out.walking += action[0] != still || action[1] != still;
+      }
+      task.step(action, obs, &terminated);
+      if (task.kicked() && !kicked) {
+        kicked = true;
+        const sim::Vec2 ball = task.scene().keeper().frame().to_local(task.scene().ball().position);
+        out.bearing_at_kick_deg += std::abs(ball.angle()) * sim::kDegPerRad / shots;
+      }
+    }
+  }
+  return out;
+}
+
+TEST(KeeperAgentTest, FromTheKickOnTheLearnedKeeperWalksWithoutTurning) {
+  const learn::RunResult trained = trained_keeper(static_cast<int>(tasks::KeeperScenario::kOpenPlay), 300);
+  const OpenPlayWalk walk = play_open(trained.weights[0], 50);
+  EXPECT_EQ(walk.turning, 0) << "a turn would bend the ball's path in the catching state";
+  EXPECT_GT(walk.walking, 0) << "the positioning learners keep walking through the shot";
+}
+
+TEST(KeeperAgentTest, ItsPositioningRewardTeachesItToFaceTheBallBeforeTheKick) {
+  // A keeper whose every walk axis prefers its middle level stands as it started.
+  const agents::HierarchicalKeeperAgent keeper = make_keeper();
+  std::vector<double> still(keeper.num_weights(), 0.0);
+  const std::size_t walk = still.size() - keeper.catching().q().num_weights();
+  const int levels = tasks::KeeperConfig{}.velocity_levels;
+  for (std::size_t i = 0; i < walk; ++i) still[i] = static_cast<int>(i % levels) == levels / 2 ? 1.0 : 0.0;
+  const learn::RunResult trained = trained_keeper(static_cast<int>(tasks::KeeperScenario::kOpenPlay), 5000);
+  const double standing = play_open(still, 100).bearing_at_kick_deg;
+  const double learned = play_open(trained.weights[0], 100).bearing_at_kick_deg;
+  std::printf("[ figures  ] bearing of the ball at the kick: standing %.1f deg, trained %.1f deg\n", standing, learned);
+  EXPECT_LT(learned, 0.5 * standing);
+}
+
 // On-target saves of `agent` over `shots` fresh penalty shots (greedy).
 template <class Agent>
 double penalty_save_rate(Agent agent, const std::vector<double>& weights, int shots) {
@@ -153,19 +248,7 @@ double penalty_save_rate(Agent agent, const std::vector<double>& weights, int sh
 }
 
 TEST(KeeperAgentTest, TrainedOnPenaltiesItSavesMoreThanTheKeeperWhoStandsInTheCentre) {
-  learn::RunOptions o;
-  o.episodes = 2000;
-  o.seeds = 1;
-  o.seed = 0;
-  o.max_episode_steps = 360;
-  auto make_task = [] { return tasks::KeeperTask(sim::SceneConfig{}, tasks::KeeperConfig{}, false); };
-  auto weights = [](const agents::HierarchicalKeeperAgent& a) {
-    std::vector<double> w(a.num_weights());
-    a.get_weights(w.data());
-    return w;
-  };
-  const learn::RunResult trained = learn::run<tasks::KeeperTask, agents::HierarchicalKeeperAgent, KeeperMetrics>(
-      o, make_task, make_keeper, weights, tasks::kKeeperAxes);
+  const learn::RunResult trained = trained_keeper(static_cast<int>(tasks::KeeperScenario::kPenalty), 2000);
   const double learned = penalty_save_rate(make_keeper(), trained.weights[0], 300);
   const double centre = penalty_save_rate(agents::CentreKeeper{}, {}, 300);
   EXPECT_GT(learned, centre + 0.2) << "learned " << learned << ", centre " << centre;

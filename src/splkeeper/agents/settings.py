@@ -128,6 +128,11 @@ SarsaSettings = dataclasses.make_dataclass(
 # Position: the keeper moves about 12 mm per decision at the paper's speeds, so coarse tiles
 # (2 per dimension, 8 offset tilings) and a large step size generalise best.
 CATCH_TRANSFORM = [[1.0, 0.0, 0.0, 0.0], [1.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 1.0, -1.0]]
+# The joined keeper's positioning learners take the Position task's tuned settings with the
+# keeper's `walk` table over them; in the settings the core gets they sit under this key (beside
+# the catching learner's).
+WALK_SETTINGS_KEY = "walk"
+WALK_SETTINGS_TASK = "position"
 TASK_DEFAULTS: dict[str, dict[str, Any]] = {
     "catch": {
         "num_tilings": 48,
@@ -141,24 +146,23 @@ TASK_DEFAULTS: dict[str, dict[str, Any]] = {
     },
     "position": {"num_tilings": 8, "tiles_per_dim": 2, "alpha": 0.6, "gamma": 0.99, "lambda_": 0.9},
     # Keeper: the catching learner of the joined keeper (sarsa_hierarchical) over where and when
-    # the seen ball crosses the keeper's lateral axis (time, crossing point, speed). Its reward
-    # is the shot's outcome alone, so no discount (waiting must not look worse than a blind dive),
-    # short traces and a large step size; exploration stays at 2 % so that the motions the
-    # greedy keeper stops choosing keep being tried.
+    # the seen ball crosses the keeper's lateral axis (time, crossing point, speed), in 0.25 s and
+    # 250 mm tiles. Its reward is the shot's outcome alone, so no discount (waiting must not look
+    # worse than a blind dive), short traces and a small step size over many shots; exploration
+    # stays at 2 % so that the motions the greedy keeper stops choosing keep being tried. Its
+    # positioning learners walk through the shot as well, rewarded for facing the ball: a shorter
+    # horizon and traces and a smaller step than the Position task's save more (issue 12's levers).
     "keeper": {
         "num_tilings": 16,
-        "tiles_per_dim": [12, 12, 3],
-        "alpha": 0.5,
+        "tiles_per_dim": [6, 6, 3],
+        "alpha": 0.05,
         "gamma": 1.0,
         "lambda_": 0.2,
         "epsilon_decay": 0.999,
         "epsilon_min": 0.02,
+        WALK_SETTINGS_KEY: {"alpha": 0.2, "gamma": 0.8, "lambda_": 0.5},
     },
 }
-# The joined keeper's positioning learners take the Position task's tuned settings; in the
-# settings the core gets they sit under this key (beside the catching learner's).
-WALK_SETTINGS_KEY = "walk"
-WALK_SETTINGS_TASK = "position"
 
 
 def task_settings(task: str, overrides: Mapping[str, Any] | None = None) -> SarsaSettings:
@@ -166,8 +170,9 @@ def task_settings(task: str, overrides: Mapping[str, Any] | None = None) -> Sars
     learner's; a `walk` table among the overrides is left to :func:`core_settings`)."""
     if task not in TASK_DEFAULTS:
         raise ValueError(f"task = {task!r} must be one of {sorted(TASK_DEFAULTS)}")
-    given = {k: v for k, v in dict(overrides or {}).items() if not (task == "keeper" and k == WALK_SETTINGS_KEY)}
-    return SarsaSettings.from_dict(TASK_DEFAULTS[task], **given)
+    tuned, given = ({k: v for k, v in dict(table or {}).items() if not (task == "keeper" and k == WALK_SETTINGS_KEY)}
+                    for table in (TASK_DEFAULTS[task], overrides))
+    return SarsaSettings.from_dict(tuned, **given)
 
 
 def core_settings(task: str, overrides: Mapping[str, Any] | SarsaSettings | None = None) -> dict[str, Any]:
@@ -183,6 +188,7 @@ def core_settings(task: str, overrides: Mapping[str, Any] | SarsaSettings | None
         return settings
     if not isinstance(walk, Mapping):
         raise ValueError(f"settings {WALK_SETTINGS_KEY} = {walk!r} must be a table of learner settings")
+    walk = {**TASK_DEFAULTS[task][WALK_SETTINGS_KEY], **walk}
     return {**settings, WALK_SETTINGS_KEY: task_settings(WALK_SETTINGS_TASK, walk).to_dict()}
 
 
@@ -331,13 +337,17 @@ def settings_markdown() -> str:
         "| Task | Settings |",
         "|------|----------|",
     ]
+    def row(tuned: Mapping[str, Any]) -> str:
+        return ", ".join(f"`{'lambda' if name == 'lambda_' else name} = {value}`" for name, value in tuned.items()
+                         if name != WALK_SETTINGS_KEY)
+
     for task, tuned in TASK_DEFAULTS.items():
-        values = ", ".join(f"`{'lambda' if name == 'lambda_' else name} = {value}`" for name, value in tuned.items())
-        lines.append(f"| {task} | {values} |")
+        lines.append(f"| {task} | {row(tuned)} |")
     lines += [
         "",
         "The keeper's row is its catching learner's; its positioning learners take the "
-        f"{WALK_SETTINGS_TASK} row (a `{WALK_SETTINGS_KEY}` table of settings overrides them).",
+        f"{WALK_SETTINGS_TASK} row with {row(TASK_DEFAULTS['keeper'][WALK_SETTINGS_KEY])} over it "
+        f"(a `{WALK_SETTINGS_KEY}` table of settings overrides them).",
     ]
     return "\n".join(lines) + "\n"
 

@@ -3,7 +3,7 @@
 //
 //   positioning  one learner per walk axis (the paper's decentralized positioning) over the
 //                Keeper observation's five positioning values, learning from the paper's
-//                positioning reward (equation 5, tasks::KeeperStepInfo::positioning) summed over
+//                positioning reward made a catcher's (keeper_positioning_reward) summed over
 //                its own decision period (the Position task's 0.2 s RL step: its command is held
 //                for `walk_hold` of the task's decisions, as a walking engine would hold it)
 //   catching     one learner choosing the motion (none, genuflect, jump left, jump right) over
@@ -16,8 +16,10 @@
 //                dive)
 //
 // The switch is the observation's `kicked` flag: before the kick there is nothing to catch (the
-// task starts no motion then); from the kick on both learners act, the positioning learner
-// still walking the keeper to the ball's line while the catching learner watches the shot.
+// task starts no motion then); from the kick on both learners act, the positioning learners
+// still walking the keeper onto the ball's line, without turning, while the catching learner
+// watches the shot (a turn would bend the ball's path in the keeper's frame, which the catching
+// state reads; a translation keeps it straight, and the keeper's odometry takes it out).
 #pragma once
 
 #include <algorithm>
@@ -35,25 +37,45 @@ namespace splkeeper::agents {
 // The catching learner's state: the seen ball's crossing of the keeper's lateral (y) axis at its
 // velocity over the last decision, from the estimate's positions then and now (as the paper's
 // catcher reads the ball's current and previous position: the ball model's own velocity lags a
-// kick by a second under B-Human's process noise), in a straight line (the learner absorbs the
-// rolling deceleration).
+// kick by a second under B-Human's process noise) and the keeper's own walk, in a straight line
+// (the learner absorbs the rolling deceleration), were the keeper to stand from now. The bounds
+// span what a motion can still change: the last 1.5 s (a jump takes 0.5 s), a jump's reach
+// (600 mm) beyond the posts.
 inline constexpr int kCatchStateSize = 3;
 inline constexpr const char* kCatchStateNames[kCatchStateSize] = {"time_to_keeper_s", "crossing_y_mm", "ball_speed_mm_s"};
-inline constexpr float kCatchStateLow[kCatchStateSize] = {0.f, -3000.f, 0.f};
-inline constexpr float kCatchStateHigh[kCatchStateSize] = {3.f, 3000.f, 3000.f};
+inline constexpr float kCatchStateLow[kCatchStateSize] = {0.f, -1500.f, 0.f};
+inline constexpr float kCatchStateHigh[kCatchStateSize] = {1.5f, 1500.f, 3000.f};
 
-// The catching state of a Keeper observation and the seen ball's position (keeper frame, mm) one
-// decision (`period_s`) before; a ball not coming towards the keeper's axis crosses it "never"
-// (the time bound) where it is now.
-inline void catch_state(const float* obs, const float previous[2], double period_s, float* state) {
+// The catching state of a Keeper observation, the seen ball's position (keeper frame, mm) one
+// decision (`period_s`) before and the keeper's walk velocity (keeper frame, mm/s; its odometry:
+// walking without turning, the ball's velocity is the one seen from the keeper plus this); a ball
+// not coming towards the keeper's axis crosses it "never" (the time bound) where it is now.
+inline void catch_state(const float* obs, const float previous[2], const float walk[2], double period_s, float* state) {
   const float x = obs[tasks::kKeeperBallObservation], y = obs[tasks::kKeeperBallObservation + 1];
-  const float vx = static_cast<float>((x - previous[0]) / period_s);
-  const float vy = static_cast<float>((y - previous[1]) / period_s);
+  const float vx = static_cast<float>((x - previous[0]) / period_s) + walk[0];
+  const float vy = static_cast<float>((y - previous[1]) / period_s) + walk[1];
   const bool coming = vx < -1.f;  // mm/s
   const float t = coming ? std::max(0.f, x / -vx) : kCatchStateHigh[0];
   state[0] = std::min(t, kCatchStateHigh[0]);
   state[1] = std::clamp(coming ? y + vy * state[0] : y, kCatchStateLow[1], kCatchStateHigh[1]);
   state[2] = std::min(std::sqrt(vx * vx + vy * vy), kCatchStateHigh[2]);
+}
+
+// Where the positioning learners are rewarded for standing: this far from the goal centre on its
+// line to the ball (B-Human's keeper stays 200-450 mm in front of its line), field frame, mm.
+inline constexpr double kKeeperStandOffMm = 200.0;
+
+// The positioning learners' reward for a task step: the paper's equation (5) with its distance
+// reference (2) replaced by kKeeperStandOffMm (equation (2) puts a penalty keeper 650 mm out, which
+// halves its time to react) and the keeper's facing error from the true ball counted as equation
+// (3) counts the angle error (the jumps go along the keeper's lateral axis).
+inline double keeper_positioning_reward(const tasks::KeeperTask& task) {
+  const sim::Scene& scene = task.scene();
+  const tasks::PositionReward& paper = task.last_info().positioning;
+  const double distance = (scene.keeper().pose().position - scene.field().goal_center()).norm();
+  const double facing_deg = std::abs(scene.keeper().frame().to_local(scene.ball().position).angle()) * sim::kDegPerRad;
+  return paper.ball - (paper.angle_error_deg + facing_deg) / task.config().angle_factor_deg -
+         std::abs(distance - kKeeperStandOffMm) / scene.field().goal_radius();
 }
 
 class HierarchicalKeeperAgent {
@@ -90,56 +112,45 @@ class HierarchicalKeeperAgent {
     walk_.start(walk_encoder_.encode(obs), levels_);
     held_ = 0;
     walk_reward_ = 0.0;
-    positioning_ = true;
     catching_ = committed_ = false;
     remember(obs);
     decide_motion(task, 0.0, obs);
-    write(action);
+    write(obs, action);
   }
   void step(const tasks::KeeperTask& task, double reward, const float* obs, std::int32_t* action) {
-    if (positioning_) {
-      walk_reward_ += task.last_info().positioning.total;
-      if (++held_ == walk_hold_) {
-        walk_.step(walk_reward_, walk_encoder_.encode(obs), levels_);
-        held_ = 0;
-        walk_reward_ = 0.0;
-      }
+    walk_reward_ += keeper_positioning_reward(task);
+    if (++held_ == walk_hold_) {
+      walk_.step(walk_reward_, walk_encoder_.encode(obs), levels_);
+      held_ = 0;
+      walk_reward_ = 0.0;
     }
-    const bool was_positioning = positioning_;
     decide_motion(task, reward, obs);
-    if (was_positioning && !positioning_) walk_.end(walk_reward_);  // the switch ends their episode
-    write(action);
+    write(obs, action);
   }
   void end(const tasks::KeeperTask& task, double reward, bool terminated, const float* obs) {
-    if (positioning_) {
-      const double walk_reward = walk_reward_ + task.last_info().positioning.total;
-      if (terminated) walk_.end(walk_reward);
-      else walk_.truncate(walk_reward, walk_encoder_.encode(obs));
-    }
+    const double walk_reward = walk_reward_ + keeper_positioning_reward(task);
+    if (terminated) walk_.end(walk_reward);
+    else walk_.truncate(walk_reward, walk_encoder_.encode(obs));
     if (!catching_) return;  // no shot came this episode: nothing for the catching learner
     if (terminated) catch_.end(reward);
     else catch_.truncate(reward, catch_features(task, obs));
   }
-  // Greedy: the positioning learners' levels until the shot comes, then the catching learner's
+  // Greedy: the positioning learners' levels and, from the kick on, the catching learner's
   // motion. The ball's previous position and the walk's hold restart with an episode (time zero).
   void act(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) const {
     if (task.scene().time_s() == 0.0) {
       remember(obs);
       held_ = 0;
-      positioning_ = true;
     }
-    if (positioning_ && held_ == 0) walk_.act(walk_encoder_.encode(obs), levels_);
+    if (held_ == 0) walk_.act(walk_encoder_.encode(obs), levels_);
     held_ = (held_ + 1) % walk_hold_;
     motion_ = 0;
     if (may_start_motion(obs)) {
       const learn::SparseFeatures& phi = catch_features(task, obs);
-      if (coming()) {
-        motion_ = catch_.act(phi);
-        stand_still();
-      }
+      if (coming()) motion_ = catch_.act(phi);
     }
     remember(obs);
-    write(action);
+    write(obs, action);
   }
   // Weights: the three positioning learners in axis order, then the catching learner.
   std::size_t num_weights() const { return walk_weights() + catch_.q().num_weights(); }
@@ -182,23 +193,18 @@ class HierarchicalKeeperAgent {
         motion_ = catching_ ? catch_.step(reward, phi) : catch_.start(phi);
         catching_ = true;
         committed_ = motion_ != 0;
-        stand_still();
       }
     }
     remember(obs);
-  }
-  // While the shot comes the keeper stops walking (B-Human's keeper stands to prepare a catch):
-  // its own turning would move the ball's positions in its frame, which the catching state reads.
-  void stand_still() const {
-    positioning_ = false;
-    for (int& level : levels_) level = walk_levels_ / 2;
   }
   // The catching learner decides only while the ball comes towards the keeper's axis: a dive at
   // a ball that does not is blind, and these states would teach it nothing.
   bool coming() const { return state_[0] < kCatchStateHigh[0]; }
 
   const learn::SparseFeatures& catch_features(const tasks::KeeperTask& task, const float* obs) const {
-    catch_state(obs, previous_ball_, task.config().decision_period_s, state_);
+    const sim::WalkVelocity& odometry = task.scene().keeper().velocity();
+    const float walk[2] = {static_cast<float>(odometry.x), static_cast<float>(odometry.y)};
+    catch_state(obs, previous_ball_, walk, task.config().decision_period_s, state_);
     return catch_encoder_.encode(state_);
   }
   void remember(const float* obs) const {
@@ -206,8 +212,10 @@ class HierarchicalKeeperAgent {
     previous_ball_[1] = obs[tasks::kKeeperBallObservation + 1];
   }
 
-  void write(std::int32_t* action) const {
+  // From the kick on the turn is held at its middle level (standing still on that axis).
+  void write(const float* obs, std::int32_t* action) const {
     for (int i = 0; i < 3; ++i) action[i] = levels_[i];
+    if (obs[tasks::kKeeperKickedObservation] > 0.5f) action[2] = walk_levels_ / 2;
     action[3] = motion_;
   }
 
@@ -234,7 +242,6 @@ class HierarchicalKeeperAgent {
   learn::ObservationEncoder catch_encoder_;
   learn::SarsaLambda catch_;
   mutable int held_ = 0;      // task decisions the walk command has been held
-  mutable bool positioning_ = true;  // the positioning learners walk the keeper (until the shot comes)
   double walk_reward_ = 0.0;  // the positioning reward over them
   bool catching_ = false;     // the catching learner's episode has begun (the ball was kicked)
   bool committed_ = false;  // ... and it has started a motion

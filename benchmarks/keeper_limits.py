@@ -13,7 +13,7 @@ Measures, on the `nao` preset:
 
 Save rates are on shots on target. The last line is one JSON object with the figures.
 
-    python benchmarks/keeper_limits.py [--seeds 4] [--episodes 5000] [--shots 1000]
+    python benchmarks/keeper_limits.py [--seeds 4] [--episodes 20000] [--shots 1000]
 """
 
 from __future__ import annotations
@@ -83,7 +83,7 @@ def rule_rate(time_s: float, shots: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=4, help="learned keepers per observation source")
-    parser.add_argument("--episodes", type=int, default=5000, help="training episodes per seed")
+    parser.add_argument("--episodes", type=int, default=20000, help="training episodes per seed")
     parser.add_argument("--shots", type=int, default=1000, help="fresh shots per set (and for the rule)")
     parser.add_argument("--rule-time", type=float, default=0.7, help="the rule dives this long before the crossing, s")
     args = parser.parse_args()

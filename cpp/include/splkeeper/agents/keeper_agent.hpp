@@ -39,8 +39,8 @@ namespace splkeeper::agents {
 // catcher reads the ball's current and previous position: the ball model's own velocity lags a
 // kick by a second under B-Human's process noise) and the keeper's own walk, in a straight line
 // (the learner absorbs the rolling deceleration), were the keeper to stand from now. The bounds
-// span what a motion can still change: the last 1.5 s (a jump takes 0.5 s), a jump's reach
-// (600 mm) beyond the posts.
+// span what a motion can still change: the last 1.5 s (a jump takes 0.5 s), about a jump's
+// reach (600 mm) beyond the posts.
 inline constexpr int kCatchStateSize = 3;
 inline constexpr const char* kCatchStateNames[kCatchStateSize] = {"time_to_keeper_s", "crossing_y_mm", "ball_speed_mm_s"};
 inline constexpr float kCatchStateLow[kCatchStateSize] = {0.f, -1500.f, 0.f};
@@ -197,8 +197,8 @@ class HierarchicalKeeperAgent {
     }
     remember(obs);
   }
-  // The catching learner decides only while the ball comes towards the keeper's axis: a dive at
-  // a ball that does not is blind, and these states would teach it nothing.
+  // The catching learner decides only while the ball comes towards the keeper's axis within the
+  // time bound: a dive at a ball that does not is blind, and these states would teach it nothing.
   bool coming() const { return state_[0] < kCatchStateHigh[0]; }
 
   const learn::SparseFeatures& catch_features(const tasks::KeeperTask& task, const float* obs) const {

@@ -263,3 +263,18 @@ def test_resume_refuses_a_run_whose_process_is_alive(tmp_path):
     assert runs.status_of(_info(run)) == "running"
     with pytest.raises(ValueError, match="still running"):
         resume(run, evaluate=False, plot=False, progress=False)
+
+
+def test_the_budget_defaults_are_each_tasks_tuned_episodes_and_a_twentieth_between_checkpoints(tmp_path):
+    from splkeeper.agents import LEARNED
+    from splkeeper.agents.settings import TRAINING_EPISODES
+    from splkeeper.experiments.train import MIN_CHECKPOINT_EVERY, default_checkpoint_every
+
+    assert set(TRAINING_EPISODES) == set(LEARNED) and TRAINING_EPISODES["catch"] == 1000  # the paper's
+    assert default_checkpoint_every(1000) == MIN_CHECKPOINT_EVERY and default_checkpoint_every(20_000) == 1000
+    run = _train(TrainSpec("catch", seeds=1, threads=1), tmp_path, "defaults")
+    info = _info(run)
+    assert (info["episodes"], info["checkpoint_every"]) == (1000, MIN_CHECKPOINT_EVERY)
+    # Given values win over the defaults, 0 included.
+    info = _info(_train(_spec(episodes=40, checkpoint_every=0, seeds=1), tmp_path, "given"))
+    assert (info["episodes"], info["checkpoint_every"]) == (40, 0)

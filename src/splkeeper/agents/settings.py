@@ -133,6 +133,9 @@ CATCH_TRANSFORM = [[1.0, 0.0, 0.0, 0.0], [1.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 
 # the catching learner's).
 WALK_SETTINGS_KEY = "walk"
 WALK_SETTINGS_TASK = "position"
+# The training budget those settings were tuned for: episodes per seed (the paper's 1000 for its
+# two tasks; the joined keeper's open play keeps improving to about 20,000, README).
+TRAINING_EPISODES = {"catch": 1000, "position": 1000, "keeper": 20_000}
 TASK_DEFAULTS: dict[str, dict[str, Any]] = {
     "catch": {
         "num_tilings": 48,

@@ -7,6 +7,7 @@ import sys
 import textwrap
 
 from splkeeper.agents.native import LEARNED, MAX_EPISODE_STEPS
+from splkeeper.agents.settings import TRAINING_EPISODES
 from splkeeper.cli.arguments import nonnegative_int, positive_float, positive_int
 from splkeeper.cli.learner_flags import add_learner_arguments
 from splkeeper.config import DEFAULT_PRESETS
@@ -72,7 +73,7 @@ def build_parser(about: str) -> argparse.ArgumentParser:
         "Trains SARSA(lambda) keepers natively (seeds in threads), writes runs/<name>/, then "
         "evaluates them against the hand-coded keepers and plots the learning curve.",
         "examples:\n  splkeeper train catch\n  splkeeper train position --agent sarsa_decentralized --seeds 5\n"
-        "  splkeeper train keeper --episodes 3000\n"
+        "  splkeeper train keeper --seeds 4\n"
         "  splkeeper train catch --set catch.catching_threshold_mm=800 --alpha 0.1 --name thr800\n\n"
         "  splkeeper train --resume runs/catch-sarsa-s0-20250101-120000\n\n"
         "Ctrl+C stops the run; the folder keeps the finished episodes and agents (status \"interrupted\") and "
@@ -91,15 +92,18 @@ def build_parser(about: str) -> argparse.ArgumentParser:
     g.add_argument("--config", metavar="FILE.toml", help="TOML config file applied over the preset")
     g.add_argument("--set", dest="sets", metavar="SECTION.KEY=VALUE", action="append", default=[],
                    help="config value applied last, as TOML (repeatable), e.g. ball.rolling_deceleration_mm_s2=350")
-    g.add_argument("--episodes", type=positive_int, metavar="N", default=1000, help="training episodes per seed (the paper: 1000)")
+    g.add_argument("--episodes", type=positive_int, metavar="N", default=None,
+                   help="training episodes per seed (default: the task's tuned budget, "
+                   + ", ".join(f"{task} {n}" for task, n in TRAINING_EPISODES.items()) + "; the paper: 1000)")
     g.add_argument("--seeds", type=positive_int, metavar="N", default=10, help="independent runs")
     g.add_argument("--seed", type=nonnegative_int, metavar="S", default=0, help="base seed of scenarios and exploration")
     g.add_argument("--max-episode-steps", type=positive_int, metavar="N",
                    help="time limit per episode in decisions (default: the task's, "
                    + ", ".join(f"{t} {n}" for t, n in MAX_EPISODE_STEPS.items()) + ")")
     g.add_argument("--threads", type=nonnegative_int, metavar="N", default=0, help="worker threads (0: one per core)")
-    g.add_argument("--checkpoint-every", type=nonnegative_int, metavar="N", default=100,
-                   help="episodes of a seed between checkpoints (0: only when a seed ends)")
+    g.add_argument("--checkpoint-every", type=nonnegative_int, metavar="N", default=None,
+                   help="episodes of a seed between checkpoints (0: only when a seed ends; default: every twentieth "
+                   "of --episodes, at least 100)")
     g.add_argument("--resume", metavar="RUN",
                    help="continue the stopped run folder RUN with its stored config, settings and budget")
     a = p.add_argument_group("agent (defaults: the task's tuned settings, splkeeper.agents.TASK_DEFAULTS)")

@@ -36,6 +36,7 @@ from splkeeper.experiments import metrics as metrics_lib
 from splkeeper.experiments import runs
 from splkeeper.experiments.benchmark import DEFAULT_SHOTS, LEARNED_KEEPER, SHOT_SETS, benchmark_section
 from splkeeper.experiments.compare import compare_runs, format_table, gap_closed, ordered, policies_table
+from splkeeper.agents.settings import TRAINING_EPISODES
 from splkeeper.experiments.train import TrainSpec, train
 
 PAPER_EPISODES = 1000
@@ -154,8 +155,9 @@ def reproduce(
         timings[label] = time.perf_counter() - t
         return result
 
-    def train_one(task: str, agent: str, overrides: Mapping | None = None, suffix: str = "") -> Path:
-        spec = TrainSpec(task=task, agent=agent, episodes=episodes, seeds=seeds, seed=0, threads=threads,
+    def train_one(task: str, agent: str, overrides: Mapping | None = None, suffix: str = "",
+                  budget: int | None = None) -> Path:
+        spec = TrainSpec(task=task, agent=agent, episodes=budget or episodes, seeds=seeds, seed=0, threads=threads,
                          overrides=overrides)
         return stage(f"{task}/{agent}{suffix}", train, spec, runs_root=runs_root, name=f"{task}-{agent}{suffix}",
                      eval_episodes=eval_episodes, plot=True, progress=True, stream=log)
@@ -181,7 +183,9 @@ def reproduce(
     # Beyond the paper: the joined keeper against B-Human's and the others on fixed shot sets.
     keeper_dir = beyond = None
     if keeper:
-        keeper_dir = train_one("keeper", "sarsa_hierarchical")
+        # Its tuned budget, scaled as --episodes scales the paper's.
+        keeper_dir = train_one("keeper", "sarsa_hierarchical",
+                               budget=max(1, TRAINING_EPISODES["keeper"] * episodes // PAPER_EPISODES))
         beyond = stage("keeper benchmark", benchmark_section, keeper_dir, out=folder / "benchmark", report_dir=folder,
                        shots=benchmark_shots, threads=threads, paper_episodes=episodes, progress=True, stream=log)
 

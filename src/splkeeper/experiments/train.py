@@ -22,7 +22,7 @@ from splkeeper import _core
 from splkeeper import config as config_lib
 from splkeeper._files import remove_temporaries
 from splkeeper.agents import SarsaLambda, run_native, task_settings
-from splkeeper.agents.settings import core_settings
+from splkeeper.agents.settings import TRAINING_EPISODES, core_settings
 from splkeeper.agents.native import LEARNED, MAX_EPISODE_STEPS, NativeRun, check_budget, native_run_from_raw
 from splkeeper.envs.catch import CatchEnv
 from splkeeper.envs.keeper import KeeperEnv
@@ -49,8 +49,9 @@ class TrainSpec:
     """"section.key" config values applied last"""
     settings: Mapping[str, Any] | None = None
     """learner settings over the task's tuned defaults"""
-    episodes: int = 1000
-    """training episodes per seed (the paper: 1000)"""
+    episodes: int | None = None
+    """training episodes per seed; default: the task's (TRAINING_EPISODES: the paper's 1000, the
+    keeper's 20,000)"""
     seeds: int = 10
     """independent runs"""
     seed: int = 0
@@ -59,8 +60,22 @@ class TrainSpec:
     """time limit; default: the task's (MAX_EPISODE_STEPS)"""
     threads: int = 0
     """worker threads (0: one per core)"""
-    checkpoint_every: int = 100
-    """episodes of a seed between its checkpoints (0: only when the seed ends)"""
+    checkpoint_every: int | None = None
+    """episodes of a seed between its checkpoints (0: only when the seed ends); default: every
+    twentieth of its episodes, at least MIN_CHECKPOINT_EVERY"""
+
+
+# Checkpoints cost a file write per seed, so long runs take them every twentieth of their
+# episodes (a stopped seed loses at most that much) and short ones every this many.
+MIN_CHECKPOINT_EVERY = 100
+
+
+def default_checkpoint_every(episodes: int) -> int:
+    """Episodes between a seed's checkpoints when not given: max(MIN_CHECKPOINT_EVERY, episodes // 20)
+    (a bad `episodes` is left to check_spec)."""
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)):
+        return MIN_CHECKPOINT_EVERY
+    return max(MIN_CHECKPOINT_EVERY, int(episodes) // 20)
 
 
 def env_for(task: str, resolved_config: Mapping, **kwargs) -> CatchEnv | PositionEnv | KeeperEnv:
@@ -143,8 +158,11 @@ def train(
     """
     if spec.task not in LEARNED:
         raise ValueError(f"task = {spec.task!r} must be one of {sorted(LEARNED)}")
+    episodes = TRAINING_EPISODES[spec.task] if spec.episodes is None else spec.episodes
     spec = dataclasses.replace(spec, agent=spec.agent or LEARNED[spec.task][0],
-                               preset=spec.preset or config_lib.DEFAULT_PRESETS[spec.task])
+                               preset=spec.preset or config_lib.DEFAULT_PRESETS[spec.task], episodes=episodes,
+                               checkpoint_every=default_checkpoint_every(episodes) if spec.checkpoint_every is None
+                               else spec.checkpoint_every)
     if spec.agent not in LEARNED[spec.task]:
         raise ValueError(f"agent = {spec.agent!r} cannot be trained on {spec.task} (choose from {LEARNED[spec.task]})")
     check_spec(spec)

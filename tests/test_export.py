@@ -65,7 +65,7 @@ def runtime_levels(runtime: PolicyRuntime, agent: SarsaLambda, actions: np.ndarr
 
 @pytest.mark.parametrize("key", list(RUNS))
 def test_exported_file_decides_as_python_act_on_100k_observations(trained, tmp_path, key):
-    out = export_run(trained[key], seed=1, out=tmp_path / f"{key}.splkpol")
+    [out] = export_run(trained[key], seed=1, out=tmp_path / f"{key}.splkpol")
     agent = SarsaLambda.load(runs.agent_path(trained[key], 1))
     runtime = PolicyRuntime(out.read_bytes())
     obs = observations(agent, seed=len(key))
@@ -85,7 +85,7 @@ def compiler() -> str:
 
 @pytest.mark.parametrize("key", list(RUNS))
 def test_exported_header_compiles_and_decides_as_python_act(trained, tmp_path, key):
-    header = export_run(trained[key], seed=0, out=tmp_path / f"{key}_policy.hpp", format="header", name=f"{key}_policy")
+    [header] = export_run(trained[key], seed=0, out=tmp_path / f"{key}_policy.hpp", format="header", name=f"{key}_policy")
     binary = tmp_path / "policy_main"
     subprocess.run(
         [compiler(), "-std=c++17", "-O1", "-ffp-contract=off", "-I", str(REPO / "cpp" / "include"),
@@ -98,12 +98,12 @@ def test_exported_header_compiles_and_decides_as_python_act(trained, tmp_path, k
     result = subprocess.run([str(binary)], input=obs.tobytes(), capture_output=True, check=True, timeout=120)
     width = 3 if key == "position_decentralized" else 1
     actions = np.frombuffer(result.stdout, dtype=np.int32).reshape(-1, width)
-    runtime = PolicyRuntime(export_run(trained[key], seed=0, out=tmp_path / "same.splkpol").read_bytes())
+    runtime = PolicyRuntime(export_run(trained[key], seed=0, out=tmp_path / "same.splkpol")[0].read_bytes())
     np.testing.assert_array_equal(runtime_levels(runtime, agent, actions), python_actions(agent, obs))
 
 
 def test_policy_file_is_versioned_and_checksummed_like_agent_files(trained, tmp_path):
-    data = export_run(trained["catch"], out=tmp_path / "c.splkpol").read_bytes()
+    data = export_run(trained["catch"], out=tmp_path / "c.splkpol")[0].read_bytes()
     assert data[:8] == b"SPLKPOLI"
     assert struct.unpack_from("<I", data, 8)[0] == POLICY_FORMAT_VERSION
     assert struct.unpack_from("<Q", data, 12)[0] == len(data)
@@ -117,7 +117,7 @@ def resealed(data: bytes) -> bytes:
 
 
 def test_bad_policy_files_are_refused_naming_what_is_wrong(trained, tmp_path):
-    data = export_run(trained["position_decentralized"], out=tmp_path / "p.splkpol").read_bytes()
+    data = export_run(trained["position_decentralized"], out=tmp_path / "p.splkpol")[0].read_bytes()
     flipped = bytearray(data)
     flipped[len(data) // 2] ^= 0x01
     version = bytearray(data)
@@ -161,3 +161,58 @@ def test_fuzz_seed_corpus_holds_valid_policies_of_this_format():
     assert len(corpus) >= 4
     for path in corpus:
         assert policy_status(path.read_bytes()) == ("ok", "", ""), path.name
+
+
+# the joined keeper -------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def keeper_run(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("keeper")
+    assert main(["train", "keeper", "--episodes", "400", "--seeds", "1", "--threads", "1", "--no-eval", "--no-plot",
+                 "--quiet", "--runs-dir", str(root), "--name", "keeper"]) == 0
+    return root / "keeper"
+
+
+def test_the_keeper_runtime_plays_as_the_native_learned_keeper_every_frame(keeper_run, tmp_path):
+    from splkeeper.deploy import KeeperRuntime, keeper_paths
+    from splkeeper.experiments.evaluate import load_weights
+    from splkeeper.experiments.render_run import keeper_actor
+    from splkeeper.experiments.train import env_for
+
+    written = export_run(keeper_run, out=tmp_path / "keeper.splkpol")
+    assert written == list(keeper_paths(tmp_path / "keeper.splkpol"))
+    assert [p.name for p in written] == ["keeper.positioning.splkpol", "keeper.catching.splkpol"]
+    assert [PolicyRuntime(p.read_bytes()).task for p in written] == ["position", "keeper_catch"]
+    runtime = KeeperRuntime(*(p.read_bytes() for p in written))
+    info, config = runs.read_json(keeper_run / runs.RUN_FILE), runs.read_config(keeper_run)
+    assert runtime.walk_hold == round(config["keeper_task"]["positioning_period_s"] / config["keeper_task"]["decision_period_s"])
+    env = env_for("keeper", config, action_type="multidiscrete")
+    native = keeper_actor(env, info["agent"], config, info["settings"], load_weights(keeper_run, 1)[0])
+    decisions = motions = 0
+    for seed in range(20):
+        obs, _ = env.reset(seed=seed)
+        runtime.restart()
+        done = False
+        while not done:
+            state = env.unwrapped.scene_state()
+            got = runtime.decide(obs, state["keeper_vx_mm_s"], state["keeper_vy_mm_s"])
+            expected = native(obs)
+            assert list(got) == expected.tolist(), (seed, decisions)
+            decisions, motions = decisions + 1, motions + (got[3] != 0)
+            obs, _, terminated, truncated, _ = env.step(expected)
+            done = terminated or truncated
+    assert decisions > 1000 and motions > 0
+
+
+def test_a_keeper_exports_as_one_header_with_both_policies_and_bad_pairs_are_refused(keeper_run, tmp_path):
+    from splkeeper.deploy import KeeperRuntime
+
+    [header] = export_run(keeper_run, out=tmp_path / "keeper_policy.hpp", format="header", name="goalie")
+    text = header.read_text()
+    assert "namespace goalie_positioning {" in text and "namespace goalie_catching {" in text
+    positioning, catching = (p.read_bytes() for p in export_run(keeper_run, out=tmp_path / "k.splkpol"))
+    with pytest.raises(ValueError, match="positioning: .*task"):
+        KeeperRuntime(catching, positioning)
+    with pytest.raises(ValueError, match="catching: .*truncated"):
+        KeeperRuntime(positioning, catching[:-9])

@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "config.hpp"
+#include "keeper_policy.hpp"
 #include "learn_settings.hpp"
+#include "splkeeper/deploy/keeper_policy.hpp"
 #include "splkeeper/deploy/policy.hpp"
 #include "splkeeper/deploy/policy_writer.hpp"
 
@@ -23,6 +25,7 @@ namespace splkeeper::bindings {
 
 tasks::CatchConfig catch_config_from(const nb::dict& config);        // bind_envs.cpp
 tasks::PositionConfig position_config_from(const nb::dict& config);  // bind_envs.cpp
+tasks::KeeperConfig keeper_config_from(const nb::dict& config);      // bind_envs.cpp
 
 namespace {
 
@@ -81,17 +84,75 @@ deploy::OwnedPolicy policy_of(const std::string& task, const nb::dict& config, c
                               std::vector<double>(weights.data(), weights.data() + weights.shape(0)));
 }
 
-nb::bytes export_policy(const std::string& task, const nb::dict& config, const nb::dict& header, const Weights& weights,
-                        const std::string& format, const std::string& name, const std::string& comment) {
-  const deploy::OwnedPolicy owned = policy_of(task, config, header, weights);
+// The bytes of a policy in `format` (binary or header, namespace `name`).
+nb::bytes policy_bytes(const deploy::PolicyData& data, const std::string& format, const std::string& name,
+                       const std::string& comment) {
   if (format == "binary") {
-    const std::vector<unsigned char> bytes = deploy::policy_file_bytes(owned.data);
+    const std::vector<unsigned char> bytes = deploy::policy_file_bytes(data);
     return nb::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   }
   if (format != "header") sim::fail("format = '", format, "' must be binary or header");
-  const std::string text = deploy::policy_header(owned.data, name, comment);
+  const std::string text = deploy::policy_header(data, name, comment);
   return nb::bytes(text.data(), text.size());
 }
+
+// The joined keeper's two policies (positioning, catching) of a keeper agent file's settings and
+// weights, trained with the resolved `config`; headers get the namespaces name_positioning and
+// name_catching.
+nb::tuple export_keeper_policies(const nb::dict& config, const nb::dict& settings, const Weights& weights,
+                                 const std::string& format, const std::string& name, const std::string& comment) {
+  const tasks::KeeperConfig keeper_config = keeper_config_from(config);
+  const tasks::KeeperTask task(scene_config_from(config), keeper_config, false);
+  KeeperLearners l = keeper_learners_from(settings, keeper_config.velocity_levels);
+  if (weights.shape(0) != l.num_weights)
+    sim::fail("weights has ", weights.shape(0), " entries; the keeper's settings make ", l.num_weights);
+  for (std::size_t i = 0; i < weights.shape(0); ++i)
+    if (!std::isfinite(weights.data()[i])) sim::fail("weights[", i, "] = ", weights.data()[i], " is not finite");
+  const double* w = weights.data();
+  const std::size_t split = static_cast<std::size_t>(l.walk_weights);
+  const int n = keeper_config.velocity_levels;
+  const deploy::OwnedPolicy positioning = deploy::owned_policy(
+      deploy::keeper_positioning_fields(task, keeper_walk_hold(keeper_config)),
+      learn::ObservationEncoder(std::move(l.walk.coder), std::move(l.walk.transform)), {n, n, n},
+      std::vector<double>(w, w + split));
+  const deploy::OwnedPolicy catching = deploy::owned_policy(
+      deploy::keeper_catching_fields(task),
+      learn::ObservationEncoder(std::move(l.catching.coder), std::move(l.catching.transform)), {tasks::kKeeperNumMotions},
+      std::vector<double>(w + split, w + weights.shape(0)));
+  return nb::make_tuple(policy_bytes(positioning.data, format, name + "_positioning", comment + ": positioning"),
+                        policy_bytes(catching.data, format, name + "_catching", comment + ": catching"));
+}
+
+nb::bytes export_policy(const std::string& task, const nb::dict& config, const nb::dict& header, const Weights& weights,
+                        const std::string& format, const std::string& name, const std::string& comment) {
+  const deploy::OwnedPolicy owned = policy_of(task, config, header, weights);
+  return policy_bytes(owned.data, format, name, comment);
+}
+
+// The joined keeper's runtime (deploy/keeper_policy.hpp) over its two policy files' bytes.
+class KeeperRuntime {
+ public:
+  KeeperRuntime(const nb::bytes& positioning, const nb::bytes& catching) {
+    if (keeper_.load(reinterpret_cast<const unsigned char*>(positioning.c_str()), positioning.size(),
+                     reinterpret_cast<const unsigned char*>(catching.c_str()), catching.size()) != deploy::Status::kOk)
+      throw std::invalid_argument(std::string("keeper policy: ") + keeper_.error_message());
+  }
+  void restart() { keeper_.restart(); }
+  // One decision: (vx level, vy level, vtheta level, motion).
+  nb::tuple decide(const nb::ndarray<const float, nb::ndim<1>, nb::c_contig, nb::device::cpu>& obs, float walk_x_mm_s,
+                   float walk_y_mm_s) {
+    if (obs.shape(0) != static_cast<std::size_t>(tasks::kKeeperObservationSize))
+      sim::fail("obs has ", obs.shape(0), " entries; the keeper observes ", tasks::kKeeperObservationSize);
+    const float walk[2] = {walk_x_mm_s, walk_y_mm_s};
+    std::int32_t action[tasks::kKeeperAxes];
+    keeper_.decide(obs.data(), walk, action);
+    return nb::make_tuple(action[0], action[1], action[2], action[3]);
+  }
+  int walk_hold() const { return keeper_.walk_hold(); }
+
+ private:
+  deploy::KeeperPolicy keeper_;
+};
 
 // The runtime over a policy file's bytes.
 class PolicyRuntime {
@@ -139,7 +200,10 @@ class PolicyRuntime {
 
   std::size_t memory_bytes() const { return policy_.memory_bytes(); }
   int action_width() const { return policy_.action_width(); }
-  std::string task() const { return policy_.task() == deploy::PolicyTask::kCatch ? "catch" : "position"; }
+  std::string task() const {
+    static const char* const kNames[deploy::kPolicyTaskCount] = {"catch", "position", "keeper_catch"};
+    return kNames[static_cast<std::uint32_t>(policy_.task())];
+  }
 
  private:
   std::size_t check(const Observations& obs) const {
@@ -168,6 +232,18 @@ void bind_deploy(nb::module_& m) {
         "file's header and weights trained on `task` with the resolved `config`.");
   m.def("policy_status", &policy_status, nb::arg("data"),
         "(status, field, message) of loading `data` as a policy file with the C++ runtime.");
+  m.def("export_keeper_policies", &export_keeper_policies, nb::arg("config"), nb::arg("settings"), nb::arg("weights"),
+        nb::arg("format"), nb::arg("name"), nb::arg("comment"),
+        "The joined keeper's (positioning, catching) policy bytes of a keeper agent's settings and weights trained "
+        "with the resolved `config`, each a policy file ('binary') or C++ header ('header', namespaces "
+        "name_positioning and name_catching).");
+  nb::class_<KeeperRuntime>(m, "KeeperRuntime",
+                            "The joined keeper's robot-side runtime (deploy/keeper_policy.hpp) over its two policies.")
+      .def(nb::init<const nb::bytes&, const nb::bytes&>(), nb::arg("positioning"), nb::arg("catching"))
+      .def("restart", &KeeperRuntime::restart, "A new shot: the switch forgets the previous ball and the walk's hold.")
+      .def("decide", &KeeperRuntime::decide, nb::arg("obs"), nb::arg("walk_x_mm_s"), nb::arg("walk_y_mm_s"),
+           "The greedy action for a Keeper observation and the keeper's walk velocity (odometry, keeper frame).")
+      .def_prop_ro("walk_hold", &KeeperRuntime::walk_hold);
   m.attr("POLICY_FORMAT_VERSION") = deploy::kPolicyFormatVersion;
   nb::class_<PolicyRuntime>(m, "PolicyRuntime", "The robot-side policy runtime (deploy/policy.hpp) over a policy file.")
       .def(nb::init<const nb::bytes&>(), nb::arg("data"))

@@ -341,13 +341,8 @@ nb::dict run_position(const std::string& agent, nb::dict config, nb::dict settin
             "' is not a positioning agent (sarsa, sarsa_decentralized, random, geometric, bhuman)");
 }
 
-// The learned joined keeper of `settings`: the catching learner's settings with the positioning
-// learners' under the key "walk" (absent: the core's defaults), over the bounds of the
-// positioning values and of the catching state; the sizes are checked before anything is allocated.
-struct KeeperLearners {
-  LearnerSetup walk, catching;
-  std::uint64_t num_weights = 0;  // both learners' (positioning: 3 axes)
-};
+}  // namespace
+
 KeeperLearners keeper_learners_from(const nb::dict& settings, int velocity_levels) {
   nb::dict catching, walk;
   for (auto [key, value] : settings) {
@@ -361,13 +356,19 @@ KeeperLearners keeper_learners_from(const nb::dict& settings, int velocity_level
                                       bounds(high, tasks::kPositionObservationSize)),
                    learner_setup_from(catching, bounds(agents::kCatchStateLow, agents::kCatchStateSize),
                                       bounds(agents::kCatchStateHigh, agents::kCatchStateSize))};
-  l.num_weights = checked_num_weights(l.walk.coder, 3 * static_cast<std::uint64_t>(velocity_levels)) +
-                  checked_num_weights(l.catching.coder, tasks::kKeeperNumMotions);
+  l.walk_weights = checked_num_weights(l.walk.coder, 3 * static_cast<std::uint64_t>(velocity_levels));
+  l.num_weights = l.walk_weights + checked_num_weights(l.catching.coder, tasks::kKeeperNumMotions);
   return l;
 }
-// The positioning learners decide every positioning_period_s (the paper's RL step).
+
+int keeper_walk_hold(const tasks::KeeperConfig& keeper) {
+  return static_cast<int>(std::lround(keeper.positioning_period_s / keeper.decision_period_s));
+}
+
+namespace {
+
 agents::HierarchicalKeeperAgent keeper_agent(const KeeperLearners& l, const tasks::KeeperConfig& keeper) {
-  const int hold = static_cast<int>(std::lround(keeper.positioning_period_s / keeper.decision_period_s));
+  const int hold = keeper_walk_hold(keeper);
   return agents::HierarchicalKeeperAgent({l.walk.coder, l.walk.transform, keeper.velocity_levels, hold, l.walk.sarsa},
                                          l.catching.coder, l.catching.transform, l.catching.sarsa);
 }

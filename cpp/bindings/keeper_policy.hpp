@@ -1,5 +1,6 @@
-// A core keeper behind one call, to play it in one Python Keeper scene (renders, demos): built by
-// keeper_policy (bind_learn.cpp, which knows the agents), called by KeeperCore.act (bind_envs.cpp).
+// The joined keeper's pieces the bindings share (bind_learn.cpp defines them): its learners'
+// setup, and a core keeper behind one call, to play it in one Python Keeper scene (renders,
+// demos), called by KeeperCore.act (bind_envs.cpp).
 #pragma once
 
 #include <nanobind/nanobind.h>
@@ -8,11 +9,25 @@
 #include <functional>
 #include <string>
 
+#include "learn_settings.hpp"
 #include "splkeeper/tasks/keeper.hpp"
 
 namespace splkeeper::bindings {
 
 namespace nb = nanobind;
+
+// The learned joined keeper of `settings`: the catching learner's settings with the positioning
+// learners' under the key "walk" (absent: the core's defaults), over the bounds of the
+// positioning values and of the catching state; the sizes are checked before anything is allocated.
+struct KeeperLearners {
+  LearnerSetup walk, catching;
+  std::uint64_t walk_weights = 0;  // the positioning learners' (3 axes), first in the weights
+  std::uint64_t num_weights = 0;   // both learners'
+};
+KeeperLearners keeper_learners_from(const nb::dict& settings, int velocity_levels);
+// Keeper decisions per positioning decision: the positioning learners decide every
+// positioning_period_s (the paper's RL step).
+int keeper_walk_hold(const tasks::KeeperConfig& keeper);
 
 struct KeeperPolicy {
   std::string agent;

@@ -15,11 +15,16 @@
 #include <string>
 #include <vector>
 
+#include "splkeeper/agents/keeper_agent.hpp"
 #include "splkeeper/agents/sarsa_agent.hpp"
+#include "splkeeper/deploy/keeper_policy.hpp"
 #include "splkeeper/deploy/policy.hpp"
 #include "splkeeper/deploy/policy_writer.hpp"
 #include "splkeeper/sim/rng.hpp"
+#include "splkeeper/learn/trainer.hpp"
 #include "splkeeper/tasks/catch.hpp"
+#include "splkeeper/tasks/keeper.hpp"
+#include "splkeeper/tasks/metrics.hpp"
 #include "splkeeper/tasks/position.hpp"
 
 // Counts heap allocations, so a test can show that deciding makes none (new and delete both on
@@ -313,3 +318,137 @@ TEST(DeployLoader, RefusesBadFilesWithAStatusNamingWhatIsWrong) {
 }
 
 }  // namespace
+
+// The joined keeper ----------------------------------------------------------------------------
+
+namespace {
+
+learn::FeatureCoder keeper_tiles(const float* low, const float* high, int dims, std::vector<int> tiles, int tilings) {
+  learn::TileCoderConfig c;
+  c.low.assign(low, low + dims);
+  c.high.assign(high, high + dims);
+  c.tiles_per_dim = std::move(tiles);
+  c.num_tilings = tilings;
+  return learn::FeatureCoder(learn::TileCoder(c));
+}
+
+// A learned keeper with the tuned coders, trained briefly on the mix (so that it walks and dives),
+// and its two policies as `splkeeper export` writes them.
+struct ExportedKeeper {
+  tasks::KeeperTask task{sim::SceneConfig{}, [] {
+                           tasks::KeeperConfig c;
+                           c.scenario = static_cast<int>(tasks::KeeperScenario::kMix);
+                           return c;
+                         }(), false};
+  int hold = static_cast<int>(std::lround(task.config().positioning_period_s / task.config().decision_period_s));
+  agents::HierarchicalKeeperAgent agent{
+      {keeper_tiles(tasks::kKeeperObservationLow, tasks::kKeeperObservationHigh, tasks::kPositionObservationSize,
+                    {2, 2, 2, 2, 2}, 8),
+       learn::ObservationTransform(tasks::kPositionObservationSize), task.config().velocity_levels, hold,
+       learn::SarsaConfig{}},
+      keeper_tiles(agents::kCatchStateLow, agents::kCatchStateHigh, agents::kCatchStateSize, {6, 6, 3}, 16),
+      learn::ObservationTransform(agents::kCatchStateSize), learn::SarsaConfig{}};
+  std::vector<unsigned char> positioning, catching;
+
+  ExportedKeeper() {
+    learn::RunOptions o;
+    o.episodes = 400;
+    o.seeds = 1;
+    o.max_episode_steps = task.spec().max_episode_steps;
+    auto get = [](const agents::HierarchicalKeeperAgent& a) {
+      std::vector<double> w(a.num_weights());
+      a.get_weights(w.data());
+      return w;
+    };
+    const learn::RunResult r = learn::run<tasks::KeeperTask, agents::HierarchicalKeeperAgent,
+                                          tasks::EpisodeMetrics<tasks::KeeperTask>>(
+        o, [&] { return task; }, [&](int) { return agent; }, get, tasks::kKeeperAxes);
+    agent.set_weights(r.weights[0].data());
+    const std::size_t walk = agent.num_weights() - agent.catching().q().num_weights();
+    const int n = task.config().velocity_levels;
+    const learn::ObservationEncoder walk_encoder(
+        keeper_tiles(tasks::kKeeperObservationLow, tasks::kKeeperObservationHigh, tasks::kPositionObservationSize,
+                     {2, 2, 2, 2, 2}, 8),
+        learn::ObservationTransform(tasks::kPositionObservationSize));
+    const learn::ObservationEncoder catch_encoder(
+        keeper_tiles(agents::kCatchStateLow, agents::kCatchStateHigh, agents::kCatchStateSize, {6, 6, 3}, 16),
+        learn::ObservationTransform(agents::kCatchStateSize));
+    const std::vector<double>& w = r.weights[0];
+    positioning = deploy::policy_file_bytes(deploy::owned_policy(deploy::keeper_positioning_fields(task, hold),
+                                                                  walk_encoder, {n, n, n},
+                                                                  std::vector<double>(w.begin(), w.begin() + walk))
+                                                .data);
+    catching = deploy::policy_file_bytes(deploy::owned_policy(deploy::keeper_catching_fields(task), catch_encoder,
+                                                              {tasks::kKeeperNumMotions},
+                                                              std::vector<double>(w.begin() + walk, w.end()))
+                                             .data);
+  }
+};
+
+}  // namespace
+
+TEST(DeployKeeper, TheRuntimeDecidesAsTheLearnedKeeperEveryFrameOfItsEpisodes) {
+  ExportedKeeper k;
+  deploy::KeeperPolicy runtime;
+  ASSERT_EQ(runtime.load(k.positioning.data(), k.positioning.size(), k.catching.data(), k.catching.size()),
+            deploy::Status::kOk)
+      << runtime.error_message();
+  EXPECT_EQ(runtime.walk_hold(), k.hold);
+  tasks::KeeperTask task = k.task;
+  task.seed(77, 0);
+  float obs[tasks::kKeeperObservationSize], rebuilt[tasks::kKeeperObservationSize];
+  int decisions = 0, walks = 0, motions = 0;
+  const long before = g_allocations.load();
+  for (int episode = 0; episode < 40; ++episode) {
+    task.reset(obs);
+    runtime.restart();
+    bool terminated = false;
+    for (int step = 0; step < task.spec().max_episode_steps && !terminated; ++step) {
+      // The robot builds the observation from what it knows, as the task does.
+      const sim::PerceptionState& p = task.scene().perception().state();
+      const sim::Keeper& keeper = task.scene().keeper();
+      runtime.observe({task.scene().field().goal_center(), task.scene().field().goal_radius(), keeper.pose(),
+                       keeper.frame(), {p.model.x, p.model.y}, {p.model.vx, p.model.vy}, keeper.motion(), task.kicked()},
+                      rebuilt);
+      for (int i = 0; i < tasks::kKeeperObservationSize; ++i) ASSERT_EQ(rebuilt[i], obs[i]) << "observation " << i;
+      std::int32_t expected[tasks::kKeeperAxes], got[tasks::kKeeperAxes];
+      k.agent.act(task, obs, expected);
+      const float odometry[2] = {static_cast<float>(keeper.velocity().x), static_cast<float>(keeper.velocity().y)};
+      runtime.decide(obs, odometry, got);
+      for (int i = 0; i < tasks::kKeeperAxes; ++i)
+        ASSERT_EQ(got[i], expected[i]) << "episode " << episode << " step " << step << " axis " << i;
+      ++decisions;
+      walks += got[0] != task.config().velocity_levels / 2 || got[1] != task.config().velocity_levels / 2;
+      motions += got[3] != 0;
+      task.step(expected, obs, &terminated);
+    }
+  }
+  EXPECT_EQ(g_allocations.load(), before) << "observing and deciding allocate nothing";
+  EXPECT_GT(walks, decisions / 10);
+  EXPECT_GT(motions, 0);
+  double command[3];
+  const std::int32_t fastest[4] = {k.task.config().velocity_levels - 1, 0, 0, 0};
+  runtime.walk_command(fastest, command);
+  EXPECT_EQ(command[0], k.task.config().vx_max_mm_s);
+}
+
+TEST(DeployKeeper, RefusesPoliciesThatDoNotMakeAKeeperNamingWhichAndWhy) {
+  ExportedKeeper k;
+  deploy::KeeperPolicy runtime;
+  EXPECT_EQ(runtime.load(k.catching.data(), k.catching.size(), k.positioning.data(), k.positioning.size()),
+            deploy::Status::kBadValue);
+  EXPECT_NE(std::string(runtime.error_message()).find("positioning"), std::string::npos) << runtime.error_message();
+  EXPECT_FALSE(runtime.loaded());
+  std::vector<unsigned char> truncated(k.catching.begin(), k.catching.end() - 9);
+  EXPECT_EQ(runtime.load(k.positioning.data(), k.positioning.size(), truncated.data(), truncated.size()),
+            deploy::Status::kTruncated);
+  EXPECT_EQ(std::string(runtime.error_message()).rfind("catching: ", 0), 0u) << runtime.error_message();
+  // Unloaded, it stands and starts nothing.
+  float obs[tasks::kKeeperObservationSize] = {};
+  const float still[2] = {0.f, 0.f};
+  std::int32_t action[tasks::kKeeperAxes];
+  runtime.decide(obs, still, action);
+  EXPECT_EQ(action[3], 0);
+  EXPECT_EQ(runtime.load_files("/no/such/positioning.splkpol", "/no/such/catching.splkpol"),
+            deploy::Status::kUnreadableFile);
+}

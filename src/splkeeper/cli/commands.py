@@ -234,8 +234,8 @@ def cmd_presets(args: argparse.Namespace) -> int:
 def cmd_export(args: argparse.Namespace) -> int:
     from splkeeper.deploy import export_run
 
-    path = export_run(args.run, seed=args.seed, out=args.out, format=args.format, name=args.name)
-    print(path)
+    for path in export_run(args.run, seed=args.seed, out=args.out, format=args.format, name=args.name):
+        print(path)
     return EXIT_OK
 
 

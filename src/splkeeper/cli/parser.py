@@ -195,7 +195,9 @@ def build_parser(about: str) -> argparse.ArgumentParser:
         "export", "write a run's learned keeper for the robot's C++ runtime",
         "Writes one seed's learned agent of RUN as a policy file (binary: versioned, checksummed, "
         "docs/policy_file.md) or as a C++ header with the weights as constexpr arrays, for the "
-        "header-only runtime in cpp/include/splkeeper/deploy/.",
+        "header-only runtime in cpp/include/splkeeper/deploy/. A keeper run's joined keeper is two policies, "
+        "positioning and catching: as files FILE's stem gets .positioning and .catching (keeper.splkpol -> "
+        "keeper.positioning.splkpol, keeper.catching.splkpol); as a header, one file holds both.",
     )
     p.add_argument("run", metavar="RUN", help="run folder")
     p.add_argument("--seed", type=nonnegative_int, default=0, metavar="K", help="which seed's agent (agents/seed_K.splk)")

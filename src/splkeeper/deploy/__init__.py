@@ -2,14 +2,20 @@
 file (or a C++ header) that the header-only C++ runtime ``cpp/include/splkeeper/deploy/`` loads.
 
     from splkeeper.deploy import export_run, PolicyRuntime
-    path = export_run("runs/catch-sarsa-...", seed=0, out="catch.splkpol")
+    [path] = export_run("runs/catch-sarsa-...", seed=0, out="catch.splkpol")
     runtime = PolicyRuntime(path.read_bytes())    # the C++ runtime, for checks and timing
     actions = runtime.decide(observations)        # (n, action_width) int32
+
+    # The joined keeper: two policies (positioning, catching), one runtime over both.
+    positioning, catching = export_run("runs/keeper-...", out="keeper.splkpol")
+    keeper = KeeperRuntime(positioning.read_bytes(), catching.read_bytes())
+    levels_and_motion = keeper.decide(obs, walk_x_mm_s, walk_y_mm_s)
 
 The file layout is documented in docs/policy_file.md.
 """
 
-from splkeeper.deploy.export import FORMATS, export_agent, export_run, policy_status
-from splkeeper._core import PolicyRuntime, POLICY_FORMAT_VERSION
+from splkeeper.deploy.export import FORMATS, export_agent, export_keeper, export_run, keeper_paths, policy_status
+from splkeeper._core import KeeperRuntime, PolicyRuntime, POLICY_FORMAT_VERSION
 
-__all__ = ["FORMATS", "POLICY_FORMAT_VERSION", "PolicyRuntime", "export_agent", "export_run", "policy_status"]
+__all__ = ["FORMATS", "POLICY_FORMAT_VERSION", "KeeperRuntime", "PolicyRuntime", "export_agent", "export_keeper",
+           "export_run", "keeper_paths", "policy_status"]

@@ -61,6 +61,62 @@ inline void catch_state(const float* obs, const float previous[2], const float w
   state[2] = std::min(std::sqrt(vx * vx + vy * vy), kCatchStateHigh[2]);
 }
 
+// The switch between the two learners and what it remembers between decisions, as the learned
+// keeper (HierarchicalKeeperAgent) and the robot's runtime (deploy/keeper_policy.hpp) run it.
+struct KeeperSwitch {
+  int hold = 1;                    // task decisions per positioning decision
+  int velocity_levels = 5;         // per walk axis
+  double decision_period_s = 0.0;  // between task decisions
+  int held = 0;                    // task decisions the walk command has been held
+  int levels[3] = {0, 0, 0};
+  int motion = 0;
+  float state[kCatchStateSize] = {};
+  float previous_ball[2] = {};  // the seen ball at the last decision, keeper frame, mm
+
+  // A motion can start once the striker has kicked while the keeper stands or walks.
+  static bool may_start_motion(const float* obs) {
+    return obs[tasks::kKeeperKickedObservation] > 0.5f && obs[tasks::kKeeperMotionObservation] < 0.5f;
+  }
+  // The catching state of `obs` and the keeper's walk velocity (keeper frame, mm/s).
+  const float* catching_state(const float* obs, const float walk[2]) {
+    catch_state(obs, previous_ball, walk, decision_period_s, state);
+    return state;
+  }
+  // The catching learner decides only while the ball comes towards the keeper's axis within the
+  // time bound: a dive at a ball that does not is blind, and these states would teach it nothing.
+  bool coming() const { return state[0] < kCatchStateHigh[0]; }
+  void remember(const float* obs) {
+    previous_ball[0] = obs[tasks::kKeeperBallObservation];
+    previous_ball[1] = obs[tasks::kKeeperBallObservation + 1];
+  }
+  // An episode starts (a new shot): the ball's previous position and the walk's hold restart.
+  void restart(const float* obs) {
+    remember(obs);
+    held = 0;
+  }
+  // From the kick on the turn is held at its middle level (standing still on that axis).
+  void write(const float* obs, std::int32_t* action) const {
+    for (int i = 0; i < 3; ++i) action[i] = levels[i];
+    if (obs[tasks::kKeeperKickedObservation] > 0.5f) action[2] = velocity_levels / 2;
+    action[3] = motion;
+  }
+  // One greedy decision: `walk_greedy(obs, levels)` every `hold` decisions and, from the kick on
+  // while the ball comes, the motion `catch_greedy(state)` (walk: as catching_state's).
+  template <class WalkGreedy, class CatchGreedy>
+  void decide(const float* obs, const float walk[2], WalkGreedy&& walk_greedy, CatchGreedy&& catch_greedy,
+              std::int32_t* action) {
+    if (held == 0) walk_greedy(obs, levels);
+    held = (held + 1) % hold;
+    motion = 0;
+    if (may_start_motion(obs)) {
+      const float* s = catching_state(obs, walk);
+      if (coming()) motion = catch_greedy(s);
+    }
+    remember(obs);
+    write(obs, action);
+  }
+};
+
 // Where the positioning learners are rewarded for standing: this far from the goal centre on its
 // line to the ball (B-Human's keeper stays 200-450 mm in front of its line), field frame, mm.
 inline constexpr double kKeeperStandOffMm = 200.0;
@@ -93,13 +149,14 @@ class HierarchicalKeeperAgent {
   HierarchicalKeeperAgent(Walk walk, learn::FeatureCoder catch_coder, learn::ObservationTransform catch_transform,
                           const learn::SarsaConfig& catch_config)
       : walk_encoder_(std::move(walk.coder), std::move(walk.transform)),
-        walk_hold_(std::max(1, walk.hold)),
-        walk_levels_(walk.velocity_levels),
         walk_(walk_encoder_.coder().num_features(), walk_encoder_.coder().max_active(),
               {walk.velocity_levels, walk.velocity_levels, walk.velocity_levels}, walk.config),
         catch_encoder_(std::move(catch_coder), std::move(catch_transform)),
         catch_(catch_encoder_.coder().num_features(), catch_encoder_.coder().max_active(), tasks::kKeeperNumMotions,
-               catch_config) {}
+               catch_config) {
+    switch_.hold = std::max(1, walk.hold);
+    switch_.velocity_levels = walk.velocity_levels;
+  }
 
   // The positioning learners explore with streams (seed, 6 stream + axis), the catching learner
   // with (seed, 6 stream + 3): disjoint, one agent per seed index.
@@ -109,23 +166,22 @@ class HierarchicalKeeperAgent {
   }
 
   void start(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) {
-    walk_.start(walk_encoder_.encode(obs), levels_);
-    held_ = 0;
+    walk_.start(walk_encoder_.encode(obs), switch_.levels);
+    switch_.restart(obs);
     walk_reward_ = 0.0;
     catching_ = committed_ = false;
-    remember(obs);
     decide_motion(task, 0.0, obs);
-    write(obs, action);
+    switch_.write(obs, action);
   }
   void step(const tasks::KeeperTask& task, double reward, const float* obs, std::int32_t* action) {
     walk_reward_ += keeper_positioning_reward(task);
-    if (++held_ == walk_hold_) {
-      walk_.step(walk_reward_, walk_encoder_.encode(obs), levels_);
-      held_ = 0;
+    if (++switch_.held == switch_.hold) {
+      walk_.step(walk_reward_, walk_encoder_.encode(obs), switch_.levels);
+      switch_.held = 0;
       walk_reward_ = 0.0;
     }
     decide_motion(task, reward, obs);
-    write(obs, action);
+    switch_.write(obs, action);
   }
   void end(const tasks::KeeperTask& task, double reward, bool terminated, const float* obs) {
     const double walk_reward = walk_reward_ + keeper_positioning_reward(task);
@@ -138,19 +194,13 @@ class HierarchicalKeeperAgent {
   // Greedy: the positioning learners' levels and, from the kick on, the catching learner's
   // motion. The ball's previous position and the walk's hold restart with an episode (time zero).
   void act(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) const {
-    if (task.scene().time_s() == 0.0) {
-      remember(obs);
-      held_ = 0;
-    }
-    if (held_ == 0) walk_.act(walk_encoder_.encode(obs), levels_);
-    held_ = (held_ + 1) % walk_hold_;
-    motion_ = 0;
-    if (may_start_motion(obs)) {
-      const learn::SparseFeatures& phi = catch_features(task, obs);
-      if (coming()) motion_ = catch_.act(phi);
-    }
-    remember(obs);
-    write(obs, action);
+    switch_.decision_period_s = task.config().decision_period_s;
+    if (task.scene().time_s() == 0.0) switch_.restart(obs);
+    float walk[2];
+    odometry(task, walk);
+    switch_.decide(
+        obs, walk, [&](const float* o, int* levels) { walk_.act(walk_encoder_.encode(o), levels); },
+        [&](const float* state) { return catch_.act(catch_encoder_.encode(state)); }, action);
   }
   // Weights: the three positioning learners in axis order, then the catching learner.
   std::size_t num_weights() const { return walk_weights() + catch_.q().num_weights(); }
@@ -176,47 +226,36 @@ class HierarchicalKeeperAgent {
 
   const learn::DecentralizedSarsa& positioning() const { return walk_; }
   const learn::SarsaLambda& catching() const { return catch_; }
+  // The positioning decisions per catching decision (the walk's hold).
+  int walk_hold() const { return switch_.hold; }
 
  private:
-  // A motion can start once the striker has kicked while the keeper stands or walks.
-  static bool may_start_motion(const float* obs) {
-    return obs[tasks::kKeeperKickedObservation] > 0.5f && obs[tasks::kKeeperMotionObservation] < 0.5f;
-  }
-
   // The catching learner's turn: its first decision at the first standing moment after the kick,
   // then one per decision until it starts a motion; after that it waits for the outcome.
   void decide_motion(const tasks::KeeperTask& task, double reward, const float* obs) {
-    motion_ = 0;
-    if (!committed_ && may_start_motion(obs)) {
+    switch_.motion = 0;
+    if (!committed_ && KeeperSwitch::may_start_motion(obs)) {
       const learn::SparseFeatures& phi = catch_features(task, obs);
-      if (coming()) {
-        motion_ = catching_ ? catch_.step(reward, phi) : catch_.start(phi);
+      if (switch_.coming()) {
+        switch_.motion = catching_ ? catch_.step(reward, phi) : catch_.start(phi);
         catching_ = true;
-        committed_ = motion_ != 0;
+        committed_ = switch_.motion != 0;
       }
     }
-    remember(obs);
+    switch_.remember(obs);
   }
-  // The catching learner decides only while the ball comes towards the keeper's axis within the
-  // time bound: a dive at a ball that does not is blind, and these states would teach it nothing.
-  bool coming() const { return state_[0] < kCatchStateHigh[0]; }
 
+  // The keeper's walk velocity (keeper frame, mm/s): its odometry.
+  static void odometry(const tasks::KeeperTask& task, float walk[2]) {
+    const sim::WalkVelocity& v = task.scene().keeper().velocity();
+    walk[0] = static_cast<float>(v.x);
+    walk[1] = static_cast<float>(v.y);
+  }
   const learn::SparseFeatures& catch_features(const tasks::KeeperTask& task, const float* obs) const {
-    const sim::WalkVelocity& odometry = task.scene().keeper().velocity();
-    const float walk[2] = {static_cast<float>(odometry.x), static_cast<float>(odometry.y)};
-    catch_state(obs, previous_ball_, walk, task.config().decision_period_s, state_);
-    return catch_encoder_.encode(state_);
-  }
-  void remember(const float* obs) const {
-    previous_ball_[0] = obs[tasks::kKeeperBallObservation];
-    previous_ball_[1] = obs[tasks::kKeeperBallObservation + 1];
-  }
-
-  // From the kick on the turn is held at its middle level (standing still on that axis).
-  void write(const float* obs, std::int32_t* action) const {
-    for (int i = 0; i < 3; ++i) action[i] = levels_[i];
-    if (obs[tasks::kKeeperKickedObservation] > 0.5f) action[2] = walk_levels_ / 2;
-    action[3] = motion_;
+    float walk[2];
+    odometry(task, walk);
+    switch_.decision_period_s = task.config().decision_period_s;
+    return catch_encoder_.encode(switch_.catching_state(obs, walk));
   }
 
   std::size_t walk_weights() const {
@@ -236,19 +275,14 @@ class HierarchicalKeeperAgent {
   }
 
   learn::ObservationEncoder walk_encoder_;
-  int walk_hold_ = 1;
-  int walk_levels_ = 5;
   learn::DecentralizedSarsa walk_;
   learn::ObservationEncoder catch_encoder_;
   learn::SarsaLambda catch_;
-  mutable int held_ = 0;      // task decisions the walk command has been held
-  double walk_reward_ = 0.0;  // the positioning reward over them
+  // Mutable because act() is const in the agent interface, yet the keeper remembers between frames.
+  mutable KeeperSwitch switch_;
+  double walk_reward_ = 0.0;  // the positioning reward over the walk's hold
   bool catching_ = false;     // the catching learner's episode has begun (the ball was kicked)
-  bool committed_ = false;  // ... and it has started a motion
-  mutable int levels_[3] = {0, 0, 0};
-  mutable int motion_ = 0;
-  mutable float state_[kCatchStateSize] = {};
-  mutable float previous_ball_[2] = {};  // the seen ball at the last decision, keeper frame, mm
+  bool committed_ = false;    // ... and it has started a motion
 };
 
 }  // namespace splkeeper::agents

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "splkeeper/agents/keeper_agent.hpp"
 #include "splkeeper/learn/features.hpp"
 #include "splkeeper/tasks/catch_observation.hpp"
 #include "splkeeper/tasks/position_observation.hpp"
@@ -23,10 +24,11 @@ inline constexpr std::uint64_t kMaxPolicyBytes = std::uint64_t{256} << 20;
 // Most learners of one policy: one per velocity axis of a decentralized positioning agent.
 inline constexpr int kMaxLearners = tasks::kPositionAxes;
 
-// The task a policy decides for. Extension point: the joined keeper adds kKeeper = 2 with its
-// observation header and a row in task_layout().
-enum class PolicyTask : std::uint32_t { kCatch = 0, kPosition = 1 };
-inline constexpr std::uint32_t kPolicyTaskCount = 2;
+// The task a policy decides for. The joined keeper is two policies (deploy/keeper_policy.hpp): its
+// positioning learners as a kPosition policy and its catching learner as kKeeperCatch, over the
+// catching state (agents::catch_state). A new task is a row here and in task_layout().
+enum class PolicyTask : std::uint32_t { kCatch = 0, kPosition = 1, kKeeperCatch = 2 };
+inline constexpr std::uint32_t kPolicyTaskCount = 3;
 
 // The feature coder of the learners (learn/features.hpp).
 enum class CoderKind : std::uint32_t { kTiles = 0, kRbf = 1 };
@@ -34,13 +36,14 @@ enum class CoderKind : std::uint32_t { kTiles = 0, kRbf = 1 };
 // Facts of a task the loader checks a policy against.
 struct TaskLayout {
   std::uint32_t observation_size;  // the task's observation entries
-  std::uint32_t num_actions;       // catch: actions of its one learner; position: 0 (by levels)
+  std::uint32_t num_actions;       // actions of its one learner; position: 0 (by levels)
 };
 
 inline TaskLayout task_layout(PolicyTask task) {
   switch (task) {
     case PolicyTask::kCatch: return {tasks::kCatchObservationSize, tasks::kCatchNumActions};
     case PolicyTask::kPosition: return {tasks::kPositionObservationSize, 0};
+    case PolicyTask::kKeeperCatch: return {agents::kCatchStateSize, tasks::kKeeperNumMotions};
   }
   return {0, 0};
 }

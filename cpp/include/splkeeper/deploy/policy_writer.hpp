@@ -128,6 +128,36 @@ inline PolicyData position_policy_fields(const tasks::PositionTask& task) {
   return p;
 }
 
+// The task fields of the joined keeper's two policies trained on `task`: its positioning learners
+// as a positioning policy of the keeper's walk levels, deciding every `walk_hold` decisions, and
+// its catching learner over the catching state, deciding every decision.
+inline PolicyData keeper_positioning_fields(const tasks::KeeperTask& task, int walk_hold) {
+  const tasks::KeeperConfig& c = task.config();
+  PolicyData p;
+  p.task = static_cast<std::uint32_t>(PolicyTask::kPosition);
+  p.observation_size = tasks::kPositionObservationSize;
+  p.observation_source = static_cast<std::uint32_t>(c.observation_source);
+  p.frame_period_s = task.scene().perception().frame_period_s();
+  p.decision_period_s = walk_hold * task.frames_per_decision() * p.frame_period_s;
+  p.goal_center_x_mm = task.scene().field().goal_center().x;
+  p.goal_center_y_mm = task.scene().field().goal_center().y;
+  p.goal_radius_mm = task.scene().field().goal_radius();
+  p.vx_min_mm_s = c.vx_min_mm_s, p.vx_max_mm_s = c.vx_max_mm_s;
+  p.vy_min_mm_s = c.vy_min_mm_s, p.vy_max_mm_s = c.vy_max_mm_s;
+  p.vtheta_min_deg_s = c.vtheta_min_deg_s, p.vtheta_max_deg_s = c.vtheta_max_deg_s;
+  p.velocity_levels = static_cast<std::uint32_t>(c.velocity_levels);
+  return p;
+}
+inline PolicyData keeper_catching_fields(const tasks::KeeperTask& task) {
+  PolicyData p;
+  p.task = static_cast<std::uint32_t>(PolicyTask::kKeeperCatch);
+  p.observation_size = agents::kCatchStateSize;
+  p.observation_source = static_cast<std::uint32_t>(task.config().observation_source);
+  p.frame_period_s = task.scene().perception().frame_period_s();
+  p.decision_period_s = task.config().decision_period_s;  // as the catching state reads it
+  return p;
+}
+
 // The policy of learners over `encoder`'s features with the task fields `task_fields`: learner i
 // has num_actions[i] actions, and `weights` holds their tables one after another.
 inline OwnedPolicy owned_policy(const PolicyData& task_fields, const learn::ObservationEncoder& encoder,

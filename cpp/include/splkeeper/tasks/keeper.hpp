@@ -161,6 +161,35 @@ inline TaskSpec keeper_spec(const KeeperConfig& c, bool joint_action) {
   return {"keeper", observation, action, kKeeperOutcomes, static_cast<int>(std::size(kKeeperOutcomes)), 360};
 }
 
+// What the Keeper observation is made of, field frame (mm, mm/s): the own goal, the keeper, the
+// seen ball, the motion row the keeper is in and whether the ball has been kicked. On a robot:
+// its self-localisation, ball model and motion engine (deploy/keeper_policy.hpp).
+struct KeeperView {
+  sim::Vec2 goal_center;
+  double goal_radius_mm = 0.0;  // half the goal's inner width
+  sim::Pose2 keeper;
+  sim::RobotFrame frame;  // the keeper's: RobotFrame::of(keeper) (the simulator keeps its own)
+  sim::Vec2 ball, ball_velocity;
+  int motion = 0;
+  bool kicked = false;
+};
+
+// The Keeper observation of `view`, clipped to the spec's bounds.
+inline void keeper_observation(const KeeperView& view, float* obs) {
+  const sim::RobotFrame& frame = view.frame;
+  // The positioning task's five values without its reward, which step() computes for the true ball.
+  const sim::Vec2 gr = view.keeper.position - view.goal_center;
+  double positioning[kPositionObservationSize];
+  position_observation_values(view.goal_center, view.goal_radius_mm, view.keeper, view.ball, gr.norm(), gr.angle(),
+                              positioning);
+  const sim::Vec2 local = frame.to_local(view.ball), local_velocity = frame.direction_to_local(view.ball_velocity);
+  const double values[kKeeperObservationSize] = {
+      positioning[0], positioning[1], positioning[2], positioning[3], positioning[4], local.x, local.y,
+      local_velocity.x, local_velocity.y, static_cast<double>(view.motion), view.kicked ? 1.0 : 0.0};
+  for (int i = 0; i < kKeeperObservationSize; ++i)
+    obs[i] = std::clamp(static_cast<float>(values[i]), kKeeperObservationLow[i], kKeeperObservationHigh[i]);
+}
+
 // An action as its parts: three walk levels and a motion (an index into kKeeperMotionNames).
 struct KeeperAction {
   int levels[3];
@@ -321,24 +350,14 @@ class KeeperTask {
 
   // Writes the observation, clipped to the spec's bounds.
   void observe(float* obs) const {
-    const sim::RobotFrame& frame = scene_.keeper().frame();
     const sim::PerceptionState& p = scene_.perception().state();
-    sim::Vec2 seen{}, seen_velocity{p.model.vx, p.model.vy};
+    KeeperView view{scene_.field().goal_center(), scene_.field().goal_radius(), scene_.keeper().pose(),
+                    scene_.keeper().frame(), {}, {p.model.vx, p.model.vy}, scene_.keeper().motion(), kicked_};
     with_observation_source(config_.observation_source, [&](auto source) {
-      seen = tasks::seen_ball<decltype(source)::value>(scene_.ball().position, p);
+      view.ball = tasks::seen_ball<decltype(source)::value>(scene_.ball().position, p);
     });
-    if (config_.observation_source == static_cast<int>(ObservationSource::kTrue)) seen_velocity = scene_.ball().velocity;
-    // The positioning task's five values without its reward, which step() computes for the true ball.
-    const sim::Vec2 goal = scene_.field().goal_center(), gr = scene_.keeper().pose().position - goal;
-    double positioning[kPositionObservationSize];
-    position_observation_values(goal, scene_.field().goal_radius(), scene_.keeper().pose(), seen, gr.norm(), gr.angle(),
-                                positioning);
-    const sim::Vec2 local = frame.to_local(seen), local_velocity = frame.direction_to_local(seen_velocity);
-    const double values[kKeeperObservationSize] = {
-        positioning[0], positioning[1], positioning[2], positioning[3], positioning[4], local.x, local.y,
-        local_velocity.x, local_velocity.y, static_cast<double>(scene_.keeper().motion()), kicked_ ? 1.0 : 0.0};
-    for (int i = 0; i < kKeeperObservationSize; ++i)
-      obs[i] = std::clamp(static_cast<float>(values[i]), kKeeperObservationLow[i], kKeeperObservationHigh[i]);
+    if (config_.observation_source == static_cast<int>(ObservationSource::kTrue)) view.ball_velocity = scene_.ball().velocity;
+    keeper_observation(view, obs);
   }
 
  private:

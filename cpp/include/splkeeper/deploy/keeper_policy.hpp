@@ -1,0 +1,140 @@
+// The learned joined keeper on the robot: its positioning policy (a kPosition policy of the
+// keeper's walk levels) and its catching policy (kKeeperCatch, over agents::catch_state), as
+// `splkeeper export` writes them from a keeper run, switched by the learned agent's own switch
+// (agents::KeeperSwitch), so that the robot decides exactly as the native greedy keeper.
+//
+// Loading allocates; observing and deciding neither allocate nor throw, and nothing here starts a
+// thread. Every error is a Status with a message naming the policy and field at fault.
+//
+//   splkeeper::deploy::KeeperPolicy keeper;
+//   if (keeper.load_files("keeper.positioning.splkpol", "keeper.catching.splkpol") != Status::kOk) { /* error_message() */ }
+//   keeper.restart();                          // a new shot: e.g. the penalty's set phase
+//   float obs[splkeeper::tasks::kKeeperObservationSize];
+//   keeper.observe(view, obs);                 // every camera frame: pose, ball model, motion, kicked
+//   std::int32_t action[splkeeper::tasks::kKeeperAxes];
+//   keeper.decide(obs, odometry_mm_s, action); // walk levels and a motion (tasks::kKeeperMotionNames)
+//   keeper.walk_command(action, command);      // vx mm/s, vy mm/s, vtheta rad/s
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+
+#include "splkeeper/agents/keeper_agent.hpp"
+#include "splkeeper/deploy/policy.hpp"
+#include "splkeeper/tasks/keeper.hpp"
+
+namespace splkeeper::deploy {
+
+class KeeperPolicy {
+ public:
+  // The two policies of one keeper run's seed (a file's bytes are copied).
+  Status load(const unsigned char* positioning, std::size_t positioning_size, const unsigned char* catching,
+              std::size_t catching_size) {
+    clear();
+    if (positioning_.load(positioning, positioning_size) != Status::kOk) return fail(positioning_, "positioning");
+    if (catching_.load(catching, catching_size) != Status::kOk) return fail(catching_, "catching");
+    return check();
+  }
+  Status load_files(const char* positioning, const char* catching) {
+    clear();
+    if (positioning_.load_file(positioning) != Status::kOk) return fail(positioning_, "positioning");
+    if (catching_.load_file(catching) != Status::kOk) return fail(catching_, "catching");
+    return check();
+  }
+  // Compiled-in policies (a generated header's positioning and catching kPolicy).
+  Status load(const PolicyData& positioning, const PolicyData& catching) {
+    clear();
+    if (positioning_.load(positioning) != Status::kOk) return fail(positioning_, "positioning");
+    if (catching_.load(catching) != Status::kOk) return fail(catching_, "catching");
+    return check();
+  }
+
+  bool loaded() const { return status_ == Status::kOk; }
+  Status status() const { return status_; }
+  // "<policy>: <status message>: <field>", e.g. "catching: the policy is truncated: weights".
+  const char* error_message() const { return message_; }
+  const Policy& positioning() const { return positioning_; }
+  const Policy& catching() const { return catching_; }
+  // Positioning decisions come every this many camera decisions.
+  int walk_hold() const { return switch_.hold; }
+
+  // A new shot: the ball's previous position and the walk's hold start again at the next decision.
+  void restart() { restart_ = true; }
+
+  // The Keeper observation of the robot's state, as the task makes it in training.
+  static void observe(const tasks::KeeperView& view, float* obs) { tasks::keeper_observation(view, obs); }
+
+  // The greedy action for `obs` (tasks::kKeeperObservationSize floats) and the keeper's walk
+  // velocity (its odometry, keeper frame, mm/s): three walk levels and a motion. Standing levels
+  // and no motion while nothing is loaded.
+  void decide(const float* obs, const float walk_mm_s[2], std::int32_t* action) {
+    if (!loaded()) {
+      for (int i = 0; i < 3; ++i) action[i] = switch_.velocity_levels / 2;
+      action[3] = 0;
+      return;
+    }
+    if (restart_) {
+      switch_.restart(obs);
+      restart_ = false;
+    }
+    switch_.decide(
+        obs, walk_mm_s,
+        [&](const float* o, int* levels) {
+          std::int32_t walk[tasks::kPositionAxes];
+          positioning_.decide(o, walk);
+          for (int i = 0; i < tasks::kPositionAxes; ++i) levels[i] = walk[i];
+        },
+        [&](const float* state) { return catching_.decide(state); }, action);
+  }
+
+  // The walk command of an action's levels (robot frame: vx mm/s, vy mm/s, vtheta rad/s).
+  void walk_command(const std::int32_t* action, double command[tasks::kPositionAxes]) const {
+    const int levels[tasks::kPositionAxes] = {action[0], action[1], action[2]};
+    positioning_.walk_command(levels, command);
+  }
+
+ private:
+  void clear() {
+    positioning_ = Policy();
+    catching_ = Policy();
+    switch_ = agents::KeeperSwitch();
+    restart_ = true;
+    status_ = Status::kNotLoaded;
+    std::snprintf(message_, sizeof message_, "%s", status_message(Status::kNotLoaded));
+  }
+  Status fail(const Policy& policy, const char* which) {
+    return fail(policy.status(), which, policy.error_message());
+  }
+  Status fail(Status s, const char* which, const char* message) {
+    status_ = s;
+    std::snprintf(message_, sizeof message_, "%s: %s", which, message);
+    return s;
+  }
+  // The two policies make one keeper: decentralized positioning, catching every decision.
+  Status check() {
+    const PolicyData& p = positioning_.data();
+    const PolicyData& c = catching_.data();
+    if (positioning_.task() != PolicyTask::kPosition || p.num_learners != tasks::kPositionAxes)
+      return fail(Status::kBadValue, "positioning", "task: not a keeper's positioning learners (3 per-axis learners)");
+    if (catching_.task() != PolicyTask::kKeeperCatch)
+      return fail(Status::kBadValue, "catching", "task: not a keeper's catching learner");
+    const double hold = p.decision_period_s / c.decision_period_s;
+    if (!(hold >= 1.0 - 1e-9) || std::abs(hold - std::round(hold)) > 1e-6)
+      return fail(Status::kBadValue, "positioning", "decision_period_s: not a whole number of catching decisions");
+    switch_.hold = static_cast<int>(std::round(hold));
+    switch_.velocity_levels = static_cast<int>(p.velocity_levels);
+    switch_.decision_period_s = c.decision_period_s;
+    status_ = Status::kOk;
+    message_[0] = '\0';
+    return status_;
+  }
+
+  Policy positioning_, catching_;
+  agents::KeeperSwitch switch_;
+  bool restart_ = true;
+  Status status_ = Status::kNotLoaded;
+  char message_[320] = "no policy is loaded";
+};
+
+}  // namespace splkeeper::deploy

@@ -373,6 +373,19 @@ agents::HierarchicalKeeperAgent keeper_agent(const KeeperLearners& l, const task
                                          l.catching.coder, l.catching.transform, l.catching.sarsa);
 }
 
+// The keeper agents runs and policies know.
+constexpr const char* kKeeperAgents = "sarsa_hierarchical, paper_fused, random, centre, oracle, bhuman";
+
+// Returns f(keeper) of a fresh hand-coded keeper named `agent` (ValueError for another name).
+template <class F>
+auto with_hand_coded_keeper(const std::string& agent, F&& f) {
+  if (agent == "random") return f(agents::RandomKeeper());
+  if (agent == "centre") return f(agents::CentreKeeper());
+  if (agent == "oracle") return f(agents::OracleKeeper());
+  if (agent == "bhuman") return f(agents::BHumanKeeper());
+  sim::fail("agent = '", agent, "' is not a keeper agent (", kKeeperAgents, ")");
+}
+
 // The paper's learned positioner (decentralized) and catcher fused by B-Human's trigger
 // (agents::PaperFusedKeeper), one per seed from given weights. `settings` holds each behaviour's
 // learner settings ("position", "catch") and the core section of the task it was trained on
@@ -438,15 +451,10 @@ nb::dict run_keeper(const std::string& agent, nb::dict config, nb::dict settings
   }
   if (agent == "paper_fused") return run_paper_fused(scene, task_config, settings, options, weights, progress, hooks);
   if (nb::len(settings) != 0) sim::fail("agent = '", agent, "' takes no settings");
-  const std::vector<std::vector<double>> none;
-#define SPLKEEPER_KEEPER_BASELINE(NAME, TYPE)                                                               \
-  if (agent == NAME)                                                                                        \
-    return run_with<tasks::KeeperTask, TYPE>(options, make_task, [] { return TYPE(); }, width, none, progress, hooks);
-  SPLKEEPER_KEEPER_BASELINE("random", agents::RandomKeeper)
-  SPLKEEPER_KEEPER_BASELINE("centre", agents::CentreKeeper)
-  SPLKEEPER_KEEPER_BASELINE("oracle", agents::OracleKeeper)
-  SPLKEEPER_KEEPER_BASELINE("bhuman", agents::BHumanKeeper)
-  sim::fail("agent = '", agent, "' is not a keeper agent (sarsa_hierarchical, paper_fused, random, centre, oracle, bhuman)");
+  return with_hand_coded_keeper(agent, [&](auto keeper) {
+    using Keeper = decltype(keeper);
+    return run_with<tasks::KeeperTask, Keeper>(options, make_task, [] { return Keeper(); }, width, {}, progress, hooks);
+  });
 }
 
 template <class Agent>
@@ -471,16 +479,11 @@ KeeperPolicy keeper_policy(const std::string& agent, const nb::dict& config, con
     return policy_of(agent, std::move(keeper));
   }
   if (agent == "paper_fused") return policy_of(agent, paper_fused_keepers(settings, weights, 1).front());
-  if (nb::len(settings) != 0 || !weights.is_none()) sim::fail("agent = '", agent, "' is hand-coded: no settings, no weights");
-  if (agent == "random") {
-    agents::RandomKeeper keeper;
-    keeper.seed(0, 0);
-    return policy_of(agent, keeper);
-  }
-  if (agent == "centre") return policy_of(agent, agents::CentreKeeper());
-  if (agent == "oracle") return policy_of(agent, agents::OracleKeeper());
-  if (agent == "bhuman") return policy_of(agent, agents::BHumanKeeper());
-  sim::fail("agent = '", agent, "' is not a keeper agent (sarsa_hierarchical, paper_fused, random, centre, oracle, bhuman)");
+  return with_hand_coded_keeper(agent, [&](auto keeper) {
+    if (nb::len(settings) != 0 || !weights.is_none()) sim::fail("agent = '", agent, "' is hand-coded: no settings, no weights");
+    keeper.seed(0, 0);  // the random keeper's draws; the others ignore it
+    return policy_of(agent, std::move(keeper));
+  });
 }
 
 namespace {

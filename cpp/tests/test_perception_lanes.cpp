@@ -36,6 +36,7 @@ struct Case {
   int lanes;
   double noise_scale;
   splkeeper::sim::LaneIsa isa;
+  bool nao_filter = false;  // the nao preset's ball model: B-Human's hypotheses, own covariance
 };
 
 class PerceptionLanesTest : public ::testing::TestWithParam<Case> {};
@@ -44,6 +45,14 @@ TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
   const Case c = GetParam();
   PerceptionParams params;
   params.percept_noise_scale = c.noise_scale;
+  if (c.nao_filter) {
+    params.model.assume_world_noise = 0;
+    params.model.process_accel_sigma_mm_s2 = 0.0;
+    params.model.process_position_sigma_mm = 0.1;
+    params.model.process_velocity_sigma_mm_s = 1.0;
+    params.model.start_from_two_percepts = 1;
+    params.model.hypotheses = 1;
+  }
   const double deceleration = 300.0;
   const BallPhysics physics(deceleration);
   std::vector<Perception> scalar(c.lanes, Perception(params, deceleration));
@@ -94,7 +103,9 @@ TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
 INSTANTIATE_TEST_SUITE_P(LaneCountsAndPaths, PerceptionLanesTest,
                          ::testing::Values(Case{1, 1.0, kAvx512}, Case{37, 1.0, kAvx512}, Case{37, 1.0, kAvx2},
                                            Case{37, 1.0, kBaseline}, Case{64, 0.0, kAvx512},
-                                           Case{64, 2.5, kBaseline}, Case{71, 1.0, kAvx2}));
+                                           Case{64, 2.5, kBaseline}, Case{71, 1.0, kAvx2},
+                                           Case{37, 1.0, kAvx512, true}, Case{37, 1.0, kAvx2, true},
+                                           Case{37, 1.0, kBaseline, true}));
 
 TEST(PerceptionLanesTest, StoreReturnsWhatLoadTook) {
   Perception perception;

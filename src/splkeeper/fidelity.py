@@ -60,6 +60,11 @@ SOURCES: tuple[tuple[str, str, str], ...] = (
     ("ball_model.process_accel_sigma_mm_s2", "assumption (paper); unused by B-Human (nao)", _FILTER_TESTS),
     ("ball_model.process_*", "B-Human `BallStateEstimator`: (0.1 mm, 1 mm/s) per frame (nao)", _FILTER_TESTS),
     ("ball_model.initial_velocity_sigma_mm_s", "assumption (start from one percept)", _FILTER_TESTS),
+    ("ball_model.hypotheses", "B-Human `BallStateEstimator.cpp`: stationary and rolling Kalman hypotheses, a rolling "
+     "one started from each two percepts, the best by summed squared Mahalanobis distance under the percept "
+     "covariance (nao); off (paper)", "test_ball_hypotheses.cpp, test_perception_lanes.cpp"),
+    ("ball_model.new_hypothesis_weight", "B-Human `BallStateEstimator.h` initialStateWeight 0.1",
+     "test_ball_hypotheses.cpp"),
     ("ball_model.*", "B-Human `BallStateEstimator`: two-percept start, velocity after 4 percepts, "
      "stopped below 80 mm/s (nao)", _FILTER_TESTS),
     ("scene.*", "assumption (60 Hz physics near contacts)", "test_scene.cpp"),

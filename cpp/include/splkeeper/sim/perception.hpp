@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -39,6 +40,11 @@ struct BallModelParams {
   // The estimate the keeper reads has zero velocity before this many percepts or below this speed.
   int velocity_after_percepts = 0;
   double stopped_below_mm_s = 0.0;
+  // 1: B-Human's competing hypotheses (a stationary ball and a rolling ball newly started from
+  // the last two percepts besides the current one); a new one starts at this weight relative to
+  // the current one (B-Human's initialStateWeight).
+  int hypotheses = 0;
+  double new_hypothesis_weight = 0.1;
 };
 
 template <class V>
@@ -55,6 +61,8 @@ void visit_params(BallModelParams& p, V&& v) {
   v("start_from_two_percepts", p.start_from_two_percepts, 0, 1, "1: velocity from the first two percepts");
   v("velocity_after_percepts", p.velocity_after_percepts, 0, 100, "estimate's velocity is zero before this many percepts");
   v("stopped_below_mm_s", p.stopped_below_mm_s, 0.0, 1e4, "estimate's velocity is zero below this speed, mm/s");
+  v("hypotheses", p.hypotheses, 0, 1, "1: stationary and newly started rolling hypotheses compete with the current one");
+  v("new_hypothesis_weight", p.new_hypothesis_weight, 1e-6, 1.0, "likelihood of a new hypothesis relative to the current one");
 }
 
 // The camera and the world's true percept noise (the `perception` section); `model` is the
@@ -94,6 +102,8 @@ struct CameraFrameConstants {
   // The filter's assumed covariance: the world's (1) or its own angle errors (0).
   double assume_world_noise, assumed_tan_radial, assumed_tan_lateral;
   double start_from_two_percepts, velocity_after_percepts, stopped_below_mm_s;
+  // Hypotheses on (1) and a new hypothesis' handicap -2 ln(weight) in squared Mahalanobis units.
+  double hypotheses, new_hypothesis_penalty;
 
   CameraFrameConstants(const PerceptionParams& p, double deceleration)
       : camera_height_mm(p.camera_height_mm),
@@ -109,7 +119,9 @@ struct CameraFrameConstants {
         assumed_tan_lateral(std::tan(p.model.lateral_angle_error_rad)),
         start_from_two_percepts(p.model.start_from_two_percepts),
         velocity_after_percepts(p.model.velocity_after_percepts),
-        stopped_below_mm_s(p.model.stopped_below_mm_s) {
+        stopped_below_mm_s(p.model.stopped_below_mm_s),
+        hypotheses(p.model.hypotheses),
+        new_hypothesis_penalty(-2.0 * std::log(p.model.new_hypothesis_weight)) {
     const double dt = frame_s, s2 = p.model.process_accel_sigma_mm_s2 * p.model.process_accel_sigma_mm_s2;
     q_pp = 0.25 * dt * dt * dt * dt * s2 + p.model.process_position_sigma_mm * p.model.process_position_sigma_mm;
     q_pv = 0.5 * dt * dt * dt * s2;
@@ -188,8 +200,22 @@ inline PerceptSigma percept_sigma(const PerceptionParams& p, double distance_mm,
   return {n.radial_mm, n.lateral_mm};
 }
 
+// A rolling ball hypothesis of B-Human's model: a Kalman filter over (x, y, vx, vy), the
+// percepts it fused and the sum of their squared Mahalanobis distances (`miss`, relative to the
+// best hypothesis).
+struct RollingHypothesis {
+  double x = 0.0, y = 0.0, vx = 0.0, vy = 0.0;
+  double percepts = 0.0, miss = 0.0;
+  double p00 = 0.0, p01 = 0.0, p02 = 0.0, p03 = 0.0;
+  double p11 = 0.0, p12 = 0.0, p13 = 0.0;
+  double p22 = 0.0, p23 = 0.0;
+  double p33 = 0.0;
+};
+
 // A Kalman filter's state over (x, y, vx, vy) in the field frame, as plain numbers: the estimate
-// and the upper triangle of its covariance (mm, mm/s; P is symmetric).
+// and the upper triangle of its covariance (mm, mm/s; P is symmetric). With ball_model.hypotheses
+// also B-Human's competing hypotheses (`BallStateEstimator.cpp`): a rolling one started from the
+// last two percepts and a stationary one (position s_x, s_y, covariance s_p00, s_p01, s_p11).
 struct BallModelState {
   double x = 0.0, y = 0.0, vx = 0.0, vy = 0.0;
   double percepts = 0.0;  // fused so far, the first included
@@ -197,9 +223,23 @@ struct BallModelState {
   double p11 = 0.0, p12 = 0.0, p13 = 0.0;
   double p22 = 0.0, p23 = 0.0;
   double p33 = 0.0;
+  double miss = 0.0;  // as RollingHypothesis::miss
+  RollingHypothesis challenger;
+  double s_x = 0.0, s_y = 0.0, s_p00 = 0.0, s_p01 = 0.0, s_p11 = 0.0, s_miss = 0.0;
+  double stationary = 0.0;                      // 1: the stationary hypothesis is the best
+  double last_r0 = 0.0, last_r1 = 0.0, last_r2 = 0.0;  // the last percept's assumed covariance
 };
 
 // The fields of the lane states (see LaneColumns in lanes.hpp), each listed once.
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(RollingHypothesis& m, V&& v) {
+  v("c_x", m.x), v("c_y", m.y), v("c_vx", m.vx), v("c_vy", m.vy), v("c_percepts", m.percepts), v("c_miss", m.miss);
+  v("c_p00", m.p00), v("c_p01", m.p01), v("c_p02", m.p02), v("c_p03", m.p03);
+  v("c_p11", m.p11), v("c_p12", m.p12), v("c_p13", m.p13);
+  v("c_p22", m.p22), v("c_p23", m.p23);
+  v("c_p33", m.p33);
+}
+
 template <class V>
 constexpr SPLKEEPER_LANE_INLINE void visit_fields(BallModelState& m, V&& v) {
   v("x", m.x), v("y", m.y), v("vx", m.vx), v("vy", m.vy), v("percepts", m.percepts);
@@ -207,6 +247,11 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(BallModelState& m, V&& v) {
   v("p11", m.p11), v("p12", m.p12), v("p13", m.p13);
   v("p22", m.p22), v("p23", m.p23);
   v("p33", m.p33);
+  v("miss", m.miss);
+  visit_fields(m.challenger, v);
+  v("s_x", m.s_x), v("s_y", m.s_y), v("s_p00", m.s_p00), v("s_p01", m.s_p01), v("s_p11", m.s_p11);
+  v("s_miss", m.s_miss), v("stationary", m.stationary);
+  v("last_r0", m.last_r0), v("last_r1", m.last_r1), v("last_r2", m.last_r2);
 }
 
 // What perception remembers between camera frames besides the ball model: the previous frame
@@ -252,24 +297,12 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(CameraFrameInput& in, V&& v) {
   v("tan_lateral", in.tan_lateral), v("n1", in.n1), v("n2", in.n2);
 }
 
-// One camera frame of perception for one scene, written without branches so that the batch
-// envs run it over many scenes at once in SIMD lanes (`PerceptionLanes`); the single scene runs
-// the very same arithmetic, so both give the same bits. Writes the percept of `in` to `z`, then
-// predicts the model one frame under the rolling model and fuses the percept.
-// `kWorldFilter`: the filter assumes the world's percept noise (world_filter(k)), so that the
-// paper's loops skip the covariance of the filter's own model.
-template <bool kWorldFilter>
-SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, const CameraFrameInput& in, Vec2& z,
-                                        BallModelState& m, AssumedCovariance& r) {
-  // Percept: noise along the camera ray and across it; the filter fuses it with its own covariance.
-  const PerceptNoise noise = percept_noise(k, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
-  if constexpr (kWorldFilter) r = {noise.r0, noise.r1, noise.r2};
-  else r = assumed_covariance(k, noise);
-  const double r0 = r.r0, r1 = r.r1, r2 = r.r2;
-  z.x = in.bx + noise.ux * (noise.radial_mm * in.n1) - noise.uy * (noise.lateral_mm * in.n2);
-  z.y = in.by + noise.uy * (noise.radial_mm * in.n1) + noise.ux * (noise.lateral_mm * in.n2);
-  const double zx = z.x, zy = z.y;
-
+// One frame of a rolling hypothesis `m` (BallModelState or RollingHypothesis): predicts it under
+// the rolling model and fuses percept (zx, zy) with covariance (r0, r1, r2). Returns the
+// percept's offset from the prediction (the innovation).
+template <class H>
+SPLKEEPER_LANE_INLINE Vec2 kalman_frame(const CameraFrameConstants& k, double zx, double zy, double r0, double r1,
+                                          double r2, H& m) {
   // Predict: the estimate rolls one frame under the rolling model, P <- F P F^T + Q.
   const double dt = k.frame_s;
   roll_freely(k.deceleration_mm_s2, dt, m.x, m.y, m.vx, m.vy);
@@ -310,6 +343,29 @@ SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, const Cam
   m.p22 -= k20 * c20 + k21 * c21;
   m.p23 -= k20 * c30 + k21 * c31;
   m.p33 -= k30 * c30 + k31 * c31;
+  return {ex, ey};
+}
+
+// One camera frame of perception for one scene, written without branches so that the batch
+// envs run it over many scenes at once in SIMD lanes (`PerceptionLanes`); the single scene runs
+// the very same arithmetic, so both give the same bits. Writes the percept of `in` to `z`, then
+// predicts the model one frame under the rolling model and fuses the percept; returns the
+// percept's offset from the prediction.
+// `kWorldFilter`: the filter assumes the world's percept noise (world_filter(k)), so that the
+// paper's loops skip the covariance of the filter's own model.
+template <bool kWorldFilter>
+SPLKEEPER_LANE_INLINE Vec2 camera_frame(const CameraFrameConstants& k, const CameraFrameInput& in, Vec2& z,
+                                        BallModelState& m, AssumedCovariance& r) {
+  // Percept: noise along the camera ray and across it; the filter fuses it with its own covariance.
+  const PerceptNoise noise = percept_noise(k, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
+  if constexpr (kWorldFilter) r = {noise.r0, noise.r1, noise.r2};
+  else r = assumed_covariance(k, noise);
+  const double r0 = r.r0, r1 = r.r1, r2 = r.r2;
+  z.x = in.bx + noise.ux * (noise.radial_mm * in.n1) - noise.uy * (noise.lateral_mm * in.n2);
+  z.y = in.by + noise.uy * (noise.radial_mm * in.n1) + noise.ux * (noise.lateral_mm * in.n2);
+  const double zx = z.x, zy = z.y;
+
+  return kalman_frame(k, zx, zy, r0, r1, r2, m);
 }
 
 // Where a ball now at (x, y) with velocity (vx, vy) was dt seconds ago under the rolling model
@@ -340,6 +396,14 @@ class BallModel {
     s_.p01 = r[1];
     s_.p11 = r[2];
     s_.p22 = s_.p33 = velocity_sigma * velocity_sigma;
+    // The stationary hypothesis starts here too; no challenger until two percepts (B-Human's
+    // unweighted new filter).
+    s_.s_x = z.x;
+    s_.s_y = z.y;
+    s_.s_p00 = s_.last_r0 = r[0];
+    s_.s_p01 = s_.last_r1 = r[1];
+    s_.s_p11 = s_.last_r2 = r[2];
+    s_.challenger.miss = std::numeric_limits<double>::max();
   }
 
   // Covariance entry (i, j) of (x, y, vx, vy), mm^2, mm^2/s, mm^2/s^2.
@@ -363,14 +427,10 @@ class BallModel {
   BallModelState s_;
 };
 
-// The frame-to-frame shift of a scene's memory and one `camera_frame`, for one scene or one lane.
-// With start_from_two_percepts, the second percept restarts the filter as B-Human's rolling
-// hypothesis: position the percept, velocity the two percepts' difference over dt, covariance
-// R2 and (R1 + R2) / dt^2 (R1 is the first percept's, the filter's start covariance).
 // Whether a filter's frames need none of B-Human's rules: it assumes the world's percept noise
 // and starts from one percept (the paper's filter).
 inline bool world_filter(const CameraFrameConstants& k) {
-  return k.assume_world_noise != 0.0 && k.start_from_two_percepts == 0.0;
+  return k.assume_world_noise != 0.0 && k.start_from_two_percepts == 0.0 && k.hypotheses == 0.0;
 }
 
 // Calls f with std::bool_constant<world_filter(k)>: the lane loops are built for both.
@@ -380,6 +440,18 @@ void with_filter(const CameraFrameConstants& k, F&& f) {
   else f(std::false_type{});
 }
 
+// The frame-to-frame shift of a scene's memory and one `camera_frame`, for one scene or one lane.
+// With start_from_two_percepts, the second percept restarts the filter as B-Human's rolling
+// hypothesis: position the percept, velocity the two percepts' difference over dt, covariance
+// R2, R2 / dt and (R1 + R2) / dt^2 (`BallStateEstimator::createNewFilters`).
+// With hypotheses, as B-Human's BallStateEstimator (Src/Modules/Modeling/BallStateEstimator/
+// BallStateEstimator.cpp) keeps a set of hypotheses, each frame fuses the percept into three:
+// the current rolling one, a challenger rolling one started so from two percepts, and a
+// stationary one. Each sums its predictions' squared Mahalanobis distances to the percepts under
+// the percepts' covariance; a new hypothesis starts
+// new_hypothesis_penalty behind the current one. The challenger replaces the current one when its
+// sum is lower, and a new challenger (or stationary hypothesis) starts when the old one fell back
+// by its handicap; the keeper reads the stationary one while its sum is the lowest.
 template <bool kWorldFilter>
 SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const CameraFrameInput& in,
                                             PerceptionState& s) {
@@ -389,37 +461,87 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   memory.previous_percept = memory.last_percept;
   memory.previous_true = memory.last_true;
   memory.last_true = {in.bx, in.by};
-  const double r1_00 = m.p00, r1_01 = m.p01, r1_11 = m.p11;
   AssumedCovariance r2;
-  camera_frame<kWorldFilter>(k, in, memory.last_percept, m, r2);
+  const Vec2 e = camera_frame<kWorldFilter>(k, in, memory.last_percept, m, r2);
   if constexpr (kWorldFilter) {
     m.percepts += 1.0;
     return;
   }
-  const bool restart = k.start_from_two_percepts != 0.0 && m.percepts == 1.0;
-  const double inv_dt = 1.0 / k.frame_s, inv_dt2 = inv_dt * inv_dt;
   const Vec2 z = memory.last_percept, z1 = memory.previous_percept;
-  m.x = restart ? z.x : m.x;
-  m.y = restart ? z.y : m.y;
-  m.vx = restart ? (z.x - z1.x) * inv_dt : m.vx;
-  m.vy = restart ? (z.y - z1.y) * inv_dt : m.vy;
-  m.p00 = restart ? r2.r0 : m.p00;
-  m.p01 = restart ? r2.r1 : m.p01;
-  m.p11 = restart ? r2.r2 : m.p11;
-  m.p02 = restart ? 0.0 : m.p02;
-  m.p03 = restart ? 0.0 : m.p03;
-  m.p12 = restart ? 0.0 : m.p12;
-  m.p13 = restart ? 0.0 : m.p13;
-  m.p22 = restart ? (r1_00 + r2.r0) * inv_dt2 : m.p22;
-  m.p23 = restart ? (r1_01 + r2.r1) * inv_dt2 : m.p23;
-  m.p33 = restart ? (r1_11 + r2.r2) * inv_dt2 : m.p33;
+  // The challenger and the stationary hypothesis fuse the percept too.
+  RollingHypothesis& c = m.challenger;
+  const Vec2 ce = kalman_frame(k, z.x, z.y, r2.r0, r2.r1, r2.r2, c);
+  const double sp00 = m.s_p00 + k.q_pp, sp01 = m.s_p01, sp11 = m.s_p11 + k.q_pp;
+  const double t00 = sp00 + r2.r0, t01 = sp01 + r2.r1, t11 = sp11 + r2.r2, t_det = t00 * t11 - t01 * t01;
+  const double t_inv = t_det > 0.0 ? 1.0 / t_det : 0.0;
+  const double j00 = t11 * t_inv, j01 = -t01 * t_inv, j11 = t00 * t_inv;
+  const double sx = z.x - m.s_x, sy = z.y - m.s_y;
+  const double g00 = sp00 * j00 + sp01 * j01, g01 = sp00 * j01 + sp01 * j11;
+  const double g10 = sp01 * j00 + sp11 * j01, g11 = sp01 * j01 + sp11 * j11;
+  // Each hypothesis' miss: the percept's squared Mahalanobis distance to its prediction under the
+  // percept's covariance R (B-Human's BallLocatorTools::getNLLOfPosition, doubled).
+  const double r_det = r2.r0 * r2.r2 - r2.r1 * r2.r1, r_inv = r_det > 0.0 ? 1.0 / r_det : 0.0;
+  const double w00 = r2.r2 * r_inv, w01 = -r2.r1 * r_inv, w11 = r2.r0 * r_inv;
+  const double miss = e.x * (w00 * e.x + w01 * e.y) + e.y * (w01 * e.x + w11 * e.y);
+  const double c_miss = ce.x * (w00 * ce.x + w01 * ce.y) + ce.y * (w01 * ce.x + w11 * ce.y);
+  const double s_miss = m.s_miss + sx * (w00 * sx + w01 * sy) + sy * (w01 * sx + w11 * sy);
+  const double hyp = k.hypotheses, penalty = k.new_hypothesis_penalty;
+  m.miss += miss;
+  c.miss += c_miss;
+  c.percepts += 1.0;
   m.percepts += 1.0;
+  // A new rolling hypothesis from the last two percepts (B-Human's createNewFilters).
+  const double inv_dt = 1.0 / k.frame_s, inv_dt2 = inv_dt * inv_dt;
+  RollingHypothesis f;
+  f.x = z.x, f.y = z.y, f.vx = (z.x - z1.x) * inv_dt, f.vy = (z.y - z1.y) * inv_dt;
+  f.p00 = r2.r0, f.p01 = r2.r1, f.p11 = r2.r2;
+  f.p02 = r2.r0 * inv_dt, f.p03 = r2.r1 * inv_dt, f.p12 = r2.r1 * inv_dt, f.p13 = r2.r2 * inv_dt;
+  f.p22 = (m.last_r0 + r2.r0) * inv_dt2, f.p23 = (m.last_r1 + r2.r1) * inv_dt2, f.p33 = (m.last_r2 + r2.r2) * inv_dt2;
+  f.percepts = 2.0;
+  const bool restart = k.start_from_two_percepts != 0.0 && m.percepts == 2.0;
+  const bool adopt = hyp != 0.0 && c.miss < m.miss && !restart;
+  m.x = restart ? f.x : (adopt ? c.x : m.x);
+  m.y = restart ? f.y : (adopt ? c.y : m.y);
+  m.vx = restart ? f.vx : (adopt ? c.vx : m.vx);
+  m.vy = restart ? f.vy : (adopt ? c.vy : m.vy);
+  m.percepts = restart ? f.percepts : (adopt ? c.percepts : m.percepts);
+  m.miss = adopt ? c.miss : m.miss;
+  m.p00 = restart ? f.p00 : (adopt ? c.p00 : m.p00);
+  m.p01 = restart ? f.p01 : (adopt ? c.p01 : m.p01);
+  m.p02 = restart ? f.p02 : (adopt ? c.p02 : m.p02);
+  m.p03 = restart ? f.p03 : (adopt ? c.p03 : m.p03);
+  m.p11 = restart ? f.p11 : (adopt ? c.p11 : m.p11);
+  m.p12 = restart ? f.p12 : (adopt ? c.p12 : m.p12);
+  m.p13 = restart ? f.p13 : (adopt ? c.p13 : m.p13);
+  m.p22 = restart ? f.p22 : (adopt ? c.p22 : m.p22);
+  m.p23 = restart ? f.p23 : (adopt ? c.p23 : m.p23);
+  m.p33 = restart ? f.p33 : (adopt ? c.p33 : m.p33);
+  // A new challenger when the old one won or fell back by its handicap.
+  const bool renew = restart || adopt || c.miss >= m.miss + penalty;
+  f.miss = m.miss + penalty;
+  c = renew ? f : c;
+  // The stationary hypothesis fuses the percept, or starts anew at it when it fell back so.
+  const bool s_renew = s_miss >= m.miss + penalty;
+  m.s_x = s_renew ? z.x : m.s_x + g00 * sx + g01 * sy;
+  m.s_y = s_renew ? z.y : m.s_y + g10 * sx + g11 * sy;
+  m.s_p00 = s_renew ? r2.r0 : sp00 - (g00 * sp00 + g01 * sp01);
+  m.s_p01 = s_renew ? r2.r1 : sp01 - (g00 * sp01 + g01 * sp11);
+  m.s_p11 = s_renew ? r2.r2 : sp11 - (g10 * sp01 + g11 * sp11);
+  m.s_miss = s_renew ? m.miss + penalty : s_miss;
+  m.stationary = hyp != 0.0 && m.s_miss < m.miss ? 1.0 : 0.0;
+  // Only differences count: the best sum is kept at zero.
+  const double best = m.s_miss < m.miss ? m.s_miss : m.miss;
+  m.miss -= best, c.miss -= best, m.s_miss -= best;
+  m.last_r0 = r2.r0, m.last_r1 = r2.r1, m.last_r2 = r2.r2;
 }
 
 // The estimate the keeper reads from a model state: B-Human reports zero velocity until enough
-// percepts were fused and below the stopped speed.
+// percepts were fused, below the stopped speed and while the stationary hypothesis is the best (the
+// position stays the rolling one's: far away, where percepts say little, a slow ball can look
+// stationary for a second and the stationary mean lags it).
 inline BallState reported_estimate(const CameraFrameConstants& k, const BallModelState& m) {
-  const bool moving = m.percepts >= k.velocity_after_percepts &&
+  const bool stationary = m.stationary != 0.0;
+  const bool moving = !stationary && m.percepts >= k.velocity_after_percepts &&
                       m.vx * m.vx + m.vy * m.vy >= k.stopped_below_mm_s * k.stopped_below_mm_s;
   return {{m.x, m.y}, moving ? Vec2{m.vx, m.vy} : Vec2{0.0, 0.0}};
 }

@@ -135,7 +135,7 @@ TEST(BallHypothesesTest, AKickFromRestIsTrackedWithinAFewFrames) {
   // The single filter's tiny process noise keeps it below 75 % for over 2 s.
   EXPECT_GE(before.median, 2.0);
   EXPECT_LE(after.median, 0.3);
-  EXPECT_LE(after.p90, 0.6);
+  EXPECT_LE(after.p90, 0.5);
 }
 
 TEST(BallHypothesesTest, ABallAtRestIsReportedAtRest) {
@@ -145,7 +145,8 @@ TEST(BallHypothesesTest, ABallAtRestIsReportedAtRest) {
   std::printf("ball at rest reported > 80 mm/s: single filter %.4f of frames (fastest %.0f mm/s); "
               "hypotheses %.4f (fastest %.0f mm/s)\n",
               before, fastest_before, after, fastest_after);
-  EXPECT_LT(after, 0.01);
+  EXPECT_GT(before, 0.01);
+  EXPECT_LE(fastest_after, 80.0);  // never reported moving, over 50 x 10 s
 }
 
 TEST(BallHypothesesTest, ARollingBallIsTrackedAsWellAsByTheSingleFilter) {

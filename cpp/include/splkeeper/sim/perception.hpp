@@ -451,7 +451,7 @@ void with_filter(const CameraFrameConstants& k, F&& f) {
 // the percepts' covariance; a new hypothesis starts
 // new_hypothesis_penalty behind the current one. The challenger replaces the current one when its
 // sum is lower, and a new challenger (or stationary hypothesis) starts when the old one fell back
-// by its handicap; the keeper reads the stationary one while its sum is the lowest.
+// by its handicap; the keeper reads zero velocity while the stationary one's sum is the lowest.
 template <bool kWorldFilter>
 SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const CameraFrameInput& in,
                                             PerceptionState& s) {
@@ -505,7 +505,8 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   m.vx = restart ? f.vx : (adopt ? c.vx : m.vx);
   m.vy = restart ? f.vy : (adopt ? c.vy : m.vy);
   m.percepts = restart ? f.percepts : (adopt ? c.percepts : m.percepts);
-  m.miss = adopt ? c.miss : m.miss;
+  // The second percept's rolling hypothesis starts behind the stationary one from the first.
+  m.miss = restart ? s_miss + penalty : (adopt ? c.miss : m.miss);
   m.p00 = restart ? f.p00 : (adopt ? c.p00 : m.p00);
   m.p01 = restart ? f.p01 : (adopt ? c.p01 : m.p01);
   m.p02 = restart ? f.p02 : (adopt ? c.p02 : m.p02);
@@ -516,8 +517,10 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   m.p22 = restart ? f.p22 : (adopt ? c.p22 : m.p22);
   m.p23 = restart ? f.p23 : (adopt ? c.p23 : m.p23);
   m.p33 = restart ? f.p33 : (adopt ? c.p33 : m.p33);
-  // A new challenger when the old one won or fell back by its handicap.
-  const bool renew = restart || adopt || c.miss >= m.miss + penalty;
+  // A new challenger when the old one won, fell back by its handicap or did not win within
+  // kChallengerPercepts (B-Human keeps a bounded set, the oldest losers pruned).
+  constexpr double kChallengerPercepts = 10.0;
+  const bool renew = restart || adopt || c.miss >= m.miss + penalty || c.percepts >= kChallengerPercepts;
   f.miss = m.miss + penalty;
   c = renew ? f : c;
   // The stationary hypothesis fuses the percept, or starts anew at it when it fell back so.

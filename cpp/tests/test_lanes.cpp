@@ -75,7 +75,7 @@ TEST(LaneColumnsTest, AFieldsColumnHoldsThatFieldOfEachLane) {
   EXPECT_EQ(lanes.column([](CameraFrameInput& s) -> double& { return s.bx; })[1], in.bx);
   EXPECT_EQ(lanes.column([](CameraFrameInput& s) -> double& { return s.tan_lateral; })[1], in.tan_lateral);
   EXPECT_EQ(lanes.column([](CameraFrameInput& s) -> double& { return s.n2; })[1], in.n2);
-  EXPECT_EQ(LaneColumns<splkeeper::sim::PerceptionState>::kFields, 27);
+  EXPECT_EQ(LaneColumns<splkeeper::sim::PerceptionState>::kFields, 54);
   EXPECT_EQ(LaneColumns<splkeeper::sim::NoLaneFields>::kFields, 0);
 }
 

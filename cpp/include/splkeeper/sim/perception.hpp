@@ -522,7 +522,12 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   constexpr double kChallengerPercepts = 10.0;
   const bool renew = restart || adopt || c.miss >= m.miss + penalty || c.percepts >= kChallengerPercepts;
   f.miss = m.miss + penalty;
-  c = renew ? f : c;
+  c.x = renew ? f.x : c.x, c.y = renew ? f.y : c.y, c.vx = renew ? f.vx : c.vx, c.vy = renew ? f.vy : c.vy;
+  c.percepts = renew ? f.percepts : c.percepts, c.miss = renew ? f.miss : c.miss;
+  c.p00 = renew ? f.p00 : c.p00, c.p01 = renew ? f.p01 : c.p01, c.p02 = renew ? f.p02 : c.p02;
+  c.p03 = renew ? f.p03 : c.p03, c.p11 = renew ? f.p11 : c.p11, c.p12 = renew ? f.p12 : c.p12;
+  c.p13 = renew ? f.p13 : c.p13, c.p22 = renew ? f.p22 : c.p22, c.p23 = renew ? f.p23 : c.p23;
+  c.p33 = renew ? f.p33 : c.p33;
   // The stationary hypothesis fuses the percept, or starts anew at it when it fell back so.
   const bool s_renew = s_miss >= m.miss + penalty;
   m.s_x = s_renew ? z.x : m.s_x + g00 * sx + g01 * sy;

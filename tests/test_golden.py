@@ -95,22 +95,22 @@ SINGLE = {
 
 GOLDEN_SINGLE = {
     "catch-estimate": "9ca8679dbae68fef",
-    "catch-filtered-nao": "d3ceca69a79de75a",
+    "catch-filtered-nao": "4992e1da3019e82f",
     "catch-percept": "c9c001be80b5c23f",
     "catch-true-outcome": "efa5e6713da772e3",
     "position-estimate": "2505a739c8bb9da0",
-    "position-nao": "c71cc2d000220bbe",
+    "position-nao": "cc3f3f3e5421eb19",
     "position-percept-multi": "842b213a0cf1d5ba",
     "position-true-rolling": "abf058a2382bdb27",
 }
 
 GOLDEN_BATCH = {
     "catch-estimate": "08d61c383cd69da4",
-    "catch-filtered-nao": "1e2266e6f188eb25",
+    "catch-filtered-nao": "ff05108ffc3abb6f",
     "catch-percept": "fab22b80c5db7ccb",
     "catch-true-outcome": "f6c9e3dc448fd4ae",
     "position-estimate": "316126b8310a8635",
-    "position-nao": "2fbffe7d48460e6b",
+    "position-nao": "9db5a37e5e330853",
     "position-percept-multi": "e55b4423489db508",
     "position-true-rolling": "8bd5040907911d78",
 }

@@ -57,6 +57,7 @@ void expect_round_trip(const char* what) {
 
 TEST(LaneColumnsTest, StoreGivesBackEveryDeclaredFieldOfEachLaneState) {
   expect_round_trip<splkeeper::sim::BallModelState>("BallModelState");
+  expect_round_trip<splkeeper::sim::BallHypotheses>("BallHypotheses");
   expect_round_trip<splkeeper::sim::PerceptionMemory>("PerceptionMemory");
   expect_round_trip<splkeeper::sim::PerceptionState>("PerceptionState");
   expect_round_trip<CameraFrameInput>("CameraFrameInput");

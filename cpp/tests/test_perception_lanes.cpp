@@ -41,18 +41,23 @@ struct Case {
 
 class PerceptionLanesTest : public ::testing::TestWithParam<Case> {};
 
+// The nao preset's ball model (src/splkeeper/scenarios/nao.toml): its own covariance, B-Human's
+// start and hypotheses.
+PerceptionParams nao_filter() {
+  PerceptionParams params;
+  params.model.assume_world_noise = 0;
+  params.model.process_accel_sigma_mm_s2 = 0.0;
+  params.model.process_position_sigma_mm = 0.1;
+  params.model.process_velocity_sigma_mm_s = 1.0;
+  params.model.start_from_two_percepts = 1;
+  params.model.hypotheses = 1;
+  return params;
+}
+
 TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
   const Case c = GetParam();
-  PerceptionParams params;
+  PerceptionParams params = c.nao_filter ? nao_filter() : PerceptionParams{};
   params.percept_noise_scale = c.noise_scale;
-  if (c.nao_filter) {
-    params.model.assume_world_noise = 0;
-    params.model.process_accel_sigma_mm_s2 = 0.0;
-    params.model.process_position_sigma_mm = 0.1;
-    params.model.process_velocity_sigma_mm_s = 1.0;
-    params.model.start_from_two_percepts = 1;
-    params.model.hypotheses = 1;
-  }
   const double deceleration = 300.0;
   const BallPhysics physics(deceleration);
   std::vector<Perception> scalar(c.lanes, Perception(params, deceleration));
@@ -76,8 +81,8 @@ TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
   }
   PerceptionLanes lanes;
   lanes.resize(c.lanes);
-  for (int i = 0; i < c.lanes; ++i) lanes.load(i, laned[i].state());
   const auto& constants = laned[0].constants();
+  for (int i = 0; i < c.lanes; ++i) lanes.load(i, laned[i].state(), constants);
   for (int frame = 0; frame < 40; ++frame) {
     for (int i = 0; i < c.lanes; ++i) {
       physics.advance(balls[i], constants.frame_s);
@@ -87,7 +92,7 @@ TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
     }
     lanes.frame(constants, c.lanes, c.isa);
     for (int i = 0; i < c.lanes; ++i) {
-      lanes.store(i, laned[i].state());
+      lanes.store(i, laned[i].state(), constants);
       ASSERT_TRUE(same_bits(scalar[i].state(), laned[i].state())) << "lane " << i << ", frame " << frame;
     }
   }
@@ -108,17 +113,29 @@ INSTANTIATE_TEST_SUITE_P(LaneCountsAndPaths, PerceptionLanesTest,
                                            Case{37, 1.0, kBaseline, true}));
 
 TEST(PerceptionLanesTest, StoreReturnsWhatLoadTook) {
-  Perception perception;
+  Perception perception(nao_filter());
   Rng rng(3, 0);
   perception.start({{-3000.0, 200.0}, {-900.0, 50.0}}, Pose2{{-4300.0, 0.0}, 0.3}, true, rng);
   const RobotFrame keeper = RobotFrame::of({{-4300.0, 0.0}, 0.3});
   for (int i = 0; i < 5; ++i) perception.frame({{-3000.0 + 30.0 * i, 200.0}, {}}, keeper, false, rng);
   PerceptionLanes lanes;
   lanes.resize(3);
-  lanes.load(2, perception.state());
+  lanes.load(2, perception.state(), perception.constants());
   PerceptionState back;
-  lanes.store(2, back);
+  lanes.store(2, back, perception.constants());
   EXPECT_TRUE(same_bits(back, perception.state()));
+  // The paper's filter never runs the hypotheses: its lanes take and give back the rest alone, and
+  // a scene's hypotheses stay as they were.
+  const Perception paper;
+  ASSERT_TRUE(splkeeper::sim::world_filter(paper.constants()));
+  lanes.load(1, perception.state(), paper.constants());
+  PerceptionState rest;
+  lanes.store(1, rest, paper.constants());
+  EXPECT_TRUE(same_bits(rest.model, perception.state().model));
+  EXPECT_TRUE(same_bits(rest.memory, perception.state().memory));
+  EXPECT_TRUE(same_bits(rest.hypotheses, splkeeper::sim::BallHypotheses{}));
+  lanes.store(1, back, perception.constants());
+  EXPECT_TRUE(same_bits(back.hypotheses, splkeeper::sim::BallHypotheses{}));  // lane 1 never held them
 }
 
 }  // namespace

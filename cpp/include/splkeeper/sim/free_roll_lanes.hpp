@@ -235,9 +235,9 @@ class FreeRollLanes : public SituationLanes<Hooks> {
           frame_s, s.keeper_motion_time_s, s.time_s, []() SPLKEEPER_LANE_LAMBDA {},
           [&]() SPLKEEPER_LANE_LAMBDA { s.ball = {{in.bx, in.by}, {f.next_vx, f.next_vy}}; });
       State::put(c.state, i, s);
-      PerceptionState p = PerceptionLanes::State::get(c.shared.perception.state, i);
+      PerceptionState p = PerceptionLanes::get<!kWorldFilter>(c.shared.perception.state, i);
       perception_frame<kWorldFilter>(camera, in, p);
-      PerceptionLanes::State::put(c.shared.perception.state, i, p);
+      PerceptionLanes::put<!kWorldFilter>(c.shared.perception.state, i, p);
       Hooks::template observe<Variant...>(task, RobotFrame{{in.kx, in.ky}, in.kc, in.ks}, p,
                                           observations + static_cast<std::ptrdiff_t>(i) * Task::kObservationSize);
     }

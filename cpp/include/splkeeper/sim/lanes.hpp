@@ -137,12 +137,10 @@ class LaneColumns {
 
   void resize(int n) {
     for (std::vector<double>& column : columns_) column.resize(static_cast<std::size_t>(n));
+    for (std::size_t k = 0; k < columns_.size(); ++k) pointers_.column[k] = columns_[k].data();
   }
-  Pointers pointers() {
-    Pointers p;
-    for (std::size_t k = 0; k < columns_.size(); ++k) p.column[k] = columns_[k].data();
-    return p;
-  }
+  // Kept from the last resize: loops take them each step, and a wide state has many columns.
+  Pointers pointers() const { return pointers_; }
   // The column of the field `select(state)` returns a reference to.
   template <class Select>
   double* column(Select select) {
@@ -154,32 +152,48 @@ class LaneColumns {
   }
 
   // Lane i as a state, and back: in a loop the state stays in registers and unread fields unloaded.
+  // Only the first kUsed fields of the list: a loop that never touches the rest neither loads
+  // them (they keep their defaults) nor stores them (their columns stay as they are).
+  template <int kUsed = kFields>
   SPLKEEPER_LANE_INLINE static State get(const Pointers& p, int i) {
     State s;
     int k = 0;
     visit_fields(s, [&](const char*, double& field) SPLKEEPER_LANE_LAMBDA {
-      field = p.column[static_cast<std::size_t>(k++)][i];
+      if (k < kUsed) field = p.column[static_cast<std::size_t>(k)][i];
+      ++k;
     });
     return s;
   }
+  template <int kUsed = kFields>
   SPLKEEPER_LANE_INLINE static void put(const Pointers& p, int i, State& s) {
     int k = 0;
     visit_fields(s, [&](const char*, double& field) SPLKEEPER_LANE_LAMBDA {
-      p.column[static_cast<std::size_t>(k++)][i] = field;
+      if (k < kUsed) p.column[static_cast<std::size_t>(k)][i] = field;
+      ++k;
     });
   }
-  // Copies a state into lane i, and back.
-  void load(int i, State s) {
+  // Copies a state into lane i, and back (the first kUsed fields, as get and put).
+  template <int kUsed = kFields>
+  void load(int i, const State& s) {
     int k = 0;
-    visit_fields(s, [&](const char*, double& field) { columns_[static_cast<std::size_t>(k++)][i] = field; });
+    // Only read: the field list takes non-const states.
+    visit_fields(const_cast<State&>(s), [&](const char*, double& field) {
+      if (k < kUsed) columns_[static_cast<std::size_t>(k)][i] = field;
+      ++k;
+    });
   }
+  template <int kUsed = kFields>
   void store(int i, State& s) const {
     int k = 0;
-    visit_fields(s, [&](const char*, double& field) { field = columns_[static_cast<std::size_t>(k++)][i]; });
+    visit_fields(s, [&](const char*, double& field) {
+      if (k < kUsed) field = columns_[static_cast<std::size_t>(k)][i];
+      ++k;
+    });
   }
 
  private:
   std::array<std::vector<double>, kFields> columns_;
+  Pointers pointers_{};
 };
 
 // The lane state of a task that keeps nothing of its own in the lanes.

@@ -229,9 +229,7 @@ struct RollingHypothesis {
 };
 
 // A Kalman filter's state over (x, y, vx, vy) in the field frame, as plain numbers: the estimate
-// and the upper triangle of its covariance (mm, mm/s; P is symmetric). With ball_model.hypotheses
-// also B-Human's competing hypotheses (`BallStateEstimator.cpp`): a rolling one started from the
-// last two percepts and a stationary one (position s_x, s_y, covariance s_p00, s_p01, s_p11).
+// and the upper triangle of its covariance (mm, mm/s; P is symmetric).
 struct BallModelState {
   double x = 0.0, y = 0.0, vx = 0.0, vy = 0.0;
   double percepts = 0.0;  // fused so far, the first included
@@ -239,10 +237,17 @@ struct BallModelState {
   double p11 = 0.0, p12 = 0.0, p13 = 0.0;
   double p22 = 0.0, p23 = 0.0;
   double p33 = 0.0;
-  double miss = 0.0;  // as RollingHypothesis::miss
+};
+
+// What the filter of B-Human's rules keeps besides the current hypothesis (the ball model), with
+// ball_model.hypotheses its competitors (`BallStateEstimator.cpp`): a rolling one started from
+// the last two percepts and a stationary one (position s_x, s_y, covariance s_p00, s_p01, s_p11).
+// The paper's filter (world_filter) never reads or writes them.
+struct BallHypotheses {
+  double miss = 0.0;  // the current hypothesis', as RollingHypothesis::miss
   RollingHypothesis challenger;
   double s_x = 0.0, s_y = 0.0, s_p00 = 0.0, s_p01 = 0.0, s_p11 = 0.0, s_miss = 0.0;
-  double stationary = 0.0;                      // 1: the stationary hypothesis is the best
+  double stationary = 0.0;                             // 1: the stationary hypothesis is the best
   double last_r0 = 0.0, last_r1 = 0.0, last_r2 = 0.0;  // the last percept's assumed covariance
 };
 
@@ -263,11 +268,15 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(BallModelState& m, V&& v) {
   v("p11", m.p11), v("p12", m.p12), v("p13", m.p13);
   v("p22", m.p22), v("p23", m.p23);
   v("p33", m.p33);
-  v("miss", m.miss);
-  visit_fields(m.challenger, v);
-  v("s_x", m.s_x), v("s_y", m.s_y), v("s_p00", m.s_p00), v("s_p01", m.s_p01), v("s_p11", m.s_p11);
-  v("s_miss", m.s_miss), v("stationary", m.stationary);
-  v("last_r0", m.last_r0), v("last_r1", m.last_r1), v("last_r2", m.last_r2);
+}
+
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(BallHypotheses& h, V&& v) {
+  v("miss", h.miss);
+  visit_fields(h.challenger, v);
+  v("s_x", h.s_x), v("s_y", h.s_y), v("s_p00", h.s_p00), v("s_p01", h.s_p01), v("s_p11", h.s_p11);
+  v("s_miss", h.s_miss), v("stationary", h.stationary);
+  v("last_r0", h.last_r0), v("last_r1", h.last_r1), v("last_r2", h.last_r2);
 }
 
 // What perception remembers between camera frames besides the ball model: the previous frame
@@ -292,12 +301,16 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(PerceptionMemory& r, V&& v) {
 struct PerceptionState {
   BallModelState model;
   PerceptionMemory memory;
+  BallHypotheses hypotheses;
 };
 
+// The hypotheses come last: the lane loops of the paper's filter and those that only observe
+// carry the fields before them alone (PerceptionLanes::get).
 template <class V>
 constexpr SPLKEEPER_LANE_INLINE void visit_fields(PerceptionState& s, V&& v) {
   visit_fields(s.model, v);
   visit_fields(s.memory, v);
+  visit_fields(s.hypotheses, v);
 }
 
 // What one camera frame needs from the scene: the true ball (bx, by), the keeper's position
@@ -418,14 +431,6 @@ class BallModel {
     s_.p01 = r[1];
     s_.p11 = r[2];
     s_.p22 = s_.p33 = velocity_sigma * velocity_sigma;
-    // The stationary hypothesis starts here too; no challenger until two percepts (B-Human's
-    // unweighted new filter).
-    s_.s_x = z.x;
-    s_.s_y = z.y;
-    s_.s_p00 = s_.last_r0 = r[0];
-    s_.s_p01 = s_.last_r1 = r[1];
-    s_.s_p11 = s_.last_r2 = r[2];
-    s_.challenger.miss = std::numeric_limits<double>::max();
   }
 
   // Covariance entry (i, j) of (x, y, vx, vy), mm^2, mm^2/s, mm^2/s^2.
@@ -491,13 +496,14 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   }
   const Vec2 z = memory.last_percept, z1 = memory.previous_percept;
   // The challenger and the stationary hypothesis fuse the percept too.
-  RollingHypothesis& c = m.challenger;
+  BallHypotheses& h = s.hypotheses;
+  RollingHypothesis& c = h.challenger;
   const Vec2 ce = kalman_frame(k, z.x, z.y, r2.r0, r2.r1, r2.r2, c);
-  const double sp00 = m.s_p00 + k.q_pp, sp01 = m.s_p01, sp11 = m.s_p11 + k.q_pp;
+  const double sp00 = h.s_p00 + k.q_pp, sp01 = h.s_p01, sp11 = h.s_p11 + k.q_pp;
   const double t00 = sp00 + r2.r0, t01 = sp01 + r2.r1, t11 = sp11 + r2.r2, t_det = t00 * t11 - t01 * t01;
   const double t_inv = t_det > 0.0 ? 1.0 / t_det : 0.0;
   const double j00 = t11 * t_inv, j01 = -t01 * t_inv, j11 = t00 * t_inv;
-  const double sx = z.x - m.s_x, sy = z.y - m.s_y;
+  const double sx = z.x - h.s_x, sy = z.y - h.s_y;
   const double g00 = sp00 * j00 + sp01 * j01, g01 = sp00 * j01 + sp01 * j11;
   const double g10 = sp01 * j00 + sp11 * j01, g11 = sp01 * j01 + sp11 * j11;
   // Each hypothesis' miss: the percept's squared Mahalanobis distance to its prediction under the
@@ -506,9 +512,9 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   const double w00 = r2.r2 * r_inv, w01 = -r2.r1 * r_inv, w11 = r2.r0 * r_inv;
   const double miss = e.x * (w00 * e.x + w01 * e.y) + e.y * (w01 * e.x + w11 * e.y);
   const double c_miss = ce.x * (w00 * ce.x + w01 * ce.y) + ce.y * (w01 * ce.x + w11 * ce.y);
-  const double s_miss = m.s_miss + sx * (w00 * sx + w01 * sy) + sy * (w01 * sx + w11 * sy);
+  const double s_miss = h.s_miss + sx * (w00 * sx + w01 * sy) + sy * (w01 * sx + w11 * sy);
   const double hyp = k.hypotheses, penalty = k.new_hypothesis_penalty;
-  m.miss += miss;
+  h.miss += miss;
   c.miss += c_miss;
   c.percepts += 1.0;
   m.percepts += 1.0;
@@ -518,17 +524,17 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   f.x = z.x, f.y = z.y, f.vx = (z.x - z1.x) * inv_dt, f.vy = (z.y - z1.y) * inv_dt;
   f.p00 = r2.r0, f.p01 = r2.r1, f.p11 = r2.r2;
   f.p02 = r2.r0 * inv_dt, f.p03 = r2.r1 * inv_dt, f.p12 = r2.r1 * inv_dt, f.p13 = r2.r2 * inv_dt;
-  f.p22 = (m.last_r0 + r2.r0) * inv_dt2, f.p23 = (m.last_r1 + r2.r1) * inv_dt2, f.p33 = (m.last_r2 + r2.r2) * inv_dt2;
+  f.p22 = (h.last_r0 + r2.r0) * inv_dt2, f.p23 = (h.last_r1 + r2.r1) * inv_dt2, f.p33 = (h.last_r2 + r2.r2) * inv_dt2;
   f.percepts = 2.0;
   const bool restart = k.start_from_two_percepts != 0.0 && m.percepts == 2.0;
-  const bool adopt = hyp != 0.0 && c.miss < m.miss && !restart;
+  const bool adopt = hyp != 0.0 && c.miss < h.miss && !restart;
   m.x = restart ? f.x : (adopt ? c.x : m.x);
   m.y = restart ? f.y : (adopt ? c.y : m.y);
   m.vx = restart ? f.vx : (adopt ? c.vx : m.vx);
   m.vy = restart ? f.vy : (adopt ? c.vy : m.vy);
   m.percepts = restart ? f.percepts : (adopt ? c.percepts : m.percepts);
   // The second percept's rolling hypothesis starts behind the stationary one from the first.
-  m.miss = restart ? s_miss + penalty : (adopt ? c.miss : m.miss);
+  h.miss = restart ? s_miss + penalty : (adopt ? c.miss : h.miss);
   m.p00 = restart ? f.p00 : (adopt ? c.p00 : m.p00);
   m.p01 = restart ? f.p01 : (adopt ? c.p01 : m.p01);
   m.p02 = restart ? f.p02 : (adopt ? c.p02 : m.p02);
@@ -542,8 +548,8 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   // A new challenger when the old one won, fell back by its handicap or did not win within
   // kChallengerPercepts (B-Human keeps a bounded set, the oldest losers pruned).
   constexpr double kChallengerPercepts = 10.0;
-  const bool renew = restart || adopt || c.miss >= m.miss + penalty || c.percepts >= kChallengerPercepts;
-  f.miss = m.miss + penalty;
+  const bool renew = restart || adopt || c.miss >= h.miss + penalty || c.percepts >= kChallengerPercepts;
+  f.miss = h.miss + penalty;
   c.x = renew ? f.x : c.x, c.y = renew ? f.y : c.y, c.vx = renew ? f.vx : c.vx, c.vy = renew ? f.vy : c.vy;
   c.percepts = renew ? f.percepts : c.percepts, c.miss = renew ? f.miss : c.miss;
   c.p00 = renew ? f.p00 : c.p00, c.p01 = renew ? f.p01 : c.p01, c.p02 = renew ? f.p02 : c.p02;
@@ -551,26 +557,27 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   c.p13 = renew ? f.p13 : c.p13, c.p22 = renew ? f.p22 : c.p22, c.p23 = renew ? f.p23 : c.p23;
   c.p33 = renew ? f.p33 : c.p33;
   // The stationary hypothesis fuses the percept, or starts anew at it when it fell back so.
-  const bool s_renew = s_miss >= m.miss + penalty;
-  m.s_x = s_renew ? z.x : m.s_x + g00 * sx + g01 * sy;
-  m.s_y = s_renew ? z.y : m.s_y + g10 * sx + g11 * sy;
-  m.s_p00 = s_renew ? r2.r0 : sp00 - (g00 * sp00 + g01 * sp01);
-  m.s_p01 = s_renew ? r2.r1 : sp01 - (g00 * sp01 + g01 * sp11);
-  m.s_p11 = s_renew ? r2.r2 : sp11 - (g10 * sp01 + g11 * sp11);
-  m.s_miss = s_renew ? m.miss + penalty : s_miss;
-  m.stationary = hyp != 0.0 && m.s_miss < m.miss ? 1.0 : 0.0;
+  const bool s_renew = s_miss >= h.miss + penalty;
+  h.s_x = s_renew ? z.x : h.s_x + g00 * sx + g01 * sy;
+  h.s_y = s_renew ? z.y : h.s_y + g10 * sx + g11 * sy;
+  h.s_p00 = s_renew ? r2.r0 : sp00 - (g00 * sp00 + g01 * sp01);
+  h.s_p01 = s_renew ? r2.r1 : sp01 - (g00 * sp01 + g01 * sp11);
+  h.s_p11 = s_renew ? r2.r2 : sp11 - (g10 * sp01 + g11 * sp11);
+  h.s_miss = s_renew ? h.miss + penalty : s_miss;
+  h.stationary = hyp != 0.0 && h.s_miss < h.miss ? 1.0 : 0.0;
   // Only differences count: the best sum is kept at zero.
-  const double best = m.s_miss < m.miss ? m.s_miss : m.miss;
-  m.miss -= best, c.miss -= best, m.s_miss -= best;
-  m.last_r0 = r2.r0, m.last_r1 = r2.r1, m.last_r2 = r2.r2;
+  const double best = h.s_miss < h.miss ? h.s_miss : h.miss;
+  h.miss -= best, c.miss -= best, h.s_miss -= best;
+  h.last_r0 = r2.r0, h.last_r1 = r2.r1, h.last_r2 = r2.r2;
 }
 
-// The estimate the keeper reads from a model state: B-Human reports zero velocity until enough
+// The estimate the keeper reads from a perception state: B-Human reports zero velocity until enough
 // percepts were fused, below the stopped speed and while the stationary hypothesis is the best (the
 // position stays the rolling one's: far away, where percepts say little, a slow ball can look
 // stationary for a second and the stationary mean lags it).
-inline BallState reported_estimate(const CameraFrameConstants& k, const BallModelState& m) {
-  const bool stationary = m.stationary != 0.0;
+inline BallState reported_estimate(const CameraFrameConstants& k, const PerceptionState& s) {
+  const BallModelState& m = s.model;
+  const bool stationary = s.hypotheses.stationary != 0.0;
   const bool moving = !stationary && m.percepts >= k.velocity_after_percepts &&
                       m.vx * m.vx + m.vy * m.vy >= k.stopped_below_mm_s * k.stopped_below_mm_s;
   return {{m.x, m.y}, moving ? Vec2{m.vx, m.vy} : Vec2{0.0, 0.0}};
@@ -601,6 +608,17 @@ class Perception {
     memory.last_percept = memory.previous_percept = z;
     memory.previous_estimate = model.state();
     memory.last_true = memory.previous_true = true_ball.position;
+    // The stationary hypothesis starts here too; no challenger until two percepts (B-Human's
+    // unweighted new filter). The paper's filter leaves them at zero.
+    if (world_filter(constants_)) return;
+    BallHypotheses& h = state_.hypotheses;
+    h = {};
+    h.s_x = z.x;
+    h.s_y = z.y;
+    h.s_p00 = h.last_r0 = r[0];
+    h.s_p01 = h.last_r1 = r[1];
+    h.s_p11 = h.last_r2 = r[2];
+    h.challenger.miss = std::numeric_limits<double>::max();
   }
   void start(const BallState& true_ball, const Pose2& keeper, bool walking, Rng& rng) {
     start(true_ball, RobotFrame::of(keeper), walking, rng);
@@ -642,7 +660,7 @@ class Perception {
   const PerceptionState& state() const { return state_; }
   BallModel model() const { return BallModel(state_.model); }
   // Filtered ball as the keeper reads it (reported_estimate), field frame.
-  BallState estimate() const { return reported_estimate(constants_, state_.model); }
+  BallState estimate() const { return reported_estimate(constants_, state_); }
   const BallState& previous_estimate() const { return state_.memory.previous_estimate; }
   // Last raw percept of the ball position, field frame.
   Vec2 last_percept() const { return state_.memory.last_percept; }

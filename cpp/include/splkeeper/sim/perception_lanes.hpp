@@ -13,15 +13,26 @@ class PerceptionLanes {
   using State = LaneColumns<PerceptionState>;
   using Input = LaneColumns<CameraFrameInput>;
 
+  // The lane fields a loop or a copy carries: the ball hypotheses (listed last) only where
+  // kHypotheses (the filter of B-Human's rules, !kWorldFilter), so that the paper's lanes and the
+  // loops that only observe neither load nor store them.
+  template <bool kHypotheses>
+  static constexpr int kFieldsUsed = State::kFields - (kHypotheses ? 0 : field_count<BallHypotheses>());
+
   // Room for n lanes.
   void resize(int n) {
     state_.resize(n);
     input_.resize(n);
   }
 
-  // Copies a scene's perception state into lane i, and back.
-  void load(int i, const PerceptionState& s) { state_.load(i, s); }
-  void store(int i, PerceptionState& s) const { state_.store(i, s); }
+  // Copies a scene's perception state into lane i, and back; for a filter `k` that never runs the
+  // hypotheses (world_filter) the fields before them alone, as `get` and `put`.
+  void load(int i, const PerceptionState& s, const CameraFrameConstants& k) {
+    with_filter(k, [&](auto world) { state_.load<kFieldsUsed<!decltype(world)::value>>(i, s); });
+  }
+  void store(int i, PerceptionState& s, const CameraFrameConstants& k) const {
+    with_filter(k, [&](auto world) { state_.store<kFieldsUsed<!decltype(world)::value>>(i, s); });
+  }
   // Lane i's inputs of the next frame.
   void set_input(int i, const CameraFrameInput& in) { input_.load(i, in); }
 
@@ -37,11 +48,20 @@ class PerceptionLanes {
   }
 
   // Raw column pointers, for lane loops (other lane loops run `perception_frame` on lane i
-  // through `State::get` and `State::put`).
+  // through `get` and `put`).
   struct Columns {
     State::Pointers state;
     Input::Pointers input;
   };
+  // Lane i's perception state in a lane loop, and back.
+  template <bool kHypotheses>
+  SPLKEEPER_LANE_INLINE static PerceptionState get(const State::Pointers& p, int i) {
+    return State::get<kFieldsUsed<kHypotheses>>(p, i);
+  }
+  template <bool kHypotheses>
+  SPLKEEPER_LANE_INLINE static void put(const State::Pointers& p, int i, PerceptionState& s) {
+    State::put<kFieldsUsed<kHypotheses>>(p, i, s);
+  }
   Columns pointers() { return {state_.pointers(), input_.pointers()}; }
   // The column of one input field, e.g. input([](CameraFrameInput& in) -> double& { return in.n1; }).
   template <class Select>
@@ -56,9 +76,9 @@ class PerceptionLanes {
     const CameraFrameConstants kk = k;
     SPLKEEPER_LANE_LOOP
     for (int i = first; i < end; ++i) {
-      PerceptionState s = State::get(c.state, i);
+      PerceptionState s = get<!kWorldFilter>(c.state, i);
       perception_frame<kWorldFilter>(kk, Input::get(c.input, i), s);
-      State::put(c.state, i, s);
+      put<!kWorldFilter>(c.state, i, s);
     }
   }
 

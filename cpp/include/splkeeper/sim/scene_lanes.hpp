@@ -56,14 +56,14 @@ class SituationLanes {
   // A scene's perception with its next frame's input, its generator and a fresh task lane into
   // lane i; and back (after the situation's own state), with the task's info of its last step.
   void load(int i, const Scene& scene, const CameraFrameInput& input) {
-    perception_.load(i, scene.perception().state());
+    perception_.load(i, scene.perception().state(), scene.perception().constants());
     perception_.set_input(i, input);
     rng_.load(i, scene.rng());
     task_.load(i, Lane{});
     stepped_[i] = 0.0;
   }
   void store(int i, Task& task) const {
-    perception_.store(i, task.scene().perception().state());
+    perception_.store(i, task.scene().perception().state(), task.scene().perception().constants());
     rng_.store(i, task.scene().rng());
     if (stepped_[i] != 0.0) Hooks::released(task, lane(i));
   }

@@ -201,7 +201,7 @@ class WalkLanes : public SituationLanes<Hooks> {
       const WalkOnlyState s = Walk::get(c.walk, i);
       const WalkState& w = s.walk;
       const CameraFrameInput in = Input::get(c.shared.perception.input, i);
-      const PerceptionState p = PerceptionLanes::State::get(c.shared.perception.state, i);
+      const PerceptionState p = PerceptionLanes::get<false>(c.shared.perception.state, i);  // observed only
       Lane t = TaskLanes::get(c.shared.task, i);
       c.shared.reward[i] = Hooks::template step_values<Variant...>(
           task, Pose2{{w.x, w.y}, w.theta}, Vec2{in.bx, in.by}, p, t,

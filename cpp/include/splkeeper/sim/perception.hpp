@@ -526,25 +526,34 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   f.p02 = r2.r0 * inv_dt, f.p03 = r2.r1 * inv_dt, f.p12 = r2.r1 * inv_dt, f.p13 = r2.r2 * inv_dt;
   f.p22 = (h.last_r0 + r2.r0) * inv_dt2, f.p23 = (h.last_r1 + r2.r1) * inv_dt2, f.p33 = (h.last_r2 + r2.r2) * inv_dt2;
   f.percepts = 2.0;
-  const bool restart = k.start_from_two_percepts != 0.0 && m.percepts == 2.0;
-  const bool adopt = hyp != 0.0 && c.miss < h.miss && !restart;
-  m.x = restart ? f.x : (adopt ? c.x : m.x);
-  m.y = restart ? f.y : (adopt ? c.y : m.y);
-  m.vx = restart ? f.vx : (adopt ? c.vx : m.vx);
-  m.vy = restart ? f.vy : (adopt ? c.vy : m.vy);
-  m.percepts = restart ? f.percepts : (adopt ? c.percepts : m.percepts);
+  // The switches (0 or 1) enter as numbers, not as conditions: GCC vectorises no mask combined
+  // with a condition outside the loop. Without hypotheses the challenger's miss counts as infinite.
+  const bool restart = m.percepts * k.start_from_two_percepts == 2.0;
+  const double never = hyp != 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+  const bool adopt = c.miss + never < h.miss;  // a restart goes first
+  // The current hypothesis: the challenger if it won, a restart first (two selects, not nested
+  // ones: GCC vectorises no select under another).
+  const auto pick = [restart, adopt](double fresh, double won, double kept) SPLKEEPER_LANE_LAMBDA {
+    const double current = adopt ? won : kept;
+    return restart ? fresh : current;
+  };
+  m.x = pick(f.x, c.x, m.x);
+  m.y = pick(f.y, c.y, m.y);
+  m.vx = pick(f.vx, c.vx, m.vx);
+  m.vy = pick(f.vy, c.vy, m.vy);
+  m.percepts = pick(f.percepts, c.percepts, m.percepts);
   // The second percept's rolling hypothesis starts behind the stationary one from the first.
-  h.miss = restart ? s_miss + penalty : (adopt ? c.miss : h.miss);
-  m.p00 = restart ? f.p00 : (adopt ? c.p00 : m.p00);
-  m.p01 = restart ? f.p01 : (adopt ? c.p01 : m.p01);
-  m.p02 = restart ? f.p02 : (adopt ? c.p02 : m.p02);
-  m.p03 = restart ? f.p03 : (adopt ? c.p03 : m.p03);
-  m.p11 = restart ? f.p11 : (adopt ? c.p11 : m.p11);
-  m.p12 = restart ? f.p12 : (adopt ? c.p12 : m.p12);
-  m.p13 = restart ? f.p13 : (adopt ? c.p13 : m.p13);
-  m.p22 = restart ? f.p22 : (adopt ? c.p22 : m.p22);
-  m.p23 = restart ? f.p23 : (adopt ? c.p23 : m.p23);
-  m.p33 = restart ? f.p33 : (adopt ? c.p33 : m.p33);
+  h.miss = pick(s_miss + penalty, c.miss, h.miss);
+  m.p00 = pick(f.p00, c.p00, m.p00);
+  m.p01 = pick(f.p01, c.p01, m.p01);
+  m.p02 = pick(f.p02, c.p02, m.p02);
+  m.p03 = pick(f.p03, c.p03, m.p03);
+  m.p11 = pick(f.p11, c.p11, m.p11);
+  m.p12 = pick(f.p12, c.p12, m.p12);
+  m.p13 = pick(f.p13, c.p13, m.p13);
+  m.p22 = pick(f.p22, c.p22, m.p22);
+  m.p23 = pick(f.p23, c.p23, m.p23);
+  m.p33 = pick(f.p33, c.p33, m.p33);
   // A new challenger when the old one won, fell back by its handicap or did not win within
   // kChallengerPercepts (B-Human keeps a bounded set, the oldest losers pruned).
   constexpr double kChallengerPercepts = 10.0;
@@ -564,7 +573,7 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   h.s_p01 = s_renew ? r2.r1 : sp01 - (g00 * sp01 + g01 * sp11);
   h.s_p11 = s_renew ? r2.r2 : sp11 - (g10 * sp01 + g11 * sp11);
   h.s_miss = s_renew ? h.miss + penalty : s_miss;
-  h.stationary = hyp != 0.0 && h.s_miss < h.miss ? 1.0 : 0.0;
+  h.stationary = h.s_miss < h.miss ? hyp : 0.0;
   // Only differences count: the best sum is kept at zero.
   const double best = h.s_miss < h.miss ? h.s_miss : h.miss;
   h.miss -= best, c.miss -= best, h.s_miss -= best;

@@ -19,7 +19,7 @@ STILL = 2  # the middle of 5 walk levels
 def penalty_figures(hypotheses: int, seeds: range) -> tuple[float, float]:
     """(median s from the kick to a reported speed >= 75 % of the true one, fastest reported
     speed of the resting ball from the fourth frame on, mm/s) over penalty kicks, standing still."""
-    env = gym.make(KEEPER, config={"ball_model": {"hypotheses": hypotheses}}).unwrapped
+    env = gym.make(KEEPER, scenario="penalty", config={"ball_model": {"hypotheses": hypotheses}}).unwrapped
     delays, fastest_at_rest = [], 0.0
     for seed in seeds:
         env.reset(seed=seed)

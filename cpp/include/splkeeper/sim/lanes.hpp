@@ -157,41 +157,35 @@ class LaneColumns {
   template <int kUsed = kFields>
   SPLKEEPER_LANE_INLINE static State get(const Pointers& p, int i) {
     State s;
-    int k = 0;
-    visit_fields(s, [&](const char*, double& field) SPLKEEPER_LANE_LAMBDA {
-      if (k < kUsed) field = p.column[static_cast<std::size_t>(k)][i];
-      ++k;
-    });
+    visit_used<kUsed>(s, [&](std::size_t k, double& field) SPLKEEPER_LANE_LAMBDA { field = p.column[k][i]; });
     return s;
   }
   template <int kUsed = kFields>
   SPLKEEPER_LANE_INLINE static void put(const Pointers& p, int i, State& s) {
-    int k = 0;
-    visit_fields(s, [&](const char*, double& field) SPLKEEPER_LANE_LAMBDA {
-      if (k < kUsed) p.column[static_cast<std::size_t>(k)][i] = field;
-      ++k;
-    });
+    visit_used<kUsed>(s, [&](std::size_t k, double& field) SPLKEEPER_LANE_LAMBDA { p.column[k][i] = field; });
   }
   // Copies a state into lane i, and back (the first kUsed fields, as get and put).
   template <int kUsed = kFields>
   void load(int i, const State& s) {
-    int k = 0;
     // Only read: the field list takes non-const states.
-    visit_fields(const_cast<State&>(s), [&](const char*, double& field) {
-      if (k < kUsed) columns_[static_cast<std::size_t>(k)][i] = field;
-      ++k;
-    });
+    visit_used<kUsed>(const_cast<State&>(s), [&](std::size_t k, double& field) { columns_[k][i] = field; });
   }
   template <int kUsed = kFields>
   void store(int i, State& s) const {
-    int k = 0;
-    visit_fields(s, [&](const char*, double& field) {
-      if (k < kUsed) field = columns_[static_cast<std::size_t>(k)][i];
+    visit_used<kUsed>(s, [&](std::size_t k, double& field) { field = columns_[k][i]; });
+  }
+
+ private:
+  // Calls f(column, field) for each of the first kUsed fields of s.
+  template <int kUsed, class F>
+  SPLKEEPER_LANE_INLINE static void visit_used(State& s, F&& f) {
+    std::size_t k = 0;
+    visit_fields(s, [&](const char*, double& field) SPLKEEPER_LANE_LAMBDA {
+      if (k < static_cast<std::size_t>(kUsed)) f(k, field);
       ++k;
     });
   }
 
- private:
   std::array<std::vector<double>, kFields> columns_;
   Pointers pointers_{};
 };

@@ -57,6 +57,7 @@ void expect_round_trip(const char* what) {
 
 TEST(LaneColumnsTest, StoreGivesBackEveryDeclaredFieldOfEachLaneState) {
   expect_round_trip<splkeeper::sim::BallModelState>("BallModelState");
+  expect_round_trip<splkeeper::sim::BallHypotheses>("BallHypotheses");
   expect_round_trip<splkeeper::sim::PerceptionMemory>("PerceptionMemory");
   expect_round_trip<splkeeper::sim::PerceptionState>("PerceptionState");
   expect_round_trip<CameraFrameInput>("CameraFrameInput");
@@ -75,7 +76,7 @@ TEST(LaneColumnsTest, AFieldsColumnHoldsThatFieldOfEachLane) {
   EXPECT_EQ(lanes.column([](CameraFrameInput& s) -> double& { return s.bx; })[1], in.bx);
   EXPECT_EQ(lanes.column([](CameraFrameInput& s) -> double& { return s.tan_lateral; })[1], in.tan_lateral);
   EXPECT_EQ(lanes.column([](CameraFrameInput& s) -> double& { return s.n2; })[1], in.n2);
-  EXPECT_EQ(LaneColumns<splkeeper::sim::PerceptionState>::kFields, 27);
+  EXPECT_EQ(LaneColumns<splkeeper::sim::PerceptionState>::kFields, 54);
   EXPECT_EQ(LaneColumns<splkeeper::sim::NoLaneFields>::kFields, 0);
 }
 

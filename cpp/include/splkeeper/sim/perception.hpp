@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -39,6 +40,11 @@ struct BallModelParams {
   // The estimate the keeper reads has zero velocity before this many percepts or below this speed.
   int velocity_after_percepts = 0;
   double stopped_below_mm_s = 0.0;
+  // 1: B-Human's competing hypotheses (a stationary ball and a rolling ball newly started from
+  // the last two percepts besides the current one); a new one starts at this weight relative to
+  // the current one (B-Human's initialStateWeight).
+  int hypotheses = 0;
+  double new_hypothesis_weight = 0.1;
 };
 
 template <class V>
@@ -55,6 +61,8 @@ void visit_params(BallModelParams& p, V&& v) {
   v("start_from_two_percepts", p.start_from_two_percepts, 0, 1, "1: velocity from the first two percepts");
   v("velocity_after_percepts", p.velocity_after_percepts, 0, 100, "estimate's velocity is zero before this many percepts");
   v("stopped_below_mm_s", p.stopped_below_mm_s, 0.0, 1e4, "estimate's velocity is zero below this speed, mm/s");
+  v("hypotheses", p.hypotheses, 0, 1, "1: stationary and newly started rolling hypotheses compete with the current one");
+  v("new_hypothesis_weight", p.new_hypothesis_weight, 1e-6, 1.0, "likelihood of a new hypothesis relative to the current one");
 }
 
 // The camera and the world's true percept noise (the `perception` section); `model` is the
@@ -110,6 +118,8 @@ struct CameraFrameConstants {
   // The filter's assumed covariance: the world's (1) or its own angle errors (0).
   double assume_world_noise, assumed_tan_radial, assumed_tan_lateral;
   double start_from_two_percepts, velocity_after_percepts, stopped_below_mm_s;
+  // Hypotheses on (1) and a new hypothesis' handicap -2 ln(weight) in squared Mahalanobis units.
+  double hypotheses, new_hypothesis_penalty;
 
   CameraFrameConstants(const PerceptionParams& p, double deceleration)
       : camera_height_mm(p.camera_height_mm),
@@ -125,7 +135,9 @@ struct CameraFrameConstants {
         assumed_tan_lateral(std::tan(p.model.lateral_angle_error_rad)),
         start_from_two_percepts(p.model.start_from_two_percepts),
         velocity_after_percepts(p.model.velocity_after_percepts),
-        stopped_below_mm_s(p.model.stopped_below_mm_s) {
+        stopped_below_mm_s(p.model.stopped_below_mm_s),
+        hypotheses(p.model.hypotheses),
+        new_hypothesis_penalty(-2.0 * std::log(p.model.new_hypothesis_weight)) {
     const double dt = frame_s, s2 = p.model.process_accel_sigma_mm_s2 * p.model.process_accel_sigma_mm_s2;
     q_pp = 0.25 * dt * dt * dt * dt * s2 + p.model.process_position_sigma_mm * p.model.process_position_sigma_mm;
     q_pv = 0.5 * dt * dt * dt * s2;
@@ -204,6 +216,18 @@ inline PerceptSigma percept_sigma(const PerceptionParams& p, double distance_mm,
   return {n.radial_mm, n.lateral_mm};
 }
 
+// A rolling ball hypothesis of B-Human's model: a Kalman filter over (x, y, vx, vy), the
+// percepts it fused and the sum of their squared Mahalanobis distances (`miss`, relative to the
+// best hypothesis).
+struct RollingHypothesis {
+  double x = 0.0, y = 0.0, vx = 0.0, vy = 0.0;
+  double percepts = 0.0, miss = 0.0;
+  double p00 = 0.0, p01 = 0.0, p02 = 0.0, p03 = 0.0;
+  double p11 = 0.0, p12 = 0.0, p13 = 0.0;
+  double p22 = 0.0, p23 = 0.0;
+  double p33 = 0.0;
+};
+
 // A Kalman filter's state over (x, y, vx, vy) in the field frame, as plain numbers: the estimate
 // and the upper triangle of its covariance (mm, mm/s; P is symmetric).
 struct BallModelState {
@@ -215,7 +239,28 @@ struct BallModelState {
   double p33 = 0.0;
 };
 
+// What the filter of B-Human's rules keeps besides the current hypothesis (the ball model), with
+// ball_model.hypotheses its competitors (`BallStateEstimator.cpp`): a rolling one started from
+// the last two percepts and a stationary one (position s_x, s_y, covariance s_p00, s_p01, s_p11).
+// The paper's filter (world_filter) never reads or writes them.
+struct BallHypotheses {
+  double miss = 0.0;  // the current hypothesis', as RollingHypothesis::miss
+  RollingHypothesis challenger;
+  double s_x = 0.0, s_y = 0.0, s_p00 = 0.0, s_p01 = 0.0, s_p11 = 0.0, s_miss = 0.0;
+  double stationary = 0.0;                             // 1: the stationary hypothesis is the best
+  double last_r0 = 0.0, last_r1 = 0.0, last_r2 = 0.0;  // the last percept's assumed covariance
+};
+
 // The fields of the lane states (see LaneColumns in lanes.hpp), each listed once.
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(RollingHypothesis& m, V&& v) {
+  v("c_x", m.x), v("c_y", m.y), v("c_vx", m.vx), v("c_vy", m.vy), v("c_percepts", m.percepts), v("c_miss", m.miss);
+  v("c_p00", m.p00), v("c_p01", m.p01), v("c_p02", m.p02), v("c_p03", m.p03);
+  v("c_p11", m.p11), v("c_p12", m.p12), v("c_p13", m.p13);
+  v("c_p22", m.p22), v("c_p23", m.p23);
+  v("c_p33", m.p33);
+}
+
 template <class V>
 constexpr SPLKEEPER_LANE_INLINE void visit_fields(BallModelState& m, V&& v) {
   v("x", m.x), v("y", m.y), v("vx", m.vx), v("vy", m.vy), v("percepts", m.percepts);
@@ -223,6 +268,15 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(BallModelState& m, V&& v) {
   v("p11", m.p11), v("p12", m.p12), v("p13", m.p13);
   v("p22", m.p22), v("p23", m.p23);
   v("p33", m.p33);
+}
+
+template <class V>
+constexpr SPLKEEPER_LANE_INLINE void visit_fields(BallHypotheses& h, V&& v) {
+  v("miss", h.miss);
+  visit_fields(h.challenger, v);
+  v("s_x", h.s_x), v("s_y", h.s_y), v("s_p00", h.s_p00), v("s_p01", h.s_p01), v("s_p11", h.s_p11);
+  v("s_miss", h.s_miss), v("stationary", h.stationary);
+  v("last_r0", h.last_r0), v("last_r1", h.last_r1), v("last_r2", h.last_r2);
 }
 
 // What perception remembers between camera frames besides the ball model: the previous frame
@@ -247,12 +301,16 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(PerceptionMemory& r, V&& v) {
 struct PerceptionState {
   BallModelState model;
   PerceptionMemory memory;
+  BallHypotheses hypotheses;
 };
 
+// The hypotheses come last: the lane loops of the paper's filter and those that only observe
+// carry the fields before them alone (PerceptionLanes::get).
 template <class V>
 constexpr SPLKEEPER_LANE_INLINE void visit_fields(PerceptionState& s, V&& v) {
   visit_fields(s.model, v);
   visit_fields(s.memory, v);
+  visit_fields(s.hypotheses, v);
 }
 
 // What one camera frame needs from the scene: the true ball (bx, by), the keeper's position
@@ -277,23 +335,12 @@ SPLKEEPER_LANE_INLINE Vec2 noisy_percept(const PerceptNoise& n, double bx, doubl
   return {bx + n.ux * e_radial - n.uy * e_lateral, by + n.uy * e_radial + n.ux * e_lateral};
 }
 
-// One camera frame of perception for one scene, written without branches so that the batch
-// envs run it over many scenes at once in SIMD lanes (`PerceptionLanes`); the single scene runs
-// the very same arithmetic, so both give the same bits. Writes the percept of `in` to `z`, then
-// predicts the model one frame under the rolling model and fuses the percept.
-// `kWorldFilter`: the filter assumes the world's percept noise (world_filter(k)), so that the
-// paper's loops skip the covariance of the filter's own model.
-template <bool kWorldFilter>
-SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, const CameraFrameInput& in, Vec2& z,
-                                        BallModelState& m, AssumedCovariance& r) {
-  // Percept: noise along the camera ray and across it; the filter fuses it with its own covariance.
-  const PerceptNoise noise = percept_noise(k, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
-  if constexpr (kWorldFilter) r = {noise.r0, noise.r1, noise.r2};
-  else r = assumed_covariance(k, noise);
-  const double r0 = r.r0, r1 = r.r1, r2 = r.r2;
-  z = noisy_percept(noise, in.bx, in.by, in.n1, in.n2, in.noise_factor);
-  const double zx = z.x, zy = z.y;
-
+// One frame of a rolling hypothesis `m` (BallModelState or RollingHypothesis): predicts it under
+// the rolling model and fuses percept (zx, zy) with covariance (r0, r1, r2). Returns the
+// percept's offset from the prediction (the innovation).
+template <class H>
+SPLKEEPER_LANE_INLINE Vec2 kalman_frame(const CameraFrameConstants& k, double zx, double zy, double r0, double r1,
+                                          double r2, H& m) {
   // Predict: the estimate rolls one frame under the rolling model, P <- F P F^T + Q.
   const double dt = k.frame_s;
   roll_freely(k.deceleration_mm_s2, dt, m.x, m.y, m.vx, m.vy);
@@ -334,6 +381,26 @@ SPLKEEPER_LANE_INLINE void camera_frame(const CameraFrameConstants& k, const Cam
   m.p22 -= k20 * c20 + k21 * c21;
   m.p23 -= k20 * c30 + k21 * c31;
   m.p33 -= k30 * c30 + k31 * c31;
+  return {ex, ey};
+}
+
+// One camera frame of perception for one scene, written without branches so that the batch
+// envs run it over many scenes at once in SIMD lanes (`PerceptionLanes`); the single scene runs
+// the very same arithmetic, so both give the same bits. Writes the percept of `in` to `z`, then
+// predicts the model one frame under the rolling model and fuses the percept; returns the
+// percept's offset from the prediction.
+// `kWorldFilter`: the filter assumes the world's percept noise (world_filter(k)), so that the
+// paper's loops skip the covariance of the filter's own model.
+template <bool kWorldFilter>
+SPLKEEPER_LANE_INLINE Vec2 camera_frame(const CameraFrameConstants& k, const CameraFrameInput& in, Vec2& z,
+                                        BallModelState& m, AssumedCovariance& r) {
+  // Percept: noise along the camera ray and across it; the filter fuses it with its own covariance.
+  const PerceptNoise noise = percept_noise(k, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
+  if constexpr (kWorldFilter) r = {noise.r0, noise.r1, noise.r2};
+  else r = assumed_covariance(k, noise);
+  const double r0 = r.r0, r1 = r.r1, r2 = r.r2;
+  z = noisy_percept(noise, in.bx, in.by, in.n1, in.n2, in.noise_factor);
+  return kalman_frame(k, z.x, z.y, r0, r1, r2, m);
 }
 
 // Where a ball now at (x, y) with velocity (vx, vy) was dt seconds ago under the rolling model
@@ -387,14 +454,10 @@ class BallModel {
   BallModelState s_;
 };
 
-// The frame-to-frame shift of a scene's memory and one `camera_frame`, for one scene or one lane.
-// With start_from_two_percepts, the second percept restarts the filter as B-Human's rolling
-// hypothesis: position the percept, velocity the two percepts' difference over dt, covariance
-// R2 and (R1 + R2) / dt^2 (R1 is the first percept's, the filter's start covariance).
 // Whether a filter's frames need none of B-Human's rules: it assumes the world's percept noise
 // and starts from one percept (the paper's filter).
 inline bool world_filter(const CameraFrameConstants& k) {
-  return k.assume_world_noise != 0.0 && k.start_from_two_percepts == 0.0;
+  return k.assume_world_noise != 0.0 && k.start_from_two_percepts == 0.0 && k.hypotheses == 0.0;
 }
 
 // Calls f with std::bool_constant<world_filter(k)>: the lane loops are built for both.
@@ -404,6 +467,18 @@ void with_filter(const CameraFrameConstants& k, F&& f) {
   else f(std::false_type{});
 }
 
+// The frame-to-frame shift of a scene's memory and one `camera_frame`, for one scene or one lane.
+// With start_from_two_percepts, the second percept restarts the filter as B-Human's rolling
+// hypothesis: position the percept, velocity the two percepts' difference over dt, covariance
+// R2, R2 / dt and (R1 + R2) / dt^2 (`BallStateEstimator::createNewFilters`).
+// With hypotheses, as B-Human's BallStateEstimator (Src/Modules/Modeling/BallStateEstimator/
+// BallStateEstimator.cpp) keeps a set of hypotheses, each frame fuses the percept into three:
+// the current rolling one, a challenger rolling one started so from two percepts, and a
+// stationary one. Each sums its predictions' squared Mahalanobis distances to the percepts under
+// the percepts' covariance; a new hypothesis starts
+// new_hypothesis_penalty behind the current one. The challenger replaces the current one when its
+// sum is lower, and a new challenger (or stationary hypothesis) starts when the old one fell back
+// by its handicap; the keeper reads zero velocity while the stationary one's sum is the lowest.
 template <bool kWorldFilter>
 SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const CameraFrameInput& in,
                                             PerceptionState& s) {
@@ -413,37 +488,106 @@ SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const
   memory.previous_percept = memory.last_percept;
   memory.previous_true = memory.last_true;
   memory.last_true = {in.bx, in.by};
-  const double r1_00 = m.p00, r1_01 = m.p01, r1_11 = m.p11;
   AssumedCovariance r2;
-  camera_frame<kWorldFilter>(k, in, memory.last_percept, m, r2);
+  const Vec2 e = camera_frame<kWorldFilter>(k, in, memory.last_percept, m, r2);
   if constexpr (kWorldFilter) {
     m.percepts += 1.0;
     return;
   }
-  const bool restart = k.start_from_two_percepts != 0.0 && m.percepts == 1.0;
-  const double inv_dt = 1.0 / k.frame_s, inv_dt2 = inv_dt * inv_dt;
   const Vec2 z = memory.last_percept, z1 = memory.previous_percept;
-  m.x = restart ? z.x : m.x;
-  m.y = restart ? z.y : m.y;
-  m.vx = restart ? (z.x - z1.x) * inv_dt : m.vx;
-  m.vy = restart ? (z.y - z1.y) * inv_dt : m.vy;
-  m.p00 = restart ? r2.r0 : m.p00;
-  m.p01 = restart ? r2.r1 : m.p01;
-  m.p11 = restart ? r2.r2 : m.p11;
-  m.p02 = restart ? 0.0 : m.p02;
-  m.p03 = restart ? 0.0 : m.p03;
-  m.p12 = restart ? 0.0 : m.p12;
-  m.p13 = restart ? 0.0 : m.p13;
-  m.p22 = restart ? (r1_00 + r2.r0) * inv_dt2 : m.p22;
-  m.p23 = restart ? (r1_01 + r2.r1) * inv_dt2 : m.p23;
-  m.p33 = restart ? (r1_11 + r2.r2) * inv_dt2 : m.p33;
+  // The challenger and the stationary hypothesis fuse the percept too.
+  BallHypotheses& h = s.hypotheses;
+  RollingHypothesis& c = h.challenger;
+  const Vec2 ce = kalman_frame(k, z.x, z.y, r2.r0, r2.r1, r2.r2, c);
+  const double sp00 = h.s_p00 + k.q_pp, sp01 = h.s_p01, sp11 = h.s_p11 + k.q_pp;
+  const double t00 = sp00 + r2.r0, t01 = sp01 + r2.r1, t11 = sp11 + r2.r2, t_det = t00 * t11 - t01 * t01;
+  const double t_inv = t_det > 0.0 ? 1.0 / t_det : 0.0;
+  const double j00 = t11 * t_inv, j01 = -t01 * t_inv, j11 = t00 * t_inv;
+  const double sx = z.x - h.s_x, sy = z.y - h.s_y;
+  const double g00 = sp00 * j00 + sp01 * j01, g01 = sp00 * j01 + sp01 * j11;
+  const double g10 = sp01 * j00 + sp11 * j01, g11 = sp01 * j01 + sp11 * j11;
+  // Each hypothesis' miss: the percept's squared Mahalanobis distance to its prediction under the
+  // percept's covariance R (B-Human's BallLocatorTools::getNLLOfPosition, doubled).
+  const double r_det = r2.r0 * r2.r2 - r2.r1 * r2.r1, r_inv = r_det > 0.0 ? 1.0 / r_det : 0.0;
+  const double w00 = r2.r2 * r_inv, w01 = -r2.r1 * r_inv, w11 = r2.r0 * r_inv;
+  const double miss = e.x * (w00 * e.x + w01 * e.y) + e.y * (w01 * e.x + w11 * e.y);
+  const double c_miss = ce.x * (w00 * ce.x + w01 * ce.y) + ce.y * (w01 * ce.x + w11 * ce.y);
+  const double s_miss = h.s_miss + sx * (w00 * sx + w01 * sy) + sy * (w01 * sx + w11 * sy);
+  const double hyp = k.hypotheses, penalty = k.new_hypothesis_penalty;
+  h.miss += miss;
+  c.miss += c_miss;
+  c.percepts += 1.0;
   m.percepts += 1.0;
+  // A new rolling hypothesis from the last two percepts (B-Human's createNewFilters).
+  const double inv_dt = 1.0 / k.frame_s, inv_dt2 = inv_dt * inv_dt;
+  RollingHypothesis f;
+  f.x = z.x, f.y = z.y, f.vx = (z.x - z1.x) * inv_dt, f.vy = (z.y - z1.y) * inv_dt;
+  f.p00 = r2.r0, f.p01 = r2.r1, f.p11 = r2.r2;
+  f.p02 = r2.r0 * inv_dt, f.p03 = r2.r1 * inv_dt, f.p12 = r2.r1 * inv_dt, f.p13 = r2.r2 * inv_dt;
+  f.p22 = (h.last_r0 + r2.r0) * inv_dt2, f.p23 = (h.last_r1 + r2.r1) * inv_dt2, f.p33 = (h.last_r2 + r2.r2) * inv_dt2;
+  f.percepts = 2.0;
+  // The switches (0 or 1) enter as numbers, not as conditions: GCC vectorises no mask combined
+  // with a condition outside the loop. Without hypotheses the challenger's miss counts as infinite.
+  const bool restart = m.percepts * k.start_from_two_percepts == 2.0;
+  const double never = hyp != 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+  const bool adopt = c.miss + never < h.miss;  // a restart goes first
+  // The current hypothesis: the challenger if it won, a restart first (two selects, not nested
+  // ones: GCC vectorises no select under another).
+  const auto pick = [restart, adopt](double fresh, double won, double kept) SPLKEEPER_LANE_LAMBDA {
+    const double current = adopt ? won : kept;
+    return restart ? fresh : current;
+  };
+  m.x = pick(f.x, c.x, m.x);
+  m.y = pick(f.y, c.y, m.y);
+  m.vx = pick(f.vx, c.vx, m.vx);
+  m.vy = pick(f.vy, c.vy, m.vy);
+  m.percepts = pick(f.percepts, c.percepts, m.percepts);
+  // The second percept's rolling hypothesis starts behind the stationary one from the first.
+  h.miss = pick(s_miss + penalty, c.miss, h.miss);
+  m.p00 = pick(f.p00, c.p00, m.p00);
+  m.p01 = pick(f.p01, c.p01, m.p01);
+  m.p02 = pick(f.p02, c.p02, m.p02);
+  m.p03 = pick(f.p03, c.p03, m.p03);
+  m.p11 = pick(f.p11, c.p11, m.p11);
+  m.p12 = pick(f.p12, c.p12, m.p12);
+  m.p13 = pick(f.p13, c.p13, m.p13);
+  m.p22 = pick(f.p22, c.p22, m.p22);
+  m.p23 = pick(f.p23, c.p23, m.p23);
+  m.p33 = pick(f.p33, c.p33, m.p33);
+  // A new challenger when the old one won, fell back by its handicap or did not win within
+  // kChallengerPercepts (B-Human keeps a bounded set, the oldest losers pruned).
+  constexpr double kChallengerPercepts = 10.0;
+  const bool renew = restart || adopt || c.miss >= h.miss + penalty || c.percepts >= kChallengerPercepts;
+  f.miss = h.miss + penalty;
+  c.x = renew ? f.x : c.x, c.y = renew ? f.y : c.y, c.vx = renew ? f.vx : c.vx, c.vy = renew ? f.vy : c.vy;
+  c.percepts = renew ? f.percepts : c.percepts, c.miss = renew ? f.miss : c.miss;
+  c.p00 = renew ? f.p00 : c.p00, c.p01 = renew ? f.p01 : c.p01, c.p02 = renew ? f.p02 : c.p02;
+  c.p03 = renew ? f.p03 : c.p03, c.p11 = renew ? f.p11 : c.p11, c.p12 = renew ? f.p12 : c.p12;
+  c.p13 = renew ? f.p13 : c.p13, c.p22 = renew ? f.p22 : c.p22, c.p23 = renew ? f.p23 : c.p23;
+  c.p33 = renew ? f.p33 : c.p33;
+  // The stationary hypothesis fuses the percept, or starts anew at it when it fell back so.
+  const bool s_renew = s_miss >= h.miss + penalty;
+  h.s_x = s_renew ? z.x : h.s_x + g00 * sx + g01 * sy;
+  h.s_y = s_renew ? z.y : h.s_y + g10 * sx + g11 * sy;
+  h.s_p00 = s_renew ? r2.r0 : sp00 - (g00 * sp00 + g01 * sp01);
+  h.s_p01 = s_renew ? r2.r1 : sp01 - (g00 * sp01 + g01 * sp11);
+  h.s_p11 = s_renew ? r2.r2 : sp11 - (g10 * sp01 + g11 * sp11);
+  h.s_miss = s_renew ? h.miss + penalty : s_miss;
+  h.stationary = h.s_miss < h.miss ? hyp : 0.0;
+  // Only differences count: the best sum is kept at zero.
+  const double best = h.s_miss < h.miss ? h.s_miss : h.miss;
+  h.miss -= best, c.miss -= best, h.s_miss -= best;
+  h.last_r0 = r2.r0, h.last_r1 = r2.r1, h.last_r2 = r2.r2;
 }
 
-// The estimate the keeper reads from a model state: B-Human reports zero velocity until enough
-// percepts were fused and below the stopped speed.
-inline BallState reported_estimate(const CameraFrameConstants& k, const BallModelState& m) {
-  const bool moving = m.percepts >= k.velocity_after_percepts &&
+// The estimate the keeper reads from a perception state: B-Human reports zero velocity until enough
+// percepts were fused, below the stopped speed and while the stationary hypothesis is the best (the
+// position stays the rolling one's: far away, where percepts say little, a slow ball can look
+// stationary for a second and the stationary mean lags it).
+inline BallState reported_estimate(const CameraFrameConstants& k, const PerceptionState& s) {
+  const BallModelState& m = s.model;
+  const bool stationary = s.hypotheses.stationary != 0.0;
+  const bool moving = !stationary && m.percepts >= k.velocity_after_percepts &&
                       m.vx * m.vx + m.vy * m.vy >= k.stopped_below_mm_s * k.stopped_below_mm_s;
   return {{m.x, m.y}, moving ? Vec2{m.vx, m.vy} : Vec2{0.0, 0.0}};
 }
@@ -473,6 +617,17 @@ class Perception {
     memory.last_percept = memory.previous_percept = z;
     memory.previous_estimate = model.state();
     memory.last_true = memory.previous_true = true_ball.position;
+    // The stationary hypothesis starts here too; no challenger until two percepts (B-Human's
+    // unweighted new filter). The paper's filter leaves them at zero.
+    if (world_filter(constants_)) return;
+    BallHypotheses& h = state_.hypotheses;
+    h = {};
+    h.s_x = z.x;
+    h.s_y = z.y;
+    h.s_p00 = h.last_r0 = r[0];
+    h.s_p01 = h.last_r1 = r[1];
+    h.s_p11 = h.last_r2 = r[2];
+    h.challenger.miss = std::numeric_limits<double>::max();
   }
   void start(const BallState& true_ball, const Pose2& keeper, bool walking, Rng& rng) {
     start(true_ball, RobotFrame::of(keeper), walking, rng);
@@ -514,7 +669,7 @@ class Perception {
   const PerceptionState& state() const { return state_; }
   BallModel model() const { return BallModel(state_.model); }
   // Filtered ball as the keeper reads it (reported_estimate), field frame.
-  BallState estimate() const { return reported_estimate(constants_, state_.model); }
+  BallState estimate() const { return reported_estimate(constants_, state_); }
   const BallState& previous_estimate() const { return state_.memory.previous_estimate; }
   // Last raw percept of the ball position, field frame.
   Vec2 last_percept() const { return state_.memory.last_percept; }

@@ -195,8 +195,7 @@ def test_the_keeper_runtime_plays_as_the_native_learned_keeper_every_frame(keepe
         runtime.restart()
         done = False
         while not done:
-            state = env.unwrapped.scene_state()
-            got = runtime.decide(obs, state["keeper_vx_mm_s"], state["keeper_vy_mm_s"])
+            got = runtime.decide(obs)
             expected = native(obs)
             assert list(got) == expected.tolist(), (seed, decisions)
             decisions, motions = decisions + 1, motions + (got[3] != 0)

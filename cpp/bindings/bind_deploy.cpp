@@ -139,13 +139,11 @@ class KeeperRuntime {
   }
   void restart() { keeper_.restart(); }
   // One decision: (vx level, vy level, vtheta level, motion).
-  nb::tuple decide(const nb::ndarray<const float, nb::ndim<1>, nb::c_contig, nb::device::cpu>& obs, float walk_x_mm_s,
-                   float walk_y_mm_s) {
+  nb::tuple decide(const nb::ndarray<const float, nb::ndim<1>, nb::c_contig, nb::device::cpu>& obs) {
     if (obs.shape(0) != static_cast<std::size_t>(tasks::kKeeperObservationSize))
       sim::fail("obs has ", obs.shape(0), " entries; the keeper observes ", tasks::kKeeperObservationSize);
-    const float walk[2] = {walk_x_mm_s, walk_y_mm_s};
     std::int32_t action[tasks::kKeeperAxes];
-    keeper_.decide(obs.data(), walk, action);
+    keeper_.decide(obs.data(), action);
     return nb::make_tuple(action[0], action[1], action[2], action[3]);
   }
   int walk_hold() const { return keeper_.walk_hold(); }
@@ -240,9 +238,8 @@ void bind_deploy(nb::module_& m) {
   nb::class_<KeeperRuntime>(m, "KeeperRuntime",
                             "The joined keeper's robot-side runtime (deploy/keeper_policy.hpp) over its two policies.")
       .def(nb::init<const nb::bytes&, const nb::bytes&>(), nb::arg("positioning"), nb::arg("catching"))
-      .def("restart", &KeeperRuntime::restart, "A new shot: the switch forgets the previous ball and the walk's hold.")
-      .def("decide", &KeeperRuntime::decide, nb::arg("obs"), nb::arg("walk_x_mm_s"), nb::arg("walk_y_mm_s"),
-           "The greedy action for a Keeper observation and the keeper's walk velocity (odometry, keeper frame).")
+      .def("restart", &KeeperRuntime::restart, "A new shot: the walk's hold starts again.")
+      .def("decide", &KeeperRuntime::decide, nb::arg("obs"), "The greedy action for a Keeper observation.")
       .def_prop_ro("walk_hold", &KeeperRuntime::walk_hold);
   m.attr("POLICY_FORMAT_VERSION") = deploy::kPolicyFormatVersion;
   nb::class_<PolicyRuntime>(m, "PolicyRuntime", "The robot-side policy runtime (deploy/policy.hpp) over a policy file.")

@@ -413,8 +413,7 @@ TEST(DeployKeeper, TheRuntimeDecidesAsTheLearnedKeeperEveryFrameOfItsEpisodes) {
       for (int i = 0; i < tasks::kKeeperObservationSize; ++i) ASSERT_EQ(rebuilt[i], obs[i]) << "observation " << i;
       std::int32_t expected[tasks::kKeeperAxes], got[tasks::kKeeperAxes];
       k.agent.act(task, obs, expected);
-      const float odometry[2] = {static_cast<float>(keeper.velocity().x), static_cast<float>(keeper.velocity().y)};
-      runtime.decide(obs, odometry, got);
+      runtime.decide(obs, got);
       for (int i = 0; i < tasks::kKeeperAxes; ++i)
         ASSERT_EQ(got[i], expected[i]) << "episode " << episode << " step " << step << " axis " << i;
       ++decisions;
@@ -445,9 +444,8 @@ TEST(DeployKeeper, RefusesPoliciesThatDoNotMakeAKeeperNamingWhichAndWhy) {
   EXPECT_EQ(std::string(runtime.error_message()).rfind("catching: ", 0), 0u) << runtime.error_message();
   // Unloaded, it stands and starts nothing.
   float obs[tasks::kKeeperObservationSize] = {};
-  const float still[2] = {0.f, 0.f};
   std::int32_t action[tasks::kKeeperAxes];
-  runtime.decide(obs, still, action);
+  runtime.decide(obs, action);
   EXPECT_EQ(action[3], 0);
   EXPECT_EQ(runtime.load_files("/no/such/positioning.splkpol", "/no/such/catching.splkpol"),
             deploy::Status::kUnreadableFile);

@@ -65,37 +65,19 @@ float* ball_at(float* obs, float x, float y, float vx, float vy) {
 TEST(KeeperAgentTest, TheCatchingStateIsWhereAndWhenTheBallCrossesTheKeepersAxis) {
   float obs[tasks::kKeeperObservationSize] = {};
   float state[agents::kCatchStateSize];
-  const double period = 0.1;  // s between the two positions
-  const float standing[2] = {0.f, 0.f};
-  // 1 m ahead, having come 100 mm nearer and drifted 20 mm left in 0.1 s: 1 s, 200 mm left.
-  const float before[2] = {1100.f, -20.f};
-  agents::catch_state(ball_at(obs, 1000.f, 0.f, 0.f, 0.f), before, standing, period, state);
+  // 1 m ahead, coming at 1 m/s and drifting left at 200 mm/s: 1 s, 200 mm left.
+  agents::catch_state(ball_at(obs, 1000.f, 0.f, -1000.f, 200.f), state);
   EXPECT_NEAR(state[0], 1.f, 1e-5);
   EXPECT_NEAR(state[1], 200.f, 1e-2);
   EXPECT_NEAR(state[2], std::hypot(1000.f, 200.f), 1e-1);
   // Rolling away: it never crosses; the crossing point is where the ball is.
-  const float nearer[2] = {750.f, -300.f};
-  agents::catch_state(ball_at(obs, 800.f, -300.f, 0.f, 0.f), nearer, standing, period, state);
+  agents::catch_state(ball_at(obs, 800.f, -300.f, 500.f, 0.f), state);
   EXPECT_FLOAT_EQ(state[0], agents::kCatchStateHigh[0]);
   EXPECT_FLOAT_EQ(state[1], -300.f);
   // Slow and far off to a side: clipped to the state's bounds.
-  const float far[2] = {1020.f, 1400.f};
-  agents::catch_state(ball_at(obs, 1000.f, 1450.f, 0.f, 0.f), far, standing, period, state);
+  agents::catch_state(ball_at(obs, 1000.f, 1450.f, -200.f, 500.f), state);
   EXPECT_FLOAT_EQ(state[0], agents::kCatchStateHigh[0]);
   EXPECT_FLOAT_EQ(state[1], agents::kCatchStateHigh[1]);
-}
-
-TEST(KeeperAgentTest, AKeeperWalkingSidewaysSeesTheCrossingItWouldMeetStandingStill) {
-  float obs[tasks::kKeeperObservationSize] = {};
-  float standing_state[agents::kCatchStateSize], walking_state[agents::kCatchStateSize];
-  const double period = 0.1;
-  // The ball as above (1 s away, to cross 200 mm left of a standing keeper); a keeper stepping
-  // left at 190 mm/s sees it come 19 mm further right in the same 0.1 s.
-  const float standing[2] = {0.f, 0.f}, left[2] = {0.f, 190.f};
-  const float before[2] = {1100.f, -20.f}, before_walking[2] = {1100.f, -20.f + 19.f};
-  agents::catch_state(ball_at(obs, 1000.f, 0.f, 0.f, 0.f), before, standing, period, standing_state);
-  agents::catch_state(ball_at(obs, 1000.f, 0.f, 0.f, 0.f), before_walking, left, period, walking_state);
-  for (int i = 0; i < agents::kCatchStateSize; ++i) EXPECT_NEAR(walking_state[i], standing_state[i], 1e-2) << i;
 }
 
 TEST(KeeperAgentTest, NoMotionBeforeTheKickAndNoneWhileInAMotion) {
@@ -112,11 +94,11 @@ TEST(KeeperAgentTest, NoMotionBeforeTheKickAndNoneWhileInAMotion) {
   task.reset(obs);
   task.step(action, obs, &terminated);  // past time zero, where the agent restarts its memory
   std::fill(obs, obs + tasks::kKeeperObservationSize, 0.f);
-  ball_at(obs, 1000.f, 0.f, 0.f, 0.f);
+  ball_at(obs, 1000.f, 0.f, -900.f, 0.f);
   keeper.act(task, obs, action);
   EXPECT_EQ(action[3], 0) << "not kicked";
   obs[tasks::kKeeperKickedObservation] = 1.f;
-  ball_at(obs, 970.f, 0.f, 0.f, 0.f);
+  ball_at(obs, 970.f, 0.f, -900.f, 0.f);  // coming
   keeper.act(task, obs, action);
   EXPECT_EQ(action[3], 2) << "kicked and standing";
   obs[tasks::kKeeperMotionObservation] = static_cast<float>(sim::kMotionJumpLeft);

@@ -9,7 +9,7 @@ file (or a C++ header) that the header-only C++ runtime ``cpp/include/splkeeper/
     # The joined keeper: two policies (positioning, catching), one runtime over both.
     positioning, catching = export_run("runs/keeper-...", out="keeper.splkpol")
     keeper = KeeperRuntime(positioning.read_bytes(), catching.read_bytes())
-    levels_and_motion = keeper.decide(obs, walk_x_mm_s, walk_y_mm_s)
+    levels_and_motion = keeper.decide(obs)           # a Keeper observation
 
 The file layout is documented in docs/policy_file.md.
 """

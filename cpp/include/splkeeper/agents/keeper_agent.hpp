@@ -7,8 +7,8 @@
 //                its own decision period (the Position task's 0.2 s RL step: its command is held
 //                for `walk_hold` of the task's decisions, as a walking engine would hold it)
 //   catching     one learner choosing the motion (none, genuflect, jump left, jump right) over
-//                where and when the seen ball (its positions in the keeper's frame at this
-//                decision and the one before) crosses the keeper's lateral axis, as B-Human's
+//                where and when the seen ball (the ball model's position and velocity in the
+//                keeper's frame) crosses the keeper's lateral axis, as B-Human's
 //                keeper reasons: time to the crossing, lateral crossing point, ball speed
 //                (catch_state below); it decides each decision from the kick on, while the
 //                ball comes towards the keeper's axis, until it starts a motion, then learns from
@@ -18,8 +18,7 @@
 // The switch is the observation's `kicked` flag: before the kick there is nothing to catch (the
 // task starts no motion then); from the kick on both learners act, the positioning learners
 // still walking the keeper onto the ball's line, without turning, while the catching learner
-// watches the shot (a turn would bend the ball's path in the keeper's frame, which the catching
-// state reads; a translation keeps it straight, and the keeper's odometry takes it out).
+// watches the shot (a turn would sweep the crossing point the catching state reads along the axis).
 #pragma once
 
 #include <algorithm>
@@ -34,26 +33,23 @@
 
 namespace splkeeper::agents {
 
-// The catching learner's state: the seen ball's crossing of the keeper's lateral (y) axis at its
-// velocity over the last decision, from the estimate's positions then and now (as the paper's
-// catcher reads the ball's current and previous position: the ball model's own velocity lags a
-// kick by a second under B-Human's process noise) and the keeper's own walk, in a straight line
-// (the learner absorbs the rolling deceleration), were the keeper to stand from now. The bounds
-// span what a motion can still change: the last 1.5 s (a jump takes 0.5 s), about a jump's
-// reach (600 mm) beyond the posts.
+// The catching learner's state: where and when the seen ball crosses the keeper's lateral (y)
+// axis, in a straight line at the ball model's velocity (the learner absorbs the rolling
+// deceleration), were the keeper to stand from now. The model's velocity, not the difference of
+// its positions between frames (which the keeper's own walk shifts), since B-Human's competing
+// hypotheses (ball_model.hypotheses) read a kick within about 0.3 s. The bounds span what a motion
+// can still change: the last 1.5 s (a jump takes 0.5 s), about a jump's reach (600 mm) beyond
+// the posts.
 inline constexpr int kCatchStateSize = 3;
 inline constexpr const char* kCatchStateNames[kCatchStateSize] = {"time_to_keeper_s", "crossing_y_mm", "ball_speed_mm_s"};
 inline constexpr float kCatchStateLow[kCatchStateSize] = {0.f, -1500.f, 0.f};
 inline constexpr float kCatchStateHigh[kCatchStateSize] = {1.5f, 1500.f, 3000.f};
 
-// The catching state of a Keeper observation, the seen ball's position (keeper frame, mm) one
-// decision (`period_s`) before and the keeper's walk velocity (keeper frame, mm/s; its odometry:
-// walking without turning, the ball's velocity is the one seen from the keeper plus this); a ball
-// not coming towards the keeper's axis crosses it "never" (the time bound) where it is now.
-inline void catch_state(const float* obs, const float previous[2], const float walk[2], double period_s, float* state) {
+// The catching state of a Keeper observation; a ball not coming towards the keeper's axis
+// crosses it "never" (the time bound) where it is now.
+inline void catch_state(const float* obs, float* state) {
   const float x = obs[tasks::kKeeperBallObservation], y = obs[tasks::kKeeperBallObservation + 1];
-  const float vx = static_cast<float>((x - previous[0]) / period_s) + walk[0];
-  const float vy = static_cast<float>((y - previous[1]) / period_s) + walk[1];
+  const float vx = obs[tasks::kKeeperBallObservation + 2], vy = obs[tasks::kKeeperBallObservation + 3];
   const bool coming = vx < -1.f;  // mm/s
   const float t = coming ? std::max(0.f, x / -vx) : kCatchStateHigh[0];
   state[0] = std::min(t, kCatchStateHigh[0]);
@@ -64,36 +60,26 @@ inline void catch_state(const float* obs, const float previous[2], const float w
 // The switch between the two learners and what it remembers between decisions, as the learned
 // keeper (HierarchicalKeeperAgent) and the robot's runtime (deploy/keeper_policy.hpp) run it.
 struct KeeperSwitch {
-  int hold = 1;                    // task decisions per positioning decision
-  int velocity_levels = 5;         // per walk axis
-  double decision_period_s = 0.0;  // between task decisions
-  int held = 0;                    // task decisions the walk command has been held
+  int hold = 1;             // task decisions per positioning decision
+  int velocity_levels = 5;  // per walk axis
+  int held = 0;             // task decisions the walk command has been held
   int levels[3] = {0, 0, 0};
   int motion = 0;
   float state[kCatchStateSize] = {};
-  float previous_ball[2] = {};  // the seen ball at the last decision, keeper frame, mm
 
   // A motion can start once the striker has kicked while the keeper stands or walks.
   static bool may_start_motion(const float* obs) {
     return obs[tasks::kKeeperKickedObservation] > 0.5f && obs[tasks::kKeeperMotionObservation] < 0.5f;
   }
-  // The catching state of `obs` and the keeper's walk velocity (keeper frame, mm/s).
-  const float* catching_state(const float* obs, const float walk[2]) {
-    catch_state(obs, previous_ball, walk, decision_period_s, state);
+  const float* catching_state(const float* obs) {
+    catch_state(obs, state);
     return state;
   }
   // The catching learner decides only while the ball comes towards the keeper's axis within the
   // time bound: a dive at a ball that does not is blind, and these states would teach it nothing.
   bool coming() const { return state[0] < kCatchStateHigh[0]; }
-  void remember(const float* obs) {
-    previous_ball[0] = obs[tasks::kKeeperBallObservation];
-    previous_ball[1] = obs[tasks::kKeeperBallObservation + 1];
-  }
-  // An episode starts (a new shot): the ball's previous position and the walk's hold restart.
-  void restart(const float* obs) {
-    remember(obs);
-    held = 0;
-  }
+  // An episode starts (a new shot): the walk's hold restarts.
+  void restart() { held = 0; }
   // From the kick on the turn is held at its middle level (standing still on that axis).
   void write(const float* obs, std::int32_t* action) const {
     for (int i = 0; i < 3; ++i) action[i] = levels[i];
@@ -101,18 +87,16 @@ struct KeeperSwitch {
     action[3] = motion;
   }
   // One greedy decision: `walk_greedy(obs, levels)` every `hold` decisions and, from the kick on
-  // while the ball comes, the motion `catch_greedy(state)` (walk: as catching_state's).
+  // while the ball comes, the motion `catch_greedy(state)`.
   template <class WalkGreedy, class CatchGreedy>
-  void decide(const float* obs, const float walk[2], WalkGreedy&& walk_greedy, CatchGreedy&& catch_greedy,
-              std::int32_t* action) {
+  void decide(const float* obs, WalkGreedy&& walk_greedy, CatchGreedy&& catch_greedy, std::int32_t* action) {
     if (held == 0) walk_greedy(obs, levels);
     held = (held + 1) % hold;
     motion = 0;
     if (may_start_motion(obs)) {
-      const float* s = catching_state(obs, walk);
+      const float* s = catching_state(obs);
       if (coming()) motion = catch_greedy(s);
     }
-    remember(obs);
     write(obs, action);
   }
 };
@@ -167,10 +151,10 @@ class HierarchicalKeeperAgent {
 
   void start(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) {
     walk_.start(walk_encoder_.encode(obs), switch_.levels);
-    switch_.restart(obs);
+    switch_.restart();
     walk_reward_ = 0.0;
     catching_ = committed_ = false;
-    decide_motion(task, 0.0, obs);
+    decide_motion(0.0, obs);
     switch_.write(obs, action);
   }
   void step(const tasks::KeeperTask& task, double reward, const float* obs, std::int32_t* action) {
@@ -180,7 +164,7 @@ class HierarchicalKeeperAgent {
       switch_.held = 0;
       walk_reward_ = 0.0;
     }
-    decide_motion(task, reward, obs);
+    decide_motion(reward, obs);
     switch_.write(obs, action);
   }
   void end(const tasks::KeeperTask& task, double reward, bool terminated, const float* obs) {
@@ -189,17 +173,14 @@ class HierarchicalKeeperAgent {
     else walk_.truncate(walk_reward, walk_encoder_.encode(obs));
     if (!catching_) return;  // no shot came this episode: nothing for the catching learner
     if (terminated) catch_.end(reward);
-    else catch_.truncate(reward, catch_features(task, obs));
+    else catch_.truncate(reward, catch_encoder_.encode(switch_.catching_state(obs)));
   }
   // Greedy: the positioning learners' levels and, from the kick on, the catching learner's
-  // motion. The ball's previous position and the walk's hold restart with an episode (time zero).
+  // motion. The walk's hold restarts with an episode (time zero).
   void act(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) const {
-    switch_.decision_period_s = task.config().decision_period_s;
-    if (task.scene().time_s() == 0.0) switch_.restart(obs);
-    float walk[2];
-    odometry(task, walk);
+    if (task.scene().time_s() == 0.0) switch_.restart();
     switch_.decide(
-        obs, walk, [&](const float* o, int* levels) { walk_.act(walk_encoder_.encode(o), levels); },
+        obs, [&](const float* o, int* levels) { walk_.act(walk_encoder_.encode(o), levels); },
         [&](const float* state) { return catch_.act(catch_encoder_.encode(state)); }, action);
   }
   // Weights: the three positioning learners in axis order, then the catching learner.
@@ -232,30 +213,16 @@ class HierarchicalKeeperAgent {
  private:
   // The catching learner's turn: its first decision at the first standing moment after the kick,
   // then one per decision until it starts a motion; after that it waits for the outcome.
-  void decide_motion(const tasks::KeeperTask& task, double reward, const float* obs) {
+  void decide_motion(double reward, const float* obs) {
     switch_.motion = 0;
     if (!committed_ && KeeperSwitch::may_start_motion(obs)) {
-      const learn::SparseFeatures& phi = catch_features(task, obs);
+      const learn::SparseFeatures& phi = catch_encoder_.encode(switch_.catching_state(obs));
       if (switch_.coming()) {
         switch_.motion = catching_ ? catch_.step(reward, phi) : catch_.start(phi);
         catching_ = true;
         committed_ = switch_.motion != 0;
       }
     }
-    switch_.remember(obs);
-  }
-
-  // The keeper's walk velocity (keeper frame, mm/s): its odometry.
-  static void odometry(const tasks::KeeperTask& task, float walk[2]) {
-    const sim::WalkVelocity& v = task.scene().keeper().velocity();
-    walk[0] = static_cast<float>(v.x);
-    walk[1] = static_cast<float>(v.y);
-  }
-  const learn::SparseFeatures& catch_features(const tasks::KeeperTask& task, const float* obs) const {
-    float walk[2];
-    odometry(task, walk);
-    switch_.decision_period_s = task.config().decision_period_s;
-    return catch_encoder_.encode(switch_.catching_state(obs, walk));
   }
 
   std::size_t walk_weights() const {

@@ -12,7 +12,7 @@
 //   float obs[splkeeper::tasks::kKeeperObservationSize];
 //   keeper.observe(view, obs);                 // every camera frame: pose, ball model, motion, kicked
 //   std::int32_t action[splkeeper::tasks::kKeeperAxes];
-//   keeper.decide(obs, odometry_mm_s, action); // walk levels and a motion (tasks::kKeeperMotionNames)
+//   keeper.decide(obs, action);                // walk levels and a motion (tasks::kKeeperMotionNames)
 //   keeper.walk_command(action, command);      // vx mm/s, vy mm/s, vtheta rad/s
 #pragma once
 
@@ -59,27 +59,22 @@ class KeeperPolicy {
   // Positioning decisions come every this many camera decisions.
   int walk_hold() const { return switch_.hold; }
 
-  // A new shot: the ball's previous position and the walk's hold start again at the next decision.
-  void restart() { restart_ = true; }
+  // A new shot: the walk's hold starts again.
+  void restart() { switch_.restart(); }
 
   // The Keeper observation of the robot's state, as the task makes it in training.
   static void observe(const tasks::KeeperView& view, float* obs) { tasks::keeper_observation(view, obs); }
 
-  // The greedy action for `obs` (tasks::kKeeperObservationSize floats) and the keeper's walk
-  // velocity (its odometry, keeper frame, mm/s): three walk levels and a motion. Standing levels
-  // and no motion while nothing is loaded.
-  void decide(const float* obs, const float walk_mm_s[2], std::int32_t* action) {
+  // The greedy action for `obs` (tasks::kKeeperObservationSize floats): three walk levels and a
+  // motion. Standing levels and no motion while nothing is loaded.
+  void decide(const float* obs, std::int32_t* action) {
     if (!loaded()) {
       for (int i = 0; i < 3; ++i) action[i] = switch_.velocity_levels / 2;
       action[3] = 0;
       return;
     }
-    if (restart_) {
-      switch_.restart(obs);
-      restart_ = false;
-    }
     switch_.decide(
-        obs, walk_mm_s,
+        obs,
         [&](const float* o, int* levels) {
           std::int32_t walk[tasks::kPositionAxes];
           positioning_.decide(o, walk);
@@ -99,7 +94,6 @@ class KeeperPolicy {
     positioning_ = Policy();
     catching_ = Policy();
     switch_ = agents::KeeperSwitch();
-    restart_ = true;
     status_ = Status::kNotLoaded;
     std::snprintf(message_, sizeof message_, "%s", status_message(Status::kNotLoaded));
   }
@@ -124,7 +118,6 @@ class KeeperPolicy {
       return fail(Status::kBadValue, "positioning", "decision_period_s: not a whole number of catching decisions");
     switch_.hold = static_cast<int>(std::round(hold));
     switch_.velocity_levels = static_cast<int>(p.velocity_levels);
-    switch_.decision_period_s = c.decision_period_s;
     status_ = Status::kOk;
     message_[0] = '\0';
     return status_;
@@ -132,7 +125,6 @@ class KeeperPolicy {
 
   Policy positioning_, catching_;
   agents::KeeperSwitch switch_;
-  bool restart_ = true;
   Status status_ = Status::kNotLoaded;
   char message_[320] = "no policy is loaded";
 };

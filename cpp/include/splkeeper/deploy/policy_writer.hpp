@@ -109,6 +109,15 @@ inline PolicyData catch_policy_fields(const tasks::CatchTask& task) {
   return p;
 }
 
+// The walk command ranges and levels of a task config (the positioning and the keeper task's).
+template <class WalkConfig>
+void set_walk_fields(const WalkConfig& c, PolicyData& p) {
+  p.vx_min_mm_s = c.vx_min_mm_s, p.vx_max_mm_s = c.vx_max_mm_s;
+  p.vy_min_mm_s = c.vy_min_mm_s, p.vy_max_mm_s = c.vy_max_mm_s;
+  p.vtheta_min_deg_s = c.vtheta_min_deg_s, p.vtheta_max_deg_s = c.vtheta_max_deg_s;
+  p.velocity_levels = static_cast<std::uint32_t>(c.velocity_levels);
+}
+
 // The task fields of a positioning policy trained on `task`: goal geometry and command ranges.
 inline PolicyData position_policy_fields(const tasks::PositionTask& task) {
   const tasks::PositionConfig& c = task.config();
@@ -121,10 +130,7 @@ inline PolicyData position_policy_fields(const tasks::PositionTask& task) {
   p.goal_center_x_mm = task.scene().field().goal_center().x;
   p.goal_center_y_mm = task.scene().field().goal_center().y;
   p.goal_radius_mm = task.goal_radius();
-  p.vx_min_mm_s = c.vx_min_mm_s, p.vx_max_mm_s = c.vx_max_mm_s;
-  p.vy_min_mm_s = c.vy_min_mm_s, p.vy_max_mm_s = c.vy_max_mm_s;
-  p.vtheta_min_deg_s = c.vtheta_min_deg_s, p.vtheta_max_deg_s = c.vtheta_max_deg_s;
-  p.velocity_levels = static_cast<std::uint32_t>(c.velocity_levels);
+  set_walk_fields(c, p);
   return p;
 }
 
@@ -142,10 +148,7 @@ inline PolicyData keeper_positioning_fields(const tasks::KeeperTask& task, int w
   p.goal_center_x_mm = task.scene().field().goal_center().x;
   p.goal_center_y_mm = task.scene().field().goal_center().y;
   p.goal_radius_mm = task.scene().field().goal_radius();
-  p.vx_min_mm_s = c.vx_min_mm_s, p.vx_max_mm_s = c.vx_max_mm_s;
-  p.vy_min_mm_s = c.vy_min_mm_s, p.vy_max_mm_s = c.vy_max_mm_s;
-  p.vtheta_min_deg_s = c.vtheta_min_deg_s, p.vtheta_max_deg_s = c.vtheta_max_deg_s;
-  p.velocity_levels = static_cast<std::uint32_t>(c.velocity_levels);
+  set_walk_fields(c, p);
   return p;
 }
 inline PolicyData keeper_catching_fields(const tasks::KeeperTask& task) {

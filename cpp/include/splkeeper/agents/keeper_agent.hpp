@@ -149,7 +149,7 @@ class HierarchicalKeeperAgent {
     catch_.reseed(seed, 6 * stream + 3);
   }
 
-  void start(const tasks::KeeperTask& task, const float* obs, std::int32_t* action) {
+  void start(const tasks::KeeperTask& /*task*/, const float* obs, std::int32_t* action) {
     walk_.start(walk_encoder_.encode(obs), switch_.levels);
     switch_.restart();
     walk_reward_ = 0.0;

@@ -82,7 +82,7 @@ SPLKEEPER_LANE_INLINE double approach_velocity(double current, double target, do
   // from rest to rest changes nothing either way). Products of signs rather than logic on bools
   // keep the lane loops short and vectorisable.
   const double wanted = target - current;
-  const double limit = (wanted * current > 0.0) | (current == 0.0) ? up : down;
+  const double limit = ((wanted * current > 0.0) | (current == 0.0)) ? up : down;
   const double delta = wanted < -limit ? -limit : (limit < wanted ? limit : wanted);
   const double next = current + delta;
   // Only a braking step can cross zero, and it stops there.

@@ -112,7 +112,7 @@ nb::tuple export_keeper_policies(const nb::dict& config, const nb::dict& setting
   const std::size_t split = static_cast<std::size_t>(l.walk_weights);
   const int n = keeper_config.velocity_levels;
   const deploy::OwnedPolicy positioning = deploy::owned_policy(
-      deploy::keeper_positioning_fields(task, keeper_walk_hold(keeper_config)),
+      deploy::positioning_fields(task, keeper_walk_hold(keeper_config)),
       learn::ObservationEncoder(std::move(l.walk.coder), std::move(l.walk.transform)), {n, n, n},
       std::vector<double>(w, w + split));
   const deploy::OwnedPolicy catching = deploy::owned_policy(

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "keeper_testing.hpp"
 #include "splkeeper/agents/keeper_agent.hpp"
 #include "splkeeper/agents/sarsa_agent.hpp"
 #include "splkeeper/deploy/keeper_policy.hpp"
@@ -323,15 +324,6 @@ TEST(DeployLoader, RefusesBadFilesWithAStatusNamingWhatIsWrong) {
 
 namespace {
 
-learn::FeatureCoder keeper_tiles(const float* low, const float* high, int dims, std::vector<int> tiles, int tilings) {
-  learn::TileCoderConfig c;
-  c.low.assign(low, low + dims);
-  c.high.assign(high, high + dims);
-  c.tiles_per_dim = std::move(tiles);
-  c.num_tilings = tilings;
-  return learn::FeatureCoder(learn::TileCoder(c));
-}
-
 // A learned keeper with the tuned coders, trained briefly on the mix (so that it walks and dives),
 // and its two policies as `splkeeper export` writes them.
 struct ExportedKeeper {
@@ -342,11 +334,10 @@ struct ExportedKeeper {
                          }(), false};
   int hold = static_cast<int>(std::lround(task.config().positioning_period_s / task.config().decision_period_s));
   agents::HierarchicalKeeperAgent agent{
-      {keeper_tiles(tasks::kKeeperObservationLow, tasks::kKeeperObservationHigh, tasks::kPositionObservationSize,
-                    {2, 2, 2, 2, 2}, 8),
+      {splkeeper_tests::keeper_walk_tiles(),
        learn::ObservationTransform(tasks::kPositionObservationSize), task.config().velocity_levels, hold,
        learn::SarsaConfig{}},
-      keeper_tiles(agents::kCatchStateLow, agents::kCatchStateHigh, agents::kCatchStateSize, {6, 6, 3}, 16),
+      splkeeper_tests::keeper_catch_tiles(),
       learn::ObservationTransform(agents::kCatchStateSize), learn::SarsaConfig{}};
   std::vector<unsigned char> positioning, catching;
 
@@ -366,15 +357,12 @@ struct ExportedKeeper {
     agent.set_weights(r.weights[0].data());
     const std::size_t walk = agent.num_weights() - agent.catching().q().num_weights();
     const int n = task.config().velocity_levels;
-    const learn::ObservationEncoder walk_encoder(
-        keeper_tiles(tasks::kKeeperObservationLow, tasks::kKeeperObservationHigh, tasks::kPositionObservationSize,
-                     {2, 2, 2, 2, 2}, 8),
-        learn::ObservationTransform(tasks::kPositionObservationSize));
-    const learn::ObservationEncoder catch_encoder(
-        keeper_tiles(agents::kCatchStateLow, agents::kCatchStateHigh, agents::kCatchStateSize, {6, 6, 3}, 16),
-        learn::ObservationTransform(agents::kCatchStateSize));
+    const learn::ObservationEncoder walk_encoder(splkeeper_tests::keeper_walk_tiles(),
+                                                 learn::ObservationTransform(tasks::kPositionObservationSize));
+    const learn::ObservationEncoder catch_encoder(splkeeper_tests::keeper_catch_tiles(),
+                                                  learn::ObservationTransform(agents::kCatchStateSize));
     const std::vector<double>& w = r.weights[0];
-    positioning = deploy::policy_file_bytes(deploy::owned_policy(deploy::keeper_positioning_fields(task, hold),
+    positioning = deploy::policy_file_bytes(deploy::owned_policy(deploy::positioning_fields(task, hold),
                                                                   walk_encoder, {n, n, n},
                                                                   std::vector<double>(w.begin(), w.begin() + walk))
                                                 .data);

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "keeper_testing.hpp"
 #include "splkeeper/agents/keeper_agent.hpp"
 #include "splkeeper/agents/keeper_baselines.hpp"
 #include "splkeeper/learn/trainer.hpp"
@@ -25,15 +26,6 @@ namespace tasks = splkeeper::tasks;
 
 using KeeperMetrics = tasks::EpisodeMetrics<tasks::KeeperTask>;
 
-learn::FeatureCoder tiles_over(const float* low, const float* high, int dims, std::vector<int> tiles, int tilings) {
-  learn::TileCoderConfig c;
-  c.low.assign(low, low + dims);
-  c.high.assign(high, high + dims);
-  c.tiles_per_dim = std::move(tiles);
-  c.num_tilings = tilings;
-  return learn::FeatureCoder(learn::TileCoder(c));
-}
-
 // The project's tuned keeper settings in short (agents/settings.py TASK_DEFAULTS).
 agents::HierarchicalKeeperAgent make_keeper() {
   learn::SarsaConfig walk;
@@ -47,10 +39,9 @@ agents::HierarchicalKeeperAgent make_keeper() {
   catching.epsilon_decay = 0.999;
   catching.epsilon_min = 0.02;
   return agents::HierarchicalKeeperAgent(
-      {tiles_over(tasks::kKeeperObservationLow, tasks::kKeeperObservationHigh, tasks::kPositionObservationSize,
-                  {2, 2, 2, 2, 2}, 8),
+      {splkeeper_tests::keeper_walk_tiles(),
        learn::ObservationTransform(tasks::kPositionObservationSize), 5, 6, walk},
-      tiles_over(agents::kCatchStateLow, agents::kCatchStateHigh, agents::kCatchStateSize, {6, 6, 3}, 16),
+      splkeeper_tests::keeper_catch_tiles(),
       learn::ObservationTransform(agents::kCatchStateSize), catching);
 }
 

@@ -109,36 +109,12 @@ inline PolicyData catch_policy_fields(const tasks::CatchTask& task) {
   return p;
 }
 
-// The walk command ranges and levels of a task config (the positioning and the keeper task's).
-template <class WalkConfig>
-void set_walk_fields(const WalkConfig& c, PolicyData& p) {
-  p.vx_min_mm_s = c.vx_min_mm_s, p.vx_max_mm_s = c.vx_max_mm_s;
-  p.vy_min_mm_s = c.vy_min_mm_s, p.vy_max_mm_s = c.vy_max_mm_s;
-  p.vtheta_min_deg_s = c.vtheta_min_deg_s, p.vtheta_max_deg_s = c.vtheta_max_deg_s;
-  p.velocity_levels = static_cast<std::uint32_t>(c.velocity_levels);
-}
-
-// The task fields of a positioning policy trained on `task`: goal geometry and command ranges.
-inline PolicyData position_policy_fields(const tasks::PositionTask& task) {
-  const tasks::PositionConfig& c = task.config();
-  PolicyData p;
-  p.task = static_cast<std::uint32_t>(PolicyTask::kPosition);
-  p.observation_size = tasks::kPositionObservationSize;
-  p.observation_source = static_cast<std::uint32_t>(c.observation_source);
-  p.frame_period_s = task.scene().perception().frame_period_s();
-  p.decision_period_s = task.frames_per_decision() * p.frame_period_s;
-  p.goal_center_x_mm = task.scene().field().goal_center().x;
-  p.goal_center_y_mm = task.scene().field().goal_center().y;
-  p.goal_radius_mm = task.goal_radius();
-  set_walk_fields(c, p);
-  return p;
-}
-
-// The task fields of the joined keeper's two policies trained on `task`: its positioning learners
-// as a positioning policy of the keeper's walk levels, deciding every `walk_hold` decisions, and
-// its catching learner over the catching state, deciding every decision.
-inline PolicyData keeper_positioning_fields(const tasks::KeeperTask& task, int walk_hold) {
-  const tasks::KeeperConfig& c = task.config();
+// The task fields of a positioning policy trained on `task` (a positioning or the keeper task),
+// deciding every `walk_hold` of the task's decisions: goal geometry, command ranges and levels.
+// The joined keeper's positioning learners are such a policy (walk_hold: their 0.2 s step).
+template <class Task>
+PolicyData positioning_fields(const Task& task, int walk_hold) {
+  const auto& c = task.config();
   PolicyData p;
   p.task = static_cast<std::uint32_t>(PolicyTask::kPosition);
   p.observation_size = tasks::kPositionObservationSize;
@@ -148,9 +124,16 @@ inline PolicyData keeper_positioning_fields(const tasks::KeeperTask& task, int w
   p.goal_center_x_mm = task.scene().field().goal_center().x;
   p.goal_center_y_mm = task.scene().field().goal_center().y;
   p.goal_radius_mm = task.scene().field().goal_radius();
-  set_walk_fields(c, p);
+  p.vx_min_mm_s = c.vx_min_mm_s, p.vx_max_mm_s = c.vx_max_mm_s;
+  p.vy_min_mm_s = c.vy_min_mm_s, p.vy_max_mm_s = c.vy_max_mm_s;
+  p.vtheta_min_deg_s = c.vtheta_min_deg_s, p.vtheta_max_deg_s = c.vtheta_max_deg_s;
+  p.velocity_levels = static_cast<std::uint32_t>(c.velocity_levels);
   return p;
 }
+inline PolicyData position_policy_fields(const tasks::PositionTask& task) { return positioning_fields(task, 1); }
+
+// The task fields of the joined keeper's catching learner over the catching state, deciding
+// every decision.
 inline PolicyData keeper_catching_fields(const tasks::KeeperTask& task) {
   PolicyData p;
   p.task = static_cast<std::uint32_t>(PolicyTask::kKeeperCatch);

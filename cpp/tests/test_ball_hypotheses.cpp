@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "filter_testing.hpp"
 #include "splkeeper/sim/ball.hpp"
 #include "splkeeper/sim/perception.hpp"
 
@@ -22,19 +23,7 @@ using splkeeper::sim::Rng;
 using splkeeper::sim::RobotFrame;
 using splkeeper::sim::Vec2;
 
-// The nao preset's ball model (src/splkeeper/scenarios/nao.toml), hypotheses on or off.
-PerceptionParams nao_filter(int hypotheses) {
-  PerceptionParams p;
-  p.model.assume_world_noise = 0;
-  p.model.process_accel_sigma_mm_s2 = 0.0;
-  p.model.process_position_sigma_mm = 0.1;
-  p.model.process_velocity_sigma_mm_s = 1.0;
-  p.model.start_from_two_percepts = 1;
-  p.model.velocity_after_percepts = 4;
-  p.model.stopped_below_mm_s = 80.0;
-  p.model.hypotheses = hypotheses;
-  return p;
-}
+using splkeeper_tests::nao_filter;
 
 const Pose2 kKeeper{{-4300.0, 0.0}, 0.0};
 constexpr double kDeceleration = 300.0;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "filter_testing.hpp"
 #include "splkeeper/sim/ball.hpp"
 #include "splkeeper/sim/geometry.hpp"
 #include "splkeeper/sim/perception.hpp"
@@ -271,17 +272,7 @@ using splkeeper::sim::CameraFrameConstants;
 using splkeeper::sim::percept_noise;
 
 // B-Human's ball model (nao preset): its own covariance, apart from the world's noise.
-PerceptionParams bhuman_filter() {
-  PerceptionParams p;
-  p.model.assume_world_noise = 0;
-  p.model.process_accel_sigma_mm_s2 = 0.0;
-  p.model.process_position_sigma_mm = 0.1;
-  p.model.process_velocity_sigma_mm_s = 1.0;
-  p.model.start_from_two_percepts = 1;
-  p.model.velocity_after_percepts = 4;
-  p.model.stopped_below_mm_s = 80.0;
-  return p;
-}
+PerceptionParams bhuman_filter() { return splkeeper_tests::nao_filter(0); }
 
 TEST(BallModelTest, AssumedCovarianceIsBHumansAtOneTwoAndThreeMetres) {
   // DOMAIN.md: radial h / tan(atan(h/d) - 0.04) - d, lateral tan(0.06) d; about 405 and 120 mm at 2 m.

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <vector>
 
+#include "filter_testing.hpp"
 #include "splkeeper/sim/ball.hpp"
 #include "splkeeper/sim/geometry.hpp"
 #include "splkeeper/sim/perception.hpp"
@@ -41,18 +42,8 @@ struct Case {
 
 class PerceptionLanesTest : public ::testing::TestWithParam<Case> {};
 
-// The nao preset's ball model (src/splkeeper/scenarios/nao.toml): its own covariance, B-Human's
-// start and hypotheses.
-PerceptionParams nao_filter() {
-  PerceptionParams params;
-  params.model.assume_world_noise = 0;
-  params.model.process_accel_sigma_mm_s2 = 0.0;
-  params.model.process_position_sigma_mm = 0.1;
-  params.model.process_velocity_sigma_mm_s = 1.0;
-  params.model.start_from_two_percepts = 1;
-  params.model.hypotheses = 1;
-  return params;
-}
+// The nao preset's ball model with B-Human's hypotheses.
+PerceptionParams nao_filter() { return splkeeper_tests::nao_filter(1); }
 
 TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
   const Case c = GetParam();

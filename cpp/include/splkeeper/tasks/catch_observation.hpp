@@ -70,19 +70,11 @@ SPLKEEPER_LANE_INLINE void catch_observation(double deceleration, double frame_s
 // previous position) as std::integral_constant arguments: one instantiation per choice.
 template <class F>
 void with_observation_choice(int source, int previous, F&& f) {
-  using Estimate = std::integral_constant<int, static_cast<int>(ObservationSource::kEstimate)>;
-  using Percept = std::integral_constant<int, static_cast<int>(ObservationSource::kPercept)>;
-  using True = std::integral_constant<int, static_cast<int>(ObservationSource::kTrue)>;
-  using Rolled = std::integral_constant<int, 0>;
-  using Filtered = std::integral_constant<int, 1>;
-  switch (static_cast<ObservationSource>(source)) {
-    case ObservationSource::kEstimate:
-      if (previous == 0) f(Estimate{}, Rolled{});
-      else f(Estimate{}, Filtered{});
-      return;
-    case ObservationSource::kPercept: f(Percept{}, Rolled{}); return;
-    case ObservationSource::kTrue: f(True{}, Rolled{}); return;
-  }
+  with_observation_source(source, [&](auto s) {
+    constexpr bool kEstimate = decltype(s)::value == static_cast<int>(ObservationSource::kEstimate);
+    if (kEstimate && previous != 0) f(s, std::integral_constant<int, kEstimate ? 1 : 0>{});
+    else f(s, std::integral_constant<int, 0>{});
+  });
 }
 
 }  // namespace splkeeper::tasks

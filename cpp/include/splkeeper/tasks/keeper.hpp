@@ -197,25 +197,15 @@ struct KeeperAction {
 };
 inline KeeperAction keeper_action(const KeeperConfig& c, bool joint_action, const std::int32_t* action) {
   KeeperAction a{};
-  if (joint_action) {
-    const int n = c.velocity_levels;
-    int joint = action[0];
-    a.motion = joint % kKeeperNumMotions;
-    joint /= kKeeperNumMotions;
-    split_joint_action(n, joint, a.levels);
-  } else {
-    for (int i = 0; i < 3; ++i) a.levels[i] = action[i];
-    a.motion = action[3];
-  }
+  const std::int32_t walk_joint = action[0] / kKeeperNumMotions;  // the joint index's walk part
+  action_levels(c, joint_action, joint_action ? &walk_joint : action, a.levels);
+  a.motion = joint_action ? action[0] % kKeeperNumMotions : action[3];
   return a;
 }
 
 // Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis levels.
 inline sim::WalkVelocity keeper_command(const KeeperConfig& c, const int levels[3]) {
-  const int n = c.velocity_levels;
-  return {command_level(c.vx_min_mm_s, c.vx_max_mm_s, n, levels[0]),
-          command_level(c.vy_min_mm_s, c.vy_max_mm_s, n, levels[1]),
-          command_level(c.vtheta_min_deg_s, c.vtheta_max_deg_s, n, levels[2]) * sim::kRadPerDeg};
+  return position_command(c, levels);
 }
 
 // The shot of an episode, fixed at its reset (what an oracle would know in advance).
@@ -237,28 +227,20 @@ struct KeeperStepInfo {
   PositionReward positioning{};      // the paper's equations (1)-(5) for the true ball, this step
 };
 
-class KeeperTask {
+class KeeperTask : public SceneTask<KeeperConfig> {
  public:
   static constexpr int kObservationSize = kKeeperObservationSize;
 
   // The task offers the side jumps whatever the scene config's keeper.side_jumps says: they are
   // what it is for.
   KeeperTask(const sim::SceneConfig& scene_config, const KeeperConfig& config, bool joint_action)
-      : config_(config),
-        scene_(with_side_jumps(scene_config)),
+      : SceneTask(with_side_jumps(scene_config), config),
         joint_action_(joint_action),
-        dive_start_(scene_.physical_state()) {
-    frames_per_decision_ = scene_.frames_for(config_.decision_period_s);
-  }
+        dive_start_(scene_.physical_state()) {}
 
-  const KeeperConfig& config() const { return config_; }
-  sim::Scene& scene() { return scene_; }
-  const sim::Scene& scene() const { return scene_; }
-  void seed(std::uint64_t seed, std::uint64_t stream) { scene_.seed(seed, stream); }
   bool joint_action() const { return joint_action_; }
   TaskSpec spec() const { return keeper_spec(config_, joint_action_); }
   int action_width() const { return joint_action_ ? 1 : kKeeperAxes; }
-  int frames_per_decision() const { return frames_per_decision_; }
   const KeeperStepInfo& last_info() const { return info_; }
   const KeeperShot& shot() const { return shot_; }
   bool kicked() const { return kicked_; }
@@ -282,19 +264,7 @@ class KeeperTask {
       keeper = {{field.goal_line_x() + feet.forward_mm + feet.half_depth_mm, 0.0}, 0.0};  // feet on the line
       shot_.kick_time_s = rng.uniform(config_.penalty_wait_min_s, config_.penalty_wait_max_s);
     } else {
-      const sim::Vec2 goal = field.goal_center();
-      const double r = scene_.config().ball.radius_mm;
-      for (int attempt = 0;; ++attempt) {
-        const double distance = rng.uniform(config_.ball_distance_min_mm, config_.ball_distance_max_mm);
-        const double angle = rng.uniform(-config_.ball_angle_max_deg, config_.ball_angle_max_deg) * sim::kRadPerDeg;
-        ball.position = goal + sim::Vec2{std::cos(angle), std::sin(angle)} * distance;
-        keeper.position = {rng.uniform(field.goal_line_x(), field.goal_line_x() + fp.goal_area_depth_mm),
-                           rng.uniform(-0.5 * fp.goal_area_width_mm, 0.5 * fp.goal_area_width_mm)};
-        keeper.theta = rng.uniform(-config_.keeper_heading_max_deg, config_.keeper_heading_max_deg) * sim::kRadPerDeg;
-        const bool in_field = ball.position.x > field.goal_line_x() + r && std::abs(ball.position.y) < 0.5 * fp.width_mm - r;
-        const double clearance = feet.farthest_mm() + r;
-        if ((in_field && (ball.position - keeper.position).norm() > clearance) || attempt >= 32) break;
-      }
+      sample_open_play(config_, scene_, feet.farthest_mm(), ball.position, keeper);
       const double heading = rng.uniform(-sim::kPi, sim::kPi);
       ball.velocity = sim::Vec2{std::cos(heading), std::sin(heading)} * rng.uniform(0.0, config_.ball_speed_max_mm_s);
       shot_.kick_time_s = rng.uniform(config_.positioning_min_s, config_.positioning_max_s);
@@ -379,21 +349,13 @@ class KeeperTask {
     scene_.set_physical_state(s);
     scene_.kick(sim::Vec2{std::cos(bearing), std::sin(bearing)} * shot_.speed_mm_s);
     kicked_ = true;
-    const double r = scene_.config().ball.radius_mm;
-    const sim::LineCrossing mouth = scene_.world_physics().crossing_of_x_line(scene_.ball(), field.goal_line_x());
-    const sim::LineCrossing over = scene_.world_physics().crossing_of_x_line(
-        scene_.ball(), field.goal_line_x() - 0.5 * field.params.line_width_mm - r);
-    shot_on_target_ = mouth.valid && over.valid && std::abs(mouth.offset_mm) < field.goal_radius();
+    shot_on_target_ = kick_on_target(scene_);
   }
 
   // The episode's end, if the step's events make one: before the kick only a ball in the goal or
   // out of the field ends it; after it, a touch is played out to the end.
   Outcome outcome_of(std::uint32_t events, bool kicked_before) {
-    if (!kicked_before) {
-      if (events & sim::kEventBallInGoal) return Outcome::kGoal;
-      if (events & sim::kEventBallOut) return Outcome::kWide;
-      return Outcome::kNone;
-    }
+    if (!kicked_before) return goal_or_out(events);
     const Outcome o = outcome_from_events(events, scene_.ball_touched_keeper());
     if (o != Outcome::kNone || !(events & sim::kEventBallTouchedKeeper)) return o;
     return resolve_outcome(scene_, config_.resolve_horizon_s);
@@ -413,10 +375,7 @@ class KeeperTask {
     return reward;
   }
 
-  KeeperConfig config_;
-  sim::Scene scene_;
   bool joint_action_;
-  int frames_per_decision_ = 1;
   KeeperShot shot_;
   bool kicked_ = false, shot_on_target_ = false, dived_ = false;
   double time_down_s_ = 0.0;

@@ -69,11 +69,34 @@ SPLKEEPER_LANE_INLINE PositionStepValues position_step_values(sim::Vec2 goal_cen
   return v;
 }
 
-// Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis action levels.
-inline sim::WalkVelocity position_command(const PositionConfig& c, const int levels[kPositionAxes]) {
+// Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis action levels (position_command_values).
+template <class Config>
+sim::WalkVelocity position_command(const Config& c, const int levels[kPositionAxes]) {
   double command[kPositionAxes];
   position_command_values(c, levels, command);
   return {command[0], command[1], command[2]};
+}
+
+// An open-play start (the positioning task, the keeper task's open play): the ball at a uniform
+// distance and bearing from the goal centre, the keeper uniform in the goal area with a uniform
+// heading, drawn again (32 times at most) until the ball lies in the field and farther than
+// `clearance_mm` plus its radius from the keeper. `c` has the ball and keeper start keys.
+template <class Config>
+void sample_open_play(const Config& c, sim::Scene& scene, double clearance_mm, sim::Vec2& ball, sim::Pose2& keeper) {
+  sim::Rng& rng = scene.rng();
+  const sim::Field& field = scene.field();
+  const sim::FieldParams& fp = field.params;
+  const double r = scene.config().ball.radius_mm;
+  for (int attempt = 0;; ++attempt) {
+    const double distance = rng.uniform(c.ball_distance_min_mm, c.ball_distance_max_mm);
+    const double angle = rng.uniform(-c.ball_angle_max_deg, c.ball_angle_max_deg) * sim::kRadPerDeg;
+    ball = field.goal_center() + sim::Vec2{std::cos(angle), std::sin(angle)} * distance;
+    keeper.position = {rng.uniform(field.goal_line_x(), field.goal_line_x() + fp.goal_area_depth_mm),
+                       rng.uniform(-0.5 * fp.goal_area_width_mm, 0.5 * fp.goal_area_width_mm)};
+    keeper.theta = rng.uniform(-c.keeper_heading_max_deg, c.keeper_heading_max_deg) * sim::kRadPerDeg;
+    const bool in_field = ball.x > field.goal_line_x() + r && std::abs(ball.y) < 0.5 * fp.width_mm - r;
+    if ((in_field && (ball - keeper.position).norm() > clearance_mm + r) || attempt >= 32) break;
+  }
 }
 
 // What a step of the positioning task reports besides the reward.
@@ -86,21 +109,15 @@ struct PositionStepInfo {
 
 class PositionLanes;
 
-class PositionTask {
+class PositionTask : public SceneTask<PositionConfig> {
  public:
   static constexpr int kObservationSize = kPositionObservationSize;
   // The batch env keeps the scenes whose steps are plain walks in these lanes.
   using SceneLanes = PositionLanes;
 
   PositionTask(const sim::SceneConfig& scene_config, const PositionConfig& config, bool joint_action)
-      : config_(config), scene_(scene_config), joint_action_(joint_action) {
-    frames_per_decision_ = scene_.frames_for(config_.decision_period_s);
-  }
+      : SceneTask(scene_config, config), joint_action_(joint_action) {}
 
-  const PositionConfig& config() const { return config_; }
-  sim::Scene& scene() { return scene_; }
-  const sim::Scene& scene() const { return scene_; }
-  void seed(std::uint64_t seed, std::uint64_t stream) { scene_.seed(seed, stream); }
   bool joint_action() const { return joint_action_; }
   TaskSpec spec() const { return position_spec(config_, joint_action_); }
   int action_width() const { return joint_action_ ? 1 : kPositionAxes; }
@@ -124,38 +141,22 @@ class PositionTask {
   // Samples a new episode and writes the first observation.
   void reset(float* obs) {
     sim::Rng& rng = scene_.rng();
-    const sim::Field& field = scene_.field();
-    const sim::FieldParams& fp = field.params;
-    const sim::Vec2 goal = field.goal_center();
-    const double r = scene_.config().ball.radius_mm;
+    const sim::Footprint& feet = scene_.keeper().motions().standing();
     sim::Vec2 ball;
     sim::Pose2 keeper;
-    for (int attempt = 0;; ++attempt) {
-      const double distance = rng.uniform(config_.ball_distance_min_mm, config_.ball_distance_max_mm);
-      const double angle = rng.uniform(-config_.ball_angle_max_deg, config_.ball_angle_max_deg) * sim::kRadPerDeg;
-      ball = goal + sim::Vec2{std::cos(angle), std::sin(angle)} * distance;
-      keeper.position = {rng.uniform(field.goal_line_x(), field.goal_line_x() + fp.goal_area_depth_mm),
-                         rng.uniform(-0.5 * fp.goal_area_width_mm, 0.5 * fp.goal_area_width_mm)};
-      keeper.theta = rng.uniform(-config_.keeper_heading_max_deg, config_.keeper_heading_max_deg) * sim::kRadPerDeg;
-      const bool in_field = ball.x > field.goal_line_x() + r && std::abs(ball.y) < 0.5 * fp.width_mm - r;
-      const sim::Footprint& feet = scene_.keeper().motions().standing();
-      const double clearance = feet.half_width_mm + feet.half_depth_mm + r;
-      if ((in_field && (ball - keeper.position).norm() > clearance) || attempt >= 32) break;
-    }
+    sample_open_play(config_, scene_, feet.half_width_mm + feet.half_depth_mm, ball, keeper);
     scene_.place({ball, {0.0, 0.0}}, keeper);
     if (config_.ball_rolling) {
-      const sim::Vec2 target{field.goal_line_x(),
+      const sim::Vec2 target{scene_.field().goal_line_x(),
                              rng.uniform(-config_.shot_target_half_width_mm, config_.shot_target_half_width_mm)};
       const sim::Vec2 d = target - ball;
       scene_.kick(d * (rng.uniform(config_.ball_speed_min_mm_s, config_.ball_speed_max_mm_s) / std::max(d.norm(), 1e-9)));
     }
-    start_dist_gtb_mm_ = (ball - goal).norm();
+    start_dist_gtb_mm_ = (ball - scene_.field().goal_center()).norm();
     info_ = {};
     info_.dist_gtb_mm = start_dist_gtb_mm_;
     observe(obs);
   }
-
-  int frames_per_decision() const { return frames_per_decision_; }
 
   // Applies an action (one joint index, or one level per axis) for one decision period.
   double step(const std::int32_t* action, float* obs, bool* terminated) {
@@ -199,15 +200,10 @@ class PositionTask {
     info_.reward = v.reward;
     info_.ball_touched = scene_.ball_touched_keeper();
     info_.dist_gtb_mm = v.dist_gtb_mm;
-    info_.outcome = (events & sim::kEventBallInGoal) ? Outcome::kGoal
-                    : (events & sim::kEventBallOut)  ? Outcome::kWide
-                                                     : Outcome::kNone;
+    info_.outcome = goal_or_out(events);
   }
 
-  PositionConfig config_;
-  sim::Scene scene_;
   bool joint_action_;
-  int frames_per_decision_ = 6;
   double start_dist_gtb_mm_ = 0.0;
   PositionStepInfo info_;
 };

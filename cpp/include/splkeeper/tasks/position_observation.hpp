@@ -209,27 +209,16 @@ SPLKEEPER_LANE_INLINE sim::Vec2 seen_ball(sim::Vec2 ball, const sim::PerceptionS
   else return {p.model.x, p.model.y};
 }
 
-// Calls f with std::integral_constant<int, source> for a config's observation source.
-template <class F>
-void with_observation_source(int source, F&& f) {
-  using Source = ObservationSource;
-  switch (static_cast<Source>(source)) {
-    case Source::kPercept: f(std::integral_constant<int, static_cast<int>(Source::kPercept)>{}); return;
-    case Source::kTrue: f(std::integral_constant<int, static_cast<int>(Source::kTrue)>{}); return;
-    case Source::kEstimate: break;
-  }
-  f(std::integral_constant<int, static_cast<int>(Source::kEstimate)>{});
-}
-
 // Command i of `levels` evenly spaced ones from low to high.
 inline double command_level(double low, double high, int levels, int i) {
   const double f = static_cast<double>(i) / (levels - 1);
   return low + f * (high - low);
 }
 
-// Walk command (robot frame: vx mm/s, vy mm/s, vtheta rad/s) of per-axis action levels.
-inline void position_command_values(const PositionConfig& c, const int levels[kPositionAxes],
-                                    double command[kPositionAxes]) {
+// Walk command (robot frame: vx mm/s, vy mm/s, vtheta rad/s) of per-axis action levels, for a
+// config with the keys of visit_walk_command_params.
+template <class Config>
+void position_command_values(const Config& c, const int levels[kPositionAxes], double command[kPositionAxes]) {
   const int n = c.velocity_levels;
   command[0] = command_level(c.vx_min_mm_s, c.vx_max_mm_s, n, levels[0]);
   command[1] = command_level(c.vy_min_mm_s, c.vy_max_mm_s, n, levels[1]);
@@ -245,8 +234,8 @@ inline void split_joint_action(int velocity_levels, int joint, int levels[kPosit
 }
 
 // The per-axis levels of an action: one joint index, or one level per axis.
-inline void action_levels(const PositionConfig& c, bool joint_action, const std::int32_t* action,
-                          int levels[kPositionAxes]) {
+template <class Config>
+void action_levels(const Config& c, bool joint_action, const std::int32_t* action, int levels[kPositionAxes]) {
   if (joint_action) split_joint_action(c.velocity_levels, action[0], levels);
   else for (int i = 0; i < kPositionAxes; ++i) levels[i] = action[i];
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 namespace splkeeper::tasks {
 
@@ -14,13 +15,16 @@ enum class ObservationSource : int {
   kTrue = 2,      // the simulator's ground truth, no noise
 };
 
-inline const char* observation_source_name(ObservationSource s) {
-  switch (s) {
-    case ObservationSource::kEstimate: return "estimate";
-    case ObservationSource::kPercept: return "percept";
-    case ObservationSource::kTrue: return "true";
+// Calls f with std::integral_constant<int, source> for a config's observation source.
+template <class F>
+void with_observation_source(int source, F&& f) {
+  using Source = ObservationSource;
+  switch (static_cast<Source>(source)) {
+    case Source::kPercept: f(std::integral_constant<int, static_cast<int>(Source::kPercept)>{}); return;
+    case Source::kTrue: f(std::integral_constant<int, static_cast<int>(Source::kTrue)>{}); return;
+    case Source::kEstimate: break;
   }
-  return "unknown";
+  f(std::integral_constant<int, static_cast<int>(Source::kEstimate)>{});
 }
 
 // The true outcome of a shot, known once the ball is resolved.

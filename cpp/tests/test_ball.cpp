@@ -226,7 +226,8 @@ TEST(BallPhysicsTest, ReachesXLineAgreesWithCrossingOfXLine) {
     b.velocity = {rng.uniform(-2000.0, 600.0), rng.uniform(-800.0, 800.0)};
     const splkeeper::sim::LineCrossing c = physics.crossing_of_x_line(b, 0.0);
     double offset = 0.0;
-    const bool reaches = physics.reaches_x_line(b, 0.0, &offset);
+    const bool reaches =
+        splkeeper::sim::x_line_reach(300.0, b.position.x, b.position.y, b.velocity.x, b.velocity.y, offset) != 0.0;
     ASSERT_EQ(reaches, c.valid) << "ball at (" << b.position.x << ", " << b.position.y << ")";
     if (reaches) {
       EXPECT_NEAR(offset, c.offset_mm, 1e-9 * (1.0 + std::abs(c.offset_mm)));

@@ -12,6 +12,7 @@
 
 namespace {
 
+using splkeeper::sim::BallModelState;
 using splkeeper::sim::BallPhysics;
 using splkeeper::sim::BallState;
 using splkeeper::sim::Perception;
@@ -182,8 +183,9 @@ TrackingStats track_shot(int frames, int runs) {
     s.estimate_rms += (perception.estimate().position - ball.position).squared_norm();
     s.percept_rms += (perception.last_percept() - ball.position).squared_norm();
     s.velocity_rms += velocity_error.squared_norm();
-    s.reported_position_variance += perception.model().position_variance() / runs;
-    s.reported_velocity_variance += (perception.model().covariance(2, 2) + perception.model().covariance(3, 3)) / runs;
+    const BallModelState& m = perception.state().model;
+    s.reported_position_variance += (m.p00 + m.p11) / runs;
+    s.reported_velocity_variance += (m.p22 + m.p33) / runs;
     s.velocity_bias += velocity_error * (1.0 / runs);
     s.moving_towards_keeper += perception.estimate().velocity.x < 0.0;
     s.final_ball = ball;

@@ -167,11 +167,11 @@ class Policy {
 
   // Position: the per-axis levels (vx, vy, vtheta) of a decision (a joint index is split).
   void action_levels(const std::int32_t* action, int levels[tasks::kPositionAxes]) const {
-    tasks::action_levels(position_config_, data_.num_learners == 1, action, levels);
+    tasks::action_levels(data_, data_.num_learners == 1, action, levels);
   }
   // Position: the walk command of per-axis levels (robot frame: vx mm/s, vy mm/s, vtheta rad/s).
   void walk_command(const int levels[tasks::kPositionAxes], double command[tasks::kPositionAxes]) const {
-    tasks::position_command_values(position_config_, levels, command);
+    tasks::position_command_values(data_, levels, command);
   }
 
   // Bytes the loaded policy holds: this object, its arrays (for a file) and the coder's tables.
@@ -373,13 +373,6 @@ class Policy {
     } catch (const std::exception& e) {  // the coder's own checks: a config it refuses
       return fail(Status::kBadValue, "feature coder", e.what());
     }
-    position_config_.velocity_levels = static_cast<int>(p.velocity_levels);
-    position_config_.vx_min_mm_s = p.vx_min_mm_s;
-    position_config_.vx_max_mm_s = p.vx_max_mm_s;
-    position_config_.vy_min_mm_s = p.vy_min_mm_s;
-    position_config_.vy_max_mm_s = p.vy_max_mm_s;
-    position_config_.vtheta_min_deg_s = p.vtheta_min_deg_s;
-    position_config_.vtheta_max_deg_s = p.vtheta_max_deg_s;
     status_ = Status::kOk;
     error_field_ = "";
     message_[0] = '\0';
@@ -390,7 +383,6 @@ class Policy {
   std::vector<double> doubles_;      // a file's double arrays (data_ points into them)
   std::vector<std::int32_t> ints_;   // a file's int32 arrays
   std::optional<learn::ObservationEncoder> encoder_;
-  tasks::PositionConfig position_config_;  // the command ranges, for tasks::position_command_values
   Status status_ = Status::kNotLoaded;
   const char* error_field_ = "";
   char message_[256] = "no policy is loaded";

@@ -101,8 +101,8 @@ SPLKEEPER_LANE_INLINE void rolled_path_end(double deceleration, double horizon, 
 }
 
 // 1 when a ball `gap` mm beyond the line x = line_x (gap = x - line_x), at lateral coordinate y
-// and velocity (vx, vy), rolls over the line before it stops, else 0; `offset` is then the
-// crossing's lateral coordinate. Compares squared quantities: the path gap |v| / -vx is at most
+// and velocity (vx, vy), rolls over the line before it stops, else 0 (as crossing_of_x_line's
+// `valid`); `offset` is then the crossing's lateral coordinate. The path gap |v| / -vx is at most
 // the stop distance |v|^2 / (2 a) when 2 a gap <= |v| (-vx), both sides non-negative: no square
 // root, one division. Without branches (a double, not a bool, keeps SIMD lanes vectorisable).
 SPLKEEPER_LANE_INLINE double x_line_reach(double deceleration, double gap, double y, double vx, double vy,
@@ -169,17 +169,6 @@ class BallPhysics {
     roll_freely(deceleration_, dt, b.position.x, b.position.y, b.velocity.x, b.velocity.y);
     // A stopped ball's velocity is +0 whatever the sign it had.
     if (b.velocity.x == 0.0 && b.velocity.y == 0.0) b.velocity = {0.0, 0.0};
-  }
-
-  // Whether a ball approaching the line x = line_x from larger x reaches it before stopping;
-  // writes the crossing's y to *offset_mm. The same answer as crossing_of_x_line(...).valid
-  // (see x_line_reach).
-  bool reaches_x_line(const BallState& b, double line_x, double* offset_mm) const {
-    double offset = 0.0;
-    if (x_line_reach(deceleration_, b.position.x - line_x, b.position.y, b.velocity.x, b.velocity.y, offset) == 0.0)
-      return false;
-    *offset_mm = offset;
-    return true;
   }
 
   // Crossing of the line x = line_x by a ball approaching it from larger x (e.g. the keeper's

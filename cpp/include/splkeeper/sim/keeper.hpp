@@ -175,10 +175,7 @@ class Keeper {
     pose_ = pose;
     pose_.theta = normalize_angle(pose.theta);
     frame_ = RobotFrame::of(pose_);
-    commanded_ = velocity_ = {};
-    enter(kMotionStand, 0);
-    walking_ = false;
-    motion_time_s_ = 0.0;
+    start(kMotionStand);
   }
 
   // Sets the walk command (robot frame), clipped to the walking limits. Ignored in a motion.
@@ -190,11 +187,7 @@ class Keeper {
   // Starts a motion (an offered row of the table) where the phase allows; the walk stops at once
   // (the motion engine switches motions).
   void start_motion(int motion) {
-    if (!phase().can_act || !motions_->offered(motion)) return;
-    enter(motion, 0);
-    walking_ = false;
-    motion_time_s_ = 0.0;
-    commanded_ = velocity_ = {};
+    if (phase().can_act && motions_->offered(motion)) start(motion);
   }
 
   // The footprint now, keeper frame: linear over the phase from its start to its end.
@@ -249,6 +242,13 @@ class Keeper {
   }
 
  private:
+  // A motion's first phase, standing still.
+  void start(int motion) {
+    enter(motion, 0);
+    walking_ = false;
+    motion_time_s_ = 0.0;
+    commanded_ = velocity_ = {};
+  }
   void enter(int motion, int phase) {
     motion_ = motion;
     phase_ = phase;

@@ -216,18 +216,6 @@ inline PerceptSigma percept_sigma(const PerceptionParams& p, double distance_mm,
   return {n.radial_mm, n.lateral_mm};
 }
 
-// A rolling ball hypothesis of B-Human's model: a Kalman filter over (x, y, vx, vy), the
-// percepts it fused and the sum of their squared Mahalanobis distances (`miss`, relative to the
-// best hypothesis).
-struct RollingHypothesis {
-  double x = 0.0, y = 0.0, vx = 0.0, vy = 0.0;
-  double percepts = 0.0, miss = 0.0;
-  double p00 = 0.0, p01 = 0.0, p02 = 0.0, p03 = 0.0;
-  double p11 = 0.0, p12 = 0.0, p13 = 0.0;
-  double p22 = 0.0, p23 = 0.0;
-  double p33 = 0.0;
-};
-
 // A Kalman filter's state over (x, y, vx, vy) in the field frame, as plain numbers: the estimate
 // and the upper triangle of its covariance (mm, mm/s; P is symmetric).
 struct BallModelState {
@@ -237,6 +225,12 @@ struct BallModelState {
   double p11 = 0.0, p12 = 0.0, p13 = 0.0;
   double p22 = 0.0, p23 = 0.0;
   double p33 = 0.0;
+};
+
+// A rolling ball hypothesis of B-Human's model: such a filter and the sum of its percepts'
+// squared Mahalanobis distances (`miss`, relative to the best hypothesis).
+struct RollingHypothesis : BallModelState {
+  double miss = 0.0;
 };
 
 // What the filter of B-Human's rules keeps besides the current hypothesis (the ball model), with
@@ -415,45 +409,6 @@ SPLKEEPER_LANE_INLINE void rolled_back(double deceleration, double dt, double x,
   py = moving ? y - vy * along : y;
 }
 
-// The keeper's ball model: a Kalman filter over (x, y, vx, vy) in the field frame whose
-// prediction is the rolling model's mean motion.
-class BallModel {
- public:
-  BallModel() = default;
-  explicit BallModel(const BallModelState& s) : s_(s) {}
-
-  // Starts the filter at a field-frame position measurement with its 2x2 covariance.
-  void init(Vec2 z, const double r[3], double velocity_sigma) {
-    s_ = {};
-    s_.x = z.x;
-    s_.y = z.y;
-    s_.p00 = r[0];
-    s_.p01 = r[1];
-    s_.p11 = r[2];
-    s_.p22 = s_.p33 = velocity_sigma * velocity_sigma;
-  }
-
-  // Covariance entry (i, j) of (x, y, vx, vy), mm^2, mm^2/s, mm^2/s^2.
-  double covariance(int i, int j) const {
-    if (i > j) std::swap(i, j);
-    const double upper[4][4] = {{s_.p00, s_.p01, s_.p02, s_.p03},
-                                {0.0, s_.p11, s_.p12, s_.p13},
-                                {0.0, 0.0, s_.p22, s_.p23},
-                                {0.0, 0.0, 0.0, s_.p33}};
-    return upper[i][j];
-  }
-  // Position variance trace, mm^2 (for diagnostics).
-  double position_variance() const { return s_.p00 + s_.p11; }
-
-  // Field-frame estimate (mm, mm/s).
-  BallState state() const { return {{s_.x, s_.y}, {s_.vx, s_.vy}}; }
-  BallModelState& raw() { return s_; }
-  const BallModelState& raw() const { return s_; }
-
- private:
-  BallModelState s_;
-};
-
 // Whether a filter's frames need none of B-Human's rules: it assumes the world's percept noise
 // and starts from one percept (the paper's filter).
 inline bool world_filter(const CameraFrameConstants& k) {
@@ -607,15 +562,26 @@ class Perception {
   void start(const BallState& true_ball, const RobotFrame& keeper, bool walking, Rng& rng) {
     if (params_.world_noise_scale_max > params_.world_noise_scale_min)
       noise_factor_ = rng.uniform(params_.world_noise_scale_min, params_.world_noise_scale_max);
-    double r[3];
-    const Vec2 z = first_percept(true_ball.position, keeper, walking, rng, r);
-    BallModel model;
-    model.init(z, r, params_.model.initial_velocity_sigma_mm_s);
-    model.raw().percepts = 1.0;
-    state_.model = model.raw();
+    // The first percept, by the same noise model as every later frame, starts the filter at rest.
+    const Vec2 ball = true_ball.position;
+    double n1, n2;
+    draw_percept_noise(rng, &n1, &n2);
+    const PerceptNoise noise = percept_noise(constants_, ball.x - keeper.origin.x, ball.y - keeper.origin.y,
+                                             keeper.cos_theta, keeper.sin_theta, tan_lateral(walking));
+    const AssumedCovariance r = assumed_covariance(constants_, noise);
+    const Vec2 z = noisy_percept(noise, ball.x, ball.y, n1, n2, noise_factor_);
+    BallModelState& m = state_.model;
+    m = {};
+    m.x = z.x;
+    m.y = z.y;
+    m.percepts = 1.0;
+    m.p00 = r.r0;
+    m.p01 = r.r1;
+    m.p11 = r.r2;
+    m.p22 = m.p33 = params_.model.initial_velocity_sigma_mm_s * params_.model.initial_velocity_sigma_mm_s;
     PerceptionMemory& memory = state_.memory;
     memory.last_percept = memory.previous_percept = z;
-    memory.previous_estimate = model.state();
+    memory.previous_estimate = {z, {0.0, 0.0}};
     memory.last_true = memory.previous_true = true_ball.position;
     // The stationary hypothesis starts here too; no challenger until two percepts (B-Human's
     // unweighted new filter). The paper's filter leaves them at zero.
@@ -624,9 +590,9 @@ class Perception {
     h = {};
     h.s_x = z.x;
     h.s_y = z.y;
-    h.s_p00 = h.last_r0 = r[0];
-    h.s_p01 = h.last_r1 = r[1];
-    h.s_p11 = h.last_r2 = r[2];
+    h.s_p00 = h.last_r0 = r.r0;
+    h.s_p01 = h.last_r1 = r.r1;
+    h.s_p11 = h.last_r2 = r.r2;
     h.challenger.miss = std::numeric_limits<double>::max();
   }
   void start(const BallState& true_ball, const Pose2& keeper, bool walking, Rng& rng) {
@@ -667,7 +633,6 @@ class Perception {
   // All that changes from frame to frame (the lanes of a batch env carry it between frames).
   PerceptionState& state() { return state_; }
   const PerceptionState& state() const { return state_; }
-  BallModel model() const { return BallModel(state_.model); }
   // Filtered ball as the keeper reads it (reported_estimate), field frame.
   BallState estimate() const { return reported_estimate(constants_, state_); }
   const BallState& previous_estimate() const { return state_.memory.previous_estimate; }
@@ -679,20 +644,6 @@ class Perception {
   Vec2 previous_true() const { return state_.memory.previous_true; }
 
  private:
-  // The first percept of an episode and its covariance (r = r_xx, r_xy, r_yy), by the same
-  // noise model as every later frame.
-  Vec2 first_percept(Vec2 ball, const RobotFrame& keeper, bool walking, Rng& rng, double r[3]) const {
-    double n1, n2;
-    draw_percept_noise(rng, &n1, &n2);
-    const PerceptNoise noise = percept_noise(constants_, ball.x - keeper.origin.x, ball.y - keeper.origin.y,
-                                             keeper.cos_theta, keeper.sin_theta, tan_lateral(walking));
-    const AssumedCovariance assumed = assumed_covariance(constants_, noise);
-    r[0] = assumed.r0;
-    r[1] = assumed.r1;
-    r[2] = assumed.r2;
-    return noisy_percept(noise, ball.x, ball.y, n1, n2, noise_factor_);
-  }
-
   PerceptionParams params_;
   CameraFrameConstants constants_;
   double noise_factor_;

@@ -215,8 +215,8 @@ inline double command_level(double low, double high, int levels, int i) {
   return low + f * (high - low);
 }
 
-// Walk command (robot frame: vx mm/s, vy mm/s, vtheta rad/s) of per-axis action levels, for a
-// config with the keys of visit_walk_command_params.
+// Walk command (robot frame: vx mm/s, vy mm/s, vtheta rad/s) of per-axis action levels, for
+// anything with the command range keys of visit_walk_command_params (a task config, a PolicyData).
 template <class Config>
 void position_command_values(const Config& c, const int levels[kPositionAxes], double command[kPositionAxes]) {
   const int n = c.velocity_levels;

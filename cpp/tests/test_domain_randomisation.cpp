@@ -166,7 +166,7 @@ std::pair<double, double> percept_spread(Scene& scene, int frames) {
 TEST(DomainRandomisationTest, ThePerceptSpreadScalesWithTheEpisodesFactorAndTheFilterAssumesTheNominal) {
   const double distance = 2000.0;
   const BallState ball{{kKeeper.position.x + distance, 0.0}, {}};
-  const splkeeper::sim::PerceptSigma nominal = splkeeper::sim::percept_sigma(SceneConfig{}.perception, distance, false);
+  const splkeeper::sim::PerceptNoise nominal = splkeeper::sim::percept_sigma(SceneConfig{}.perception, distance, false);
   Scene scene(randomised());
   scene.seed(13, 0);
   Scene off{SceneConfig{}};

@@ -18,7 +18,7 @@ using splkeeper::sim::BallState;
 using splkeeper::sim::Perception;
 using splkeeper::sim::PerceptionParams;
 using splkeeper::sim::percept_sigma;
-using splkeeper::sim::PerceptSigma;
+using splkeeper::sim::PerceptNoise;
 using splkeeper::sim::Pose2;
 using splkeeper::sim::Rng;
 using splkeeper::sim::RobotFrame;
@@ -30,7 +30,7 @@ double radial_sigma_reference(double h, double d, double e) { return h / std::ta
 TEST(PerceptionTest, SigmaFollowsBHumansFormula) {
   const PerceptionParams p;  // h = 500, radial 0.02 rad, lateral 0.04 / 0.06 rad
   for (double d = 100.0; d <= 4000.0; d += 50.0) {
-    const PerceptSigma standing = percept_sigma(p, d, false), walking = percept_sigma(p, d, true);
+    const PerceptNoise standing = percept_sigma(p, d, false), walking = percept_sigma(p, d, true);
     const double radial = std::min(radial_sigma_reference(500.0, d, 0.02), 3000.0);
     ASSERT_NEAR(standing.radial_mm, radial, 1e-6 * radial) << "d = " << d;
     ASSERT_NEAR(walking.radial_mm, radial, 1e-6 * radial) << "d = " << d;

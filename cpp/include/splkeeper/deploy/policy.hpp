@@ -295,12 +295,11 @@ class Policy {
     if (p.observation_size != layout.observation_size) return "observation_size";
     if (p.observation_source > 2) return "observation_source";
     if (p.previous_position > 1) return "previous_position";
-    bool finite = true;
     const char* not_finite = nullptr;
     visit_policy_scalars(p, [&](const char* name, const auto& v) {
-      if (finite && !std::isfinite(static_cast<double>(v))) finite = false, not_finite = name;
+      if (not_finite == nullptr && !std::isfinite(static_cast<double>(v))) not_finite = name;
     });
-    if (!finite) return not_finite;
+    if (not_finite != nullptr) return not_finite;
     if (!(p.decision_period_s > 0.0)) return "decision_period_s";
     if (p.coder > 1) return "coder";
     if (p.coder_dims < 1 || p.coder_dims > static_cast<std::uint32_t>(learn::kMaxFeatureDims)) return "coder_dims";

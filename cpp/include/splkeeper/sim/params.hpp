@@ -47,4 +47,12 @@ template <class... Args>
   throw std::invalid_argument(msg.str());
 }
 
+// Refuses a `section` whose low and high keys are out of order, e.g. vx_max_mm_s below vx_min_mm_s.
+struct OrderedKeys {
+  const char* section;
+  void operator()(const char* low_key, double low, const char* high_key, double high) const {
+    if (high < low) fail(section, ".", high_key, " = ", high, " is below ", section, ".", low_key, " = ", low);
+  }
+};
+
 }  // namespace splkeeper::sim

@@ -102,9 +102,8 @@ void visit_params(PerceptionParams& p, V&& v) {
 // Range- and consistency-checks the perception section.
 inline void check_perception(PerceptionParams& p) {
   check_params("perception", p);
-  if (p.world_noise_scale_max < p.world_noise_scale_min)
-    fail("perception.world_noise_scale_max = ", p.world_noise_scale_max,
-         " is below perception.world_noise_scale_min = ", p.world_noise_scale_min);
+  OrderedKeys{"perception"}("world_noise_scale_min", p.world_noise_scale_min, "world_noise_scale_max",
+                            p.world_noise_scale_max);
 }
 
 // The numbers one camera frame of perception needs besides the scene's own state: the percept
@@ -202,18 +201,10 @@ SPLKEEPER_LANE_INLINE AssumedCovariance assumed_covariance(const CameraFrameCons
           world ? n.r2 : sr2 * n.uy * n.uy + sl2 * ay * ay};
 }
 
-// Standard deviations of one percept, mm: along the ray and across it.
-struct PerceptSigma {
-  double radial_mm;
-  double lateral_mm;
-};
-
 // B-Human's percept noise model at distance d (mm) from the camera's foot point.
-inline PerceptSigma percept_sigma(const PerceptionParams& p, double distance_mm, bool walking) {
+inline PerceptNoise percept_sigma(const PerceptionParams& p, double distance_mm, bool walking) {
   const CameraFrameConstants k(p, 1.0);
-  const PerceptNoise n =
-      percept_noise(k, distance_mm, 0.0, 1.0, 0.0, walking ? k.tan_lateral_walking : k.tan_lateral_standing);
-  return {n.radial_mm, n.lateral_mm};
+  return percept_noise(k, distance_mm, 0.0, 1.0, 0.0, walking ? k.tan_lateral_walking : k.tan_lateral_standing);
 }
 
 // A Kalman filter's state over (x, y, vx, vy) in the field frame, as plain numbers: the estimate
@@ -378,17 +369,13 @@ SPLKEEPER_LANE_INLINE Vec2 kalman_frame(const CameraFrameConstants& k, double zx
   return {ex, ey};
 }
 
-// One camera frame of perception for one scene, written without branches so that the batch
-// envs run it over many scenes at once in SIMD lanes (`PerceptionLanes`); the single scene runs
-// the very same arithmetic, so both give the same bits. Writes the percept of `in` to `z`, then
-// predicts the model one frame under the rolling model and fuses the percept; returns the
-// percept's offset from the prediction.
-// `kWorldFilter`: the filter assumes the world's percept noise (world_filter(k)), so that the
-// paper's loops skip the covariance of the filter's own model.
+// One camera frame of perception for one scene, without branches so that the batch envs run it
+// over many scenes in SIMD lanes (`PerceptionLanes`) with the same bits: writes the percept of
+// `in` to `z` and its assumed covariance to `r`, then runs kalman_frame. `kWorldFilter`: the filter
+// assumes the world's percept noise (world_filter(k)), so the paper's loops skip its own model.
 template <bool kWorldFilter>
 SPLKEEPER_LANE_INLINE Vec2 camera_frame(const CameraFrameConstants& k, const CameraFrameInput& in, Vec2& z,
                                         BallModelState& m, AssumedCovariance& r) {
-  // Percept: noise along the camera ray and across it; the filter fuses it with its own covariance.
   const PerceptNoise noise = percept_noise(k, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
   if constexpr (kWorldFilter) r = {noise.r0, noise.r1, noise.r2};
   else r = assumed_covariance(k, noise);
@@ -427,13 +414,13 @@ void with_filter(const CameraFrameConstants& k, F&& f) {
 // hypothesis: position the percept, velocity the two percepts' difference over dt, covariance
 // R2, R2 / dt and (R1 + R2) / dt^2 (`BallStateEstimator::createNewFilters`).
 // With hypotheses, as B-Human's BallStateEstimator (Src/Modules/Modeling/BallStateEstimator/
-// BallStateEstimator.cpp) keeps a set of hypotheses, each frame fuses the percept into three:
-// the current rolling one, a challenger rolling one started so from two percepts, and a
-// stationary one. Each sums its predictions' squared Mahalanobis distances to the percepts under
-// the percepts' covariance; a new hypothesis starts
-// new_hypothesis_penalty behind the current one. The challenger replaces the current one when its
-// sum is lower, and a new challenger (or stationary hypothesis) starts when the old one fell back
-// by its handicap; the keeper reads zero velocity while the stationary one's sum is the lowest.
+// BallStateEstimator.cpp) keeps a set of hypotheses, each frame fuses the percept into three: the
+// current rolling one, a challenger rolling one started so from two percepts, and a stationary
+// one. Each sums its predictions' squared Mahalanobis distances to the percepts under their
+// covariance; a new one starts new_hypothesis_penalty behind the current one. The challenger
+// replaces the current one when its sum is lower, and a new challenger (or stationary hypothesis)
+// starts when the old one fell back by its handicap; the keeper reads zero velocity while the
+// stationary one's sum is the lowest.
 template <bool kWorldFilter>
 SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const CameraFrameInput& in,
                                             PerceptionState& s) {

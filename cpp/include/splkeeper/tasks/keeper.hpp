@@ -102,7 +102,7 @@ void visit_params(KeeperConfig& p, V&& v) {
 
 inline void check_keeper_config(KeeperConfig& c) {
   sim::check_params("keeper_task", c);
-  const OrderedKeys ordered{"keeper_task"};
+  const sim::OrderedKeys ordered{"keeper_task"};
   check_walk_command_params(c, ordered);
   ordered("penalty_wait_min_s", c.penalty_wait_min_s, "penalty_wait_max_s", c.penalty_wait_max_s);
   ordered("ball_distance_min_mm", c.ball_distance_min_mm, "ball_distance_max_mm", c.ball_distance_max_mm);

@@ -56,16 +56,8 @@ void visit_walk_command_params(Config& c, V&& v) {
   v("velocity_levels", c.velocity_levels, 2, 101, "commands per velocity axis");
 }
 
-// Refuses a `section` whose low and high keys are out of order, e.g. vx_max_mm_s below vx_min_mm_s.
-struct OrderedKeys {
-  const char* section;
-  void operator()(const char* low_key, double low, const char* high_key, double high) const {
-    if (high < low) sim::fail(section, ".", high_key, " = ", high, " is below ", section, ".", low_key, " = ", low);
-  }
-};
-
 template <class Config>
-void check_walk_command_params(const Config& c, const OrderedKeys& ordered) {
+void check_walk_command_params(const Config& c, const sim::OrderedKeys& ordered) {
   ordered("vx_min_mm_s", c.vx_min_mm_s, "vx_max_mm_s", c.vx_max_mm_s);
   ordered("vy_min_mm_s", c.vy_min_mm_s, "vy_max_mm_s", c.vy_max_mm_s);
   ordered("vtheta_min_deg_s", c.vtheta_min_deg_s, "vtheta_max_deg_s", c.vtheta_max_deg_s);
@@ -89,7 +81,7 @@ void visit_params(PositionConfig& p, V&& v) {
 
 inline void check_position_config(PositionConfig& c) {
   sim::check_params("position", c);
-  const OrderedKeys ordered{"position"};
+  const sim::OrderedKeys ordered{"position"};
   check_walk_command_params(c, ordered);
   ordered("ball_distance_min_mm", c.ball_distance_min_mm, "ball_distance_max_mm", c.ball_distance_max_mm);
   ordered("ball_speed_min_mm_s", c.ball_speed_min_mm_s, "ball_speed_max_mm_s", c.ball_speed_max_mm_s);

@@ -118,7 +118,7 @@ TEST(PerceptionTest, PerceptErrorsHaveTheConfiguredStandardDeviation) {
   for (const Vec2 ball : {Vec2{-3300.0, 100.0}, Vec2{-2600.0, 1100.0}, Vec2{-2000.0, -900.0}}) {
     for (bool walking : {false, true}) {
       const double d = (ball - keeper.position).norm();
-      const PerceptSigma sigma = percept_sigma(params, d, walking);
+      const PerceptNoise sigma = percept_sigma(params, d, walking);
       const ErrorStats s = percept_errors(params, keeper, ball, walking, n);
       // Standard error of a standard deviation from n samples is sigma / sqrt(2 n), 0.5 %.
       EXPECT_NEAR(s.radial_sd, sigma.radial_mm, 0.03 * sigma.radial_mm) << "d = " << d;

@@ -202,7 +202,7 @@ TEST(PerceptionTest, KalmanEstimateOfARollingBallConverges) {
   // After 1 s the ball is about 2.4 m away: a percept is off by about 240 mm (mostly radial).
   const Pose2 keeper{{-4300.0, 0.0}, 0.0};
   const double d = (one_second.final_ball.position - keeper.position).norm();
-  const PerceptSigma sigma = percept_sigma(PerceptionParams{}, d, false);
+  const PerceptNoise sigma = percept_sigma(PerceptionParams{}, d, false);
   EXPECT_NEAR(one_second.percept_rms, std::hypot(sigma.radial_mm, sigma.lateral_mm), 0.15 * sigma.radial_mm);
   EXPECT_LT(one_second.estimate_rms, 0.5 * one_second.percept_rms)
       << "estimate " << one_second.estimate_rms << " percept " << one_second.percept_rms;

@@ -123,7 +123,6 @@ inline TaskSpec position_spec(const PositionConfig& c, bool joint_action) {
 // the reward are made of. Angles in degrees, distances in mm.
 struct PositionGeometry {
   double alpha_gtr_deg;    // direction of R seen from G, from the field's x-axis
-  double alpha_gtb_deg;    // direction of B seen from G, from the field's x-axis
   double alpha_rtp_deg;    // bearing of the target point P in the keeper's frame
   double alpha_rtb_deg;    // bearing of the ball in the keeper's frame
   double dist_gtr_mm;      // |R - G|
@@ -133,9 +132,8 @@ struct PositionGeometry {
   sim::Vec2 target_point;  // P: on the goal-ball line, goalie_ref from G (field frame)
 };
 
-// The observation's part of the geometry, given |R - G| and the direction of R seen from G (rad)
-// (which the reward needs too): fills alpha_gtr, alpha_rtp, alpha_rtb, the three distances,
-// goalie_ref and P, but not alpha_gtb. The keeper's heading lies in (-pi, pi], as Keeper keeps it.
+// The geometry, given |R - G| and the direction of R seen from G (rad), which the reward needs
+// too. The keeper's heading lies in (-pi, pi], as Keeper keeps it.
 SPLKEEPER_LANE_INLINE void position_observation_geometry(sim::Vec2 goal_center, double goal_radius,
                                                          const sim::Pose2& keeper, sim::Vec2 ball, double dist_gtr,
                                                          double angle_gtr_rad, PositionGeometry& g) {
@@ -157,7 +155,6 @@ inline PositionGeometry position_geometry(sim::Vec2 goal_center, double goal_rad
   PositionGeometry g;
   const sim::Vec2 gr = keeper.position - goal_center;
   position_observation_geometry(goal_center, goal_radius, keeper, ball, gr.norm(), gr.angle(), g);
-  g.alpha_gtb_deg = (ball - goal_center).angle() * sim::kDegPerRad;
   return g;
 }
 

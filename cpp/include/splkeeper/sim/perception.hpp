@@ -557,8 +557,7 @@ class Perception {
                                              keeper.cos_theta, keeper.sin_theta, tan_lateral(walking));
     const AssumedCovariance r = assumed_covariance(constants_, noise);
     const Vec2 z = noisy_percept(noise, ball.x, ball.y, n1, n2, noise_factor_);
-    BallModelState& m = state_.model;
-    m = {};
+    BallModelState m;
     m.x = z.x;
     m.y = z.y;
     m.percepts = 1.0;
@@ -566,6 +565,7 @@ class Perception {
     m.p01 = r.r1;
     m.p11 = r.r2;
     m.p22 = m.p33 = params_.model.initial_velocity_sigma_mm_s * params_.model.initial_velocity_sigma_mm_s;
+    state_.model = m;
     PerceptionMemory& memory = state_.memory;
     memory.last_percept = memory.previous_percept = z;
     memory.previous_estimate = {z, {0.0, 0.0}};

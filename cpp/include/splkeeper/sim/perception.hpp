@@ -12,7 +12,6 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
-#include <utility>
 
 #include "splkeeper/sim/ball.hpp"
 #include "splkeeper/sim/geometry.hpp"

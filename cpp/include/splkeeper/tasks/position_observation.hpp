@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <iterator>
-#include <type_traits>
 
 #include "splkeeper/sim/geometry.hpp"
 #include "splkeeper/sim/params.hpp"

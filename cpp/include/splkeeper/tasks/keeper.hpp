@@ -323,9 +323,7 @@ class KeeperTask : public SceneTask<KeeperConfig> {
     const sim::PerceptionState& p = scene_.perception().state();
     KeeperView view{scene_.field().goal_center(), scene_.field().goal_radius(), scene_.keeper().pose(),
                     scene_.keeper().frame(), {}, {p.model.vx, p.model.vy}, scene_.keeper().motion(), kicked_};
-    with_observation_source(config_.observation_source, [&](auto source) {
-      view.ball = tasks::seen_ball<decltype(source)::value>(scene_.ball().position, p);
-    });
+    view.ball = seen_ball(config_.observation_source, scene_.ball().position, p);
     if (config_.observation_source == static_cast<int>(ObservationSource::kTrue)) view.ball_velocity = scene_.ball().velocity;
     keeper_observation(view, obs);
   }

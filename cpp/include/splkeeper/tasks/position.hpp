@@ -183,17 +183,11 @@ class PositionTask : public SceneTask<PositionConfig> {
   void observe(float* obs) const { write_position_observation(step_values().observation, obs); }
 
  private:
-  sim::Vec2 seen_ball() const {
-    sim::Vec2 seen;
-    with_observation_source(config_.observation_source, [&](auto source) {
-      seen = tasks::seen_ball<decltype(source)::value>(scene_.ball().position, scene_.perception().state());
-    });
-    return seen;
-  }
-
   PositionStepValues step_values() const {
+    const sim::Vec2 ball = scene_.ball().position;
     return position_step_values(scene_.field().goal_center(), goal_radius(), config_.angle_factor_deg,
-                                scene_.keeper().pose(), scene_.ball().position, seen_ball());
+                                scene_.keeper().pose(), ball,
+                                seen_ball(config_.observation_source, ball, scene_.perception().state()));
   }
 
   void record_step(const PositionStepValues& v, std::uint32_t events) {

@@ -196,6 +196,12 @@ SPLKEEPER_LANE_INLINE sim::Vec2 seen_ball(sim::Vec2 ball, const sim::PerceptionS
   else if constexpr (kSource == static_cast<int>(ObservationSource::kTrue)) return ball;
   else return {p.model.x, p.model.y};
 }
+// The same for a config's observation source `source` (ObservationSource).
+inline sim::Vec2 seen_ball(int source, sim::Vec2 ball, const sim::PerceptionState& p) {
+  sim::Vec2 seen;
+  with_observation_source(source, [&](auto s) { seen = seen_ball<decltype(s)::value>(ball, p); });
+  return seen;
+}
 
 // Command i of `levels` evenly spaced ones from low to high.
 inline double command_level(double low, double high, int levels, int i) {

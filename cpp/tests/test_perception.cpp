@@ -12,12 +12,13 @@
 
 namespace {
 
+using splkeeper::sim::BallModelState;
 using splkeeper::sim::BallPhysics;
 using splkeeper::sim::BallState;
 using splkeeper::sim::Perception;
 using splkeeper::sim::PerceptionParams;
 using splkeeper::sim::percept_sigma;
-using splkeeper::sim::PerceptSigma;
+using splkeeper::sim::PerceptNoise;
 using splkeeper::sim::Pose2;
 using splkeeper::sim::Rng;
 using splkeeper::sim::RobotFrame;
@@ -29,7 +30,7 @@ double radial_sigma_reference(double h, double d, double e) { return h / std::ta
 TEST(PerceptionTest, SigmaFollowsBHumansFormula) {
   const PerceptionParams p;  // h = 500, radial 0.02 rad, lateral 0.04 / 0.06 rad
   for (double d = 100.0; d <= 4000.0; d += 50.0) {
-    const PerceptSigma standing = percept_sigma(p, d, false), walking = percept_sigma(p, d, true);
+    const PerceptNoise standing = percept_sigma(p, d, false), walking = percept_sigma(p, d, true);
     const double radial = std::min(radial_sigma_reference(500.0, d, 0.02), 3000.0);
     ASSERT_NEAR(standing.radial_mm, radial, 1e-6 * radial) << "d = " << d;
     ASSERT_NEAR(walking.radial_mm, radial, 1e-6 * radial) << "d = " << d;
@@ -117,7 +118,7 @@ TEST(PerceptionTest, PerceptErrorsHaveTheConfiguredStandardDeviation) {
   for (const Vec2 ball : {Vec2{-3300.0, 100.0}, Vec2{-2600.0, 1100.0}, Vec2{-2000.0, -900.0}}) {
     for (bool walking : {false, true}) {
       const double d = (ball - keeper.position).norm();
-      const PerceptSigma sigma = percept_sigma(params, d, walking);
+      const PerceptNoise sigma = percept_sigma(params, d, walking);
       const ErrorStats s = percept_errors(params, keeper, ball, walking, n);
       // Standard error of a standard deviation from n samples is sigma / sqrt(2 n), 0.5 %.
       EXPECT_NEAR(s.radial_sd, sigma.radial_mm, 0.03 * sigma.radial_mm) << "d = " << d;
@@ -182,8 +183,9 @@ TrackingStats track_shot(int frames, int runs) {
     s.estimate_rms += (perception.estimate().position - ball.position).squared_norm();
     s.percept_rms += (perception.last_percept() - ball.position).squared_norm();
     s.velocity_rms += velocity_error.squared_norm();
-    s.reported_position_variance += perception.model().position_variance() / runs;
-    s.reported_velocity_variance += (perception.model().covariance(2, 2) + perception.model().covariance(3, 3)) / runs;
+    const BallModelState& m = perception.state().model;
+    s.reported_position_variance += (m.p00 + m.p11) / runs;
+    s.reported_velocity_variance += (m.p22 + m.p33) / runs;
     s.velocity_bias += velocity_error * (1.0 / runs);
     s.moving_towards_keeper += perception.estimate().velocity.x < 0.0;
     s.final_ball = ball;
@@ -200,7 +202,7 @@ TEST(PerceptionTest, KalmanEstimateOfARollingBallConverges) {
   // After 1 s the ball is about 2.4 m away: a percept is off by about 240 mm (mostly radial).
   const Pose2 keeper{{-4300.0, 0.0}, 0.0};
   const double d = (one_second.final_ball.position - keeper.position).norm();
-  const PerceptSigma sigma = percept_sigma(PerceptionParams{}, d, false);
+  const PerceptNoise sigma = percept_sigma(PerceptionParams{}, d, false);
   EXPECT_NEAR(one_second.percept_rms, std::hypot(sigma.radial_mm, sigma.lateral_mm), 0.15 * sigma.radial_mm);
   EXPECT_LT(one_second.estimate_rms, 0.5 * one_second.percept_rms)
       << "estimate " << one_second.estimate_rms << " percept " << one_second.percept_rms;

@@ -167,11 +167,11 @@ class Policy {
 
   // Position: the per-axis levels (vx, vy, vtheta) of a decision (a joint index is split).
   void action_levels(const std::int32_t* action, int levels[tasks::kPositionAxes]) const {
-    tasks::action_levels(position_config_, data_.num_learners == 1, action, levels);
+    tasks::action_levels(data_, data_.num_learners == 1, action, levels);
   }
   // Position: the walk command of per-axis levels (robot frame: vx mm/s, vy mm/s, vtheta rad/s).
   void walk_command(const int levels[tasks::kPositionAxes], double command[tasks::kPositionAxes]) const {
-    tasks::position_command_values(position_config_, levels, command);
+    tasks::position_command_values(data_, levels, command);
   }
 
   // Bytes the loaded policy holds: this object, its arrays (for a file) and the coder's tables.
@@ -295,12 +295,11 @@ class Policy {
     if (p.observation_size != layout.observation_size) return "observation_size";
     if (p.observation_source > 2) return "observation_source";
     if (p.previous_position > 1) return "previous_position";
-    bool finite = true;
     const char* not_finite = nullptr;
     visit_policy_scalars(p, [&](const char* name, const auto& v) {
-      if (finite && !std::isfinite(static_cast<double>(v))) finite = false, not_finite = name;
+      if (not_finite == nullptr && !std::isfinite(static_cast<double>(v))) not_finite = name;
     });
-    if (!finite) return not_finite;
+    if (not_finite != nullptr) return not_finite;
     if (!(p.decision_period_s > 0.0)) return "decision_period_s";
     if (p.coder > 1) return "coder";
     if (p.coder_dims < 1 || p.coder_dims > static_cast<std::uint32_t>(learn::kMaxFeatureDims)) return "coder_dims";
@@ -373,13 +372,6 @@ class Policy {
     } catch (const std::exception& e) {  // the coder's own checks: a config it refuses
       return fail(Status::kBadValue, "feature coder", e.what());
     }
-    position_config_.velocity_levels = static_cast<int>(p.velocity_levels);
-    position_config_.vx_min_mm_s = p.vx_min_mm_s;
-    position_config_.vx_max_mm_s = p.vx_max_mm_s;
-    position_config_.vy_min_mm_s = p.vy_min_mm_s;
-    position_config_.vy_max_mm_s = p.vy_max_mm_s;
-    position_config_.vtheta_min_deg_s = p.vtheta_min_deg_s;
-    position_config_.vtheta_max_deg_s = p.vtheta_max_deg_s;
     status_ = Status::kOk;
     error_field_ = "";
     message_[0] = '\0';
@@ -390,7 +382,6 @@ class Policy {
   std::vector<double> doubles_;      // a file's double arrays (data_ points into them)
   std::vector<std::int32_t> ints_;   // a file's int32 arrays
   std::optional<learn::ObservationEncoder> encoder_;
-  tasks::PositionConfig position_config_;  // the command ranges, for tasks::position_command_values
   Status status_ = Status::kNotLoaded;
   const char* error_field_ = "";
   char message_[256] = "no policy is loaded";

@@ -12,7 +12,6 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
-#include <utility>
 
 #include "splkeeper/sim/ball.hpp"
 #include "splkeeper/sim/geometry.hpp"
@@ -102,9 +101,8 @@ void visit_params(PerceptionParams& p, V&& v) {
 // Range- and consistency-checks the perception section.
 inline void check_perception(PerceptionParams& p) {
   check_params("perception", p);
-  if (p.world_noise_scale_max < p.world_noise_scale_min)
-    fail("perception.world_noise_scale_max = ", p.world_noise_scale_max,
-         " is below perception.world_noise_scale_min = ", p.world_noise_scale_min);
+  OrderedKeys{"perception"}("world_noise_scale_min", p.world_noise_scale_min, "world_noise_scale_max",
+                            p.world_noise_scale_max);
 }
 
 // The numbers one camera frame of perception needs besides the scene's own state: the percept
@@ -202,31 +200,11 @@ SPLKEEPER_LANE_INLINE AssumedCovariance assumed_covariance(const CameraFrameCons
           world ? n.r2 : sr2 * n.uy * n.uy + sl2 * ay * ay};
 }
 
-// Standard deviations of one percept, mm: along the ray and across it.
-struct PerceptSigma {
-  double radial_mm;
-  double lateral_mm;
-};
-
 // B-Human's percept noise model at distance d (mm) from the camera's foot point.
-inline PerceptSigma percept_sigma(const PerceptionParams& p, double distance_mm, bool walking) {
+inline PerceptNoise percept_sigma(const PerceptionParams& p, double distance_mm, bool walking) {
   const CameraFrameConstants k(p, 1.0);
-  const PerceptNoise n =
-      percept_noise(k, distance_mm, 0.0, 1.0, 0.0, walking ? k.tan_lateral_walking : k.tan_lateral_standing);
-  return {n.radial_mm, n.lateral_mm};
+  return percept_noise(k, distance_mm, 0.0, 1.0, 0.0, walking ? k.tan_lateral_walking : k.tan_lateral_standing);
 }
-
-// A rolling ball hypothesis of B-Human's model: a Kalman filter over (x, y, vx, vy), the
-// percepts it fused and the sum of their squared Mahalanobis distances (`miss`, relative to the
-// best hypothesis).
-struct RollingHypothesis {
-  double x = 0.0, y = 0.0, vx = 0.0, vy = 0.0;
-  double percepts = 0.0, miss = 0.0;
-  double p00 = 0.0, p01 = 0.0, p02 = 0.0, p03 = 0.0;
-  double p11 = 0.0, p12 = 0.0, p13 = 0.0;
-  double p22 = 0.0, p23 = 0.0;
-  double p33 = 0.0;
-};
 
 // A Kalman filter's state over (x, y, vx, vy) in the field frame, as plain numbers: the estimate
 // and the upper triangle of its covariance (mm, mm/s; P is symmetric).
@@ -237,6 +215,12 @@ struct BallModelState {
   double p11 = 0.0, p12 = 0.0, p13 = 0.0;
   double p22 = 0.0, p23 = 0.0;
   double p33 = 0.0;
+};
+
+// A rolling ball hypothesis of B-Human's model: such a filter and the sum of its percepts'
+// squared Mahalanobis distances (`miss`, relative to the best hypothesis).
+struct RollingHypothesis : BallModelState {
+  double miss = 0.0;
 };
 
 // What the filter of B-Human's rules keeps besides the current hypothesis (the ball model), with
@@ -384,17 +368,13 @@ SPLKEEPER_LANE_INLINE Vec2 kalman_frame(const CameraFrameConstants& k, double zx
   return {ex, ey};
 }
 
-// One camera frame of perception for one scene, written without branches so that the batch
-// envs run it over many scenes at once in SIMD lanes (`PerceptionLanes`); the single scene runs
-// the very same arithmetic, so both give the same bits. Writes the percept of `in` to `z`, then
-// predicts the model one frame under the rolling model and fuses the percept; returns the
-// percept's offset from the prediction.
-// `kWorldFilter`: the filter assumes the world's percept noise (world_filter(k)), so that the
-// paper's loops skip the covariance of the filter's own model.
+// One camera frame of perception for one scene, without branches so that the batch envs run it
+// over many scenes in SIMD lanes (`PerceptionLanes`) with the same bits: writes the percept of
+// `in` to `z` and its assumed covariance to `r`, then runs kalman_frame. `kWorldFilter`: the filter
+// assumes the world's percept noise (world_filter(k)), so the paper's loops skip its own model.
 template <bool kWorldFilter>
 SPLKEEPER_LANE_INLINE Vec2 camera_frame(const CameraFrameConstants& k, const CameraFrameInput& in, Vec2& z,
                                         BallModelState& m, AssumedCovariance& r) {
-  // Percept: noise along the camera ray and across it; the filter fuses it with its own covariance.
   const PerceptNoise noise = percept_noise(k, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
   if constexpr (kWorldFilter) r = {noise.r0, noise.r1, noise.r2};
   else r = assumed_covariance(k, noise);
@@ -415,45 +395,6 @@ SPLKEEPER_LANE_INLINE void rolled_back(double deceleration, double dt, double x,
   py = moving ? y - vy * along : y;
 }
 
-// The keeper's ball model: a Kalman filter over (x, y, vx, vy) in the field frame whose
-// prediction is the rolling model's mean motion.
-class BallModel {
- public:
-  BallModel() = default;
-  explicit BallModel(const BallModelState& s) : s_(s) {}
-
-  // Starts the filter at a field-frame position measurement with its 2x2 covariance.
-  void init(Vec2 z, const double r[3], double velocity_sigma) {
-    s_ = {};
-    s_.x = z.x;
-    s_.y = z.y;
-    s_.p00 = r[0];
-    s_.p01 = r[1];
-    s_.p11 = r[2];
-    s_.p22 = s_.p33 = velocity_sigma * velocity_sigma;
-  }
-
-  // Covariance entry (i, j) of (x, y, vx, vy), mm^2, mm^2/s, mm^2/s^2.
-  double covariance(int i, int j) const {
-    if (i > j) std::swap(i, j);
-    const double upper[4][4] = {{s_.p00, s_.p01, s_.p02, s_.p03},
-                                {0.0, s_.p11, s_.p12, s_.p13},
-                                {0.0, 0.0, s_.p22, s_.p23},
-                                {0.0, 0.0, 0.0, s_.p33}};
-    return upper[i][j];
-  }
-  // Position variance trace, mm^2 (for diagnostics).
-  double position_variance() const { return s_.p00 + s_.p11; }
-
-  // Field-frame estimate (mm, mm/s).
-  BallState state() const { return {{s_.x, s_.y}, {s_.vx, s_.vy}}; }
-  BallModelState& raw() { return s_; }
-  const BallModelState& raw() const { return s_; }
-
- private:
-  BallModelState s_;
-};
-
 // Whether a filter's frames need none of B-Human's rules: it assumes the world's percept noise
 // and starts from one percept (the paper's filter).
 inline bool world_filter(const CameraFrameConstants& k) {
@@ -472,13 +413,13 @@ void with_filter(const CameraFrameConstants& k, F&& f) {
 // hypothesis: position the percept, velocity the two percepts' difference over dt, covariance
 // R2, R2 / dt and (R1 + R2) / dt^2 (`BallStateEstimator::createNewFilters`).
 // With hypotheses, as B-Human's BallStateEstimator (Src/Modules/Modeling/BallStateEstimator/
-// BallStateEstimator.cpp) keeps a set of hypotheses, each frame fuses the percept into three:
-// the current rolling one, a challenger rolling one started so from two percepts, and a
-// stationary one. Each sums its predictions' squared Mahalanobis distances to the percepts under
-// the percepts' covariance; a new hypothesis starts
-// new_hypothesis_penalty behind the current one. The challenger replaces the current one when its
-// sum is lower, and a new challenger (or stationary hypothesis) starts when the old one fell back
-// by its handicap; the keeper reads zero velocity while the stationary one's sum is the lowest.
+// BallStateEstimator.cpp) keeps a set of hypotheses, each frame fuses the percept into three: the
+// current rolling one, a challenger rolling one started so from two percepts, and a stationary
+// one. Each sums its predictions' squared Mahalanobis distances to the percepts under their
+// covariance; a new one starts new_hypothesis_penalty behind the current one. The challenger
+// replaces the current one when its sum is lower, and a new challenger (or stationary hypothesis)
+// starts when the old one fell back by its handicap; the keeper reads zero velocity while the
+// stationary one's sum is the lowest.
 template <bool kWorldFilter>
 SPLKEEPER_LANE_INLINE void perception_frame(const CameraFrameConstants& k, const CameraFrameInput& in,
                                             PerceptionState& s) {
@@ -607,15 +548,26 @@ class Perception {
   void start(const BallState& true_ball, const RobotFrame& keeper, bool walking, Rng& rng) {
     if (params_.world_noise_scale_max > params_.world_noise_scale_min)
       noise_factor_ = rng.uniform(params_.world_noise_scale_min, params_.world_noise_scale_max);
-    double r[3];
-    const Vec2 z = first_percept(true_ball.position, keeper, walking, rng, r);
-    BallModel model;
-    model.init(z, r, params_.model.initial_velocity_sigma_mm_s);
-    model.raw().percepts = 1.0;
-    state_.model = model.raw();
+    // The first percept, by the same noise model as every later frame, starts the filter at rest.
+    const Vec2 ball = true_ball.position;
+    double n1, n2;
+    draw_percept_noise(rng, &n1, &n2);
+    const PerceptNoise noise = percept_noise(constants_, ball.x - keeper.origin.x, ball.y - keeper.origin.y,
+                                             keeper.cos_theta, keeper.sin_theta, tan_lateral(walking));
+    const AssumedCovariance r = assumed_covariance(constants_, noise);
+    const Vec2 z = noisy_percept(noise, ball.x, ball.y, n1, n2, noise_factor_);
+    BallModelState m;
+    m.x = z.x;
+    m.y = z.y;
+    m.percepts = 1.0;
+    m.p00 = r.r0;
+    m.p01 = r.r1;
+    m.p11 = r.r2;
+    m.p22 = m.p33 = params_.model.initial_velocity_sigma_mm_s * params_.model.initial_velocity_sigma_mm_s;
+    state_.model = m;
     PerceptionMemory& memory = state_.memory;
     memory.last_percept = memory.previous_percept = z;
-    memory.previous_estimate = model.state();
+    memory.previous_estimate = {z, {0.0, 0.0}};
     memory.last_true = memory.previous_true = true_ball.position;
     // The stationary hypothesis starts here too; no challenger until two percepts (B-Human's
     // unweighted new filter). The paper's filter leaves them at zero.
@@ -624,9 +576,9 @@ class Perception {
     h = {};
     h.s_x = z.x;
     h.s_y = z.y;
-    h.s_p00 = h.last_r0 = r[0];
-    h.s_p01 = h.last_r1 = r[1];
-    h.s_p11 = h.last_r2 = r[2];
+    h.s_p00 = h.last_r0 = r.r0;
+    h.s_p01 = h.last_r1 = r.r1;
+    h.s_p11 = h.last_r2 = r.r2;
     h.challenger.miss = std::numeric_limits<double>::max();
   }
   void start(const BallState& true_ball, const Pose2& keeper, bool walking, Rng& rng) {
@@ -667,7 +619,6 @@ class Perception {
   // All that changes from frame to frame (the lanes of a batch env carry it between frames).
   PerceptionState& state() { return state_; }
   const PerceptionState& state() const { return state_; }
-  BallModel model() const { return BallModel(state_.model); }
   // Filtered ball as the keeper reads it (reported_estimate), field frame.
   BallState estimate() const { return reported_estimate(constants_, state_); }
   const BallState& previous_estimate() const { return state_.memory.previous_estimate; }
@@ -679,20 +630,6 @@ class Perception {
   Vec2 previous_true() const { return state_.memory.previous_true; }
 
  private:
-  // The first percept of an episode and its covariance (r = r_xx, r_xy, r_yy), by the same
-  // noise model as every later frame.
-  Vec2 first_percept(Vec2 ball, const RobotFrame& keeper, bool walking, Rng& rng, double r[3]) const {
-    double n1, n2;
-    draw_percept_noise(rng, &n1, &n2);
-    const PerceptNoise noise = percept_noise(constants_, ball.x - keeper.origin.x, ball.y - keeper.origin.y,
-                                             keeper.cos_theta, keeper.sin_theta, tan_lateral(walking));
-    const AssumedCovariance assumed = assumed_covariance(constants_, noise);
-    r[0] = assumed.r0;
-    r[1] = assumed.r1;
-    r[2] = assumed.r2;
-    return noisy_percept(noise, ball.x, ball.y, n1, n2, noise_factor_);
-  }
-
   PerceptionParams params_;
   CameraFrameConstants constants_;
   double noise_factor_;

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <iterator>
-#include <type_traits>
 
 #include "splkeeper/sim/geometry.hpp"
 #include "splkeeper/sim/params.hpp"
@@ -56,16 +55,8 @@ void visit_walk_command_params(Config& c, V&& v) {
   v("velocity_levels", c.velocity_levels, 2, 101, "commands per velocity axis");
 }
 
-// Refuses a `section` whose low and high keys are out of order, e.g. vx_max_mm_s below vx_min_mm_s.
-struct OrderedKeys {
-  const char* section;
-  void operator()(const char* low_key, double low, const char* high_key, double high) const {
-    if (high < low) sim::fail(section, ".", high_key, " = ", high, " is below ", section, ".", low_key, " = ", low);
-  }
-};
-
 template <class Config>
-void check_walk_command_params(const Config& c, const OrderedKeys& ordered) {
+void check_walk_command_params(const Config& c, const sim::OrderedKeys& ordered) {
   ordered("vx_min_mm_s", c.vx_min_mm_s, "vx_max_mm_s", c.vx_max_mm_s);
   ordered("vy_min_mm_s", c.vy_min_mm_s, "vy_max_mm_s", c.vy_max_mm_s);
   ordered("vtheta_min_deg_s", c.vtheta_min_deg_s, "vtheta_max_deg_s", c.vtheta_max_deg_s);
@@ -89,7 +80,7 @@ void visit_params(PositionConfig& p, V&& v) {
 
 inline void check_position_config(PositionConfig& c) {
   sim::check_params("position", c);
-  const OrderedKeys ordered{"position"};
+  const sim::OrderedKeys ordered{"position"};
   check_walk_command_params(c, ordered);
   ordered("ball_distance_min_mm", c.ball_distance_min_mm, "ball_distance_max_mm", c.ball_distance_max_mm);
   ordered("ball_speed_min_mm_s", c.ball_speed_min_mm_s, "ball_speed_max_mm_s", c.ball_speed_max_mm_s);
@@ -131,7 +122,6 @@ inline TaskSpec position_spec(const PositionConfig& c, bool joint_action) {
 // the reward are made of. Angles in degrees, distances in mm.
 struct PositionGeometry {
   double alpha_gtr_deg;    // direction of R seen from G, from the field's x-axis
-  double alpha_gtb_deg;    // direction of B seen from G, from the field's x-axis
   double alpha_rtp_deg;    // bearing of the target point P in the keeper's frame
   double alpha_rtb_deg;    // bearing of the ball in the keeper's frame
   double dist_gtr_mm;      // |R - G|
@@ -141,9 +131,8 @@ struct PositionGeometry {
   sim::Vec2 target_point;  // P: on the goal-ball line, goalie_ref from G (field frame)
 };
 
-// The observation's part of the geometry, given |R - G| and the direction of R seen from G (rad)
-// (which the reward needs too): fills alpha_gtr, alpha_rtp, alpha_rtb, the three distances,
-// goalie_ref and P, but not alpha_gtb. The keeper's heading lies in (-pi, pi], as Keeper keeps it.
+// The geometry, given |R - G| and the direction of R seen from G (rad), which the reward needs
+// too. The keeper's heading lies in (-pi, pi], as Keeper keeps it.
 SPLKEEPER_LANE_INLINE void position_observation_geometry(sim::Vec2 goal_center, double goal_radius,
                                                          const sim::Pose2& keeper, sim::Vec2 ball, double dist_gtr,
                                                          double angle_gtr_rad, PositionGeometry& g) {
@@ -165,7 +154,6 @@ inline PositionGeometry position_geometry(sim::Vec2 goal_center, double goal_rad
   PositionGeometry g;
   const sim::Vec2 gr = keeper.position - goal_center;
   position_observation_geometry(goal_center, goal_radius, keeper, ball, gr.norm(), gr.angle(), g);
-  g.alpha_gtb_deg = (ball - goal_center).angle() * sim::kDegPerRad;
   return g;
 }
 
@@ -208,17 +196,11 @@ SPLKEEPER_LANE_INLINE sim::Vec2 seen_ball(sim::Vec2 ball, const sim::PerceptionS
   else if constexpr (kSource == static_cast<int>(ObservationSource::kTrue)) return ball;
   else return {p.model.x, p.model.y};
 }
-
-// Calls f with std::integral_constant<int, source> for a config's observation source.
-template <class F>
-void with_observation_source(int source, F&& f) {
-  using Source = ObservationSource;
-  switch (static_cast<Source>(source)) {
-    case Source::kPercept: f(std::integral_constant<int, static_cast<int>(Source::kPercept)>{}); return;
-    case Source::kTrue: f(std::integral_constant<int, static_cast<int>(Source::kTrue)>{}); return;
-    case Source::kEstimate: break;
-  }
-  f(std::integral_constant<int, static_cast<int>(Source::kEstimate)>{});
+// The same for a config's observation source `source` (ObservationSource).
+inline sim::Vec2 seen_ball(int source, sim::Vec2 ball, const sim::PerceptionState& p) {
+  sim::Vec2 seen;
+  with_observation_source(source, [&](auto s) { seen = seen_ball<decltype(s)::value>(ball, p); });
+  return seen;
 }
 
 // Command i of `levels` evenly spaced ones from low to high.
@@ -227,9 +209,10 @@ inline double command_level(double low, double high, int levels, int i) {
   return low + f * (high - low);
 }
 
-// Walk command (robot frame: vx mm/s, vy mm/s, vtheta rad/s) of per-axis action levels.
-inline void position_command_values(const PositionConfig& c, const int levels[kPositionAxes],
-                                    double command[kPositionAxes]) {
+// Walk command (robot frame: vx mm/s, vy mm/s, vtheta rad/s) of per-axis action levels, for
+// anything with the command range keys of visit_walk_command_params (a task config, a PolicyData).
+template <class Config>
+void position_command_values(const Config& c, const int levels[kPositionAxes], double command[kPositionAxes]) {
   const int n = c.velocity_levels;
   command[0] = command_level(c.vx_min_mm_s, c.vx_max_mm_s, n, levels[0]);
   command[1] = command_level(c.vy_min_mm_s, c.vy_max_mm_s, n, levels[1]);
@@ -245,8 +228,8 @@ inline void split_joint_action(int velocity_levels, int joint, int levels[kPosit
 }
 
 // The per-axis levels of an action: one joint index, or one level per axis.
-inline void action_levels(const PositionConfig& c, bool joint_action, const std::int32_t* action,
-                          int levels[kPositionAxes]) {
+template <class Config>
+void action_levels(const Config& c, bool joint_action, const std::int32_t* action, int levels[kPositionAxes]) {
   if (joint_action) split_joint_action(c.velocity_levels, action[0], levels);
   else for (int i = 0; i < kPositionAxes; ++i) levels[i] = action[i];
 }

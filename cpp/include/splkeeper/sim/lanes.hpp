@@ -136,8 +136,9 @@ class LaneColumns {
   };
 
   void resize(int n) {
-    for (std::vector<double>& column : columns_) column.resize(static_cast<std::size_t>(n));
-    for (std::size_t k = 0; k < columns_.size(); ++k) pointers_.column[k] = columns_[k].data();
+    const std::size_t stride = (static_cast<std::size_t>(n) + 7) / 8 * 8 + 8;  // whole cache lines, and one more
+    data_.assign(stride * kFields, 0.0);
+    for (int k = 0; k < kFields; ++k) pointers_.column[k] = data_.data() + stride * k;
   }
   // Kept from the last resize: loops take them each step, and a wide state has many columns.
   Pointers pointers() const { return pointers_; }
@@ -148,7 +149,7 @@ class LaneColumns {
     const double* wanted = &select(probe);
     int k = 0, found = 0;
     visit_fields(probe, [&](const char*, double& field) { found = &field == wanted ? k : found, ++k; });
-    return columns_[static_cast<std::size_t>(found)].data();
+    return pointers_.column[static_cast<std::size_t>(found)];
   }
 
   // Lane i as a state, and back: in a loop the state stays in registers and unread fields unloaded.
@@ -167,12 +168,11 @@ class LaneColumns {
   // Copies a state into lane i, and back (the first kUsed fields, as get and put).
   template <int kUsed = kFields>
   void load(int i, const State& s) {
-    // Only read: the field list takes non-const states.
-    visit_used<kUsed>(const_cast<State&>(s), [&](std::size_t k, double& field) { columns_[k][i] = field; });
+    put<kUsed>(pointers_, i, const_cast<State&>(s));  // only read: the field list takes non-const states
   }
   template <int kUsed = kFields>
   void store(int i, State& s) const {
-    visit_used<kUsed>(s, [&](std::size_t k, double& field) { field = columns_[k][i]; });
+    visit_used<kUsed>(s, [&](std::size_t k, double& field) SPLKEEPER_LANE_LAMBDA { field = pointers_.column[k][i]; });
   }
 
  private:
@@ -186,7 +186,7 @@ class LaneColumns {
     });
   }
 
-  std::array<std::vector<double>, kFields> columns_;
+  std::vector<double> data_;  // the columns, a cache line apart (8 KiB apart, lane i of each would share an L1 set)
   Pointers pointers_{};
 };
 

@@ -251,7 +251,9 @@ class Scene {
     return walk_only_at(frame_s_, keeper_reach_mm_, frames, keeper_.walk_state(), distance) != 0.0;
   }
   // The ball is at rest and away from the goal: while the keeper keeps out of its reach, it stays.
-  bool ball_rests_away_from_goal() const { return ball_stopped_ && ball_.velocity.squared_norm() == 0.0 && !near_goal(); }
+  bool ball_rests_away_from_goal() const {
+    return ball_stopped_ && ball_.velocity.squared_norm() == 0.0 && !near_goal();
+  }
   // Farthest from the keeper's centre that the ball can touch any footprint, mm.
   double keeper_reach_mm() const { return keeper_reach_mm_; }
   // The events of each walk-only frame: a resting ball away from the goal can only lie out.
@@ -264,7 +266,10 @@ class Scene {
     double time_s;
   };
   WalkOnlyState walk_only_state() const { return {keeper_.walk_state(), time_s_}; }
-  void set_walk_only_state(const WalkOnlyState& s) { keeper_.set_walk_state(s.walk); time_s_ = s.time_s; }
+  void set_walk_only_state(const WalkOnlyState& s) {
+    keeper_.set_walk_state(s.walk);
+    time_s_ = s.time_s;
+  }
   // The carpet the keeper walks on (field frame, mm): inside the lines plus the border strip.
   double carpet_half_length_mm() const { return 0.5 * config_.field.length_mm + config_.field.border_strip_mm; }
   double carpet_half_width_mm() const { return 0.5 * config_.field.width_mm + config_.field.border_strip_mm; }
@@ -278,7 +283,8 @@ class Scene {
            std::abs(p.x) <= carpet_half_length_mm() && std::abs(p.y) <= carpet_half_width_mm();
   }
   FreeRollConstants free_roll_constants() const {
-    return {field_, frame_s_, config_.ball.radius_mm, keeper_.motions().standing(), goal_grow_mm(), near_goal_reach_mm()};
+    return {field_,        frame_s_, config_.ball.radius_mm, keeper_.motions().standing(),
+            goal_grow_mm(), near_goal_reach_mm()};
   }
   // What a free-rolling frame changes, for frames stepped elsewhere, and the episode's world
   // deceleration it rolls at (read only: set_free_roll_state leaves it).
@@ -310,16 +316,24 @@ class Scene {
   // The same into `s`, and back, member by member: a keeper assigned over one that shares its
   // motion table leaves the table's use count alone (a blocking Catch step saves one so).
   void save_physical_state(PhysicalState& s) const {
-    s.ball = ball_, s.keeper = keeper_, s.time_s = time_s_;
-    s.touched_keeper = touched_keeper_, s.ball_stopped = ball_stopped_;
+    s.ball = ball_;
+    s.keeper = keeper_;
+    s.time_s = time_s_;
+    s.touched_keeper = touched_keeper_;
+    s.ball_stopped = ball_stopped_;
   }
   void set_physical_state(const PhysicalState& s) {
-    ball_ = s.ball, keeper_ = s.keeper, time_s_ = s.time_s;
-    touched_keeper_ = s.touched_keeper, ball_stopped_ = s.ball_stopped;
+    ball_ = s.ball;
+    keeper_ = s.keeper;
+    time_s_ = s.time_s;
+    touched_keeper_ = s.touched_keeper;
+    ball_stopped_ = s.ball_stopped;
   }
 
   // Camera frames that make up a duration, at least one.
-  int frames_for(double duration_s) const { return std::max(1, static_cast<int>(std::lround(duration_s / frame_s_))); }
+  int frames_for(double duration_s) const {
+    return std::max(1, static_cast<int>(std::lround(duration_s / frame_s_)));
+  }
   double frame_s() const { return frame_s_; }
 
  private:

@@ -205,11 +205,11 @@ TEST(CatchBaselinesTest, BHumanInterceptionFollowsInterceptBallsOrder) {
 }
 
 TEST(CatchBaselinesTest, BHumanRollingTowardsGoalIsARayAtThePostsWidenedBy300mm) {
-  const agents::BHumanCatch bhuman;
+  const agents::BHumanCatchConfig bhuman;
   const sim::Field field{};
   // From (-3000, 0): the ray reaches the goal line (x = -4500) at y = 1500 * vy / |vx|.
   const auto at = [&](double vx, double vy) {
-    return bhuman.rolling_towards_goal(field, sim::BallState{{-3000.0, 0.0}, {vx, vy}});
+    return agents::bhuman_rolling_towards_goal(bhuman, field, sim::BallState{{-3000.0, 0.0}, {vx, vy}});
   };
   EXPECT_TRUE(at(-1500.0, 1099.0));   // y = 1099 <= 800 + 300
   EXPECT_FALSE(at(-1500.0, 1101.0));

@@ -26,6 +26,8 @@
 
 #include <cstdint>
 
+#include "splkeeper/sim/rng.hpp"
+
 namespace splkeeper::agents {
 
 // Writes a joint index or per-axis levels for a task with `axes` action axes of `levels` each.
@@ -60,6 +62,19 @@ class HandCodedKeeper {
 
  private:
   Derived& self() { return static_cast<Derived&>(*this); }
+};
+
+// A hand-coded keeper that draws from its own RNG (a seed replays it), so evaluation with act()
+// is random too.
+template <class Derived, class Task>
+class RandomHandCodedKeeper : public HandCodedKeeper<Derived, Task> {
+ public:
+  // Re-seeds the agent's RNG from a seed and a stream index.
+  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
+
+ protected:
+  // Mutable because act() is const in the agent interface yet a random policy must draw.
+  mutable sim::Rng rng_;
 };
 
 }  // namespace splkeeper::agents

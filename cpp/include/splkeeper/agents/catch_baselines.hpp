@@ -35,23 +35,16 @@ sim::BallState estimated_ball_in_robot_frame(const Task& task) {
   return tasks::to_robot_frame(scene.perception().estimate(), scene.keeper().frame());
 }
 
+// Writes kAction at every decision.
+template <int kAction>
+class AlwaysAct : public HandCodedKeeper<AlwaysAct<kAction>, tasks::CatchTask> {
+ public:
+  void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const { action[0] = kAction; }
+};
 // Never blocks: what the keeper's standing feet stop on their own.
-class AlwaysStand : public HandCodedKeeper<AlwaysStand, tasks::CatchTask> {
- public:
-  // Writes the stand action.
-  void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const {
-    action[0] = tasks::kActionStand;
-  }
-};
-
+using AlwaysStand = AlwaysAct<tasks::kActionStand>;
 // Blocks at once: the episode ends at the first decision with the legs spreading.
-class AlwaysBlock : public HandCodedKeeper<AlwaysBlock, tasks::CatchTask> {
- public:
-  // Writes the block action.
-  void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const {
-    action[0] = tasks::kActionBlock;
-  }
-};
+using AlwaysBlock = AlwaysAct<tasks::kActionBlock>;
 
 // Parameters of RandomCatch.
 struct RandomCatchConfig {
@@ -64,26 +57,19 @@ void visit_params(RandomCatchConfig& p, V&& v) {
 }
 
 // Blocks with a fixed probability at every decision, from its own RNG (a seed replays it).
-class RandomCatch : public HandCodedKeeper<RandomCatch, tasks::CatchTask> {
+class RandomCatch : public RandomHandCodedKeeper<RandomCatch, tasks::CatchTask> {
  public:
   // Refuses an out-of-range probability.
   explicit RandomCatch(const RandomCatchConfig& config = {}) : config_(config) {
     sim::check_params("random_catch", config_);
   }
 
-  const RandomCatchConfig& config() const { return config_; }
-
-  // Re-seeds the agent's RNG from a seed and a stream index.
-  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
-  // A random decision; draws from the RNG, so evaluation with act() is random too.
   void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const {
     action[0] = rng_.uniform() < config_.block_probability ? tasks::kActionBlock : tasks::kActionStand;
   }
 
  private:
   RandomCatchConfig config_;
-  // Mutable because act() is const in the agent interface yet a random policy must draw.
-  mutable sim::Rng rng_;
 };
 
 // Blocks exactly when the paper's catching possibility holds for the keeper's ball estimate:
@@ -92,15 +78,10 @@ class RandomCatch : public HandCodedKeeper<RandomCatch, tasks::CatchTask> {
 // at every decision but those where the estimate has not yet seen the ball move.
 class ModelBasedCatch : public HandCodedKeeper<ModelBasedCatch, tasks::CatchTask> {
  public:
-  // Blocks when the catching possibility of the estimate holds.
   void act(const tasks::CatchTask& task, const float* /*obs*/, std::int32_t* action) const {
-    action[0] = catching_possible(task) ? tasks::kActionBlock : tasks::kActionStand;
-  }
-
-  // The paper's catching possibility computed from the keeper's ball estimate.
-  static bool catching_possible(const tasks::CatchTask& task) {
-    return tasks::catching_possibility(task.scene().physics(), estimated_ball_in_robot_frame(task),
-                                       task.config().catching_threshold_mm);
+    const bool possible = tasks::catching_possibility(task.scene().physics(), estimated_ball_in_robot_frame(task),
+                                                      task.config().catching_threshold_mm);
+    action[0] = possible ? tasks::kActionBlock : tasks::kActionStand;
   }
 };
 
@@ -287,23 +268,8 @@ class BHumanCatch : public HandCodedKeeper<BHumanCatch, tasks::CatchTask> {
 
   // Advances the behaviour by one decision and blocks when it chooses the genuflect.
   void act(const tasks::CatchTask& task, const float* /*obs*/, std::int32_t* action) const {
-    action[0] = step_behaviour(task) == Interception::kGenuflect ? tasks::kActionBlock : tasks::kActionStand;
-  }
-
-  // Whether the behaviour is past its wait (doingCatch) after the last decision.
-  bool catching() const { return state_.catching; }
-
-  // One decision of the state machine; kStand while not catching.
-  Interception step_behaviour(const tasks::CatchTask& task) const {
-    return bhuman_catch_step(config_, task.scene(), kCatchMethods, state_).method;
-  }
-
-  // The trigger's tests on the keeper's current ball estimate.
-  BHumanCatchDecision decide(const tasks::CatchTask& task) const { return bhuman_catch_decision(config_, task.scene()); }
-
-  // Whether the estimated ball (field frame) rolls towards the widened goal mouth.
-  bool rolling_towards_goal(const sim::Field& field, const sim::BallState& ball) const {
-    return bhuman_rolling_towards_goal(config_, field, ball);
+    const Interception method = bhuman_catch_step(config_, task.scene(), kCatchMethods, state_).method;
+    action[0] = method == Interception::kGenuflect ? tasks::kActionBlock : tasks::kActionStand;
   }
 
  private:

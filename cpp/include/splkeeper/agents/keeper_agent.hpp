@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "splkeeper/agents/sarsa_agent.hpp"
 #include "splkeeper/learn/observation_transform.hpp"
 #include "splkeeper/learn/sarsa_lambda.hpp"
 #include "splkeeper/tasks/keeper.hpp"
@@ -118,10 +119,8 @@ inline double keeper_positioning_reward(const tasks::KeeperTask& task) {
          std::abs(distance - kKeeperStandOffMm) / scene.field().goal_radius();
 }
 
-class HierarchicalKeeperAgent {
+class HierarchicalKeeperAgent : public LearnerWeights<HierarchicalKeeperAgent> {
  public:
-  static constexpr bool kLearns = true;
-
   // `walk_coder` spans the five positioning values, `catch_coder` the catching state (kCatchState*).
   struct Walk {
     learn::FeatureCoder coder;
@@ -183,32 +182,14 @@ class HierarchicalKeeperAgent {
         obs, [&](const float* o, int* levels) { walk_.act(walk_encoder_.encode(o), levels); },
         [&](const float* state) { return catch_.act(catch_encoder_.encode(state)); }, action);
   }
-  // Weights: the three positioning learners in axis order, then the catching learner.
-  std::size_t num_weights() const { return walk_weights() + catch_.q().num_weights(); }
-  void get_weights(double* out) const {
-    for (int i = 0; i < walk_.num_axes(); ++i) out = copy_out(walk_.axis(i), out);
-    copy_out(catch_, out);
-  }
-  void set_weights(const double* in) {
-    for (int i = 0; i < walk_.num_axes(); ++i) in = copy_in(walk_.axis(i), in);
-    copy_in(catch_, in);
-  }
-  // Every learner's state between episodes, in the weights' order, for checkpoints.
-  std::vector<learn::LearnerState> learner_states() const {
-    std::vector<learn::LearnerState> out;
-    for (int i = 0; i < walk_.num_axes(); ++i) out.push_back(walk_.axis(i).state());
-    out.push_back(catch_.state());
-    return out;
-  }
-  void set_learner_states(const learn::LearnerState* in) {
-    for (int i = 0; i < walk_.num_axes(); ++i) walk_.axis(i).set_state(in[i]);
-    catch_.set_state(in[walk_.num_axes()]);
+  // The three positioning learners in axis order, then the catching learner (the weights' order).
+  template <class Agent, class F>
+  static void for_each_learner(Agent& agent, F&& f) {
+    for (int i = 0; i < agent.walk_.num_axes(); ++i) f(agent.walk_.axis(i));
+    f(agent.catch_);
   }
 
-  const learn::DecentralizedSarsa& positioning() const { return walk_; }
   const learn::SarsaLambda& catching() const { return catch_; }
-  // The positioning decisions per catching decision (the walk's hold).
-  int walk_hold() const { return switch_.hold; }
 
  private:
   // The catching learner's turn: its first decision at the first standing moment after the kick,
@@ -223,22 +204,6 @@ class HierarchicalKeeperAgent {
         committed_ = switch_.motion != 0;
       }
     }
-  }
-
-  std::size_t walk_weights() const {
-    std::size_t n = 0;
-    for (int i = 0; i < walk_.num_axes(); ++i) n += walk_.axis(i).q().num_weights();
-    return n;
-  }
-  static double* copy_out(const learn::SarsaLambda& learner, double* out) {
-    const double* w = learner.weights();
-    for (std::size_t k = 0; k < learner.q().num_weights(); ++k) *out++ = w[k];
-    return out;
-  }
-  static const double* copy_in(learn::SarsaLambda& learner, const double* in) {
-    double* w = learner.weights();
-    for (std::size_t k = 0; k < learner.q().num_weights(); ++k) w[k] = *in++;
-    return in;
   }
 
   learn::ObservationEncoder walk_encoder_;

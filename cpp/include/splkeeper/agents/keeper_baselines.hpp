@@ -37,27 +37,17 @@ namespace splkeeper::agents {
 // For each walk axis, the task's command level nearest to the desired command (robot frame:
 // mm/s, mm/s, rad/s). Ties go to the lower level.
 inline void nearest_keeper_levels(const tasks::KeeperConfig& c, const sim::WalkVelocity& desired, int levels[3]) {
-  const double want[3] = {desired.x, desired.y, desired.theta};
-  for (int a = 0; a < 3; ++a) {
-    double best = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < c.velocity_levels; ++i) {
-      const int same[3] = {i, i, i};
-      const sim::WalkVelocity v = tasks::keeper_command(c, same);
-      const double got[3] = {v.x, v.y, v.theta};
-      if (std::abs(got[a] - want[a]) < best) best = std::abs(got[a] - want[a]), levels[a] = i;
-    }
-  }
+  nearest_walk_levels(c.velocity_levels, [&](const int* l) { return tasks::keeper_command(c, l); }, desired, levels);
 }
 
 // Writes walk levels and a motion as the task's action: one joint index or four numbers.
 inline void write_keeper_action(const tasks::KeeperTask& task, const int levels[3], int motion, std::int32_t* action) {
-  if (!task.joint_action()) {
-    for (int i = 0; i < 3; ++i) action[i] = levels[i];
+  write_levels(levels, 3, task.config().velocity_levels, task.joint_action(), action);
+  if (task.joint_action()) {
+    action[0] = action[0] * tasks::kKeeperNumMotions + motion;
+  } else {
     action[3] = motion;
-    return;
   }
-  const int n = task.config().velocity_levels;
-  action[0] = ((levels[0] * n + levels[1]) * n + levels[2]) * tasks::kKeeperNumMotions + motion;
 }
 
 // The walk levels that lead the keeper to `target` (field frame) facing the seen ball.
@@ -76,18 +66,14 @@ inline void stand_levels(const tasks::KeeperTask& task, int levels[3]) {
 }
 
 // A uniformly random action at every decision, from its own RNG.
-class RandomKeeper : public HandCodedKeeper<RandomKeeper, tasks::KeeperTask> {
+class RandomKeeper : public RandomHandCodedKeeper<RandomKeeper, tasks::KeeperTask> {
  public:
-  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
   void act(const tasks::KeeperTask& task, const float* /*obs*/, std::int32_t* action) const {
     const auto n = static_cast<std::uint32_t>(task.config().velocity_levels);
     int levels[3];
     for (int& level : levels) level = static_cast<int>(rng_.uniform_int(n));
     write_keeper_action(task, levels, static_cast<int>(rng_.uniform_int(tasks::kKeeperNumMotions)), action);
   }
-
- private:
-  mutable sim::Rng rng_;  // act() is const in the agent interface, yet a random policy draws
 };
 
 // The middle of the goal line with the standing keeper's feet on it, field frame.
@@ -106,14 +92,11 @@ class CentreKeeper : public HandCodedKeeper<CentreKeeper, tasks::KeeperTask> {
   }
 };
 
-// The task's motion (an index into kKeeperMotionNames) of an InterceptBall method; 0 for stand and walk.
+// The task's motion (an index into kKeeperMotionNames) of an InterceptBall method: none for stand
+// and walk, then genuflect, jump left and jump right.
 inline int keeper_motion_of(Interception m) {
-  switch (m) {
-    case Interception::kGenuflect: return 1;
-    case Interception::kJumpLeft: return 2;
-    case Interception::kJumpRight: return 3;
-    default: return 0;
-  }
+  constexpr int kMotion[] = {0, 0, 1, 2, 3};
+  return kMotion[static_cast<int>(m)];
 }
 
 // B-Human's goalkeeper (Code Release 2025: Goalkeeper.cpp, HandleGoalkeeperCatchBall.cpp,
@@ -137,7 +120,6 @@ class BHumanKeeper : public HandCodedKeeper<BHumanKeeper, tasks::KeeperTask> {
   }
 
   const BHumanPositionConfig& position_config() const { return position_; }
-  const BHumanCatchConfig& catch_config() const { return catching_; }
 
   // Advances the catch behaviour by one decision and writes its walk and motion.
   void act(const tasks::KeeperTask& task, const float* /*obs*/, std::int32_t* action) const {
@@ -257,12 +239,11 @@ class PaperFusedKeeper : public HandCodedKeeper<PaperFusedKeeper<PositionAgent>,
                                    });
   }
 
-  // The positioner's greedy walk as the Keeper task's levels, from the observation's first five values.
+  // The positioner's greedy walk as the Keeper task's levels, from the observation's first five values
+  // (the positioner's encoder reads the Position task's observation size).
   void position_levels(const tasks::KeeperTask& task, const float* obs, int levels[3]) const {
-    float position_obs[tasks::kPositionObservationSize];
-    std::copy(obs, obs + tasks::kPositionObservationSize, position_obs);
     std::int32_t decision[tasks::kPositionAxes];
-    positioner_.act(task, position_obs, decision);
+    positioner_.act(task, obs, decision);
     int position_levels[tasks::kPositionAxes];
     tasks::action_levels(position_config_, kJointPositionAction, decision, position_levels);
     nearest_keeper_levels(task.config(), tasks::position_command(position_config_, position_levels), levels);
@@ -276,8 +257,6 @@ class PaperFusedKeeper : public HandCodedKeeper<PaperFusedKeeper<PositionAgent>,
   bool catcher_blocks() const { return blocks_; }
   // The positioner made the last decision's walk (else it was held, or the trigger had fired).
   bool positioner_decided() const { return positioner_decided_; }
-  const PositionAgent& positioner() const { return positioner_; }
-  const SarsaAgent& catcher() const { return catcher_; }
 
  private:
   PositionAgent positioner_;
@@ -311,22 +290,9 @@ inline std::vector<KeeperPlan> oracle_plans() {
   return plans;
 }
 
-class OracleKeeper {
+class OracleKeeper : public HandCodedKeeper<OracleKeeper, tasks::KeeperTask> {
  public:
-  static constexpr bool kLearns = false;
-
-  void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
-
-  // Plans the episode, then follows the plan.
-  void start(const tasks::KeeperTask& task, const float* /*obs*/, std::int32_t* action) {
-    plan_episode(task);
-    follow(task, plan_, spot_, action);
-  }
-  void step(const tasks::KeeperTask& task, double /*reward*/, const float* /*obs*/, std::int32_t* action) {
-    follow(task, plan_, spot_, action);
-  }
-  void end(const tasks::KeeperTask&, double, bool, const float*) {}
-  // Evaluation: as start at an episode's first decision (time zero), as step after it.
+  // Plans the episode at its first decision (time zero), then follows the plan.
   void act(const tasks::KeeperTask& task, const float* /*obs*/, std::int32_t* action) const {
     if (task.scene().time_s() == 0.0) plan_episode(task);
     follow(task, plan_, spot_, action);
@@ -340,17 +306,14 @@ class OracleKeeper {
     tasks::KeeperTask probe = task;
     float obs[tasks::kKeeperObservationSize];
     bool terminated = false;
-    const int still[3] = {task.config().velocity_levels / 2, task.config().velocity_levels / 2,
-                          task.config().velocity_levels / 2};
     std::int32_t action[tasks::kKeeperAxes];
     for (int i = 0; i < 100000 && !probe.kicked() && !terminated; ++i) {
-      write_keeper_action(probe, still, 0, action);
+      follow(probe, KeeperPlan{}, {}, action);  // standing still
       probe.step(action, obs, &terminated);
     }
     const sim::BallState& ball = probe.scene().ball();
     const sim::Vec2 keeper = task.scene().keeper().pose().position;
-    const double speed = ball.velocity.norm();
-    if (speed == 0.0) return keeper;
+    if (ball.velocity.norm() == 0.0) return keeper;
     // Where the world's ball stops (the oracle knows the episode's deceleration, drawn or not).
     const sim::Vec2 end = probe.scene().world_physics().stop_point(ball);
     sim::Vec2 spot = sim::closest_point_on_segment(keeper, ball.position, end);
@@ -362,13 +325,9 @@ class OracleKeeper {
  private:
   // The plan's action now: walk (or stand) and, once its time after the kick has come, the motion.
   static void follow(const tasks::KeeperTask& task, const KeeperPlan& plan, sim::Vec2 spot, std::int32_t* action) {
-    int levels[3];
     const int still = task.config().velocity_levels / 2;
-    if (plan.walk) {
-      walk_levels_towards(task, spot, levels);
-    } else {
-      for (int& level : levels) level = still;
-    }
+    int levels[3] = {still, still, still};
+    if (plan.walk) walk_levels_towards(task, spot, levels);
     const bool due = task.kicked() && task.scene().time_s() + 1e-9 >= task.shot().kick_time_s + plan.delay_s;
     write_keeper_action(task, levels, due ? plan.motion : 0, action);
   }

@@ -25,22 +25,23 @@
 
 namespace splkeeper::agents {
 
-// For each axis (Vx, Vy, Vtheta), the task's command level nearest to the desired command
-// (robot frame: mm/s, mm/s, rad/s). Ties go to the lower level.
-inline void nearest_levels(const tasks::PositionTask& task, const sim::WalkVelocity& desired,
-                           int levels[tasks::kPositionAxes]) {
-  const double want[tasks::kPositionAxes] = {desired.x, desired.y, desired.theta};
-  double best_error[tasks::kPositionAxes];
-  for (int a = 0; a < tasks::kPositionAxes; ++a) {
+// For each walk axis (Vx, Vy, Vtheta), the level among num_levels whose command is nearest to the
+// desired command (robot frame: mm/s, mm/s, rad/s); command_of(levels) maps one level per axis to
+// a walk command. Ties go to the lower level.
+template <class CommandOf>
+void nearest_walk_levels(int num_levels, CommandOf command_of, const sim::WalkVelocity& desired, int levels[3]) {
+  const double want[3] = {desired.x, desired.y, desired.theta};
+  double best_error[3];
+  for (int a = 0; a < 3; ++a) {
     levels[a] = 0;
     best_error[a] = std::numeric_limits<double>::infinity();
   }
-  for (int i = 0; i < task.config().velocity_levels; ++i) {
-    // command_of reads one level per axis; level i on every axis gives each axis' i-th command.
-    const int same[tasks::kPositionAxes] = {i, i, i};
-    const sim::WalkVelocity c = task.command_of(same);
-    const double got[tasks::kPositionAxes] = {c.x, c.y, c.theta};
-    for (int a = 0; a < tasks::kPositionAxes; ++a) {
+  for (int i = 0; i < num_levels; ++i) {
+    // Level i on every axis gives each axis' i-th command.
+    const int same[3] = {i, i, i};
+    const sim::WalkVelocity c = command_of(same);
+    const double got[3] = {c.x, c.y, c.theta};
+    for (int a = 0; a < 3; ++a) {
       const double error = std::abs(got[a] - want[a]);
       if (error < best_error[a]) {
         best_error[a] = error;
@@ -48,6 +49,13 @@ inline void nearest_levels(const tasks::PositionTask& task, const sim::WalkVeloc
       }
     }
   }
+}
+
+// The Position task's command levels nearest to the desired command (nearest_walk_levels).
+inline void nearest_levels(const tasks::PositionTask& task, const sim::WalkVelocity& desired,
+                           int levels[tasks::kPositionAxes]) {
+  const auto command_of = [&](const int* l) { return task.command_of(l); };
+  nearest_walk_levels(task.config().velocity_levels, command_of, desired, levels);
 }
 
 // Writes per-axis levels as the task's action: one joint index or three levels.
@@ -83,23 +91,36 @@ inline sim::WalkVelocity walk_command_towards(const sim::RobotFrame& keeper, sim
   return {gains.position_gain_per_s * offset.x, gains.position_gain_per_s * offset.y, gains.turn_gain_per_s * bearing};
 }
 
+// A keeper that walks to Derived::target_point(task) (field frame, mm) facing its ball estimate,
+// with the gains Derived::config().walk.
+template <class Derived>
+class WalkToTarget : public HandCodedKeeper<Derived, tasks::PositionTask> {
+ public:
+  // The levels nearest to the continuous command.
+  void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
+    int levels[tasks::kPositionAxes];
+    nearest_levels(task, desired_command(task), levels);
+    write_position_action(task, levels, action);
+  }
+
+  // The continuous walk command before quantisation (robot frame: mm/s, mm/s, rad/s).
+  sim::WalkVelocity desired_command(const tasks::PositionTask& task) const {
+    const Derived& self = static_cast<const Derived&>(*this);
+    return walk_command_towards(task.scene().keeper().frame(), self.target_point(task),
+                                estimated_ball_in_robot_frame(task).position, self.config().walk);
+  }
+};
+
 // A uniformly random command level per axis at every decision, from its own RNG; for a joint
 // action this is the uniform distribution over the joint actions.
-class RandomPosition : public HandCodedKeeper<RandomPosition, tasks::PositionTask> {
+class RandomPosition : public RandomHandCodedKeeper<RandomPosition, tasks::PositionTask> {
  public:
-  // Re-seeds the agent's RNG from a seed and a stream index.
-  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
-  // A random decision; draws from the RNG, so evaluation with act() is random too.
   void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
     int levels[tasks::kPositionAxes];
     const auto n = static_cast<std::uint32_t>(task.config().velocity_levels);
     for (int& level : levels) level = static_cast<int>(rng_.uniform_int(n));
     write_position_action(task, levels, action);
   }
-
- private:
-  // Mutable because act() is const in the agent interface yet a random policy must draw.
-  mutable sim::Rng rng_;
 };
 
 // Parameters of GeometricPosition.
@@ -115,7 +136,7 @@ void visit_params(GeometricPositionConfig& p, V&& v) {
 // Walks to the paper's target point P, on the line from the goal centre to the estimated ball
 // at goalieRef = min(goalRadius, dist_GTB / 2) from the goal centre (equation (2)), and turns to
 // face the estimated ball.
-class GeometricPosition : public HandCodedKeeper<GeometricPosition, tasks::PositionTask> {
+class GeometricPosition : public WalkToTarget<GeometricPosition> {
  public:
   // Refuses out-of-range gains.
   explicit GeometricPosition(const GeometricPositionConfig& config = {}) : config_(config) {
@@ -124,25 +145,12 @@ class GeometricPosition : public HandCodedKeeper<GeometricPosition, tasks::Posit
 
   const GeometricPositionConfig& config() const { return config_; }
 
-  // The levels nearest to the continuous command.
-  void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
-    int levels[tasks::kPositionAxes];
-    nearest_levels(task, desired_command(task), levels);
-    write_position_action(task, levels, action);
-  }
-
   // The target point P from the keeper's ball estimate, field frame, mm.
   static sim::Vec2 target_point(const tasks::PositionTask& task) {
     const sim::Scene& scene = task.scene();
     return tasks::position_geometry(scene.field().goal_center(), task.goal_radius(), scene.keeper().pose(),
                                     scene.perception().estimate().position)
         .target_point;
-  }
-
-  // The continuous walk command before quantisation (robot frame: mm/s, mm/s, rad/s).
-  sim::WalkVelocity desired_command(const tasks::PositionTask& task) const {
-    return walk_command_towards(task.scene().keeper().frame(), target_point(task),
-                                estimated_ball_in_robot_frame(task).position, config_.walk);
   }
 
  private:
@@ -222,7 +230,7 @@ inline void check_bhuman_position_config(BHumanPositionConfig& c) {
 
 // B-Human's keeper position (bhuman_keeper_position) for the keeper's ball estimate, facing the
 // ball; the walk uses the same nearest-level controller as GeometricPosition.
-class BHumanPosition : public HandCodedKeeper<BHumanPosition, tasks::PositionTask> {
+class BHumanPosition : public WalkToTarget<BHumanPosition> {
  public:
   // Refuses out-of-range or contradicting parameters.
   explicit BHumanPosition(const BHumanPositionConfig& config = {}) : config_(config) {
@@ -230,13 +238,6 @@ class BHumanPosition : public HandCodedKeeper<BHumanPosition, tasks::PositionTas
   }
 
   const BHumanPositionConfig& config() const { return config_; }
-
-  // The levels nearest to the continuous command.
-  void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
-    int levels[tasks::kPositionAxes];
-    nearest_levels(task, desired_command(task), levels);
-    write_position_action(task, levels, action);
-  }
 
   // B-Human's keeper position for a ball at `ball` (field frame, mm).
   sim::Vec2 target_point(const sim::Field& field, sim::Vec2 ball) const {
@@ -246,12 +247,6 @@ class BHumanPosition : public HandCodedKeeper<BHumanPosition, tasks::PositionTas
   // Target from the keeper's ball estimate, field frame, mm.
   sim::Vec2 target_point(const tasks::PositionTask& task) const {
     return target_point(task.scene().field(), task.scene().perception().estimate().position);
-  }
-
-  // The continuous walk command before quantisation (robot frame: mm/s, mm/s, rad/s).
-  sim::WalkVelocity desired_command(const tasks::PositionTask& task) const {
-    return walk_command_towards(task.scene().keeper().frame(), target_point(task),
-                                estimated_ball_in_robot_frame(task).position, config_.walk);
   }
 
  private:

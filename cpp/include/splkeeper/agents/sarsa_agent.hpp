@@ -3,7 +3,9 @@
 // one learner per action axis (the decentralized agents of UChile's NAO work).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -15,11 +17,47 @@ namespace splkeeper::agents {
 
 using learn::ObservationEncoder;
 
-// One SARSA(lambda) learner over all joint actions (action width 1).
-class SarsaAgent {
+// The weights and states of a learning agent (agent.hpp) whose learners
+// Derived::for_each_learner(agent, f) hands to f in a fixed order: the weights are the learners'
+// concatenated in that order, as the trainer's checkpoints and the bindings save and load them.
+template <class Derived>
+class LearnerWeights {
  public:
   static constexpr bool kLearns = true;
 
+  std::size_t num_weights() const {
+    std::size_t n = 0;
+    Derived::for_each_learner(self(), [&](const learn::SarsaLambda& l) { n += l.num_weights(); });
+    return n;
+  }
+  void get_weights(double* out) const {
+    Derived::for_each_learner(self(), [&](const learn::SarsaLambda& l) {
+      out = std::copy_n(l.weights(), l.num_weights(), out);
+    });
+  }
+  void set_weights(const double* in) {
+    Derived::for_each_learner(static_cast<Derived&>(*this), [&](learn::SarsaLambda& l) {
+      std::copy_n(in, l.num_weights(), l.weights());
+      in += l.num_weights();
+    });
+  }
+  // Every learner's state between episodes, in the weights' order, for checkpoints.
+  std::vector<learn::LearnerState> learner_states() const {
+    std::vector<learn::LearnerState> out;
+    Derived::for_each_learner(self(), [&](const learn::SarsaLambda& l) { out.push_back(l.state()); });
+    return out;
+  }
+  void set_learner_states(const learn::LearnerState* in) {
+    Derived::for_each_learner(static_cast<Derived&>(*this), [&](learn::SarsaLambda& l) { l.set_state(*in++); });
+  }
+
+ private:
+  const Derived& self() const { return static_cast<const Derived&>(*this); }
+};
+
+// One SARSA(lambda) learner over all joint actions (action width 1).
+class SarsaAgent : public LearnerWeights<SarsaAgent> {
+ public:
   SarsaAgent(learn::FeatureCoder coder, learn::ObservationTransform transform, int num_actions,
              const learn::SarsaConfig& config)
       : encoder_(std::move(coder), std::move(transform)),
@@ -45,21 +83,10 @@ class SarsaAgent {
     action[0] = learner_.act(encoder_.encode(obs));
   }
 
-  learn::SarsaLambda& learner() { return learner_; }
-  const learn::SarsaLambda& learner() const { return learner_; }
-  // All weights of the agent (learners concatenated), for saving and loading.
-  std::size_t num_weights() const { return learner_.q().num_weights(); }
-  void get_weights(double* out) const {
-    const double* w = learner_.weights();
-    for (std::size_t i = 0; i < num_weights(); ++i) out[i] = w[i];
+  template <class Agent, class F>
+  static void for_each_learner(Agent& agent, F&& f) {
+    f(agent.learner_);
   }
-  void set_weights(const double* in) {
-    double* w = learner_.weights();
-    for (std::size_t i = 0; i < num_weights(); ++i) w[i] = in[i];
-  }
-  // The learner's state between episodes (one learner), for checkpoints.
-  std::vector<learn::LearnerState> learner_states() const { return {learner_.state()}; }
-  void set_learner_states(const learn::LearnerState* in) { learner_.set_state(in[0]); }
 
  private:
   ObservationEncoder encoder_;
@@ -67,28 +94,25 @@ class SarsaAgent {
 };
 
 // One SARSA(lambda) learner per action axis over shared features and reward (action width =
-// number of axes).
-class DecentralizedSarsaAgent {
+// number of axes; the task's int32 levels are the learners' ints).
+class DecentralizedSarsaAgent : public LearnerWeights<DecentralizedSarsaAgent> {
  public:
-  static constexpr bool kLearns = true;
+  static_assert(std::is_same_v<std::int32_t, int>, "the learners write int levels into int32 actions");
 
   DecentralizedSarsaAgent(learn::FeatureCoder coder, learn::ObservationTransform transform,
                           const std::vector<int>& levels_per_axis, const learn::SarsaConfig& config)
       : encoder_(std::move(coder), std::move(transform)),
-        learners_(encoder_.coder().num_features(), encoder_.coder().max_active(), levels_per_axis, config),
-        levels_(levels_per_axis.size()) {}
+        learners_(encoder_.coder().num_features(), encoder_.coder().max_active(), levels_per_axis, config) {}
 
   void seed(std::uint64_t seed, std::uint64_t stream) { learners_.reseed(seed, stream); }
 
   template <class Task>
   void start(const Task&, const float* obs, std::int32_t* action) {
-    learners_.start(encoder_.encode(obs), levels_.data());
-    copy(action);
+    learners_.start(encoder_.encode(obs), action);
   }
   template <class Task>
   void step(const Task&, double reward, const float* obs, std::int32_t* action) {
-    learners_.step(reward, encoder_.encode(obs), levels_.data());
-    copy(action);
+    learners_.step(reward, encoder_.encode(obs), action);
   }
   template <class Task>
   void end(const Task&, double reward, bool terminated, const float* obs) {
@@ -97,48 +121,18 @@ class DecentralizedSarsaAgent {
   }
   template <class Task>
   void act(const Task&, const float* obs, std::int32_t* action) const {
-    learners_.act(encoder_.encode(obs), levels_.data());
-    copy(action);
+    learners_.act(encoder_.encode(obs), action);
   }
 
-  learn::DecentralizedSarsa& learners() { return learners_; }
-  std::size_t num_weights() const {
-    std::size_t n = 0;
-    for (int i = 0; i < learners_.num_axes(); ++i) n += learners_.axis(i).q().num_weights();
-    return n;
-  }
-  void get_weights(double* out) const {
-    for (int i = 0; i < learners_.num_axes(); ++i) {
-      const learn::SarsaLambda& axis = learners_.axis(i);
-      const double* w = axis.weights();
-      for (std::size_t k = 0; k < axis.q().num_weights(); ++k) *out++ = w[k];
-    }
-  }
-  void set_weights(const double* in) {
-    for (int i = 0; i < learners_.num_axes(); ++i) {
-      learn::SarsaLambda& axis = learners_.axis(i);
-      double* w = axis.weights();
-      for (std::size_t k = 0; k < axis.q().num_weights(); ++k) w[k] = *in++;
-    }
-  }
-  // Every axis learner's state between episodes, in axis order, for checkpoints.
-  std::vector<learn::LearnerState> learner_states() const {
-    std::vector<learn::LearnerState> out;
-    for (int i = 0; i < learners_.num_axes(); ++i) out.push_back(learners_.axis(i).state());
-    return out;
-  }
-  void set_learner_states(const learn::LearnerState* in) {
-    for (int i = 0; i < learners_.num_axes(); ++i) learners_.axis(i).set_state(in[i]);
+  // The axes' learners in axis order.
+  template <class Agent, class F>
+  static void for_each_learner(Agent& agent, F&& f) {
+    for (int i = 0; i < agent.learners_.num_axes(); ++i) f(agent.learners_.axis(i));
   }
 
  private:
-  void copy(std::int32_t* action) const {
-    for (std::size_t i = 0; i < levels_.size(); ++i) action[i] = levels_[i];
-  }
-
   ObservationEncoder encoder_;
   learn::DecentralizedSarsa learners_;
-  mutable std::vector<int> levels_;
 };
 
 }  // namespace splkeeper::agents

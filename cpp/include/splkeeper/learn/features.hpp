@@ -40,6 +40,24 @@ inline std::string indexed(const char* name, std::size_t i) {
   return std::string(name) + "[" + std::to_string(i) + "]";
 }
 
+// Checks the bounds of a coder's config: 1 to 32 dimensions, a per-dimension vector of as many
+// entries, every low finite and every high finite and above its low.
+inline void check_bounds(const std::string& config, const std::vector<double>& low, const std::vector<double>& high,
+                         const char* per_dim, std::size_t per_dim_size) {
+  const std::size_t dims = low.size();
+  if (dims < 1 || dims > static_cast<std::size_t>(kMaxFeatureDims)) {
+    throw_invalid(config + ".low.size()", dims, "in [1, 32]");
+  }
+  if (high.size() != dims) throw_invalid(config + ".high.size()", high.size(), "equal to low.size()");
+  if (per_dim_size != dims) throw_invalid(config + "." + per_dim + ".size()", per_dim_size, "equal to low.size()");
+  for (std::size_t d = 0; d < dims; ++d) {
+    if (!std::isfinite(low[d])) throw_invalid(indexed((config + ".low").c_str(), d), low[d], "finite");
+    if (!std::isfinite(high[d]) || !(high[d] > low[d])) {
+      throw_invalid(indexed((config + ".high").c_str(), d), high[d], "finite and > low[d]");
+    }
+  }
+}
+
 // Clamps x to [low, high]; NaN goes to low, so a bad observation still yields valid indices.
 inline double clip(double x, double low, double high) {
   if (!(x >= low)) return low;
@@ -78,15 +96,6 @@ class SparseFeatures {
     ++size_;
   }
 
-  // Copies `other` without allocating; the caller guarantees other.size() <= capacity().
-  void assign(const SparseFeatures& other) {
-    assert(other.size_ <= index_.size());
-    std::copy(other.index_.begin(), other.index_.begin() + other.size_, index_.begin());
-    std::copy(other.value_.begin(), other.value_.begin() + other.size_, value_.begin());
-    size_ = other.size_;
-    binary_ = other.binary_;
-  }
-
   // For coders: index storage to fill directly (capacity() entries), then set_binary_size().
   std::uint32_t* mutable_indices() { return index_.data(); }
   // For coders: the first n indices are filled and every value is 1.
@@ -97,22 +106,17 @@ class SparseFeatures {
     binary_ = true;
   }
 
-  // Number of active features.
+  // Active features now, and most the buffer holds.
   std::uint32_t size() const { return size_; }
-  // Maximum number of active features the buffer holds.
   std::uint32_t capacity() const { return static_cast<std::uint32_t>(index_.size()); }
-  // True when no feature is active.
-  bool empty() const { return size_ == 0; }
   // True when every active value is exactly 1 (tile coding); lets LinearQ skip multiplications.
   bool is_binary() const { return binary_; }
 
-  // Feature indices of the active features (size() entries).
+  // Feature indices and values of the active features (size() entries each, parallel).
   const std::uint32_t* indices() const { return index_.data(); }
-  // Feature values of the active features (size() entries), parallel to indices().
   const double* values() const { return value_.data(); }
-  // Index of the i-th active feature.
+  // Index and value of the i-th active feature.
   std::uint32_t index(std::uint32_t i) const { return index_[i]; }
-  // Value of the i-th active feature.
   double value(std::uint32_t i) const { return value_[i]; }
 
   // Sum of squared values; the step-size normaliser of SARSA (num_tilings for tile coding).
@@ -166,31 +170,25 @@ class TileCoder {
  public:
   // Validates the config; throws std::invalid_argument naming the bad field and value.
   explicit TileCoder(TileCoderConfig config) : config_(std::move(config)) {
-    const std::size_t dims = config_.low.size();
-    if (dims < 1 || dims > static_cast<std::size_t>(kMaxFeatureDims)) {
-      detail::throw_invalid("TileCoderConfig.low.size()", dims, "in [1, 32]");
-    }
-    if (config_.high.size() != dims) {
-      detail::throw_invalid("TileCoderConfig.high.size()", config_.high.size(),
-                            "equal to low.size()");
-    }
-    if (config_.tiles_per_dim.size() != dims) {
-      detail::throw_invalid("TileCoderConfig.tiles_per_dim.size()", config_.tiles_per_dim.size(),
-                            "equal to low.size()");
-    }
+    detail::check_bounds("TileCoderConfig", config_.low, config_.high, "tiles_per_dim", config_.tiles_per_dim.size());
     if (config_.num_tilings < 1 || config_.num_tilings > kMaxTilings) {
       detail::throw_invalid("TileCoderConfig.num_tilings", config_.num_tilings, "in [1, 4096]");
     }
+    const std::size_t dims = config_.low.size();
     const auto n = static_cast<std::int64_t>(config_.num_tilings);
+    dims_ = static_cast<int>(dims);
+    num_tilings_ = config_.num_tilings;
+    for (int shift = 0; shift < 13; ++shift) {
+      if (num_tilings_ == (1 << shift)) tiling_shift_ = shift;
+    }
+    quant_scale_.resize(dims);
+    max_quant_.resize(dims);
+    multiplier_.resize(dims);
     double tiles_per_tiling = 1.0;
+    std::uint64_t stride = 1;
+    std::uint64_t seed = 0x5EEDC0DE1234ULL;
+    tiling_multiplier_ = splitmix64(seed) | 1;
     for (std::size_t d = 0; d < dims; ++d) {
-      if (!std::isfinite(config_.low[d])) {
-        detail::throw_invalid(detail::indexed("TileCoderConfig.low", d), config_.low[d], "finite");
-      }
-      if (!std::isfinite(config_.high[d]) || !(config_.high[d] > config_.low[d])) {
-        detail::throw_invalid(detail::indexed("TileCoderConfig.high", d), config_.high[d],
-                              "finite and > low[d]");
-      }
       const int tiles = config_.tiles_per_dim[d];
       // The quantised coordinate tiles * num_tilings must fit an int32.
       if (tiles < 1 || static_cast<std::int64_t>(tiles) * n > (std::int64_t{1} << 30)) {
@@ -198,32 +196,6 @@ class TileCoder {
                               ">= 1 (and tiles_per_dim * num_tilings <= 2^30)");
       }
       tiles_per_tiling *= static_cast<double>(tiles) + 1.0;
-    }
-    if (config_.memory_size == 0) {
-      if (tiles_per_tiling * static_cast<double>(n) > static_cast<double>(kMaxExactFeatures)) {
-        detail::throw_invalid("TileCoderConfig.memory_size", config_.memory_size,
-                              "> 0 (hashed) here: exact indexing would need more than 2^26 "
-                              "features");
-      }
-    } else if (config_.memory_size < static_cast<std::uint32_t>(config_.num_tilings)) {
-      detail::throw_invalid("TileCoderConfig.memory_size", config_.memory_size,
-                            "0 (exact) or >= num_tilings");
-    }
-
-    dims_ = static_cast<int>(dims);
-    num_tilings_ = config_.num_tilings;
-    tiling_shift_ = -1;
-    for (int shift = 0; shift < 13; ++shift) {
-      if (num_tilings_ == (1 << shift)) tiling_shift_ = shift;
-    }
-    quant_scale_.resize(dims);
-    max_quant_.resize(dims);
-    multiplier_.resize(dims);
-    std::uint64_t stride = 1;
-    std::uint64_t seed = 0x5EEDC0DE1234ULL;
-    tiling_multiplier_ = splitmix64(seed) | 1;
-    for (std::size_t d = 0; d < dims; ++d) {
-      const int tiles = config_.tiles_per_dim[d];
       quant_scale_[d] = static_cast<double>(tiles) * static_cast<double>(num_tilings_) /
                         (config_.high[d] - config_.low[d]);
       // Bounds a few denormals apart would scale observations to infinity (found by fuzzing).
@@ -235,6 +207,19 @@ class TileCoder {
       multiplier_[d] = config_.memory_size == 0 ? stride : (splitmix64(seed) | 1);
       stride *= static_cast<std::uint64_t>(tiles + 1);
     }
+    if (config_.memory_size == 0) {
+      if (tiles_per_tiling * static_cast<double>(n) > static_cast<double>(kMaxExactFeatures)) {
+        detail::throw_invalid("TileCoderConfig.memory_size", config_.memory_size,
+                              "> 0 (hashed) here: exact indexing would need more than 2^26 features");
+      }
+      chunk_ = static_cast<std::uint32_t>(stride);
+      num_features_ = chunk_ * static_cast<std::uint32_t>(num_tilings_);
+    } else if (config_.memory_size < static_cast<std::uint32_t>(config_.num_tilings)) {
+      detail::throw_invalid("TileCoderConfig.memory_size", config_.memory_size, "0 (exact) or >= num_tilings");
+    } else {
+      chunk_ = config_.memory_size / static_cast<std::uint32_t>(num_tilings_);
+      num_features_ = config_.memory_size;
+    }
     // Offset of tiling t along dimension d in units of tile_width / num_tilings: t * (2d + 1).
     offset_.resize(static_cast<std::size_t>(num_tilings_) * dims);
     for (int d = 0; d < dims_; ++d) {
@@ -242,13 +227,6 @@ class TileCoder {
         offset_[static_cast<std::size_t>(d) * num_tilings_ + static_cast<std::size_t>(t)] =
             static_cast<std::int32_t>((static_cast<std::int64_t>(t) * (2 * d + 1)) % n);
       }
-    }
-    if (config_.memory_size == 0) {
-      chunk_ = static_cast<std::uint32_t>(stride);
-      num_features_ = chunk_ * static_cast<std::uint32_t>(num_tilings_);
-    } else {
-      chunk_ = config_.memory_size / static_cast<std::uint32_t>(num_tilings_);
-      num_features_ = config_.memory_size;
     }
   }
 
@@ -306,10 +284,7 @@ class TileCoder {
   std::uint32_t max_active() const { return static_cast<std::uint32_t>(num_tilings_); }
   // Observation dimensions expected by encode().
   int num_dims() const { return dims_; }
-  // Number of offset tilings.
   int num_tilings() const { return num_tilings_; }
-  // True when the coder hashes (memory_size > 0), false for exact indexing.
-  bool is_hashed() const { return config_.memory_size != 0; }
   // The validated settings.
   const TileCoderConfig& config() const { return config_; }
 
@@ -375,17 +350,8 @@ class RbfFeatures {
  public:
   // Validates the config; throws std::invalid_argument naming the bad field and value.
   explicit RbfFeatures(RbfConfig config) : config_(std::move(config)) {
+    detail::check_bounds("RbfConfig", config_.low, config_.high, "centres_per_dim", config_.centres_per_dim.size());
     const std::size_t dims = config_.low.size();
-    if (dims < 1 || dims > static_cast<std::size_t>(kMaxFeatureDims)) {
-      detail::throw_invalid("RbfConfig.low.size()", dims, "in [1, 32]");
-    }
-    if (config_.high.size() != dims) {
-      detail::throw_invalid("RbfConfig.high.size()", config_.high.size(), "equal to low.size()");
-    }
-    if (config_.centres_per_dim.size() != dims) {
-      detail::throw_invalid("RbfConfig.centres_per_dim.size()", config_.centres_per_dim.size(),
-                            "equal to low.size()");
-    }
     if (!std::isfinite(config_.width_factor) || !(config_.width_factor > 0.0)) {
       detail::throw_invalid("RbfConfig.width_factor", config_.width_factor, "finite and > 0");
     }
@@ -399,22 +365,15 @@ class RbfFeatures {
     dims_ = static_cast<int>(dims);
     spacing_.resize(dims);
     sigma_.resize(dims);
-    reach_.resize(dims);
     stride_.resize(dims);
     window_offset_.resize(dims);
     window_.resize(dims);
+    reach_ = config_.cutoff_sigmas * config_.width_factor;  // in spacings
     double num_features = 1.0;
     double max_active = 1.0;
     std::uint32_t window_total = 0;
     std::uint32_t stride = 1;
     for (std::size_t d = 0; d < dims; ++d) {
-      if (!std::isfinite(config_.low[d])) {
-        detail::throw_invalid(detail::indexed("RbfConfig.low", d), config_.low[d], "finite");
-      }
-      if (!std::isfinite(config_.high[d]) || !(config_.high[d] > config_.low[d])) {
-        detail::throw_invalid(detail::indexed("RbfConfig.high", d), config_.high[d],
-                              "finite and > low[d]");
-      }
       const int centres = config_.centres_per_dim[d];
       if (centres < 1 || centres > (1 << 24)) {
         detail::throw_invalid(detail::indexed("RbfConfig.centres_per_dim", d), centres,
@@ -423,9 +382,8 @@ class RbfFeatures {
       const double range = config_.high[d] - config_.low[d];
       spacing_[d] = centres > 1 ? range / (centres - 1) : range;
       sigma_[d] = config_.width_factor * spacing_[d];
-      reach_[d] = config_.cutoff_sigmas * config_.width_factor;  // in spacings
       // Most integers in a closed interval of length 2 * reach.
-      const double window = std::min<double>(centres, std::floor(2.0 * reach_[d]) + 1.0);
+      const double window = std::min<double>(centres, std::floor(2.0 * reach_) + 1.0);
       window_[d] = static_cast<std::int32_t>(window);
       window_offset_[d] = window_total;
       window_total += static_cast<std::uint32_t>(window);
@@ -471,10 +429,10 @@ class RbfFeatures {
         g[0] = std::exp(-0.5 * z * z);
       } else {
         const double pos = (xd - config_.low[d]) / spacing_[d];  // in spacings
-        const auto lo = static_cast<std::int32_t>(std::max(0.0, std::ceil(pos - reach_[d])));
+        const auto lo = static_cast<std::int32_t>(std::max(0.0, std::ceil(pos - reach_)));
         // Capping at the window size guards against rounding at both interval ends at once.
         const auto hi = static_cast<std::int32_t>(std::min(
-            {static_cast<double>(centres - 1), std::floor(pos + reach_[d]),
+            {static_cast<double>(centres - 1), std::floor(pos + reach_),
              static_cast<double>(lo + window_[d] - 1)}));
         first[d] = lo;
         count[d] = hi - lo + 1;
@@ -540,7 +498,7 @@ class RbfFeatures {
   int dims_ = 0;
   std::vector<double> spacing_;               // distance between neighbouring centres
   std::vector<double> sigma_;                 // Gaussian width per dimension
-  std::vector<double> reach_;                 // cutoff radius in spacings
+  double reach_ = 0.0;                        // cutoff radius in spacings (every dimension)
   std::vector<std::uint32_t> stride_;         // mixed-radix strides of the centre index
   std::vector<std::uint32_t> window_offset_;  // where each dimension's window starts in scratch
   std::vector<std::int32_t> window_;          // most centres within the cutoff, per dimension
@@ -551,9 +509,8 @@ class RbfFeatures {
 // Either coder behind one interface, so agents and trainers take features without templates.
 class FeatureCoder {
  public:
-  // Wraps a tile coder.
+  // Wraps a tile or an RBF coder.
   FeatureCoder(TileCoder coder) : coder_(std::move(coder)) {}  // NOLINT: implicit by design
-  // Wraps an RBF coder.
   FeatureCoder(RbfFeatures coder) : coder_(std::move(coder)) {}  // NOLINT: implicit by design
 
   // Writes the active features of state x (num_dims() float or double values) into out.
@@ -569,21 +526,18 @@ class FeatureCoder {
   // A buffer large enough for any state; allocate once, reuse every step.
   SparseFeatures make_features() const { return SparseFeatures(max_active()); }
 
-  // Size of the feature space.
+  // The wrapped coder's num_features(), max_active() and num_dims().
   std::uint32_t num_features() const {
     return std::visit([](const auto& c) { return c.num_features(); }, coder_);
   }
-  // Most features any state activates.
   std::uint32_t max_active() const {
     return std::visit([](const auto& c) { return c.max_active(); }, coder_);
   }
-  // Observation dimensions expected by encode().
   int num_dims() const {
     return std::visit([](const auto& c) { return c.num_dims(); }, coder_);
   }
-  // The tile coder, or nullptr when this wraps RBFs.
+  // The tile coder or the RBF coder, nullptr for the other kind.
   const TileCoder* tile_coder() const { return std::get_if<TileCoder>(&coder_); }
-  // The RBF coder, or nullptr when this wraps tiles.
   const RbfFeatures* rbf() const { return std::get_if<RbfFeatures>(&coder_); }
 
  private:

@@ -144,9 +144,7 @@ class LinearQView {
     return best;
   }
 
-  // Size of the feature space.
   std::uint32_t num_features() const { return num_features_; }
-  // Number of discrete actions.
   int num_actions() const { return num_actions_; }
 
  private:
@@ -218,13 +216,10 @@ class LinearQ {
     weights_.assign(static_cast<std::size_t>(num_features) * num_actions, initial_weight);
   }
 
-  // Q(s, a) for the state with features phi; the same sum, in the same order, as q_values().
+  // Q(s, a), Q(s, .) and the greedy action for the state with features phi, as LinearQView's.
   double q_value(const SparseFeatures& phi, int action) const { return view().q_value(phi, action); }
-  // Q(s, .) for the state with features phi into out (num_actions() values).
   void q_values(const SparseFeatures& phi, double* out) const { view().q_values(phi, out); }
-  // Greedy action for phi; ties go to the lowest index.
   int greedy_action(const SparseFeatures& phi) const { return view().greedy_action(phi); }
-  // The weights as a view.
   LinearQView view() const { return {weights_.data(), num_features_, num_actions_}; }
 
   // Offset of w[feature][action] in weights().
@@ -232,24 +227,19 @@ class LinearQ {
     return static_cast<std::size_t>(feature) * static_cast<std::size_t>(num_actions_) +
            static_cast<std::size_t>(action);
   }
-  // Weight of (feature, action), mutable.
-  double& weight(std::uint32_t feature, int action) { return weights_[offset(feature, action)]; }
   // Weight of (feature, action).
+  double& weight(std::uint32_t feature, int action) { return weights_[offset(feature, action)]; }
   double weight(std::uint32_t feature, int action) const {
     return weights_[offset(feature, action)];
   }
-  // Sets every weight to value.
   void fill(double value) { std::fill(weights_.begin(), weights_.end(), value); }
 
   // All weights, (num_features x num_actions) row-major, for saving and loading.
   double* weights() { return weights_.data(); }
-  // All weights, (num_features x num_actions) row-major.
   const double* weights() const { return weights_.data(); }
   // Number of weights: num_features * num_actions.
   std::size_t num_weights() const { return weights_.size(); }
-  // Size of the feature space.
   std::uint32_t num_features() const { return num_features_; }
-  // Number of discrete actions.
   int num_actions() const { return num_actions_; }
 
  private:

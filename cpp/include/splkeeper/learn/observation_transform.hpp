@@ -5,6 +5,7 @@
 // after a change of coordinates that puts it on an axis.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <utility>
@@ -28,7 +29,6 @@ class ObservationTransform {
       if (!std::isfinite(m)) detail::throw_invalid("transform entry", m, "finite");
   }
 
-  bool is_identity() const { return matrix_.empty(); }
   // M row-major (output_dims x input_dims), empty for the identity.
   const std::vector<double>& matrix() const { return matrix_; }
   int input_dims() const { return cols_; }
@@ -37,7 +37,7 @@ class ObservationTransform {
   // Writes output_dims() values of y for input_dims() values of x.
   void apply(const double* x, double* y) const {
     if (matrix_.empty()) {
-      for (int i = 0; i < cols_; ++i) y[i] = x[i];
+      std::copy_n(x, cols_, y);
       return;
     }
     const double* m = matrix_.data();
@@ -69,7 +69,7 @@ class ObservationEncoder {
   }
 
   const SparseFeatures& encode(const float* obs) const {
-    for (std::size_t i = 0; i < x_.size(); ++i) x_[i] = obs[i];
+    std::copy_n(obs, x_.size(), x_.begin());
     transform_.apply(x_.data(), y_.data());
     coder_.encode(y_.data(), phi_);
     return phi_;

@@ -148,21 +148,13 @@ class SarsaLambda {
     learning_ = enabled;
     pending_ = false;
   }
-  // Whether start/step/end/truncate update the learner.
-  bool learning() const { return learning_; }
   // true makes the behaviour policy greedy (epsilon and softmax off; ties still random).
   void set_greedy(bool greedy) { greedy_ = greedy; }
-  // Whether the behaviour policy is greedy.
-  bool greedy() const { return greedy_; }
 
   // Current exploration probability (epsilon-greedy).
   double epsilon() const { return epsilon_; }
-  // Overrides the current epsilon (the decay continues from it); in [0, 1].
-  void set_epsilon(double epsilon) { epsilon_ = epsilon; }
   // Current softmax temperature, units of Q.
   double temperature() const { return temperature_; }
-  // Overrides the current temperature (the decay continues from it); > 0.
-  void set_temperature(double temperature) { temperature_ = temperature; }
   // Episodes finished by end() or truncate() while learning.
   std::uint64_t episodes() const { return episodes_; }
 
@@ -193,19 +185,14 @@ class SarsaLambda {
     return slot == kNoTrace ? 0.0 : trace_scale_ * trace_value_[static_cast<std::size_t>(slot)];
   }
 
-  // The action-value function (weights, shapes).
+  // The action-value function (weights, shapes); mutable e.g. to load weights between episodes.
   const LinearQ& q() const { return q_; }
-  // The action-value function, mutable (e.g. to load weights between episodes).
   LinearQ& q() { return q_; }
   // All weights, (num_features x num_actions) row-major.
   double* weights() { return q_.weights(); }
-  // All weights, (num_features x num_actions) row-major.
   const double* weights() const { return q_.weights(); }
-  // Number of weights.
   std::size_t num_weights() const { return q_.num_weights(); }
-  // Number of discrete actions.
   int num_actions() const { return q_.num_actions(); }
-  // Size of the feature space.
   std::uint32_t num_features() const { return q_.num_features(); }
   // Most active features per state this learner accepts.
   std::uint32_t max_active() const { return max_active_; }
@@ -265,7 +252,6 @@ class SarsaLambda {
     }
     return first;
   }
-
   // Samples a from exp((q[a] - max q) / temperature) (shifted by the maximum against overflow).
   int sample_softmax(const double* q) {
     const int num_actions = q_.num_actions();
@@ -276,15 +262,10 @@ class SarsaLambda {
       weight[a] = std::exp((q[a] - best) / temperature_);
       total += weight[a];
     }
+    // The first action whose cumulative weight exceeds u; the last if rounding leaves u >= 0.
     double u = rng_.uniform() * total;
-    int action = num_actions - 1;  // If rounding leaves u >= 0 after the last action.
-    for (int a = 0; a < num_actions; ++a) {
-      u -= weight[a];
-      if (u < 0.0) {
-        action = a;
-        break;
-      }
-    }
+    int action = 0;
+    while (action < num_actions - 1 && (u -= weight[action]) >= 0.0) ++action;
     chosen_value_ = q[action];
     return action;
   }
@@ -386,7 +367,7 @@ class SarsaLambda {
   // multiplication of the scale instead of one per trace.
   void update_weights(double step, bool decay) {
     double* w = q_.weights();
-    const std::uint32_t* offsets = trace_offset_.data();
+    std::uint32_t* offsets = trace_offset_.data();
     double* stored = trace_value_.data();
     std::uint32_t n = num_traces_;
     const double step_per_stored = step * trace_scale_;
@@ -398,7 +379,6 @@ class SarsaLambda {
     trace_scale_ *= trace_decay_;
     inverse_trace_scale_ *= inverse_trace_decay_;
     const double drop_below = config_.trace_threshold * inverse_trace_scale_;  // stored units
-    std::uint32_t* offsets_mut = trace_offset_.data();
     std::int32_t* slots = trace_slot_.data();
     std::uint32_t k = 0;
     while (k < n) {
@@ -413,7 +393,7 @@ class SarsaLambda {
       slots[offset] = kNoTrace;
       --n;
       if (k != n) {
-        offsets_mut[k] = offsets[n];
+        offsets[k] = offsets[n];
         stored[k] = stored[n];
         slots[offsets[k]] = static_cast<std::int32_t>(k);
       }
@@ -480,15 +460,12 @@ class DecentralizedSarsa {
     if (levels_per_axis.empty()) {
       detail::throw_invalid("DecentralizedSarsa levels_per_axis.size()", 0, ">= 1");
     }
-    for (std::size_t i = 0; i < levels_per_axis.size(); ++i) {
-      if (levels_per_axis[i] < 1) {
-        detail::throw_invalid(detail::indexed("DecentralizedSarsa levels_per_axis", i),
-                              levels_per_axis[i], ">= 1");
-      }
-    }
     num_axes_ = levels_per_axis.size();
     axes_.reserve(num_axes_);
     for (std::size_t i = 0; i < levels_per_axis.size(); ++i) {
+      if (levels_per_axis[i] < 1) {
+        detail::throw_invalid(detail::indexed("DecentralizedSarsa levels_per_axis", i), levels_per_axis[i], ">= 1");
+      }
       axes_.emplace_back(num_features, max_active, levels_per_axis[i], config, seed,
                          axis_stream(stream, i));
     }
@@ -515,13 +492,11 @@ class DecentralizedSarsa {
     for (std::size_t i = 0; i < axes_.size(); ++i) actions[i] = axes_[i].act(phi);
   }
 
-  // Number of action axes.
   int num_axes() const { return static_cast<int>(axes_.size()); }
   // Levels (discrete actions) of axis i.
   int levels(int axis) const { return axes_[static_cast<std::size_t>(axis)].num_actions(); }
   // The learner of axis i.
   SarsaLambda& axis(int i) { return axes_[static_cast<std::size_t>(i)]; }
-  // The learner of axis i.
   const SarsaLambda& axis(int i) const { return axes_[static_cast<std::size_t>(i)]; }
 
   // Learning on or off for every axis (see SarsaLambda::set_learning).
@@ -535,10 +510,6 @@ class DecentralizedSarsa {
   // Re-seeds every axis from (seed, stream * num_axes + i).
   void reseed(std::uint64_t seed, std::uint64_t stream) {
     for (std::size_t i = 0; i < axes_.size(); ++i) axes_[i].reseed(seed, axis_stream(stream, i));
-  }
-  // Back to untrained learners on every axis.
-  void reset() {
-    for (auto& axis : axes_) axis.reset();
   }
   // Episodes finished while learning (the same on every axis).
   std::uint64_t episodes() const { return axes_.front().episodes(); }

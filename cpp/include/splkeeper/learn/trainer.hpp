@@ -125,6 +125,12 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
   std::exception_ptr failure;
   std::mutex failure_mutex;
   std::atomic<bool> failed{false};
+  // Keeps the first exception (called in a catch handler).
+  auto record_failure = [&] {
+    std::lock_guard<std::mutex> lock(failure_mutex);
+    if (!failure) failure = std::current_exception();
+    failed = true;
+  };
   // Checkpoints waiting for the calling thread, and the episode count written per seed.
   std::mutex box_mutex;
   std::condition_variable box_changed;
@@ -233,10 +239,8 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
         }
       }
     } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
+      record_failure();
       next_seed = options.seeds;  // the other workers stop at their next seed
-      failed = true;
     }
     std::lock_guard<std::mutex> lock(box_mutex);
     --workers_left;
@@ -274,11 +278,7 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
           for (const Checkpoint& c : taken) written[static_cast<std::size_t>(c.seed_index)] = c.state.completed;
           box_changed.notify_all();
         }
-        if (!keep_going) {
-          halt();
-          break;
-        }
-        if (progress) {
+        if (keep_going && progress) {
           double mean = 0.0;
           {
             std::lock_guard<std::mutex> lock(recent_mutex);
@@ -286,10 +286,11 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
             recent_reward = 0.0;
             recent_steps = 0;
           }
-          if (!progress(done.load(), total, mean)) {
-            halt();
-            break;
-          }
+          keep_going = progress(done.load(), total, mean);
+        }
+        if (!keep_going) {
+          halt();
+          break;
         }
         if (all_done || failed.load()) break;
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(interval_s);
@@ -298,9 +299,7 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
                                [&] { return !box.empty() || workers_left.load() == 0 || failed.load(); });
       }
     } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      failed = true;
+      record_failure();
     }
     if (failed.load()) halt();
   }

@@ -14,7 +14,8 @@
 //       Last reward of an episode: `terminated` for a terminal state (no bootstrap), false for a
 //       time-limit cut (learners bootstrap from `obs`). Learners decay their exploration here.
 //   void act(const Task& task, const float* obs, std::int32_t* action) const;
-//       Greedy decision without learning (evaluation).
+//       Greedy decision without learning (evaluation). Agents that remember between decisions
+//       (a behaviour's state, a plan, a random generator) keep that memory mutable for it.
 //   static constexpr bool kLearns;
 //       Whether training changes the agent (false for hand-coded keepers). A learning agent also
 //       has num_weights, get_weights / set_weights and learner_states / set_learner_states
@@ -73,7 +74,6 @@ class RandomHandCodedKeeper : public HandCodedKeeper<Derived, Task> {
   void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
 
  protected:
-  // Mutable because act() is const in the agent interface yet a random policy must draw.
   mutable sim::Rng rng_;
 };
 

@@ -28,10 +28,8 @@
 namespace splkeeper::agents {
 
 // The keeper's own ball estimate (Kalman model) in its robot frame: position mm, velocity mm/s.
-// Shared by every hand-coded keeper; Task is any task with a scene() (Catch or Position).
-template <class Task>
-sim::BallState estimated_ball_in_robot_frame(const Task& task) {
-  const sim::Scene& scene = task.scene();
+// Shared by every hand-coded keeper.
+inline sim::BallState estimated_ball_in_robot_frame(const sim::Scene& scene) {
   return tasks::to_robot_frame(scene.perception().estimate(), scene.keeper().frame());
 }
 
@@ -79,7 +77,8 @@ class RandomCatch : public RandomHandCodedKeeper<RandomCatch, tasks::CatchTask> 
 class ModelBasedCatch : public HandCodedKeeper<ModelBasedCatch, tasks::CatchTask> {
  public:
   void act(const tasks::CatchTask& task, const float* /*obs*/, std::int32_t* action) const {
-    const bool possible = tasks::catching_possibility(task.scene().physics(), estimated_ball_in_robot_frame(task),
+    const sim::Scene& scene = task.scene();
+    const bool possible = tasks::catching_possibility(scene.physics(), estimated_ball_in_robot_frame(scene),
                                                       task.config().catching_threshold_mm);
     action[0] = possible ? tasks::kActionBlock : tasks::kActionStand;
   }
@@ -197,7 +196,7 @@ inline bool bhuman_rolling_towards_goal(const BHumanCatchConfig& c, const sim::F
 inline BHumanCatchDecision bhuman_catch_decision(const BHumanCatchConfig& config, const sim::Scene& scene) {
   BHumanCatchDecision d;
   d.towards_goal = bhuman_rolling_towards_goal(config, scene.field(), scene.perception().estimate());
-  const sim::BallState local = tasks::to_robot_frame(scene.perception().estimate(), scene.keeper().frame());
+  const sim::BallState local = estimated_ball_in_robot_frame(scene);
   d.ball_distance_mm = local.position.norm();
   const sim::LineCrossing c = scene.physics().crossing_of_x_line(local, 0.0);
   d.crossing_valid = c.valid;
@@ -274,7 +273,7 @@ class BHumanCatch : public HandCodedKeeper<BHumanCatch, tasks::CatchTask> {
 
  private:
   BHumanCatchConfig config_;
-  mutable BHumanCatchState state_;  // mutable because act() is const in the agent interface
+  mutable BHumanCatchState state_;
 };
 
 }  // namespace splkeeper::agents

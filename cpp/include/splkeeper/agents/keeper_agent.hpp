@@ -210,7 +210,6 @@ class HierarchicalKeeperAgent : public LearnerWeights<HierarchicalKeeperAgent> {
   learn::DecentralizedSarsa walk_;
   learn::ObservationEncoder catch_encoder_;
   learn::SarsaLambda catch_;
-  // Mutable because act() is const in the agent interface, yet the keeper remembers between frames.
   mutable KeeperSwitch switch_;
   double walk_reward_ = 0.0;  // the positioning reward over the walk's hold
   bool catching_ = false;     // the catching learner's episode has begun (the ball was kicked)

@@ -151,7 +151,6 @@ class BHumanKeeper : public HandCodedKeeper<BHumanKeeper, tasks::KeeperTask> {
  private:
   BHumanPositionConfig position_;
   BHumanCatchConfig catching_;
-  // The behaviour's state: mutable because act() is const in the agent interface.
   mutable BHumanCatchState state_;
   mutable BHumanCatchChoice last_;
 };
@@ -264,7 +263,6 @@ class PaperFusedKeeper : public HandCodedKeeper<PaperFusedKeeper<PositionAgent>,
   SarsaAgent catcher_;
   tasks::CatchConfig catch_config_;
   BHumanCatchConfig trigger_;
-  // The trigger's state: mutable because act() is const in the agent interface.
   mutable BHumanCatchState state_;
   mutable bool blocks_ = false, positioner_decided_ = false;
   mutable double position_time_s_ = -1.0;  // scene time of the positioner's held decision, or -1
@@ -357,7 +355,6 @@ class OracleKeeper : public HandCodedKeeper<OracleKeeper, tasks::KeeperTask> {
     return total;
   }
 
-  // Mutable because act() is const in the agent interface, yet it plans at an episode's start.
   mutable KeeperPlan plan_;
   mutable sim::Vec2 spot_{};
 };

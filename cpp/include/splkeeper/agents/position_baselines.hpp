@@ -31,11 +31,9 @@ namespace splkeeper::agents {
 template <class CommandOf>
 void nearest_walk_levels(int num_levels, CommandOf command_of, const sim::WalkVelocity& desired, int levels[3]) {
   const double want[3] = {desired.x, desired.y, desired.theta};
-  double best_error[3];
-  for (int a = 0; a < 3; ++a) {
-    levels[a] = 0;
-    best_error[a] = std::numeric_limits<double>::infinity();
-  }
+  const double inf = std::numeric_limits<double>::infinity();
+  double best_error[3] = {inf, inf, inf};
+  std::fill_n(levels, 3, 0);
   for (int i = 0; i < num_levels; ++i) {
     // Level i on every axis gives each axis' i-th command.
     const int same[3] = {i, i, i};
@@ -107,7 +105,7 @@ class WalkToTarget : public HandCodedKeeper<Derived, tasks::PositionTask> {
   sim::WalkVelocity desired_command(const tasks::PositionTask& task) const {
     const Derived& self = static_cast<const Derived&>(*this);
     return walk_command_towards(task.scene().keeper().frame(), self.target_point(task),
-                                estimated_ball_in_robot_frame(task).position, self.config().walk);
+                                estimated_ball_in_robot_frame(task.scene()).position, self.config().walk);
   }
 };
 

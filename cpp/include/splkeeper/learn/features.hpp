@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -122,9 +123,7 @@ class SparseFeatures {
   // Sum of squared values; the step-size normaliser of SARSA (num_tilings for tile coding).
   double squared_norm() const {
     if (binary_) return static_cast<double>(size_);
-    double sum = 0.0;
-    for (std::uint32_t i = 0; i < size_; ++i) sum += value_[i] * value_[i];
-    return sum;
+    return std::inner_product(value_.begin(), value_.begin() + size_, value_.begin(), 0.0);
   }
 
  private:
@@ -443,9 +442,7 @@ class RbfFeatures {
       }
       if (config_.normalize) {
         // The product kernel is separable, so the sum over the box is the product of 1-D sums.
-        double sum = 0.0;
-        for (std::int32_t k = 0; k < count[d]; ++k) sum += g[k];
-        norm *= sum;
+        norm *= std::accumulate(g, g + count[d], 0.0);
       }
     }
     out.clear();

@@ -45,13 +45,6 @@ inline int count_equal(const double* q, int n, double value, int* first) {
   return count;
 }
 
-// Index of the first maximum of q[0..n) (0 if q holds only NaN).
-inline int first_max(const double* q, int n) {
-  int first = 0;
-  count_equal(q, n, max_value(q, n), &first);
-  return first;
-}
-
 }  // namespace detail
 
 // Q(s, a) = sum_i phi_i(s) * w[i][a] over weights stored feature-major, w[feature][action], that
@@ -130,7 +123,9 @@ class LinearQView {
     if (num_actions <= kStackActions) {
       double q[kStackActions];
       q_values(phi, q);
-      return detail::first_max(q, num_actions);
+      int first = 0;  // 0 if q holds only NaN
+      detail::count_equal(q, num_actions, detail::max_value(q, num_actions), &first);
+      return first;
     }
     int best = 0;
     double best_value = q_value(phi, 0);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <numeric>
 #include <utility>
 #include <vector>
 
@@ -41,11 +42,7 @@ class ObservationTransform {
       return;
     }
     const double* m = matrix_.data();
-    for (int r = 0; r < rows_; ++r, m += cols_) {
-      double sum = 0.0;
-      for (int c = 0; c < cols_; ++c) sum += m[c] * x[c];
-      y[r] = sum;
-    }
+    for (int r = 0; r < rows_; ++r, m += cols_) y[r] = std::inner_product(m, m + cols_, x, 0.0);
   }
 
  private:

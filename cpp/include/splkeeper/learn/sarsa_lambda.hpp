@@ -339,11 +339,9 @@ class SarsaLambda {
   void insert_trace(std::uint32_t offset, double stored) {
     if (num_traces_ == max_traces_) {
       // Full: evict the weakest trace, which contributes least to future updates.
-      std::uint32_t weakest = 0;
-      for (std::uint32_t k = 1; k < num_traces_; ++k) {
-        if (std::fabs(trace_value_[k]) < std::fabs(trace_value_[weakest])) weakest = k;
-      }
-      remove_trace(trace_offset_[weakest]);
+      const auto weaker = [](double a, double b) { return std::fabs(a) < std::fabs(b); };
+      const auto weakest = std::min_element(trace_value_.begin(), trace_value_.begin() + num_traces_, weaker);
+      remove_trace(trace_offset_[static_cast<std::size_t>(weakest - trace_value_.begin())]);
     }
     trace_offset_[num_traces_] = offset;
     trace_value_[num_traces_] = stored;

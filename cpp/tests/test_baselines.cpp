@@ -457,7 +457,7 @@ TEST(PositionBaselinesTest, BHumanTargetLiesOnThe120DegreePostLine) {
   // A central ball 1.5 m out: opening angle 2 atan(800 / 1500), bob point 200 / sin(28.07 deg)
   // = 425 mm in front of the ball; the line through the right post at -120 deg meets the ball
   // line 800 / tan(60 deg) = 462 mm in front of the goal line, beyond 450 mm: cut to 450 mm.
-  const sim::Vec2 centre = bhuman.target_point(field, {-3000.0, 0.0});
+  const sim::Vec2 centre = agents::bhuman_keeper_position(bhuman.config(), field, {-3000.0, 0.0});
   EXPECT_NEAR(centre.x, -4050.0, 1e-9);
   EXPECT_NEAR(centre.y, 0.0, 1e-9);
   // Worked apart from the core (angle from the dot product, the intersection by a 2x2 solve):
@@ -471,7 +471,7 @@ TEST(PositionBaselinesTest, BHumanTargetLiesOnThe120DegreePostLine) {
       {{-4400.0, 300.0}, {-4150.880018, 315.011075}},  // ball clamped to 200 mm from the line
   };
   for (const Case& c : cases) {
-    const sim::Vec2 p = bhuman.target_point(field, c.ball);
+    const sim::Vec2 p = agents::bhuman_keeper_position(bhuman.config(), field, c.ball);
     EXPECT_NEAR(p.x, c.spot.x, 1e-4) << c.ball.x << ", " << c.ball.y;
     EXPECT_NEAR(p.y, c.spot.y, 1e-4) << c.ball.x << ", " << c.ball.y;
   }

@@ -572,7 +572,7 @@ TEST(DecentralizedSarsaTest, AxesLearnJointlyFromTheSharedReward) {
   config.epsilon_decay = 0.997;
   DecentralizedSarsa agent(coder.num_features(), coder.max_active(), {3, 3}, config, 77, 0);
   ASSERT_EQ(agent.num_axes(), 2);
-  EXPECT_EQ(agent.levels(1), 3);
+  EXPECT_EQ(agent.axis(1).num_actions(), 3);
   SparseFeatures phi(coder.max_active());
   auto encode = [&](int x, int y) -> const SparseFeatures& {
     const double s[2] = {x + 0.5, y + 0.5};

@@ -50,15 +50,11 @@ class HandCodedKeeper {
  public:
   static constexpr bool kLearns = false;
 
-  // Nothing random to seed.
   void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
-  // Decides the first action.
   void start(const Task& task, const float* obs, std::int32_t* action) { self().act(task, obs, action); }
-  // Decides the next action; the reward teaches a hand-coded keeper nothing.
   void step(const Task& task, double /*reward*/, const float* obs, std::int32_t* action) {
     self().act(task, obs, action);
   }
-  // Nothing to learn.
   void end(const Task& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
 
  private:
@@ -70,7 +66,6 @@ class HandCodedKeeper {
 template <class Derived, class Task>
 class RandomHandCodedKeeper : public HandCodedKeeper<Derived, Task> {
  public:
-  // Re-seeds the agent's RNG from a seed and a stream index.
   void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
 
  protected:

@@ -44,7 +44,6 @@ using AlwaysStand = AlwaysAct<tasks::kActionStand>;
 // Blocks at once: the episode ends at the first decision with the legs spreading.
 using AlwaysBlock = AlwaysAct<tasks::kActionBlock>;
 
-// Parameters of RandomCatch.
 struct RandomCatchConfig {
   double block_probability = 0.5;  // chance of blocking at each decision, in [0, 1]
 };

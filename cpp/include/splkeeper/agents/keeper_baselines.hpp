@@ -43,11 +43,8 @@ inline void nearest_keeper_levels(const tasks::KeeperConfig& c, const sim::WalkV
 // Writes walk levels and a motion as the task's action: one joint index or four numbers.
 inline void write_keeper_action(const tasks::KeeperTask& task, const int levels[3], int motion, std::int32_t* action) {
   write_levels(levels, 3, task.config().velocity_levels, task.joint_action(), action);
-  if (task.joint_action()) {
-    action[0] = action[0] * tasks::kKeeperNumMotions + motion;
-  } else {
-    action[3] = motion;
-  }
+  if (task.joint_action()) action[0] = action[0] * tasks::kKeeperNumMotions + motion;
+  else action[3] = motion;
 }
 
 // The walk levels that lead the keeper to `target` (field frame) facing the seen ball.

@@ -121,7 +121,6 @@ class RandomPosition : public RandomHandCodedKeeper<RandomPosition, tasks::Posit
   }
 };
 
-// Parameters of GeometricPosition.
 struct GeometricPositionConfig {
   WalkControllerConfig walk;
 };
@@ -237,14 +236,9 @@ class BHumanPosition : public WalkToTarget<BHumanPosition> {
 
   const BHumanPositionConfig& config() const { return config_; }
 
-  // B-Human's keeper position for a ball at `ball` (field frame, mm).
-  sim::Vec2 target_point(const sim::Field& field, sim::Vec2 ball) const {
-    return bhuman_keeper_position(config_, field, ball);
-  }
-
-  // Target from the keeper's ball estimate, field frame, mm.
+  // B-Human's keeper position for the keeper's ball estimate, field frame, mm.
   sim::Vec2 target_point(const tasks::PositionTask& task) const {
-    return target_point(task.scene().field(), task.scene().perception().estimate().position);
+    return bhuman_keeper_position(config_, task.scene().field(), task.scene().perception().estimate().position);
   }
 
  private:

@@ -15,8 +15,6 @@
 
 namespace splkeeper::agents {
 
-using learn::ObservationEncoder;
-
 // The weights and states of a learning agent (agent.hpp) whose learners
 // Derived::for_each_learner(agent, f) hands to f in a fixed order: the weights are the learners'
 // concatenated in that order, as the trainer's checkpoints and the bindings save and load them.
@@ -84,12 +82,10 @@ class SarsaAgent : public LearnerWeights<SarsaAgent> {
   }
 
   template <class Agent, class F>
-  static void for_each_learner(Agent& agent, F&& f) {
-    f(agent.learner_);
-  }
+  static void for_each_learner(Agent& agent, F&& f) { f(agent.learner_); }
 
  private:
-  ObservationEncoder encoder_;
+  learn::ObservationEncoder encoder_;
   learn::SarsaLambda learner_;
 };
 
@@ -131,7 +127,7 @@ class DecentralizedSarsaAgent : public LearnerWeights<DecentralizedSarsaAgent> {
   }
 
  private:
-  ObservationEncoder encoder_;
+  learn::ObservationEncoder encoder_;
   learn::DecentralizedSarsa learners_;
 };
 

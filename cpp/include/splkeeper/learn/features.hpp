@@ -281,10 +281,8 @@ class TileCoder {
   std::uint32_t num_features() const { return num_features_; }
   // Active features per state: exactly num_tilings.
   std::uint32_t max_active() const { return static_cast<std::uint32_t>(num_tilings_); }
-  // Observation dimensions expected by encode().
   int num_dims() const { return dims_; }
   int num_tilings() const { return num_tilings_; }
-  // The validated settings.
   const TileCoderConfig& config() const { return config_; }
 
  private:
@@ -475,7 +473,6 @@ class RbfFeatures {
   std::uint32_t num_features() const { return num_features_; }
   // Most centres any state activates (the product of the per-dimension window sizes).
   std::uint32_t max_active() const { return max_active_; }
-  // Observation dimensions expected by encode().
   int num_dims() const { return dims_; }
   // Coordinate of grid centre k along dimension d (observation units).
   double centre(int d, int k) const {
@@ -484,7 +481,6 @@ class RbfFeatures {
   }
   // Width of the Gaussians along dimension d (observation units).
   double sigma(int d) const { return sigma_[d]; }
-  // The validated settings.
   const RbfConfig& config() const { return config_; }
 
  private:

@@ -119,17 +119,16 @@ class LinearQView {
 
   // Greedy action for phi: the first maximum of Q(s, .), so ties go to the lowest index.
   int greedy_action(const SparseFeatures& phi) const {
-    const int num_actions = num_actions_;
-    if (num_actions <= kStackActions) {
+    if (num_actions_ <= kStackActions) {
       double q[kStackActions];
       q_values(phi, q);
       int first = 0;  // 0 if q holds only NaN
-      detail::count_equal(q, num_actions, detail::max_value(q, num_actions), &first);
+      detail::count_equal(q, num_actions_, detail::max_value(q, num_actions_), &first);
       return first;
     }
     int best = 0;
     double best_value = q_value(phi, 0);
-    for (int a = 1; a < num_actions; ++a) {
+    for (int a = 1; a < num_actions_; ++a) {
       const double value = q_value(phi, a);
       if (value > best_value) {
         best_value = value;
@@ -200,15 +199,12 @@ class LinearQ {
     if (num_features < 1) detail::throw_invalid("LinearQ num_features", num_features, ">= 1");
     if (num_actions < 1) detail::throw_invalid("LinearQ num_actions", num_actions, ">= 1");
     // Trace offsets are uint32, so every weight must be addressable by one.
-    if (static_cast<std::uint64_t>(num_features) * static_cast<std::uint64_t>(num_actions) >
-        std::uint64_t{0xFFFFFFFF}) {
-      detail::throw_invalid("LinearQ num_features * num_actions",
-                            static_cast<std::uint64_t>(num_features) * num_actions, "< 2^32");
-    }
+    const std::uint64_t size = std::uint64_t{num_features} * static_cast<std::uint64_t>(num_actions);
+    if (size > std::uint64_t{0xFFFFFFFF}) detail::throw_invalid("LinearQ num_features * num_actions", size, "< 2^32");
     if (!std::isfinite(initial_weight)) {
       detail::throw_invalid("LinearQ initial_weight", initial_weight, "finite");
     }
-    weights_.assign(static_cast<std::size_t>(num_features) * num_actions, initial_weight);
+    weights_.assign(static_cast<std::size_t>(size), initial_weight);
   }
 
   // Q(s, a), Q(s, .) and the greedy action for the state with features phi, as LinearQView's.

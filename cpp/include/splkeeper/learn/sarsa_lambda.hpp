@@ -67,13 +67,14 @@ class SarsaLambda {
     if (max_active < 1 || max_active > num_features) {
       detail::throw_invalid("SarsaLambda max_active", max_active, "in [1, num_features]");
     }
+    trace_decay_ = config_.gamma * config_.lambda;
+    inverse_trace_decay_ = trace_decay_ > 0.0 ? 1.0 / trace_decay_ : 0.0;
     const double num_weights = static_cast<double>(q_.num_weights());
     double cap = config_.max_traces;
     if (config_.max_traces == 0) {
-      const double decay = config_.gamma * config_.lambda;
       cap = num_weights;
-      if (decay < 1.0 && config_.trace_threshold > 0.0) {
-        const double life = std::ceil(std::log(config_.trace_threshold) / std::log(decay)) + 1.0;
+      if (trace_decay_ < 1.0 && config_.trace_threshold > 0.0) {
+        const double life = std::ceil(std::log(config_.trace_threshold) / std::log(trace_decay_)) + 1.0;
         cap = std::min(num_weights, 2.0 * life * max_active);
       }
     } else if (config_.max_traces < max_active || config_.max_traces > num_weights) {
@@ -84,8 +85,6 @@ class SarsaLambda {
     trace_offset_.resize(max_traces_);
     trace_value_.resize(max_traces_);
     trace_slot_.assign(q_.num_weights(), kNoTrace);
-    trace_decay_ = config_.gamma * config_.lambda;
-    inverse_trace_decay_ = trace_decay_ > 0.0 ? 1.0 / trace_decay_ : 0.0;
     action_values_.resize(static_cast<std::size_t>(num_actions));
     softmax_weights_.resize(static_cast<std::size_t>(num_actions));
     reset_exploration();
@@ -196,7 +195,6 @@ class SarsaLambda {
   std::uint32_t num_features() const { return q_.num_features(); }
   // Most active features per state this learner accepts.
   std::uint32_t max_active() const { return max_active_; }
-  // The validated settings.
   const SarsaConfig& config() const { return config_; }
 
   // The state between episodes (see LearnerState).
@@ -297,13 +295,7 @@ class SarsaLambda {
         const bool fresh = slot == kNoTrace;
         const std::uint32_t target = fresh ? count : static_cast<std::uint32_t>(slot);
         const double old = fresh ? 0.0 : stored[target];
-        double z;
-        if (accumulating) {
-          z = old + raised;
-        } else {
-          z = std::fabs(raised) >= std::fabs(old) ? raised : old;
-        }
-        stored[target] = z;
+        stored[target] = accumulating ? old + raised : (std::fabs(raised) >= std::fabs(old) ? raised : old);
         offsets[target] = static_cast<std::uint32_t>(offset);
         slots[offset] = static_cast<std::int32_t>(target);
         count += fresh ? 1u : 0u;
@@ -491,8 +483,6 @@ class DecentralizedSarsa {
   }
 
   int num_axes() const { return static_cast<int>(axes_.size()); }
-  // Levels (discrete actions) of axis i.
-  int levels(int axis) const { return axes_[static_cast<std::size_t>(axis)].num_actions(); }
   // The learner of axis i.
   SarsaLambda& axis(int i) { return axes_[static_cast<std::size_t>(i)]; }
   const SarsaLambda& axis(int i) const { return axes_[static_cast<std::size_t>(i)]; }

@@ -2,9 +2,9 @@
 // entirely in C++, seeds in parallel threads.
 //
 // Episode e of seed s is played on scene stream (seed, s * 2^32 + e) (e counted from
-// first_episode), so every agent evaluated
-// with the same seed faces exactly the same shots; the agent of seed s explores with its own
-// stream (seed, s). Results are (S x E) arrays in seed-major order.
+// first_episode), so every agent evaluated with the same seed faces exactly the same shots; the
+// agent of seed s explores with its own stream (seed, s). Results are (S x E) arrays in
+// seed-major order.
 //
 // Between episodes a learning agent carries only its weights and its learners' LearnerState
 // (traces are cleared per episode), so a seed checkpointed after k episodes and started again
@@ -28,7 +28,7 @@
 
 namespace splkeeper::learn {
 
-// What a run does.
+// What a run does: episodes and seeds, the time limit, threads, learning or evaluation, checkpoints.
 struct RunOptions {
   int episodes = 1000;
   int seeds = 10;
@@ -252,7 +252,6 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
   workers_left = threads;
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  const long long total = static_cast<long long>(cells);
   // Stops every worker, including those waiting for their checkpoint to be saved.
   auto halt = [&] {
     std::lock_guard<std::mutex> lock(box_mutex);
@@ -286,7 +285,7 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
             recent_reward = 0.0;
             recent_steps = 0;
           }
-          keep_going = progress(done.load(), total, mean);
+          keep_going = progress(done.load(), static_cast<long long>(cells), mean);
         }
         if (!keep_going) {
           halt();

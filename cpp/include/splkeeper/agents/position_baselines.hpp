@@ -94,18 +94,15 @@ inline sim::WalkVelocity walk_command_towards(const sim::RobotFrame& keeper, sim
 template <class Derived>
 class WalkToTarget : public HandCodedKeeper<Derived, tasks::PositionTask> {
  public:
-  // The levels nearest to the continuous command.
+  // The levels nearest to the continuous walk command (robot frame: mm/s, mm/s, rad/s).
   void act(const tasks::PositionTask& task, const float* /*obs*/, std::int32_t* action) const {
-    int levels[tasks::kPositionAxes];
-    nearest_levels(task, desired_command(task), levels);
-    write_position_action(task, levels, action);
-  }
-
-  // The continuous walk command before quantisation (robot frame: mm/s, mm/s, rad/s).
-  sim::WalkVelocity desired_command(const tasks::PositionTask& task) const {
     const Derived& self = static_cast<const Derived&>(*this);
-    return walk_command_towards(task.scene().keeper().frame(), self.target_point(task),
-                                estimated_ball_in_robot_frame(task.scene()).position, self.config().walk);
+    const sim::WalkVelocity desired = walk_command_towards(task.scene().keeper().frame(), self.target_point(task),
+                                                           estimated_ball_in_robot_frame(task.scene()).position,
+                                                           self.config().walk);
+    int levels[tasks::kPositionAxes];
+    nearest_levels(task, desired, levels);
+    write_position_action(task, levels, action);
   }
 };
 

@@ -14,7 +14,8 @@
 //       Last reward of an episode: `terminated` for a terminal state (no bootstrap), false for a
 //       time-limit cut (learners bootstrap from `obs`). Learners decay their exploration here.
 //   void act(const Task& task, const float* obs, std::int32_t* action) const;
-//       Greedy decision without learning (evaluation).
+//       Greedy decision without learning (evaluation). Agents that remember between decisions
+//       (a behaviour's state, a plan, a random generator) keep that memory mutable for it.
 //   static constexpr bool kLearns;
 //       Whether training changes the agent (false for hand-coded keepers). A learning agent also
 //       has num_weights, get_weights / set_weights and learner_states / set_learner_states
@@ -25,6 +26,8 @@
 #pragma once
 
 #include <cstdint>
+
+#include "splkeeper/sim/rng.hpp"
 
 namespace splkeeper::agents {
 
@@ -47,19 +50,26 @@ class HandCodedKeeper {
  public:
   static constexpr bool kLearns = false;
 
-  // Nothing random to seed.
   void seed(std::uint64_t /*seed*/, std::uint64_t /*stream*/) {}
-  // Decides the first action.
   void start(const Task& task, const float* obs, std::int32_t* action) { self().act(task, obs, action); }
-  // Decides the next action; the reward teaches a hand-coded keeper nothing.
   void step(const Task& task, double /*reward*/, const float* obs, std::int32_t* action) {
     self().act(task, obs, action);
   }
-  // Nothing to learn.
   void end(const Task& /*task*/, double /*reward*/, bool /*terminated*/, const float* /*obs*/) {}
 
  private:
   Derived& self() { return static_cast<Derived&>(*this); }
+};
+
+// A hand-coded keeper that draws from its own RNG (a seed replays it), so evaluation with act()
+// is random too.
+template <class Derived, class Task>
+class RandomHandCodedKeeper : public HandCodedKeeper<Derived, Task> {
+ public:
+  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
+
+ protected:
+  mutable sim::Rng rng_;
 };
 
 }  // namespace splkeeper::agents

@@ -28,32 +28,22 @@
 namespace splkeeper::agents {
 
 // The keeper's own ball estimate (Kalman model) in its robot frame: position mm, velocity mm/s.
-// Shared by every hand-coded keeper; Task is any task with a scene() (Catch or Position).
-template <class Task>
-sim::BallState estimated_ball_in_robot_frame(const Task& task) {
-  const sim::Scene& scene = task.scene();
+// Shared by every hand-coded keeper.
+inline sim::BallState estimated_ball_in_robot_frame(const sim::Scene& scene) {
   return tasks::to_robot_frame(scene.perception().estimate(), scene.keeper().frame());
 }
 
+// Writes kAction at every decision.
+template <int kAction>
+class AlwaysAct : public HandCodedKeeper<AlwaysAct<kAction>, tasks::CatchTask> {
+ public:
+  void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const { action[0] = kAction; }
+};
 // Never blocks: what the keeper's standing feet stop on their own.
-class AlwaysStand : public HandCodedKeeper<AlwaysStand, tasks::CatchTask> {
- public:
-  // Writes the stand action.
-  void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const {
-    action[0] = tasks::kActionStand;
-  }
-};
-
+using AlwaysStand = AlwaysAct<tasks::kActionStand>;
 // Blocks at once: the episode ends at the first decision with the legs spreading.
-class AlwaysBlock : public HandCodedKeeper<AlwaysBlock, tasks::CatchTask> {
- public:
-  // Writes the block action.
-  void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const {
-    action[0] = tasks::kActionBlock;
-  }
-};
+using AlwaysBlock = AlwaysAct<tasks::kActionBlock>;
 
-// Parameters of RandomCatch.
 struct RandomCatchConfig {
   double block_probability = 0.5;  // chance of blocking at each decision, in [0, 1]
 };
@@ -64,26 +54,19 @@ void visit_params(RandomCatchConfig& p, V&& v) {
 }
 
 // Blocks with a fixed probability at every decision, from its own RNG (a seed replays it).
-class RandomCatch : public HandCodedKeeper<RandomCatch, tasks::CatchTask> {
+class RandomCatch : public RandomHandCodedKeeper<RandomCatch, tasks::CatchTask> {
  public:
   // Refuses an out-of-range probability.
   explicit RandomCatch(const RandomCatchConfig& config = {}) : config_(config) {
     sim::check_params("random_catch", config_);
   }
 
-  const RandomCatchConfig& config() const { return config_; }
-
-  // Re-seeds the agent's RNG from a seed and a stream index.
-  void seed(std::uint64_t seed, std::uint64_t stream) { rng_.seed(seed, stream, sim::RngDomain::kAgent); }
-  // A random decision; draws from the RNG, so evaluation with act() is random too.
   void act(const tasks::CatchTask& /*task*/, const float* /*obs*/, std::int32_t* action) const {
     action[0] = rng_.uniform() < config_.block_probability ? tasks::kActionBlock : tasks::kActionStand;
   }
 
  private:
   RandomCatchConfig config_;
-  // Mutable because act() is const in the agent interface yet a random policy must draw.
-  mutable sim::Rng rng_;
 };
 
 // Blocks exactly when the paper's catching possibility holds for the keeper's ball estimate:
@@ -92,15 +75,11 @@ class RandomCatch : public HandCodedKeeper<RandomCatch, tasks::CatchTask> {
 // at every decision but those where the estimate has not yet seen the ball move.
 class ModelBasedCatch : public HandCodedKeeper<ModelBasedCatch, tasks::CatchTask> {
  public:
-  // Blocks when the catching possibility of the estimate holds.
   void act(const tasks::CatchTask& task, const float* /*obs*/, std::int32_t* action) const {
-    action[0] = catching_possible(task) ? tasks::kActionBlock : tasks::kActionStand;
-  }
-
-  // The paper's catching possibility computed from the keeper's ball estimate.
-  static bool catching_possible(const tasks::CatchTask& task) {
-    return tasks::catching_possibility(task.scene().physics(), estimated_ball_in_robot_frame(task),
-                                       task.config().catching_threshold_mm);
+    const sim::Scene& scene = task.scene();
+    const bool possible = tasks::catching_possibility(scene.physics(), estimated_ball_in_robot_frame(scene),
+                                                      task.config().catching_threshold_mm);
+    action[0] = possible ? tasks::kActionBlock : tasks::kActionStand;
   }
 };
 
@@ -216,7 +195,7 @@ inline bool bhuman_rolling_towards_goal(const BHumanCatchConfig& c, const sim::F
 inline BHumanCatchDecision bhuman_catch_decision(const BHumanCatchConfig& config, const sim::Scene& scene) {
   BHumanCatchDecision d;
   d.towards_goal = bhuman_rolling_towards_goal(config, scene.field(), scene.perception().estimate());
-  const sim::BallState local = tasks::to_robot_frame(scene.perception().estimate(), scene.keeper().frame());
+  const sim::BallState local = estimated_ball_in_robot_frame(scene);
   d.ball_distance_mm = local.position.norm();
   const sim::LineCrossing c = scene.physics().crossing_of_x_line(local, 0.0);
   d.crossing_valid = c.valid;
@@ -287,28 +266,13 @@ class BHumanCatch : public HandCodedKeeper<BHumanCatch, tasks::CatchTask> {
 
   // Advances the behaviour by one decision and blocks when it chooses the genuflect.
   void act(const tasks::CatchTask& task, const float* /*obs*/, std::int32_t* action) const {
-    action[0] = step_behaviour(task) == Interception::kGenuflect ? tasks::kActionBlock : tasks::kActionStand;
-  }
-
-  // Whether the behaviour is past its wait (doingCatch) after the last decision.
-  bool catching() const { return state_.catching; }
-
-  // One decision of the state machine; kStand while not catching.
-  Interception step_behaviour(const tasks::CatchTask& task) const {
-    return bhuman_catch_step(config_, task.scene(), kCatchMethods, state_).method;
-  }
-
-  // The trigger's tests on the keeper's current ball estimate.
-  BHumanCatchDecision decide(const tasks::CatchTask& task) const { return bhuman_catch_decision(config_, task.scene()); }
-
-  // Whether the estimated ball (field frame) rolls towards the widened goal mouth.
-  bool rolling_towards_goal(const sim::Field& field, const sim::BallState& ball) const {
-    return bhuman_rolling_towards_goal(config_, field, ball);
+    const Interception method = bhuman_catch_step(config_, task.scene(), kCatchMethods, state_).method;
+    action[0] = method == Interception::kGenuflect ? tasks::kActionBlock : tasks::kActionStand;
   }
 
  private:
   BHumanCatchConfig config_;
-  mutable BHumanCatchState state_;  // mutable because act() is const in the agent interface
+  mutable BHumanCatchState state_;
 };
 
 }  // namespace splkeeper::agents

@@ -45,13 +45,6 @@ inline int count_equal(const double* q, int n, double value, int* first) {
   return count;
 }
 
-// Index of the first maximum of q[0..n) (0 if q holds only NaN).
-inline int first_max(const double* q, int n) {
-  int first = 0;
-  count_equal(q, n, max_value(q, n), &first);
-  return first;
-}
-
 }  // namespace detail
 
 // Q(s, a) = sum_i phi_i(s) * w[i][a] over weights stored feature-major, w[feature][action], that
@@ -126,15 +119,16 @@ class LinearQView {
 
   // Greedy action for phi: the first maximum of Q(s, .), so ties go to the lowest index.
   int greedy_action(const SparseFeatures& phi) const {
-    const int num_actions = num_actions_;
-    if (num_actions <= kStackActions) {
+    if (num_actions_ <= kStackActions) {
       double q[kStackActions];
       q_values(phi, q);
-      return detail::first_max(q, num_actions);
+      int first = 0;  // 0 if q holds only NaN
+      detail::count_equal(q, num_actions_, detail::max_value(q, num_actions_), &first);
+      return first;
     }
     int best = 0;
     double best_value = q_value(phi, 0);
-    for (int a = 1; a < num_actions; ++a) {
+    for (int a = 1; a < num_actions_; ++a) {
       const double value = q_value(phi, a);
       if (value > best_value) {
         best_value = value;
@@ -144,9 +138,7 @@ class LinearQView {
     return best;
   }
 
-  // Size of the feature space.
   std::uint32_t num_features() const { return num_features_; }
-  // Number of discrete actions.
   int num_actions() const { return num_actions_; }
 
  private:
@@ -207,24 +199,18 @@ class LinearQ {
     if (num_features < 1) detail::throw_invalid("LinearQ num_features", num_features, ">= 1");
     if (num_actions < 1) detail::throw_invalid("LinearQ num_actions", num_actions, ">= 1");
     // Trace offsets are uint32, so every weight must be addressable by one.
-    if (static_cast<std::uint64_t>(num_features) * static_cast<std::uint64_t>(num_actions) >
-        std::uint64_t{0xFFFFFFFF}) {
-      detail::throw_invalid("LinearQ num_features * num_actions",
-                            static_cast<std::uint64_t>(num_features) * num_actions, "< 2^32");
-    }
+    const std::uint64_t size = std::uint64_t{num_features} * static_cast<std::uint64_t>(num_actions);
+    if (size > std::uint64_t{0xFFFFFFFF}) detail::throw_invalid("LinearQ num_features * num_actions", size, "< 2^32");
     if (!std::isfinite(initial_weight)) {
       detail::throw_invalid("LinearQ initial_weight", initial_weight, "finite");
     }
-    weights_.assign(static_cast<std::size_t>(num_features) * num_actions, initial_weight);
+    weights_.assign(static_cast<std::size_t>(size), initial_weight);
   }
 
-  // Q(s, a) for the state with features phi; the same sum, in the same order, as q_values().
+  // Q(s, a), Q(s, .) and the greedy action for the state with features phi, as LinearQView's.
   double q_value(const SparseFeatures& phi, int action) const { return view().q_value(phi, action); }
-  // Q(s, .) for the state with features phi into out (num_actions() values).
   void q_values(const SparseFeatures& phi, double* out) const { view().q_values(phi, out); }
-  // Greedy action for phi; ties go to the lowest index.
   int greedy_action(const SparseFeatures& phi) const { return view().greedy_action(phi); }
-  // The weights as a view.
   LinearQView view() const { return {weights_.data(), num_features_, num_actions_}; }
 
   // Offset of w[feature][action] in weights().
@@ -232,24 +218,19 @@ class LinearQ {
     return static_cast<std::size_t>(feature) * static_cast<std::size_t>(num_actions_) +
            static_cast<std::size_t>(action);
   }
-  // Weight of (feature, action), mutable.
-  double& weight(std::uint32_t feature, int action) { return weights_[offset(feature, action)]; }
   // Weight of (feature, action).
+  double& weight(std::uint32_t feature, int action) { return weights_[offset(feature, action)]; }
   double weight(std::uint32_t feature, int action) const {
     return weights_[offset(feature, action)];
   }
-  // Sets every weight to value.
   void fill(double value) { std::fill(weights_.begin(), weights_.end(), value); }
 
   // All weights, (num_features x num_actions) row-major, for saving and loading.
   double* weights() { return weights_.data(); }
-  // All weights, (num_features x num_actions) row-major.
   const double* weights() const { return weights_.data(); }
   // Number of weights: num_features * num_actions.
   std::size_t num_weights() const { return weights_.size(); }
-  // Size of the feature space.
   std::uint32_t num_features() const { return num_features_; }
-  // Number of discrete actions.
   int num_actions() const { return num_actions_; }
 
  private:

@@ -5,8 +5,10 @@
 // after a change of coordinates that puts it on an axis.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <numeric>
 #include <utility>
 #include <vector>
 
@@ -28,7 +30,6 @@ class ObservationTransform {
       if (!std::isfinite(m)) detail::throw_invalid("transform entry", m, "finite");
   }
 
-  bool is_identity() const { return matrix_.empty(); }
   // M row-major (output_dims x input_dims), empty for the identity.
   const std::vector<double>& matrix() const { return matrix_; }
   int input_dims() const { return cols_; }
@@ -37,15 +38,11 @@ class ObservationTransform {
   // Writes output_dims() values of y for input_dims() values of x.
   void apply(const double* x, double* y) const {
     if (matrix_.empty()) {
-      for (int i = 0; i < cols_; ++i) y[i] = x[i];
+      std::copy_n(x, cols_, y);
       return;
     }
     const double* m = matrix_.data();
-    for (int r = 0; r < rows_; ++r, m += cols_) {
-      double sum = 0.0;
-      for (int c = 0; c < cols_; ++c) sum += m[c] * x[c];
-      y[r] = sum;
-    }
+    for (int r = 0; r < rows_; ++r, m += cols_) y[r] = std::inner_product(m, m + cols_, x, 0.0);
   }
 
  private:
@@ -69,7 +66,7 @@ class ObservationEncoder {
   }
 
   const SparseFeatures& encode(const float* obs) const {
-    for (std::size_t i = 0; i < x_.size(); ++i) x_[i] = obs[i];
+    std::copy_n(obs, x_.size(), x_.begin());
     transform_.apply(x_.data(), y_.data());
     coder_.encode(y_.data(), phi_);
     return phi_;

@@ -67,13 +67,14 @@ class SarsaLambda {
     if (max_active < 1 || max_active > num_features) {
       detail::throw_invalid("SarsaLambda max_active", max_active, "in [1, num_features]");
     }
+    trace_decay_ = config_.gamma * config_.lambda;
+    inverse_trace_decay_ = trace_decay_ > 0.0 ? 1.0 / trace_decay_ : 0.0;
     const double num_weights = static_cast<double>(q_.num_weights());
     double cap = config_.max_traces;
     if (config_.max_traces == 0) {
-      const double decay = config_.gamma * config_.lambda;
       cap = num_weights;
-      if (decay < 1.0 && config_.trace_threshold > 0.0) {
-        const double life = std::ceil(std::log(config_.trace_threshold) / std::log(decay)) + 1.0;
+      if (trace_decay_ < 1.0 && config_.trace_threshold > 0.0) {
+        const double life = std::ceil(std::log(config_.trace_threshold) / std::log(trace_decay_)) + 1.0;
         cap = std::min(num_weights, 2.0 * life * max_active);
       }
     } else if (config_.max_traces < max_active || config_.max_traces > num_weights) {
@@ -84,8 +85,6 @@ class SarsaLambda {
     trace_offset_.resize(max_traces_);
     trace_value_.resize(max_traces_);
     trace_slot_.assign(q_.num_weights(), kNoTrace);
-    trace_decay_ = config_.gamma * config_.lambda;
-    inverse_trace_decay_ = trace_decay_ > 0.0 ? 1.0 / trace_decay_ : 0.0;
     action_values_.resize(static_cast<std::size_t>(num_actions));
     softmax_weights_.resize(static_cast<std::size_t>(num_actions));
     reset_exploration();
@@ -148,21 +147,13 @@ class SarsaLambda {
     learning_ = enabled;
     pending_ = false;
   }
-  // Whether start/step/end/truncate update the learner.
-  bool learning() const { return learning_; }
   // true makes the behaviour policy greedy (epsilon and softmax off; ties still random).
   void set_greedy(bool greedy) { greedy_ = greedy; }
-  // Whether the behaviour policy is greedy.
-  bool greedy() const { return greedy_; }
 
   // Current exploration probability (epsilon-greedy).
   double epsilon() const { return epsilon_; }
-  // Overrides the current epsilon (the decay continues from it); in [0, 1].
-  void set_epsilon(double epsilon) { epsilon_ = epsilon; }
   // Current softmax temperature, units of Q.
   double temperature() const { return temperature_; }
-  // Overrides the current temperature (the decay continues from it); > 0.
-  void set_temperature(double temperature) { temperature_ = temperature; }
   // Episodes finished by end() or truncate() while learning.
   std::uint64_t episodes() const { return episodes_; }
 
@@ -193,23 +184,17 @@ class SarsaLambda {
     return slot == kNoTrace ? 0.0 : trace_scale_ * trace_value_[static_cast<std::size_t>(slot)];
   }
 
-  // The action-value function (weights, shapes).
+  // The action-value function (weights, shapes); mutable e.g. to load weights between episodes.
   const LinearQ& q() const { return q_; }
-  // The action-value function, mutable (e.g. to load weights between episodes).
   LinearQ& q() { return q_; }
   // All weights, (num_features x num_actions) row-major.
   double* weights() { return q_.weights(); }
-  // All weights, (num_features x num_actions) row-major.
   const double* weights() const { return q_.weights(); }
-  // Number of weights.
   std::size_t num_weights() const { return q_.num_weights(); }
-  // Number of discrete actions.
   int num_actions() const { return q_.num_actions(); }
-  // Size of the feature space.
   std::uint32_t num_features() const { return q_.num_features(); }
   // Most active features per state this learner accepts.
   std::uint32_t max_active() const { return max_active_; }
-  // The validated settings.
   const SarsaConfig& config() const { return config_; }
 
   // The state between episodes (see LearnerState).
@@ -265,7 +250,6 @@ class SarsaLambda {
     }
     return first;
   }
-
   // Samples a from exp((q[a] - max q) / temperature) (shifted by the maximum against overflow).
   int sample_softmax(const double* q) {
     const int num_actions = q_.num_actions();
@@ -276,15 +260,10 @@ class SarsaLambda {
       weight[a] = std::exp((q[a] - best) / temperature_);
       total += weight[a];
     }
+    // The first action whose cumulative weight exceeds u; the last if rounding leaves u >= 0.
     double u = rng_.uniform() * total;
-    int action = num_actions - 1;  // If rounding leaves u >= 0 after the last action.
-    for (int a = 0; a < num_actions; ++a) {
-      u -= weight[a];
-      if (u < 0.0) {
-        action = a;
-        break;
-      }
-    }
+    int action = 0;
+    while (action < num_actions - 1 && (u -= weight[action]) >= 0.0) ++action;
     chosen_value_ = q[action];
     return action;
   }
@@ -316,13 +295,7 @@ class SarsaLambda {
         const bool fresh = slot == kNoTrace;
         const std::uint32_t target = fresh ? count : static_cast<std::uint32_t>(slot);
         const double old = fresh ? 0.0 : stored[target];
-        double z;
-        if (accumulating) {
-          z = old + raised;
-        } else {
-          z = std::fabs(raised) >= std::fabs(old) ? raised : old;
-        }
-        stored[target] = z;
+        stored[target] = accumulating ? old + raised : (std::fabs(raised) >= std::fabs(old) ? raised : old);
         offsets[target] = static_cast<std::uint32_t>(offset);
         slots[offset] = static_cast<std::int32_t>(target);
         count += fresh ? 1u : 0u;
@@ -358,11 +331,9 @@ class SarsaLambda {
   void insert_trace(std::uint32_t offset, double stored) {
     if (num_traces_ == max_traces_) {
       // Full: evict the weakest trace, which contributes least to future updates.
-      std::uint32_t weakest = 0;
-      for (std::uint32_t k = 1; k < num_traces_; ++k) {
-        if (std::fabs(trace_value_[k]) < std::fabs(trace_value_[weakest])) weakest = k;
-      }
-      remove_trace(trace_offset_[weakest]);
+      const auto weaker = [](double a, double b) { return std::fabs(a) < std::fabs(b); };
+      const auto weakest = std::min_element(trace_value_.begin(), trace_value_.begin() + num_traces_, weaker);
+      remove_trace(trace_offset_[static_cast<std::size_t>(weakest - trace_value_.begin())]);
     }
     trace_offset_[num_traces_] = offset;
     trace_value_[num_traces_] = stored;
@@ -386,7 +357,7 @@ class SarsaLambda {
   // multiplication of the scale instead of one per trace.
   void update_weights(double step, bool decay) {
     double* w = q_.weights();
-    const std::uint32_t* offsets = trace_offset_.data();
+    std::uint32_t* offsets = trace_offset_.data();
     double* stored = trace_value_.data();
     std::uint32_t n = num_traces_;
     const double step_per_stored = step * trace_scale_;
@@ -398,7 +369,6 @@ class SarsaLambda {
     trace_scale_ *= trace_decay_;
     inverse_trace_scale_ *= inverse_trace_decay_;
     const double drop_below = config_.trace_threshold * inverse_trace_scale_;  // stored units
-    std::uint32_t* offsets_mut = trace_offset_.data();
     std::int32_t* slots = trace_slot_.data();
     std::uint32_t k = 0;
     while (k < n) {
@@ -413,7 +383,7 @@ class SarsaLambda {
       slots[offset] = kNoTrace;
       --n;
       if (k != n) {
-        offsets_mut[k] = offsets[n];
+        offsets[k] = offsets[n];
         stored[k] = stored[n];
         slots[offsets[k]] = static_cast<std::int32_t>(k);
       }
@@ -480,15 +450,12 @@ class DecentralizedSarsa {
     if (levels_per_axis.empty()) {
       detail::throw_invalid("DecentralizedSarsa levels_per_axis.size()", 0, ">= 1");
     }
-    for (std::size_t i = 0; i < levels_per_axis.size(); ++i) {
-      if (levels_per_axis[i] < 1) {
-        detail::throw_invalid(detail::indexed("DecentralizedSarsa levels_per_axis", i),
-                              levels_per_axis[i], ">= 1");
-      }
-    }
     num_axes_ = levels_per_axis.size();
     axes_.reserve(num_axes_);
     for (std::size_t i = 0; i < levels_per_axis.size(); ++i) {
+      if (levels_per_axis[i] < 1) {
+        detail::throw_invalid(detail::indexed("DecentralizedSarsa levels_per_axis", i), levels_per_axis[i], ">= 1");
+      }
       axes_.emplace_back(num_features, max_active, levels_per_axis[i], config, seed,
                          axis_stream(stream, i));
     }
@@ -515,13 +482,9 @@ class DecentralizedSarsa {
     for (std::size_t i = 0; i < axes_.size(); ++i) actions[i] = axes_[i].act(phi);
   }
 
-  // Number of action axes.
   int num_axes() const { return static_cast<int>(axes_.size()); }
-  // Levels (discrete actions) of axis i.
-  int levels(int axis) const { return axes_[static_cast<std::size_t>(axis)].num_actions(); }
   // The learner of axis i.
   SarsaLambda& axis(int i) { return axes_[static_cast<std::size_t>(i)]; }
-  // The learner of axis i.
   const SarsaLambda& axis(int i) const { return axes_[static_cast<std::size_t>(i)]; }
 
   // Learning on or off for every axis (see SarsaLambda::set_learning).
@@ -535,10 +498,6 @@ class DecentralizedSarsa {
   // Re-seeds every axis from (seed, stream * num_axes + i).
   void reseed(std::uint64_t seed, std::uint64_t stream) {
     for (std::size_t i = 0; i < axes_.size(); ++i) axes_[i].reseed(seed, axis_stream(stream, i));
-  }
-  // Back to untrained learners on every axis.
-  void reset() {
-    for (auto& axis : axes_) axis.reset();
   }
   // Episodes finished while learning (the same on every axis).
   std::uint64_t episodes() const { return axes_.front().episodes(); }

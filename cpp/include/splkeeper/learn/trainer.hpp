@@ -2,9 +2,9 @@
 // entirely in C++, seeds in parallel threads.
 //
 // Episode e of seed s is played on scene stream (seed, s * 2^32 + e) (e counted from
-// first_episode), so every agent evaluated
-// with the same seed faces exactly the same shots; the agent of seed s explores with its own
-// stream (seed, s). Results are (S x E) arrays in seed-major order.
+// first_episode), so every agent evaluated with the same seed faces exactly the same shots; the
+// agent of seed s explores with its own stream (seed, s). Results are (S x E) arrays in
+// seed-major order.
 //
 // Between episodes a learning agent carries only its weights and its learners' LearnerState
 // (traces are cleared per episode), so a seed checkpointed after k episodes and started again
@@ -28,7 +28,7 @@
 
 namespace splkeeper::learn {
 
-// What a run does.
+// What a run does: episodes and seeds, the time limit, threads, learning or evaluation, checkpoints.
 struct RunOptions {
   int episodes = 1000;
   int seeds = 10;
@@ -125,6 +125,12 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
   std::exception_ptr failure;
   std::mutex failure_mutex;
   std::atomic<bool> failed{false};
+  // Keeps the first exception (called in a catch handler).
+  auto record_failure = [&] {
+    std::lock_guard<std::mutex> lock(failure_mutex);
+    if (!failure) failure = std::current_exception();
+    failed = true;
+  };
   // Checkpoints waiting for the calling thread, and the episode count written per seed.
   std::mutex box_mutex;
   std::condition_variable box_changed;
@@ -233,10 +239,8 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
         }
       }
     } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
+      record_failure();
       next_seed = options.seeds;  // the other workers stop at their next seed
-      failed = true;
     }
     std::lock_guard<std::mutex> lock(box_mutex);
     --workers_left;
@@ -248,7 +252,6 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
   workers_left = threads;
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  const long long total = static_cast<long long>(cells);
   // Stops every worker, including those waiting for their checkpoint to be saved.
   auto halt = [&] {
     std::lock_guard<std::mutex> lock(box_mutex);
@@ -274,11 +277,7 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
           for (const Checkpoint& c : taken) written[static_cast<std::size_t>(c.seed_index)] = c.state.completed;
           box_changed.notify_all();
         }
-        if (!keep_going) {
-          halt();
-          break;
-        }
-        if (progress) {
+        if (keep_going && progress) {
           double mean = 0.0;
           {
             std::lock_guard<std::mutex> lock(recent_mutex);
@@ -286,10 +285,11 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
             recent_reward = 0.0;
             recent_steps = 0;
           }
-          if (!progress(done.load(), total, mean)) {
-            halt();
-            break;
-          }
+          keep_going = progress(done.load(), static_cast<long long>(cells), mean);
+        }
+        if (!keep_going) {
+          halt();
+          break;
         }
         if (all_done || failed.load()) break;
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(interval_s);
@@ -298,9 +298,7 @@ RunResult run(const RunOptions& options, MakeTask make_task, MakeAgent make_agen
                                [&] { return !box.empty() || workers_left.load() == 0 || failed.load(); });
       }
     } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      failed = true;
+      record_failure();
     }
     if (failed.load()) halt();
   }

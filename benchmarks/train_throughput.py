@@ -63,12 +63,13 @@ def keeper_config() -> dict:
 def default_keeper_training_s() -> float:
     """Wall time of the default keeper training (`splkeeper train keeper`'s episodes and seeds, on
     every core, no evaluation), s. The process is pinned to one core, so it is let loose first."""
+    from splkeeper.agents.settings import TRAINING_EPISODES
     from splkeeper.experiments.train import TrainSpec
 
-    spec = TrainSpec(task="keeper")
+    seeds = TrainSpec(task="keeper").seeds
     os.sched_setaffinity(0, range(os.cpu_count() or 1))
     start = time.perf_counter()
-    run_native("keeper", "sarsa_hierarchical", config=keeper_config(), episodes=spec.episodes, seeds=spec.seeds)
+    run_native("keeper", "sarsa_hierarchical", config=keeper_config(), episodes=TRAINING_EPISODES["keeper"], seeds=seeds)
     return time.perf_counter() - start
 
 

@@ -31,23 +31,16 @@ class KeeperPolicy {
   // The two policies of one keeper run's seed (a file's bytes are copied).
   Status load(const unsigned char* positioning, std::size_t positioning_size, const unsigned char* catching,
               std::size_t catching_size) {
-    clear();
-    if (positioning_.load(positioning, positioning_size) != Status::kOk) return fail(positioning_, "positioning");
-    if (catching_.load(catching, catching_size) != Status::kOk) return fail(catching_, "catching");
-    return check();
+    return load_both([&](Policy& p) { return p.load(positioning, positioning_size); },
+                     [&](Policy& p) { return p.load(catching, catching_size); });
   }
   Status load_files(const char* positioning, const char* catching) {
-    clear();
-    if (positioning_.load_file(positioning) != Status::kOk) return fail(positioning_, "positioning");
-    if (catching_.load_file(catching) != Status::kOk) return fail(catching_, "catching");
-    return check();
+    return load_both([&](Policy& p) { return p.load_file(positioning); },
+                     [&](Policy& p) { return p.load_file(catching); });
   }
   // Compiled-in policies (a generated header's positioning and catching kPolicy).
   Status load(const PolicyData& positioning, const PolicyData& catching) {
-    clear();
-    if (positioning_.load(positioning) != Status::kOk) return fail(positioning_, "positioning");
-    if (catching_.load(catching) != Status::kOk) return fail(catching_, "catching");
-    return check();
+    return load_both([&](Policy& p) { return p.load(positioning); }, [&](Policy& p) { return p.load(catching); });
   }
 
   bool loaded() const { return status_ == Status::kOk; }
@@ -97,8 +90,14 @@ class KeeperPolicy {
     status_ = Status::kNotLoaded;
     std::snprintf(message_, sizeof message_, "%s", status_message(Status::kNotLoaded));
   }
-  Status fail(const Policy& policy, const char* which) {
-    return fail(policy.status(), which, policy.error_message());
+  // Loads both policies, each by its `load`, and checks that they make one keeper.
+  template <class LoadPositioning, class LoadCatching>
+  Status load_both(LoadPositioning&& load_positioning, LoadCatching&& load_catching) {
+    clear();
+    if (load_positioning(positioning_) != Status::kOk)
+      return fail(positioning_.status(), "positioning", positioning_.error_message());
+    if (load_catching(catching_) != Status::kOk) return fail(catching_.status(), "catching", catching_.error_message());
+    return check();
   }
   Status fail(Status s, const char* which, const char* message) {
     status_ = s;

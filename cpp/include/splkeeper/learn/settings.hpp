@@ -84,11 +84,8 @@ struct Range {
   // Integral values in full (4294967295, not 4.29497e+09), others as the stream writes them.
   static std::string number(double x) {
     std::ostringstream out;
-    if (std::isfinite(x) && x == std::floor(x) && std::fabs(x) < 9.0e15) {
-      out << static_cast<long long>(x);
-    } else {
-      out << x;
-    }
+    if (std::isfinite(x) && x == std::floor(x) && std::fabs(x) < 9.0e15) out << static_cast<long long>(x);
+    else out << x;
     return out.str();
   }
 };
@@ -233,9 +230,7 @@ struct SettingChecker {
   void operator()(const char* key, const T& value, const char* /*help*/) const {
     if constexpr (std::is_enum_v<T>) {
       const auto index = static_cast<std::size_t>(value);
-      if (index >= std::size(Words<T>::kNames)) {
-        refuse_setting(key, index, "must be one of " + words_of<T>());
-      }
+      if (index >= std::size(Words<T>::kNames)) refuse_setting(key, index, "must be one of " + words_of<T>());
     }
   }
 };
@@ -244,16 +239,13 @@ struct SettingChecker {
 // "agent setting gamma = 1.5 is out of range [0, 1]", or two that contradict each other.
 inline void validate(SarsaConfig c) {
   visit_settings(c, SettingChecker{});
-  if (c.clear_other_actions && c.trace != TraceType::kReplacing) {
+  if (c.clear_other_actions && c.trace != TraceType::kReplacing)
     refuse_setting("clear_other_actions", "true", "needs trace = replacing (clearing is for replacing traces)");
-  }
-  if (c.epsilon_min > c.epsilon_start) {
+  if (c.epsilon_min > c.epsilon_start)
     refuse_setting("epsilon_min", c.epsilon_min, "must be <= epsilon_start = " + Range::number(c.epsilon_start));
-  }
-  if (c.temperature_min > c.temperature_start) {
+  if (c.temperature_min > c.temperature_start)
     refuse_setting("temperature_min", c.temperature_min,
                    "must be <= temperature_start = " + Range::number(c.temperature_start));
-  }
 }
 
 // validate() for every learner setting.

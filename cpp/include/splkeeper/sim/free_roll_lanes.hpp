@@ -37,12 +37,13 @@ struct LaneStep {
 };
 
 template <class Hooks>
-class FreeRollLanes : public SituationLanes<Hooks> {
-  using Base = SituationLanes<Hooks>;
+class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
+  using Base = SituationLanes<Hooks, Scene::FreeRollState>;
 
  public:
   using Task = typename Hooks::Task;
   using Lane = typename Hooks::Lane;
+  using Base::release;
   using Base::set_stepping;
 
   // What the lane loops need besides the lanes: the same for every task of a batch.
@@ -57,7 +58,6 @@ class FreeRollLanes : public SituationLanes<Hooks> {
     Base::resize(n, task);
     const Scene& scene = task.scene();
     constants_.emplace(Constants{scene.free_roll_constants(), scene.perception().constants(), hooks_->constants()});
-    state_.resize(n);
     frame_.resize(n);
     going_.resize(static_cast<std::size_t>(n));
     held_.resize(static_cast<std::size_t>(n));
@@ -70,21 +70,12 @@ class FreeRollLanes : public SituationLanes<Hooks> {
     const Scene& scene = task.scene();
     if (!Hooks::may_enter(task) || !scene.keeper_stands_still()) return false;
     const Scene::FreeRollState s = scene.free_roll_state();
-    state_.load(i, s);
     // The keeper's part of the perception input stays as it is while the keeper stands.
     const RobotFrame& keeper = scene.keeper().frame();
-    Base::load(i, scene,
+    Base::load(i, scene, s,
                {s.ball.position.x, s.ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
                 keeper.sin_theta, scene.perception().tan_lateral(false), 0.0, 0.0, scene.perception().noise_factor()});
     return true;
-  }
-
-  // Writes lane i's state back into the task's scene, and the last step's info into the task.
-  void release(int i, Task& task) const {
-    Scene::FreeRollState s;
-    state_.store(i, s);
-    task.scene().set_free_roll_state(s);
-    Base::store(i, task);
   }
 
   // A batch env's step, for lanes [0, n): `prepare` before it marks the lanes that step here,
@@ -167,24 +158,24 @@ class FreeRollLanes : public SituationLanes<Hooks> {
   }
 
  private:
-  using State = LaneColumns<Scene::FreeRollState>;
+  using State = typename Base::State;
   using Frame = LaneColumns<FreeRollFrame>;
   using TaskLanes = typename Base::TaskLanes;
   using Input = typename Base::Input;
   using Base::hooks_;
   using Base::perception_;
+  using Base::state_;
 
   struct Columns {
-    State::Pointers state;
+    typename State::Pointers state;
     Frame::Pointers frame;
     typename Base::Shared shared;
     double *true_x, *true_y;  // the perception input's ball: where the frame's roll ends
     double* going;
   };
   Columns pointers() {
-    return {state_.pointers(), frame_.pointers(), Base::shared(),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.bx; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.by; }), going_.data()};
+    return {state_.pointers(), frame_.pointers(), Base::shared(), perception_.input(&CameraFrameInput::bx),
+            perception_.input(&CameraFrameInput::by), going_.data()};
   }
   bool frame_free(int i) const {
     FreeRollFrame f;
@@ -244,7 +235,6 @@ class FreeRollLanes : public SituationLanes<Hooks> {
   }
 
   std::optional<Constants> constants_;
-  State state_;                // the ball and the clocks (the scene's while in a lane)
   Frame frame_;                // the next frame, from `roll` to `perceive`
   std::vector<double> going_;  // see going_on()
   // warm_up: which lanes hold their scenes, and the observations it has no use for.

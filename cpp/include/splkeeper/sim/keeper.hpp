@@ -169,6 +169,12 @@ class Keeper {
   // Time spent in the current phase (or walking or standing still), s.
   double motion_time_s() const { return motion_time_s_; }
   bool is_walking_capable() const { return phase().can_walk; }
+  // No walk velocity and no command: the walk leaves the pose as it is.
+  bool at_rest() const {
+    const WalkVelocity& v = velocity_;
+    const WalkVelocity& c = commanded_;
+    return v.x == 0.0 && v.y == 0.0 && v.theta == 0.0 && c.x == 0.0 && c.y == 0.0 && c.theta == 0.0;
+  }
 
   // Places the keeper standing still at a pose.
   void place(const Pose2& pose) {
@@ -208,9 +214,7 @@ class Keeper {
     }
     if (!is_walking_capable()) return;
     // Standing still stays standing still (what walk_step would compute, without the work).
-    if (!walking_ && velocity_.x == 0.0 && velocity_.y == 0.0 && velocity_.theta == 0.0 && commanded_.x == 0.0 &&
-        commanded_.y == 0.0 && commanded_.theta == 0.0)
-      return;
+    if (!walking_ && at_rest()) return;
     WalkState w = walk_state();
     walk_step<false>(params_, dt, w);
     set_walk_state(w);

@@ -63,10 +63,9 @@ class PerceptionLanes {
     State::put<kFieldsUsed<kHypotheses>>(p, i, s);
   }
   Columns pointers() { return {state_.pointers(), input_.pointers()}; }
-  // The column of one input field, e.g. input([](CameraFrameInput& in) -> double& { return in.n1; }).
-  template <class Select>
-  double* input(Select select) {
-    return input_.column(select);
+  // The column of one input field, e.g. input(&CameraFrameInput::n1).
+  double* input(double CameraFrameInput::*field) {
+    return input_.column([field](CameraFrameInput& in) -> double& { return in.*field; });
   }
 
  private:

@@ -266,7 +266,7 @@ class Scene {
     double time_s;
   };
   WalkOnlyState walk_only_state() const { return {keeper_.walk_state(), time_s_}; }
-  void set_walk_only_state(const WalkOnlyState& s) {
+  void set_lane_state(const WalkOnlyState& s) {
     keeper_.set_walk_state(s.walk);
     time_s_ = s.time_s;
   }
@@ -287,7 +287,7 @@ class Scene {
             goal_grow_mm(), near_goal_reach_mm()};
   }
   // What a free-rolling frame changes, for frames stepped elsewhere, and the episode's world
-  // deceleration it rolls at (read only: set_free_roll_state leaves it).
+  // deceleration it rolls at (read only: set_lane_state leaves it).
   struct FreeRollState {
     BallState ball;
     double time_s;
@@ -295,7 +295,7 @@ class Scene {
     double deceleration_mm_s2;
   };
   FreeRollState free_roll_state() const { return {ball_, time_s_, keeper_.motion_time_s(), world_.deceleration()}; }
-  void set_free_roll_state(const FreeRollState& s) {
+  void set_lane_state(const FreeRollState& s) {
     ball_ = s.ball;
     ball_stopped_ = ball_.velocity.squared_norm() == 0.0;
     time_s_ = s.time_s;
@@ -380,12 +380,7 @@ class Scene {
 
   // Whether the keeper keeps its pose until its next command: standing with no velocity and no
   // command, or in a motion (which ends standing still).
-  bool keeper_stationary() const {
-    if (!keeper_.is_walking_capable()) return true;
-    const WalkVelocity& v = keeper_.velocity();
-    const WalkVelocity& c = keeper_.commanded();
-    return v.x == 0.0 && v.y == 0.0 && v.theta == 0.0 && c.x == 0.0 && c.y == 0.0 && c.theta == 0.0;
-  }
+  bool keeper_stationary() const { return !keeper_.is_walking_capable() || keeper_.at_rest(); }
 
   // Where the path segment from the ball to `end` first enters the box that holds every ball
   // touching a stationary keeper's footprint (the motion's bounds grown by the ball's radius, in
@@ -469,29 +464,25 @@ class Scene {
   std::uint32_t collide_with_goal() {
     std::uint32_t events = kEventNone;
     const double r = config_.ball.radius_mm;
-    const double reach = r + config_.field.goal_post_radius_mm;
     for (const Vec2& post : posts_) {
-      const Vec2 d = ball_.position - post;
-      const double dist2 = d.squared_norm();
-      if (dist2 >= reach * reach || dist2 == 0.0) continue;
-      const double dist = std::sqrt(dist2);
-      const Vec2 n = d * (1.0 / dist);
-      ball_.position = post + n * reach;
-      bounce(ball_, n, {}, config_.ball.post_restitution);
-      events |= kEventBallHitPost;
+      if (push_off(post, goal_grow_mm(), config_.ball.post_restitution)) events |= kEventBallHitPost;
     }
     for (const auto& segment : net_) {
-      const Vec2 q = closest_point_on_segment(ball_.position, segment[0], segment[1]);
-      const Vec2 d = ball_.position - q;
-      const double dist2 = d.squared_norm();
-      if (dist2 >= r * r || dist2 == 0.0) continue;
-      const double dist = std::sqrt(dist2);
-      const Vec2 n = d * (1.0 / dist);
-      ball_.position = q + n * r;
-      bounce(ball_, n, {}, config_.ball.net_restitution);
-      events |= kEventBallHitNet;
+      if (push_off(closest_point_on_segment(ball_.position, segment[0], segment[1]), r, config_.ball.net_restitution))
+        events |= kEventBallHitNet;
     }
     return events;
+  }
+  // A ball centre closer than `reach` to the point q (but not on it) is pushed out to `reach` and
+  // bounces off the still surface there; returns whether it was.
+  bool push_off(Vec2 q, double reach, double restitution) {
+    const Vec2 d = ball_.position - q;
+    const double dist2 = d.squared_norm();
+    if (dist2 >= reach * reach || dist2 == 0.0) return false;
+    const Vec2 n = d * (1.0 / std::sqrt(dist2));
+    ball_.position = q + n * reach;
+    bounce(ball_, n, {}, restitution);
+    return true;
   }
 
   // The footprint is an oriented rectangle; the ball is a circle pushed out of it.

@@ -29,10 +29,11 @@ SPLKEEPER_LANE_INLINE void quiet_substep(double dt, double& motion_time_s, doubl
   time_s += dt;
 }
 
-// What the lanes of every situation hold besides the situation's own state: the task's hooks
-// and lane state, perception (with the next frame's inputs), the generators, which lanes step
-// here, their rewards, and which have stepped since they were adopted.
-template <class Hooks>
+// What the lanes of every situation hold: the situation's own state (`SceneState`, which
+// Scene::set_lane_state takes back), the task's hooks and lane state, perception (with the next
+// frame's inputs), the generators, which lanes step here, their rewards, and which have stepped
+// since they were adopted.
+template <class Hooks, class SceneState>
 class SituationLanes {
  public:
   using Task = typename Hooks::Task;
@@ -42,30 +43,38 @@ class SituationLanes {
   void set_stepping(int i, bool stepping) { stepping_[i] = stepping ? 1.0 : 0.0; }
   const double* rewards() const { return reward_.data(); }
 
+  // Writes lane i's state back into the task's scene, and the last step's info into the task.
+  void release(int i, Task& task) const {
+    SceneState s;
+    state_.store(i, s);
+    task.scene().set_lane_state(s);
+    perception_.store(i, task.scene().perception().state(), task.scene().perception().constants());
+    rng_.store(i, task.scene().rng());
+    if (stepped_[i] != 0.0) Hooks::released(task, lane(i));
+  }
+
  protected:
+  using State = LaneColumns<SceneState>;
   using TaskLanes = LaneColumns<Lane>;
   using Input = PerceptionLanes::Input;
 
   void resize(int n, const Task& task) {
     hooks_.emplace(task);
+    state_.resize(n);
     perception_.resize(n);
     rng_.resize(n);
     task_.resize(n);
     for (std::vector<double>* column : {&stepping_, &reward_, &stepped_}) column->resize(static_cast<std::size_t>(n));
   }
-  // A scene's perception with its next frame's input, its generator and a fresh task lane into
-  // lane i; and back (after the situation's own state), with the task's info of its last step.
-  void load(int i, const Scene& scene, const CameraFrameInput& input) {
+  // A scene's situation state, its perception with its next frame's input, its generator and a
+  // fresh task lane into lane i.
+  void load(int i, const Scene& scene, const SceneState& s, const CameraFrameInput& input) {
+    state_.load(i, s);
     perception_.load(i, scene.perception().state(), scene.perception().constants());
     perception_.set_input(i, input);
     rng_.load(i, scene.rng());
     task_.load(i, Lane{});
     stepped_[i] = 0.0;
-  }
-  void store(int i, Task& task) const {
-    perception_.store(i, task.scene().perception().state(), task.scene().perception().constants());
-    rng_.store(i, task.scene().rng());
-    if (stepped_[i] != 0.0) Hooks::released(task, lane(i));
   }
   Lane lane(int i) const {
     Lane t;
@@ -77,8 +86,8 @@ class SituationLanes {
   // generator each holds for its scene, as `Perception::draw_percept_noise` draws it.
   void draw_noise(const CameraFrameConstants& camera, int first, int end, LaneIsa isa) {
     if (camera.noise_scale == 0.0) return;  // exact percepts: the noise stays zero
-    rng_.normal_pairs(first, end, stepping_.data(), perception_.input([](CameraFrameInput& in) -> double& { return in.n1; }),
-                      perception_.input([](CameraFrameInput& in) -> double& { return in.n2; }), isa);
+    rng_.normal_pairs(first, end, stepping_.data(), perception_.input(&CameraFrameInput::n1),
+                      perception_.input(&CameraFrameInput::n2), isa);
   }
 
   // The raw pointers every situation's loops use.
@@ -90,6 +99,7 @@ class SituationLanes {
   Shared shared() { return {perception_.pointers(), task_.pointers(), stepping_.data(), reward_.data(), stepped_.data()}; }
 
   std::optional<Hooks> hooks_;
+  State state_;  // the scene's while in a lane
   PerceptionLanes perception_;
   RngLanes rng_;
   TaskLanes task_;

@@ -23,12 +23,13 @@
 namespace splkeeper::sim {
 
 template <class Hooks>
-class WalkLanes : public SituationLanes<Hooks> {
-  using Base = SituationLanes<Hooks>;
+class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState> {
+  using Base = SituationLanes<Hooks, Scene::WalkOnlyState>;
 
  public:
   using Task = typename Hooks::Task;
   using Lane = typename Hooks::Lane;
+  using Base::release;
 
   // What the lane loops need besides the lanes: the same for every task of a batch.
   struct Constants {
@@ -48,7 +49,6 @@ class WalkLanes : public SituationLanes<Hooks> {
     constants_.emplace(Constants{scene.keeper().params(), scene.frame_s(), task.frames_per_decision(),
                                  scene.carpet_half_length_mm(), scene.carpet_half_width_mm(), scene.keeper_reach_mm(),
                                  scene.perception().constants(), hooks_->constants()});
-    walk_.resize(n);
     walk_only_.resize(static_cast<std::size_t>(n));
   }
 
@@ -59,28 +59,20 @@ class WalkLanes : public SituationLanes<Hooks> {
     if (!scene.keeper().is_walking_capable() || !scene.ball_rests_away_from_goal() || scene.walk_only_events() != 0 ||
         !Hooks::may_enter(task))
       return false;
-    walk_.load(i, scene.walk_only_state());
     const Vec2 ball = scene.ball().position;
     // The keeper's part of the input is written each frame.
-    Base::load(i, scene, {ball.x, ball.y, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, scene.perception().noise_factor()});
+    Base::load(i, scene, scene.walk_only_state(),
+               {ball.x, ball.y, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, scene.perception().noise_factor()});
     return true;
-  }
-
-  // Writes lane i's state back into the task's scene, and the last step's info into the task.
-  void release(int i, Task& task) const {
-    Scene::WalkOnlyState state;
-    walk_.store(i, state);
-    task.scene().set_walk_only_state(state);
-    Base::store(i, task);
   }
 
   // Lanes [0, n): the walk command of each lane's action (row i of `actions`, `width` numbers),
   // and whether the step is a plain walk. Actions of scenes outside the lanes are read too (they
   // are valid actions) and mean nothing.
   void prepare(int n, const std::int32_t* actions, int width, LaneIsa isa = LaneIsa::kAvx512) {
-    double* const cx = walk_.column([](WalkOnlyState& s) -> double& { return s.walk.cx; });
-    double* const cy = walk_.column([](WalkOnlyState& s) -> double& { return s.walk.cy; });
-    double* const ctheta = walk_.column([](WalkOnlyState& s) -> double& { return s.walk.ctheta; });
+    double* const cx = state_.column([](WalkOnlyState& s) -> double& { return s.walk.cx; });
+    double* const cy = state_.column([](WalkOnlyState& s) -> double& { return s.walk.cy; });
+    double* const ctheta = state_.column([](WalkOnlyState& s) -> double& { return s.walk.ctheta; });
     for (int i = 0; i < n; ++i) {
       const WalkVelocity v = hooks_->command(actions + static_cast<std::ptrdiff_t>(i) * width);
       cx[i] = v.x;
@@ -125,14 +117,15 @@ class WalkLanes : public SituationLanes<Hooks> {
  private:
   static constexpr int kBlock = 64;
   using WalkOnlyState = Scene::WalkOnlyState;
-  using Walk = LaneColumns<WalkOnlyState>;
+  using Walk = typename Base::State;
   using TaskLanes = typename Base::TaskLanes;
   using Input = typename Base::Input;
   using Base::hooks_;
   using Base::perception_;
+  using Base::state_;
 
   struct Columns {
-    Walk::Pointers walk;
+    typename Walk::Pointers walk;
     typename Base::Shared shared;
     // The perception input's keeper: its position, heading cosine and sine, and the lateral
     // angle error's tangent for its gait.
@@ -140,13 +133,9 @@ class WalkLanes : public SituationLanes<Hooks> {
     double* walk_only;
   };
   Columns pointers() {
-    return {walk_.pointers(),
-            Base::shared(),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.kx; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.ky; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.kc; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.ks; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.tan_lateral; }),
+    using In = CameraFrameInput;
+    return {state_.pointers(), Base::shared(), perception_.input(&In::kx), perception_.input(&In::ky),
+            perception_.input(&In::kc), perception_.input(&In::ks), perception_.input(&In::tan_lateral),
             walk_only_.data()};
   }
 
@@ -212,7 +201,6 @@ class WalkLanes : public SituationLanes<Hooks> {
   }
 
   std::optional<Constants> constants_;
-  Walk walk_;                     // the keeper's walk and the scene's clock
   std::vector<double> walk_only_;  // whether the step in the making is a plain walk
 };
 

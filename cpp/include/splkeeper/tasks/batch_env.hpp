@@ -90,13 +90,18 @@ class BatchEnv {
   }
 
  private:
+  struct NoSceneLanes {};
+  // T::SceneLanes, or NoSceneLanes for a task without.
+  template <class T, class = void>
+  struct SceneLanesOf {
+    using type = NoSceneLanes;
+  };
   template <class T>
-  static constexpr auto has_scene_lanes(int) -> decltype(std::declval<typename T::SceneLanes&>(), bool()) {
-    return true;
-  }
-  template <class T>
-  static constexpr bool has_scene_lanes(long) { return false; }
-  static constexpr bool kHasSceneLanes = has_scene_lanes<Task>(0);
+  struct SceneLanesOf<T, std::void_t<typename T::SceneLanes>> {
+    using type = typename T::SceneLanes;
+  };
+  using SceneLanes = typename SceneLanesOf<Task>::type;
+  static constexpr bool kHasSceneLanes = !std::is_same_v<SceneLanes, NoSceneLanes>;
   template <class T>
   static constexpr auto warm_up_in_lanes(int) -> decltype(T::kWarmUpFramesInLanes, bool()) {
     return T::kWarmUpFramesInLanes;
@@ -105,15 +110,6 @@ class BatchEnv {
   static constexpr bool warm_up_in_lanes(long) { return false; }
   // Tasks whose episodes start with camera frames (CatchTask::start_episode) run them in lanes.
   static constexpr bool kWarmUpInLanes = kHasSceneLanes && warm_up_in_lanes<Task>(0);
-  struct NoSceneLanes {};
-  template <class T, bool kHas>
-  struct SceneLanesOf {
-    using type = NoSceneLanes;
-  };
-  template <class T>
-  struct SceneLanesOf<T, true> {
-    using type = typename T::SceneLanes;
-  };
 
   // Scene i into its lane when its steps can run there, and back.
   void enter_lanes(int i) {
@@ -143,7 +139,7 @@ class BatchEnv {
     }
     scene_lanes_.run(n, out.observations);
     finish_lane_steps(n, out);
-    if constexpr (SceneLanesOf<Task, kHasSceneLanes>::type::kStepsCanEnd) {
+    if constexpr (SceneLanes::kStepsCanEnd) {
       const double* going_on = scene_lanes_.going_on();
       for (int i = 0; i < n; ++i) {
         if (!in_lanes_[i] || going_on[i] != 0.0) continue;
@@ -160,10 +156,7 @@ class BatchEnv {
         resetting_.push_back(i);
         continue;
       }
-      bool terminated = false;
-      const double reward = tasks_[i].step(actions + static_cast<std::size_t>(i) * width,
-                                           out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
-      finish_one(i, reward, terminated, out);
+      step_on_task(i, actions + static_cast<std::size_t>(i) * width, out);
       if (!needs_reset_[i]) enter_lanes(i);
     }
     reset_scenes(resetting_, out.observations);
@@ -229,23 +222,19 @@ class BatchEnv {
 
   void step_one_by_one(const std::int32_t* actions, const BatchOutput& out) {
     const int width = action_width();
+    resetting_.clear();
     for (int i = 0; i < num_envs(); ++i) {
-      if (needs_reset_[i]) {
-        reset_one(i, out);
-        continue;
-      }
-      bool terminated = false;
-      const double reward = tasks_[i].step(actions + static_cast<std::size_t>(i) * width,
-                                           out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
-      finish_one(i, reward, terminated, out);
+      if (needs_reset_[i]) resetting_.push_back(i);
+      else step_on_task(i, actions + static_cast<std::size_t>(i) * width, out);
     }
+    reset_scenes(resetting_, out.observations);
+    for (const int i : resetting_) reset_outputs(i, out);
   }
-
-  void reset_one(int i, const BatchOutput& out) {
-    tasks_[i].reset(out.observations + static_cast<std::size_t>(i) * obs_size_);
-    elapsed_[i] = 0;
-    needs_reset_[i] = 0;
-    reset_outputs(i, out);
+  void step_on_task(int i, const std::int32_t* action, const BatchOutput& out) {
+    bool terminated = false;
+    const double reward = tasks_[i].step(action, out.observations + static_cast<std::size_t>(i) * obs_size_,
+                                         &terminated);
+    finish_one(i, reward, terminated, out);
   }
   // What a step that resets scene i reports besides its first observation.
   void reset_outputs(int i, const BatchOutput& out) {
@@ -268,12 +257,12 @@ class BatchEnv {
   std::vector<int> elapsed_;
   std::vector<std::uint8_t> needs_reset_;
   // Tasks with SceneLanes: which scenes their lanes hold, and the scenes a step runs on the tasks.
-  typename SceneLanesOf<Task, kHasSceneLanes>::type scene_lanes_;
+  SceneLanes scene_lanes_;
   std::vector<std::uint8_t> in_lanes_;
   std::vector<int> on_tasks_, resetting_;
   // Resets: lanes for the frames before the first decision (kWarmUpInLanes), the tasks starting
   // episodes, and every scene's index.
-  std::conditional_t<kWarmUpInLanes, typename SceneLanesOf<Task, kHasSceneLanes>::type, NoSceneLanes> warm_up_lanes_;
+  std::conditional_t<kWarmUpInLanes, SceneLanes, NoSceneLanes> warm_up_lanes_;
   std::vector<Task*> starting_;
   std::vector<int> all_;
   int obs_size_;

@@ -110,18 +110,17 @@ TEST_P(CatchLanesTest, EveryLaneStepsAsItsTaskAlone) {
         in_lanes[i] = lanes.adopt(i, laned[i]);
       }
       for (int step = 0; step < 40; ++step) {
-        lanes.roll(n, isa);
+        lanes.prepare(n, nullptr, 0, isa);
         std::vector<char> here(n, 0);
         for (int i = 0; i < n; ++i) {
           here[i] = in_lanes[i] && lanes.steps(i, &kActionStand);
           lanes.set_stepping(i, here[i]);
           if (!here[i] && in_lanes[i]) {
-            lanes.release(i, laned[i]);  // before perceive, which runs every lane
+            lanes.release(i, laned[i]);  // before run, which runs every lane
             in_lanes[i] = 0;
           }
         }
-        lanes.draw_noise(n, isa);
-        lanes.perceive(n, obs_laned.data(), isa);
+        lanes.run(n, obs_laned.data(), isa);
         for (int i = 0; i < n; ++i) {
           bool t_alone = false, t_laned = false, released = true;
           float* row = &obs_laned[i * kCatchObservationSize];

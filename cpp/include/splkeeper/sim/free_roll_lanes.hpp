@@ -1,8 +1,8 @@
 // Lanes of scenes whose keeper stands while the ball rolls free of the keeper and the goal
 // (Scene::keeper_stands_still, sim::free_roll_frame), one camera frame a step (see
-// scene_lanes.hpp): `roll` finds each lane's frame and whether it is a free roll; after the batch
-// env has marked the lanes that step here, `draw_noise` and `perceive` commit the roll, run the
-// perception frame and write the observation.
+// scene_lanes.hpp): `prepare` finds each lane's frame and whether it is a free roll; after the
+// batch env has marked the lanes that step here, `run` commits the roll, runs the perception frame
+// and writes the observation.
 //
 // `Hooks` (e.g. CatchFreeRollHooks) is built from a task and gives `constants()` for the loops;
 // static `may_enter(task)`, `steps(action)`, `released(task, lane)`, `finish_ended(task, lane,
@@ -78,60 +78,20 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
     return true;
   }
 
-  // A batch env's step, for lanes [0, n): `prepare` before it marks the lanes that step here,
-  // `run` after (the actions are a free roll's to take: see `steps`).
-  void prepare(int n, const std::int32_t* /*actions*/, int /*width*/, LaneIsa isa = LaneIsa::kAvx512) { roll(n, isa); }
-  void run(int n, float* observations, LaneIsa isa = LaneIsa::kAvx512) {
-    draw_noise(n, isa);
-    perceive(n, observations, isa);
-  }
-
-  // The frames between the kick and the first decision (the task's warm_up_frames) of m tasks
-  // just past their start_episode, task j's scene in lane j; these lanes hold no scene before or
-  // after. Each frame that is a free roll runs here; from its first other frame on, a scene
-  // steps on its own.
-  void warm_up(Task* const* tasks, int m, LaneIsa isa = LaneIsa::kAvx512) {
-    if (m == 0) return;
-    const int frames = tasks[0]->warm_up_frames();
-    for (int j = 0; j < m; ++j) held_[j] = adopt(j, *tasks[j]);
-    for (int f = 0; f < frames; ++f) {
-      roll(m, isa);
-      for (int j = 0; j < m; ++j) {
-        const bool free = held_[j] && frame_free(j);
-        set_stepping(j, free);
-        if (held_[j] && !free) {
-          release(j, *tasks[j]);
-          held_[j] = 0;
-        }
-      }
-      draw_noise(m, isa);
-      perceive(m, scratch_observations_.data(), isa);
-      for (int j = 0; j < m; ++j) {
-        if (!held_[j]) tasks[j]->scene().step_frames(1);
-      }
-    }
-    for (int j = 0; j < m; ++j) {
-      if (held_[j]) release(j, *tasks[j]);
-    }
-  }
-
-  // Lanes [0, n): the next frame of each as a free roll (kept aside until `perceive`), whether it
-  // is one, and the task's look at it (`Hooks::before_frame`).
-  void roll(int n, LaneIsa isa = LaneIsa::kAvx512) {
+  // A batch env's step, for lanes [0, n), `prepare` before it marks the lanes that step here:
+  // the next frame of each as a free roll (kept aside until `run`), whether it is one, and the
+  // task's look at it (`Hooks::before_frame`). The actions are a free roll's to take (`steps`).
+  void prepare(int n, const std::int32_t* /*actions*/, int /*width*/, LaneIsa isa = LaneIsa::kAvx512) {
     const Columns c = pointers();
     const Constants& k = *constants_;
     run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { roll_body(k, c, n); });
   }
-
-  // Whether lane i's step with this action runs here: a free roll the task takes.
-  bool steps(int i, const std::int32_t* action) const { return frame_free(i) && Hooks::steps(action); }
-  // Draws the percept noise of the frames of the lanes in [0, n) that step here.
-  void draw_noise(int n, LaneIsa isa = LaneIsa::kAvx512) { Base::draw_noise(constants_->camera, 0, n, isa); }
-
-  // Lanes [0, n): commits each lane's roll, runs its perception frame and writes its
-  // observation to row i of `observations`. Lanes that do not step here compute numbers that
-  // mean nothing: the batch env releases them before and adopts them again after.
-  void perceive(int n, float* observations, LaneIsa isa = LaneIsa::kAvx512) {
+  // Then `run`: the percept noise of the lanes that step here; each lane's roll committed, its
+  // perception frame run and its observation written to row i of `observations`. Lanes that do not
+  // step here compute numbers that mean nothing: the batch env releases them before and adopts
+  // them again after.
+  void run(int n, float* observations, LaneIsa isa = LaneIsa::kAvx512) {
+    Base::draw_noise(constants_->camera, 0, n, isa);
     const Columns c = pointers();
     const Constants& k = *constants_;
     with_filter(k.camera, [&](auto world) {
@@ -143,7 +103,38 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
     });
   }
 
-  // After `perceive`: 1 for each lane whose step ran here and whose episode goes on, with its
+  // The frames between the kick and the first decision (the task's warm_up_frames) of m tasks
+  // just past their start_episode, task j's scene in lane j; these lanes hold no scene before or
+  // after. Each frame that is a free roll runs here; from its first other frame on, a scene
+  // steps on its own.
+  void warm_up(Task* const* tasks, int m, LaneIsa isa = LaneIsa::kAvx512) {
+    if (m == 0) return;
+    const int frames = tasks[0]->warm_up_frames();
+    for (int j = 0; j < m; ++j) held_[j] = adopt(j, *tasks[j]);
+    for (int f = 0; f < frames; ++f) {
+      prepare(m, nullptr, 0, isa);
+      for (int j = 0; j < m; ++j) {
+        const bool free = held_[j] && frame_free(j);
+        set_stepping(j, free);
+        if (held_[j] && !free) {
+          release(j, *tasks[j]);
+          held_[j] = 0;
+        }
+      }
+      run(m, scratch_observations_.data(), isa);
+      for (int j = 0; j < m; ++j) {
+        if (!held_[j]) tasks[j]->scene().step_frames(1);
+      }
+    }
+    for (int j = 0; j < m; ++j) {
+      if (held_[j]) release(j, *tasks[j]);
+    }
+  }
+
+  // Whether lane i's step with this action runs here: a free roll the task takes.
+  bool steps(int i, const std::int32_t* action) const { return frame_free(i) && Hooks::steps(action); }
+
+  // After `run`: 1 for each lane whose step ran here and whose episode goes on, with its
   // reward; the lane keeps what the task's info needs, which the task gets on release.
   const double* going_on() const { return going_.data(); }
   // A lane's step can end here otherwise: the frame ended the episode, or the task says so.
@@ -235,7 +226,7 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
   }
 
   std::optional<Constants> constants_;
-  Frame frame_;                // the next frame, from `roll` to `perceive`
+  Frame frame_;                // the next frame, from `prepare` to `run`
   std::vector<double> going_;  // see going_on()
   // warm_up: which lanes hold their scenes, and the observations it has no use for.
   std::vector<std::uint8_t> held_;

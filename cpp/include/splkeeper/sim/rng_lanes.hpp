@@ -16,21 +16,18 @@ namespace splkeeper::sim {
 
 class RngLanes {
  public:
-  int size() const { return static_cast<int>(s0_.size()); }
+  int size() const { return static_cast<int>(redo_.size()); }
   void resize(int n) {
-    for (std::vector<std::uint64_t>* column : {&s0_, &s1_, &s2_, &s3_}) column->resize(static_cast<std::size_t>(n));
+    for (std::vector<std::uint64_t>& column : s_) column.resize(static_cast<std::size_t>(n));
     redo_.resize(static_cast<std::size_t>(n));
   }
 
   // Copies a generator's state into lane i, and back.
   void load(int i, const Rng& rng) {
     const Rng::State s = rng.state();
-    s0_[i] = s.words[0];
-    s1_[i] = s.words[1];
-    s2_[i] = s.words[2];
-    s3_[i] = s.words[3];
+    for (int k = 0; k < 4; ++k) s_[k][i] = s.words[k];
   }
-  void store(int i, Rng& rng) const { rng.set_state({{s0_[i], s1_[i], s2_[i], s3_[i]}}); }
+  void store(int i, Rng& rng) const { rng.set_state({{s_[0][i], s_[1][i], s_[2][i], s_[3][i]}}); }
 
   // Two standard normals, one after the other, from each lane i in [0, n) (or in [begin, end))
   // with take[i] != 0, into first[i] and second[i]; the other lanes keep their state, and their
@@ -40,11 +37,11 @@ class RngLanes {
   }
   void normal_pairs(int begin, int end, const double* take, double* first, double* second,
                     LaneIsa isa = LaneIsa::kAvx512) {
-    const Columns c{s0_.data(), s1_.data(), s2_.data(), s3_.data(), redo_.data()};
+    const Columns c{s_[0].data(), s_[1].data(), s_[2].data(), s_[3].data(), redo_.data()};
     run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { pairs_body(c, begin, end, take, first, second); });
     for (int i = begin; i < end; ++i) {
       if (redo_[i] == 0.0) continue;
-      Rng rng(Rng::State{{s0_[i], s1_[i], s2_[i], s3_[i]}});
+      Rng rng(Rng::State{{s_[0][i], s_[1][i], s_[2][i], s_[3][i]}});
       first[i] = rng.normal();
       second[i] = rng.normal();
       load(i, rng);
@@ -83,7 +80,7 @@ class RngLanes {
     }
   }
 
-  std::vector<std::uint64_t> s0_, s1_, s2_, s3_;
+  std::vector<std::uint64_t> s_[4];  // the generators' state words, one column each
   std::vector<double> redo_;  // 1 where a lane missed the rectangles and draws again
 };
 

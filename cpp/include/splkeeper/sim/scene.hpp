@@ -99,10 +99,10 @@ struct FreeRollConstants {
 // One camera frame of a scene whose keeper stands still (Scene::keeper_stands_still) at `keeper`
 // with the ball at `ball`, rolling at the episode's world `deceleration` (mm/s^2). Writes the
 // ball at the frame's end to `next` and that end's events (kEventBallOut, kEventBallStopped, as
-// a double). Returns 1 when the frame is a free roll, which
-// is when the scene's own frame does exactly this arithmetic: the ball rolls, no contact is
-// possible along its path (the scene's test), and at the frame's end the ball neither touches the
-// footprint nor lies near the goal. Otherwise returns 0, and the outputs mean nothing.
+// a double). Returns 1 when the frame is a free roll, which is when the scene's own frame does
+// exactly this arithmetic: the ball rolls, no contact is possible along its path (the scene's
+// test), and at the frame's end the ball neither touches the footprint nor lies near the goal.
+// Otherwise returns 0, and the outputs mean nothing.
 SPLKEEPER_LANE_INLINE double free_roll_frame(const FreeRollConstants& k, double deceleration, const RobotFrame& keeper,
                                              const BallState& ball, BallState& next, double& events) {
   const double x = ball.position.x, y = ball.position.y, vx = ball.velocity.x, vy = ball.velocity.y;
@@ -337,9 +337,8 @@ class Scene {
   double frame_s() const { return frame_s_; }
 
  private:
-  // One camera frame of physics. The ball rolls in closed form, so a frame in which no contact
-  // is possible is advanced in one piece; otherwise it is cut into physics_substeps_per_frame
-  // sub-steps so that contacts are resolved at the fine rate.
+  // One camera frame of physics: in one piece (the ball rolls in closed form), or cut into
+  // sub-steps while a contact is possible, so that contacts are resolved at the fine rate.
   std::uint32_t advance_frame() {
     int n = 1;
     if (contact_possible(frame_s_)) {
@@ -405,7 +404,6 @@ class Scene {
     return d2 < gap * gap;
   }
 
-  // The path's bounding box meets the goal's box (posts and net) grown by ball and post radii.
   bool goal_contact_possible(Vec2 end) const {
     return goal_box_touched(field_, ball_.position.x, ball_.position.y, end.x, end.y, goal_grow_mm()) != 0.0;
   }
@@ -437,7 +435,8 @@ class Scene {
   std::uint32_t substep(double dt) {
     std::uint32_t events = kEventNone;
     keeper_.advance(dt);
-    keep_keeper_on_carpet();
+    keeper_.clamp_position(-carpet_half_length_mm(), carpet_half_length_mm(), -carpet_half_width_mm(),
+                           carpet_half_width_mm());
     const bool was_rolling = !ball_stopped_;
     world_.advance(ball_, dt);
     time_s_ += dt;
@@ -493,13 +492,12 @@ class Scene {
     const double r = config_.ball.radius_mm;
     const Footprint f = keeper_.footprint();
     const double hd = f.half_depth_mm, hw = f.half_width_mm;
-    if (footprint_touched(frame.to_local(ball_.position), f, r) == 0.0) return kEventNone;
-    // In the frame of the footprint's centre.
     const Vec2 centre{f.forward_mm, f.lateral_mm};
-    const Vec2 local = frame.to_local(ball_.position) - centre;
+    const Vec2 local = frame.to_local(ball_.position) - centre;  // in the frame of the footprint's centre
     const Vec2 closest{std::clamp(local.x, -hd, hd), std::clamp(local.y, -hw, hw)};
     const Vec2 d = local - closest;
     const double dist2 = d.squared_norm();
+    if (dist2 >= r * r) return kEventNone;  // footprint_touched's test
     Vec2 normal_local;
     Vec2 pushed;
     if (dist2 > 0.0) {
@@ -523,12 +521,6 @@ class Scene {
     touched_keeper_ = true;
     ball_stopped_ = false;
     return kEventBallTouchedKeeper;
-  }
-
-  // The keeper walks on the carpet: inside the lines plus the border strip.
-  void keep_keeper_on_carpet() {
-    const double half_l = carpet_half_length_mm(), half_w = carpet_half_width_mm();
-    keeper_.clamp_position(-half_l, half_l, -half_w, half_w);
   }
 
   static constexpr int kMaxSubstepsPerFrame = 256;

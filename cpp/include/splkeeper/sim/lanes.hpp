@@ -50,12 +50,8 @@ namespace splkeeper::sim {
 enum class LaneIsa : int { kBaseline = 0, kAvx2 = 1, kAvx512 = 2 };
 
 inline const char* lane_isa_name(LaneIsa isa) {
-  switch (isa) {
-    case LaneIsa::kAvx512: return "avx512";
-    case LaneIsa::kAvx2: return "avx2";
-    case LaneIsa::kBaseline: break;
-  }
-  return "baseline";
+  static constexpr const char* kNames[] = {"baseline", "avx2", "avx512"};  // by LaneIsa's values
+  return kNames[static_cast<int>(isa)];
 }
 
 // The best of them this CPU runs (the baseline where there are no other builds).

@@ -126,15 +126,15 @@ inline const char* const kWalkingStateName = "walking";
 inline std::vector<Motion> standard_motions(const MotionParams& p) {
   const Footprint stand{p.footprint_half_depth_mm, p.stand_half_width_mm};
   const Footprint spread{p.footprint_half_depth_mm, p.block_half_width_mm};
-  const Footprint lying_left{p.jump_body_half_depth_mm, p.jump_body_half_length_mm, 0.0, p.jump_body_offset_mm};
-  const Footprint lying_right{p.jump_body_half_depth_mm, p.jump_body_half_length_mm, 0.0, -p.jump_body_offset_mm};
   // A row's phases without the zero-length ones (the paper's block has no from-stand phase).
   const auto row = [](const char* name, std::vector<MotionPhase> phases) {
     phases.erase(std::remove_if(phases.begin(), phases.end(), [](const MotionPhase& f) { return f.duration_s == 0.0; }),
                  phases.end());
     return Motion{name, std::move(phases)};
   };
-  const auto jump = [&](const char* name, const Footprint& lying) {
+  // A side jump whose lying body's centre is `lateral_mm` to the keeper's left.
+  const auto jump = [&](const char* name, double lateral_mm) {
+    const Footprint lying{p.jump_body_half_depth_mm, p.jump_body_half_length_mm, 0.0, lateral_mm};
     Motion m = row(name, {{"blocking", p.jump_start_s, false, false, stand, stand},
                       {"blocking", p.jump_fall_s, false, false, stand, lying},
                       {"down", p.jump_down_s, false, false, lying, lying},
@@ -150,8 +150,8 @@ inline std::vector<Motion> standard_motions(const MotionParams& p) {
                         {"down", p.block_down_s, false, false, spread, spread},
                         {"getting_up", p.block_recover_s, false, false, spread, stand},
                         {"getting_up", p.block_stand_up_s, false, false, stand, stand}}),
-      jump("jump_left", lying_left),
-      jump("jump_right", lying_right),
+      jump("jump_left", p.jump_body_offset_mm),
+      jump("jump_right", -p.jump_body_offset_mm),
   };
 }
 

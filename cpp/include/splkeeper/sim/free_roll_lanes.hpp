@@ -143,9 +143,8 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
   static constexpr bool kStepsCanEnd = true;
   double finish_ended(int i, Task& task, float* obs, bool* terminated) const {
     release(i, task);
-    FreeRollFrame f;
-    frame_.store(i, f);
-    return Hooks::finish_ended(task, Base::lane(i), static_cast<std::uint32_t>(f.events), obs, terminated);
+    const auto events = static_cast<std::uint32_t>(frame_.at(i).events);
+    return Hooks::finish_ended(task, this->task_.at(i), events, obs, terminated);
   }
 
  private:
@@ -168,11 +167,7 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
     return {state_.pointers(), frame_.pointers(), Base::shared(), perception_.input(&CameraFrameInput::bx),
             perception_.input(&CameraFrameInput::by), going_.data()};
   }
-  bool frame_free(int i) const {
-    FreeRollFrame f;
-    frame_.store(i, f);
-    return f.free != 0.0;
-  }
+  bool frame_free(int i) const { return frame_.at(i).free != 0.0; }
 
   // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
   // so that the compiler sees that no lane's store moves a column.

@@ -170,6 +170,8 @@ class LaneColumns {
   void store(int i, State& s) const {
     visit_used<kUsed>(s, [&](std::size_t k, double& field) SPLKEEPER_LANE_LAMBDA { field = pointers_.column[k][i]; });
   }
+  // Lane i as a state, every field, outside the lane loops.
+  State at(int i) const { return get(pointers_, i); }
 
  private:
   // Calls f(column, field) for each of the first kUsed fields of s.

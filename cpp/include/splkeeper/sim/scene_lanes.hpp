@@ -45,12 +45,10 @@ class SituationLanes {
 
   // Writes lane i's state back into the task's scene, and the last step's info into the task.
   void release(int i, Task& task) const {
-    SceneState s;
-    state_.store(i, s);
-    task.scene().set_lane_state(s);
+    task.scene().set_lane_state(state_.at(i));
     perception_.store(i, task.scene().perception().state(), task.scene().perception().constants());
     rng_.store(i, task.scene().rng());
-    if (stepped_[i] != 0.0) Hooks::released(task, lane(i));
+    if (stepped_[i] != 0.0) Hooks::released(task, task_.at(i));
   }
 
  protected:
@@ -75,11 +73,6 @@ class SituationLanes {
     rng_.load(i, scene.rng());
     task_.load(i, Lane{});
     stepped_[i] = 0.0;
-  }
-  Lane lane(int i) const {
-    Lane t;
-    task_.store(i, t);
-    return t;
   }
 
   // The percept noise of the next frame of the lanes in [first, end) that step here, from the

@@ -81,7 +81,7 @@ TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
       scalar[i].frame(balls[i], keepers[i], walking, rng_scalar[i]);
       lanes.set_input(i, laned[i].frame_input(balls[i], keepers[i], walking, rng_laned[i]));
     }
-    lanes.frame(constants, c.lanes, c.isa);
+    lanes.frame(constants, 0, c.lanes, c.isa);
     for (int i = 0; i < c.lanes; ++i) {
       lanes.store(i, laned[i].state(), constants);
       ASSERT_TRUE(same_bits(scalar[i].state(), laned[i].state())) << "lane " << i << ", frame " << frame;

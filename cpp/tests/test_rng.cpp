@@ -223,7 +223,7 @@ TEST_P(RngLanesTest, EveryLaneDrawsWhatItsOwnGeneratorWould) {
   int drawn = 0, beyond_rectangles = 0;
   for (int round = 0; round < rounds; ++round) {
     for (int i = 0; i < n; ++i) take[i] = (i + round) % 3 != 0 ? 1.0 : 0.0;
-    lanes.normal_pairs(n, take.data(), first.data(), second.data(), isa);
+    lanes.normal_pairs(0, n, take.data(), first.data(), second.data(), isa);
     for (int i = 0; i < n; ++i) {
       if (take[i] == 0.0) continue;
       Rng peek = alone[i];

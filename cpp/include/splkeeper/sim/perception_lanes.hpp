@@ -36,9 +36,8 @@ class PerceptionLanes {
   // Lane i's inputs of the next frame.
   void set_input(int i, const CameraFrameInput& in) { input_.load(i, in); }
 
-  // One camera frame in lanes [0, n), or in [first, first + count), on the best instruction set
-  // up to `isa` (see lanes.hpp; tests compare them all).
-  void frame(const CameraFrameConstants& k, int n, LaneIsa isa = LaneIsa::kAvx512) { frame(k, 0, n, isa); }
+  // One camera frame in lanes [first, first + count), on the best instruction set up to `isa`
+  // (see lanes.hpp; tests compare them all).
   void frame(const CameraFrameConstants& k, int first, int count, LaneIsa isa = LaneIsa::kAvx512) {
     const Columns c = pointers();
     const int end = first + count;

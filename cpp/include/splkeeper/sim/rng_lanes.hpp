@@ -16,7 +16,6 @@ namespace splkeeper::sim {
 
 class RngLanes {
  public:
-  int size() const { return static_cast<int>(redo_.size()); }
   void resize(int n) {
     for (std::vector<std::uint64_t>& column : s_) column.resize(static_cast<std::size_t>(n));
     redo_.resize(static_cast<std::size_t>(n));
@@ -29,12 +28,9 @@ class RngLanes {
   }
   void store(int i, Rng& rng) const { rng.set_state({{s_[0][i], s_[1][i], s_[2][i], s_[3][i]}}); }
 
-  // Two standard normals, one after the other, from each lane i in [0, n) (or in [begin, end))
-  // with take[i] != 0, into first[i] and second[i]; the other lanes keep their state, and their
-  // outputs are overwritten with numbers that mean nothing.
-  void normal_pairs(int n, const double* take, double* first, double* second, LaneIsa isa = LaneIsa::kAvx512) {
-    normal_pairs(0, n, take, first, second, isa);
-  }
+  // Two standard normals, one after the other, from each lane i in [begin, end) with take[i] != 0,
+  // into first[i] and second[i]; the other lanes keep their state, and their outputs are
+  // overwritten with numbers that mean nothing.
   void normal_pairs(int begin, int end, const double* take, double* first, double* second,
                     LaneIsa isa = LaneIsa::kAvx512) {
     const Columns c{s_[0].data(), s_[1].data(), s_[2].data(), s_[3].data(), redo_.data()};

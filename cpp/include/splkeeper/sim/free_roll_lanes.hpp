@@ -37,8 +37,8 @@ struct LaneStep {
 };
 
 template <class Hooks>
-class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
-  using Base = SituationLanes<Hooks, Scene::FreeRollState>;
+class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState, FreeRollConstants> {
+  using Base = SituationLanes<Hooks, Scene::FreeRollState, FreeRollConstants>;
 
  public:
   using Task = typename Hooks::Task;
@@ -46,18 +46,10 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
   using Base::release;
   using Base::set_stepping;
 
-  // What the lane loops need besides the lanes: the same for every task of a batch.
-  struct Constants {
-    FreeRollConstants roll;
-    CameraFrameConstants camera;
-    typename Hooks::Constants task;
-  };
+  using Constants = typename Base::Constants;
 
-  // Room for n lanes, for tasks built like `task`.
   void resize(int n, const Task& task) {
-    Base::resize(n, task);
-    const Scene& scene = task.scene();
-    constants_.emplace(Constants{scene.free_roll_constants(), scene.perception().constants(), hooks_->constants()});
+    Base::resize(n, task, task.scene().free_roll_constants());
     frame_.resize(n);
     going_.resize(static_cast<std::size_t>(n));
     held_.resize(static_cast<std::size_t>(n));
@@ -152,7 +144,7 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
   using Frame = LaneColumns<FreeRollFrame>;
   using TaskLanes = typename Base::TaskLanes;
   using Input = typename Base::Input;
-  using Base::hooks_;
+  using Base::constants_;
   using Base::perception_;
   using Base::state_;
 
@@ -172,7 +164,7 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
   // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
   // so that the compiler sees that no lane's store moves a column.
   SPLKEEPER_LANE_INLINE static void roll_body(const Constants& k, const Columns c, int n) {
-    const FreeRollConstants roll = k.roll;
+    const FreeRollConstants roll = k.situation;
     const typename Hooks::Constants task = k.task;
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
@@ -196,7 +188,7 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
   SPLKEEPER_LANE_INLINE static void perceive_body(const Constants& k, const Columns c, int n, float* observations) {
     const CameraFrameConstants camera = k.camera;
     const typename Hooks::Constants task = k.task;
-    const double frame_s = k.roll.frame_s;
+    const double frame_s = k.situation.frame_s;
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
       const FreeRollFrame f = Frame::get(c.frame, i);
@@ -220,7 +212,6 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState> {
     }
   }
 
-  std::optional<Constants> constants_;
   Frame frame_;                // the next frame, from `prepare` to `run`
   std::vector<double> going_;  // see going_on()
   // warm_up: which lanes hold their scenes, and the observations it has no use for.

@@ -30,14 +30,20 @@ SPLKEEPER_LANE_INLINE void quiet_substep(double dt, double& motion_time_s, doubl
 }
 
 // What the lanes of every situation hold: the situation's own state (`SceneState`, which
-// Scene::set_lane_state takes back), the task's hooks and lane state, perception (with the next
-// frame's inputs), the generators, which lanes step here, their rewards, and which have stepped
-// since they were adopted.
-template <class Hooks, class SceneState>
+// Scene::set_lane_state takes back) and constants, the task's hooks and lane state, perception
+// (with the next frame's inputs), the generators, which lanes step here, their rewards, and which
+// have stepped since they were adopted.
+template <class Hooks, class SceneState, class SituationConstants>
 class SituationLanes {
  public:
   using Task = typename Hooks::Task;
   using Lane = typename Hooks::Lane;
+  // What the lane loops need besides the lanes: the same for every task of a batch.
+  struct Constants {
+    SituationConstants situation;
+    CameraFrameConstants camera;
+    typename Hooks::Constants task;
+  };
 
   // Marks whether lane i steps here this step (every lane, each step, before `run`).
   void set_stepping(int i, bool stepping) { stepping_[i] = stepping ? 1.0 : 0.0; }
@@ -56,8 +62,10 @@ class SituationLanes {
   using TaskLanes = LaneColumns<Lane>;
   using Input = PerceptionLanes::Input;
 
-  void resize(int n, const Task& task) {
+  // Room for n lanes, for tasks built like `task`.
+  void resize(int n, const Task& task, const SituationConstants& situation) {
     hooks_.emplace(task);
+    constants_.emplace(Constants{situation, task.scene().perception().constants(), hooks_->constants()});
     state_.resize(n);
     perception_.resize(n);
     rng_.resize(n);
@@ -92,6 +100,7 @@ class SituationLanes {
   Shared shared() { return {perception_.pointers(), task_.pointers(), stepping_.data(), reward_.data(), stepped_.data()}; }
 
   std::optional<Hooks> hooks_;
+  std::optional<Constants> constants_;
   State state_;  // the scene's while in a lane
   PerceptionLanes perception_;
   RngLanes rng_;

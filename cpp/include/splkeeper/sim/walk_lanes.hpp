@@ -22,33 +22,30 @@
 
 namespace splkeeper::sim {
 
+// What walk-only frames need besides the lanes' state: the same for every scene of a config.
+struct WalkConstants {
+  KeeperParams keeper;
+  double frame_s;
+  int frames;  // camera frames per step
+  double carpet_half_length_mm, carpet_half_width_mm;
+  double keeper_reach_mm;
+};
+
 template <class Hooks>
-class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState> {
-  using Base = SituationLanes<Hooks, Scene::WalkOnlyState>;
+class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState, WalkConstants> {
+  using Base = SituationLanes<Hooks, Scene::WalkOnlyState, WalkConstants>;
 
  public:
   using Task = typename Hooks::Task;
   using Lane = typename Hooks::Lane;
+  using Constants = typename Base::Constants;
   using Base::release;
 
-  // What the lane loops need besides the lanes: the same for every task of a batch.
-  struct Constants {
-    KeeperParams keeper;
-    double frame_s;
-    int frames;  // camera frames per step
-    double carpet_half_length_mm, carpet_half_width_mm;
-    double keeper_reach_mm;
-    CameraFrameConstants camera;
-    typename Hooks::Constants task;
-  };
-
-  // Room for n lanes, for tasks built like `task`.
   void resize(int n, const Task& task) {
-    Base::resize(n, task);
     const Scene& scene = task.scene();
-    constants_.emplace(Constants{scene.keeper().params(), scene.frame_s(), task.frames_per_decision(),
-                                 scene.carpet_half_length_mm(), scene.carpet_half_width_mm(), scene.keeper_reach_mm(),
-                                 scene.perception().constants(), hooks_->constants()});
+    Base::resize(n, task,
+                 {scene.keeper().params(), scene.frame_s(), task.frames_per_decision(), scene.carpet_half_length_mm(),
+                  scene.carpet_half_width_mm(), scene.keeper_reach_mm()});
     walk_only_.resize(static_cast<std::size_t>(n));
   }
 
@@ -97,7 +94,7 @@ class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState> {
     for (int first = 0; first < n; first += kBlock) {
       const int end = std::min(first + kBlock, n);
       const Columns c = pointers();
-      for (int f = 0; f < k.frames; ++f) {
+      for (int f = 0; f < k.situation.frames; ++f) {
         Base::draw_noise(k.camera, first, end, isa);
         run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { walk_body(k, c, first, end); });
         perception_.frame(k.camera, first, end - first, isa);
@@ -120,6 +117,7 @@ class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState> {
   using Walk = typename Base::State;
   using TaskLanes = typename Base::TaskLanes;
   using Input = typename Base::Input;
+  using Base::constants_;
   using Base::hooks_;
   using Base::perception_;
   using Base::state_;
@@ -142,8 +140,8 @@ class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState> {
   // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
   // so that the compiler sees that no lane's store moves a column.
   SPLKEEPER_LANE_INLINE static void plan_body(const Constants& k, const Columns c, int n) {
-    const double frame_s = k.frame_s, reach = k.keeper_reach_mm;
-    const int frames = k.frames;
+    const double frame_s = k.situation.frame_s, reach = k.situation.keeper_reach_mm;
+    const int frames = k.situation.frames;
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
       const WalkState w = Walk::get(c.walk, i).walk;
@@ -156,8 +154,9 @@ class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState> {
   // Scene::substep for a walk-only frame: Keeper::advance, the carpet's bounds, the clock; then
   // the keeper's pose and gait go to the perception lanes' inputs.
   SPLKEEPER_LANE_INLINE static void walk_body(const Constants& k, const Columns c, int first, int end) {
-    const KeeperParams keeper = k.keeper;
-    const double dt = k.frame_s, hl = k.carpet_half_length_mm, hw = k.carpet_half_width_mm;
+    const WalkConstants& situation = k.situation;
+    const KeeperParams keeper = situation.keeper;
+    const double dt = situation.frame_s, hl = situation.carpet_half_length_mm, hw = situation.carpet_half_width_mm;
     const double tan_walking = k.camera.tan_lateral_walking, tan_standing = k.camera.tan_lateral_standing;
     SPLKEEPER_LANE_LOOP
     for (int i = first; i < end; ++i) {
@@ -200,7 +199,6 @@ class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState> {
     }
   }
 
-  std::optional<Constants> constants_;
   std::vector<double> walk_only_;  // whether the step in the making is a plain walk
 };
 

@@ -1,8 +1,8 @@
 // Lanes of scenes whose keeper stands while the ball rolls free of the keeper and the goal
 // (Scene::keeper_stands_still, sim::free_roll_frame), one camera frame a step (see
-// scene_lanes.hpp): `roll` finds each lane's frame and whether it is a free roll; after the batch
-// env has marked the lanes that step here, `draw_noise` and `perceive` commit the roll, run the
-// perception frame and write the observation.
+// scene_lanes.hpp): `prepare` finds each lane's frame and whether it is a free roll; after the
+// batch env has marked the lanes that step here, `run` commits the roll, runs the perception frame
+// and writes the observation.
 //
 // `Hooks` (e.g. CatchFreeRollHooks) is built from a task and gives `constants()` for the loops;
 // static `may_enter(task)`, `steps(action)`, `released(task, lane)`, `finish_ended(task, lane,
@@ -37,27 +37,19 @@ struct LaneStep {
 };
 
 template <class Hooks>
-class FreeRollLanes : public SituationLanes<Hooks> {
-  using Base = SituationLanes<Hooks>;
+class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState, FreeRollConstants> {
+  using Base = SituationLanes<Hooks, Scene::FreeRollState, FreeRollConstants>;
 
  public:
   using Task = typename Hooks::Task;
   using Lane = typename Hooks::Lane;
+  using Base::release;
   using Base::set_stepping;
 
-  // What the lane loops need besides the lanes: the same for every task of a batch.
-  struct Constants {
-    FreeRollConstants roll;
-    CameraFrameConstants camera;
-    typename Hooks::Constants task;
-  };
+  using Constants = typename Base::Constants;
 
-  // Room for n lanes, for tasks built like `task`.
   void resize(int n, const Task& task) {
-    Base::resize(n, task);
-    const Scene& scene = task.scene();
-    constants_.emplace(Constants{scene.free_roll_constants(), scene.perception().constants(), hooks_->constants()});
-    state_.resize(n);
+    Base::resize(n, task, task.scene().free_roll_constants());
     frame_.resize(n);
     going_.resize(static_cast<std::size_t>(n));
     held_.resize(static_cast<std::size_t>(n));
@@ -70,77 +62,28 @@ class FreeRollLanes : public SituationLanes<Hooks> {
     const Scene& scene = task.scene();
     if (!Hooks::may_enter(task) || !scene.keeper_stands_still()) return false;
     const Scene::FreeRollState s = scene.free_roll_state();
-    state_.load(i, s);
     // The keeper's part of the perception input stays as it is while the keeper stands.
     const RobotFrame& keeper = scene.keeper().frame();
-    Base::load(i, scene,
+    Base::load(i, scene, s,
                {s.ball.position.x, s.ball.position.y, keeper.origin.x, keeper.origin.y, keeper.cos_theta,
                 keeper.sin_theta, scene.perception().tan_lateral(false), 0.0, 0.0, scene.perception().noise_factor()});
     return true;
   }
 
-  // Writes lane i's state back into the task's scene, and the last step's info into the task.
-  void release(int i, Task& task) const {
-    Scene::FreeRollState s;
-    state_.store(i, s);
-    task.scene().set_free_roll_state(s);
-    Base::store(i, task);
-  }
-
-  // A batch env's step, for lanes [0, n): `prepare` before it marks the lanes that step here,
-  // `run` after (the actions are a free roll's to take: see `steps`).
-  void prepare(int n, const std::int32_t* /*actions*/, int /*width*/, LaneIsa isa = LaneIsa::kAvx512) { roll(n, isa); }
-  void run(int n, float* observations, LaneIsa isa = LaneIsa::kAvx512) {
-    draw_noise(n, isa);
-    perceive(n, observations, isa);
-  }
-
-  // The frames between the kick and the first decision (the task's warm_up_frames) of m tasks
-  // just past their start_episode, task j's scene in lane j; these lanes hold no scene before or
-  // after. Each frame that is a free roll runs here; from its first other frame on, a scene
-  // steps on its own.
-  void warm_up(Task* const* tasks, int m, LaneIsa isa = LaneIsa::kAvx512) {
-    if (m == 0) return;
-    const int frames = tasks[0]->warm_up_frames();
-    for (int j = 0; j < m; ++j) held_[j] = adopt(j, *tasks[j]);
-    for (int f = 0; f < frames; ++f) {
-      roll(m, isa);
-      for (int j = 0; j < m; ++j) {
-        const bool free = held_[j] && frame_free(j);
-        set_stepping(j, free);
-        if (held_[j] && !free) {
-          release(j, *tasks[j]);
-          held_[j] = 0;
-        }
-      }
-      draw_noise(m, isa);
-      perceive(m, scratch_observations_.data(), isa);
-      for (int j = 0; j < m; ++j) {
-        if (!held_[j]) tasks[j]->scene().step_frames(1);
-      }
-    }
-    for (int j = 0; j < m; ++j) {
-      if (held_[j]) release(j, *tasks[j]);
-    }
-  }
-
-  // Lanes [0, n): the next frame of each as a free roll (kept aside until `perceive`), whether it
-  // is one, and the task's look at it (`Hooks::before_frame`).
-  void roll(int n, LaneIsa isa = LaneIsa::kAvx512) {
+  // A batch env's step, for lanes [0, n), `prepare` before it marks the lanes that step here:
+  // the next frame of each as a free roll (kept aside until `run`), whether it is one, and the
+  // task's look at it (`Hooks::before_frame`). The actions are a free roll's to take (`steps`).
+  void prepare(int n, const std::int32_t* /*actions*/, int /*width*/, LaneIsa isa = LaneIsa::kAvx512) {
     const Columns c = pointers();
     const Constants& k = *constants_;
     run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { roll_body(k, c, n); });
   }
-
-  // Whether lane i's step with this action runs here: a free roll the task takes.
-  bool steps(int i, const std::int32_t* action) const { return frame_free(i) && Hooks::steps(action); }
-  // Draws the percept noise of the frames of the lanes in [0, n) that step here.
-  void draw_noise(int n, LaneIsa isa = LaneIsa::kAvx512) { Base::draw_noise(constants_->camera, 0, n, isa); }
-
-  // Lanes [0, n): commits each lane's roll, runs its perception frame and writes its
-  // observation to row i of `observations`. Lanes that do not step here compute numbers that
-  // mean nothing: the batch env releases them before and adopts them again after.
-  void perceive(int n, float* observations, LaneIsa isa = LaneIsa::kAvx512) {
+  // Then `run`: the percept noise of the lanes that step here; each lane's roll committed, its
+  // perception frame run and its observation written to row i of `observations`. Lanes that do not
+  // step here compute numbers that mean nothing: the batch env releases them before and adopts
+  // them again after.
+  void run(int n, float* observations, LaneIsa isa = LaneIsa::kAvx512) {
+    Base::draw_noise(constants_->camera, 0, n, isa);
     const Columns c = pointers();
     const Constants& k = *constants_;
     with_filter(k.camera, [&](auto world) {
@@ -152,7 +95,38 @@ class FreeRollLanes : public SituationLanes<Hooks> {
     });
   }
 
-  // After `perceive`: 1 for each lane whose step ran here and whose episode goes on, with its
+  // The frames between the kick and the first decision (the task's warm_up_frames) of m tasks
+  // just past their start_episode, task j's scene in lane j; these lanes hold no scene before or
+  // after. Each frame that is a free roll runs here; from its first other frame on, a scene
+  // steps on its own.
+  void warm_up(Task* const* tasks, int m, LaneIsa isa = LaneIsa::kAvx512) {
+    if (m == 0) return;
+    const int frames = tasks[0]->warm_up_frames();
+    for (int j = 0; j < m; ++j) held_[j] = adopt(j, *tasks[j]);
+    for (int f = 0; f < frames; ++f) {
+      prepare(m, nullptr, 0, isa);
+      for (int j = 0; j < m; ++j) {
+        const bool free = held_[j] && frame_free(j);
+        set_stepping(j, free);
+        if (held_[j] && !free) {
+          release(j, *tasks[j]);
+          held_[j] = 0;
+        }
+      }
+      run(m, scratch_observations_.data(), isa);
+      for (int j = 0; j < m; ++j) {
+        if (!held_[j]) tasks[j]->scene().step_frames(1);
+      }
+    }
+    for (int j = 0; j < m; ++j) {
+      if (held_[j]) release(j, *tasks[j]);
+    }
+  }
+
+  // Whether lane i's step with this action runs here: a free roll the task takes.
+  bool steps(int i, const std::int32_t* action) const { return frame_free(i) && Hooks::steps(action); }
+
+  // After `run`: 1 for each lane whose step ran here and whose episode goes on, with its
   // reward; the lane keeps what the task's info needs, which the task gets on release.
   const double* going_on() const { return going_.data(); }
   // A lane's step can end here otherwise: the frame ended the episode, or the task says so.
@@ -161,41 +135,36 @@ class FreeRollLanes : public SituationLanes<Hooks> {
   static constexpr bool kStepsCanEnd = true;
   double finish_ended(int i, Task& task, float* obs, bool* terminated) const {
     release(i, task);
-    FreeRollFrame f;
-    frame_.store(i, f);
-    return Hooks::finish_ended(task, Base::lane(i), static_cast<std::uint32_t>(f.events), obs, terminated);
+    const auto events = static_cast<std::uint32_t>(frame_.at(i).events);
+    return Hooks::finish_ended(task, this->task_.at(i), events, obs, terminated);
   }
 
  private:
-  using State = LaneColumns<Scene::FreeRollState>;
+  using State = typename Base::State;
   using Frame = LaneColumns<FreeRollFrame>;
   using TaskLanes = typename Base::TaskLanes;
   using Input = typename Base::Input;
-  using Base::hooks_;
+  using Base::constants_;
   using Base::perception_;
+  using Base::state_;
 
   struct Columns {
-    State::Pointers state;
+    typename State::Pointers state;
     Frame::Pointers frame;
     typename Base::Shared shared;
     double *true_x, *true_y;  // the perception input's ball: where the frame's roll ends
     double* going;
   };
   Columns pointers() {
-    return {state_.pointers(), frame_.pointers(), Base::shared(),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.bx; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.by; }), going_.data()};
+    return {state_.pointers(), frame_.pointers(), Base::shared(), perception_.input(&CameraFrameInput::bx),
+            perception_.input(&CameraFrameInput::by), going_.data()};
   }
-  bool frame_free(int i) const {
-    FreeRollFrame f;
-    frame_.store(i, f);
-    return f.free != 0.0;
-  }
+  bool frame_free(int i) const { return frame_.at(i).free != 0.0; }
 
   // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
   // so that the compiler sees that no lane's store moves a column.
   SPLKEEPER_LANE_INLINE static void roll_body(const Constants& k, const Columns c, int n) {
-    const FreeRollConstants roll = k.roll;
+    const FreeRollConstants roll = k.situation;
     const typename Hooks::Constants task = k.task;
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
@@ -219,7 +188,7 @@ class FreeRollLanes : public SituationLanes<Hooks> {
   SPLKEEPER_LANE_INLINE static void perceive_body(const Constants& k, const Columns c, int n, float* observations) {
     const CameraFrameConstants camera = k.camera;
     const typename Hooks::Constants task = k.task;
-    const double frame_s = k.roll.frame_s;
+    const double frame_s = k.situation.frame_s;
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
       const FreeRollFrame f = Frame::get(c.frame, i);
@@ -243,9 +212,7 @@ class FreeRollLanes : public SituationLanes<Hooks> {
     }
   }
 
-  std::optional<Constants> constants_;
-  State state_;                // the ball and the clocks (the scene's while in a lane)
-  Frame frame_;                // the next frame, from `roll` to `perceive`
+  Frame frame_;                // the next frame, from `prepare` to `run`
   std::vector<double> going_;  // see going_on()
   // warm_up: which lanes hold their scenes, and the observations it has no use for.
   std::vector<std::uint8_t> held_;

@@ -36,9 +36,8 @@ class PerceptionLanes {
   // Lane i's inputs of the next frame.
   void set_input(int i, const CameraFrameInput& in) { input_.load(i, in); }
 
-  // One camera frame in lanes [0, n), or in [first, first + count), on the best instruction set
-  // up to `isa` (see lanes.hpp; tests compare them all).
-  void frame(const CameraFrameConstants& k, int n, LaneIsa isa = LaneIsa::kAvx512) { frame(k, 0, n, isa); }
+  // One camera frame in lanes [first, first + count), on the best instruction set up to `isa`
+  // (see lanes.hpp; tests compare them all).
   void frame(const CameraFrameConstants& k, int first, int count, LaneIsa isa = LaneIsa::kAvx512) {
     const Columns c = pointers();
     const int end = first + count;
@@ -63,10 +62,9 @@ class PerceptionLanes {
     State::put<kFieldsUsed<kHypotheses>>(p, i, s);
   }
   Columns pointers() { return {state_.pointers(), input_.pointers()}; }
-  // The column of one input field, e.g. input([](CameraFrameInput& in) -> double& { return in.n1; }).
-  template <class Select>
-  double* input(Select select) {
-    return input_.column(select);
+  // The column of one input field, e.g. input(&CameraFrameInput::n1).
+  double* input(double CameraFrameInput::*field) {
+    return input_.column([field](CameraFrameInput& in) -> double& { return in.*field; });
   }
 
  private:

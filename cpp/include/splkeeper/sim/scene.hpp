@@ -99,10 +99,10 @@ struct FreeRollConstants {
 // One camera frame of a scene whose keeper stands still (Scene::keeper_stands_still) at `keeper`
 // with the ball at `ball`, rolling at the episode's world `deceleration` (mm/s^2). Writes the
 // ball at the frame's end to `next` and that end's events (kEventBallOut, kEventBallStopped, as
-// a double). Returns 1 when the frame is a free roll, which
-// is when the scene's own frame does exactly this arithmetic: the ball rolls, no contact is
-// possible along its path (the scene's test), and at the frame's end the ball neither touches the
-// footprint nor lies near the goal. Otherwise returns 0, and the outputs mean nothing.
+// a double). Returns 1 when the frame is a free roll, which is when the scene's own frame does
+// exactly this arithmetic: the ball rolls, no contact is possible along its path (the scene's
+// test), and at the frame's end the ball neither touches the footprint nor lies near the goal.
+// Otherwise returns 0, and the outputs mean nothing.
 SPLKEEPER_LANE_INLINE double free_roll_frame(const FreeRollConstants& k, double deceleration, const RobotFrame& keeper,
                                              const BallState& ball, BallState& next, double& events) {
   const double x = ball.position.x, y = ball.position.y, vx = ball.velocity.x, vy = ball.velocity.y;
@@ -266,7 +266,7 @@ class Scene {
     double time_s;
   };
   WalkOnlyState walk_only_state() const { return {keeper_.walk_state(), time_s_}; }
-  void set_walk_only_state(const WalkOnlyState& s) {
+  void set_lane_state(const WalkOnlyState& s) {
     keeper_.set_walk_state(s.walk);
     time_s_ = s.time_s;
   }
@@ -287,7 +287,7 @@ class Scene {
             goal_grow_mm(), near_goal_reach_mm()};
   }
   // What a free-rolling frame changes, for frames stepped elsewhere, and the episode's world
-  // deceleration it rolls at (read only: set_free_roll_state leaves it).
+  // deceleration it rolls at (read only: set_lane_state leaves it).
   struct FreeRollState {
     BallState ball;
     double time_s;
@@ -295,7 +295,7 @@ class Scene {
     double deceleration_mm_s2;
   };
   FreeRollState free_roll_state() const { return {ball_, time_s_, keeper_.motion_time_s(), world_.deceleration()}; }
-  void set_free_roll_state(const FreeRollState& s) {
+  void set_lane_state(const FreeRollState& s) {
     ball_ = s.ball;
     ball_stopped_ = ball_.velocity.squared_norm() == 0.0;
     time_s_ = s.time_s;
@@ -337,9 +337,8 @@ class Scene {
   double frame_s() const { return frame_s_; }
 
  private:
-  // One camera frame of physics. The ball rolls in closed form, so a frame in which no contact
-  // is possible is advanced in one piece; otherwise it is cut into physics_substeps_per_frame
-  // sub-steps so that contacts are resolved at the fine rate.
+  // One camera frame of physics: in one piece (the ball rolls in closed form), or cut into
+  // sub-steps while a contact is possible, so that contacts are resolved at the fine rate.
   std::uint32_t advance_frame() {
     int n = 1;
     if (contact_possible(frame_s_)) {
@@ -380,12 +379,7 @@ class Scene {
 
   // Whether the keeper keeps its pose until its next command: standing with no velocity and no
   // command, or in a motion (which ends standing still).
-  bool keeper_stationary() const {
-    if (!keeper_.is_walking_capable()) return true;
-    const WalkVelocity& v = keeper_.velocity();
-    const WalkVelocity& c = keeper_.commanded();
-    return v.x == 0.0 && v.y == 0.0 && v.theta == 0.0 && c.x == 0.0 && c.y == 0.0 && c.theta == 0.0;
-  }
+  bool keeper_stationary() const { return !keeper_.is_walking_capable() || keeper_.at_rest(); }
 
   // Where the path segment from the ball to `end` first enters the box that holds every ball
   // touching a stationary keeper's footprint (the motion's bounds grown by the ball's radius, in
@@ -410,7 +404,6 @@ class Scene {
     return d2 < gap * gap;
   }
 
-  // The path's bounding box meets the goal's box (posts and net) grown by ball and post radii.
   bool goal_contact_possible(Vec2 end) const {
     return goal_box_touched(field_, ball_.position.x, ball_.position.y, end.x, end.y, goal_grow_mm()) != 0.0;
   }
@@ -442,7 +435,8 @@ class Scene {
   std::uint32_t substep(double dt) {
     std::uint32_t events = kEventNone;
     keeper_.advance(dt);
-    keep_keeper_on_carpet();
+    keeper_.clamp_position(-carpet_half_length_mm(), carpet_half_length_mm(), -carpet_half_width_mm(),
+                           carpet_half_width_mm());
     const bool was_rolling = !ball_stopped_;
     world_.advance(ball_, dt);
     time_s_ += dt;
@@ -469,29 +463,25 @@ class Scene {
   std::uint32_t collide_with_goal() {
     std::uint32_t events = kEventNone;
     const double r = config_.ball.radius_mm;
-    const double reach = r + config_.field.goal_post_radius_mm;
     for (const Vec2& post : posts_) {
-      const Vec2 d = ball_.position - post;
-      const double dist2 = d.squared_norm();
-      if (dist2 >= reach * reach || dist2 == 0.0) continue;
-      const double dist = std::sqrt(dist2);
-      const Vec2 n = d * (1.0 / dist);
-      ball_.position = post + n * reach;
-      bounce(ball_, n, {}, config_.ball.post_restitution);
-      events |= kEventBallHitPost;
+      if (push_off(post, goal_grow_mm(), config_.ball.post_restitution)) events |= kEventBallHitPost;
     }
     for (const auto& segment : net_) {
-      const Vec2 q = closest_point_on_segment(ball_.position, segment[0], segment[1]);
-      const Vec2 d = ball_.position - q;
-      const double dist2 = d.squared_norm();
-      if (dist2 >= r * r || dist2 == 0.0) continue;
-      const double dist = std::sqrt(dist2);
-      const Vec2 n = d * (1.0 / dist);
-      ball_.position = q + n * r;
-      bounce(ball_, n, {}, config_.ball.net_restitution);
-      events |= kEventBallHitNet;
+      if (push_off(closest_point_on_segment(ball_.position, segment[0], segment[1]), r, config_.ball.net_restitution))
+        events |= kEventBallHitNet;
     }
     return events;
+  }
+  // A ball centre closer than `reach` to the point q (but not on it) is pushed out to `reach` and
+  // bounces off the still surface there; returns whether it was.
+  bool push_off(Vec2 q, double reach, double restitution) {
+    const Vec2 d = ball_.position - q;
+    const double dist2 = d.squared_norm();
+    if (dist2 >= reach * reach || dist2 == 0.0) return false;
+    const Vec2 n = d * (1.0 / std::sqrt(dist2));
+    ball_.position = q + n * reach;
+    bounce(ball_, n, {}, restitution);
+    return true;
   }
 
   // The footprint is an oriented rectangle; the ball is a circle pushed out of it.
@@ -502,13 +492,12 @@ class Scene {
     const double r = config_.ball.radius_mm;
     const Footprint f = keeper_.footprint();
     const double hd = f.half_depth_mm, hw = f.half_width_mm;
-    if (footprint_touched(frame.to_local(ball_.position), f, r) == 0.0) return kEventNone;
-    // In the frame of the footprint's centre.
     const Vec2 centre{f.forward_mm, f.lateral_mm};
-    const Vec2 local = frame.to_local(ball_.position) - centre;
+    const Vec2 local = frame.to_local(ball_.position) - centre;  // in the frame of the footprint's centre
     const Vec2 closest{std::clamp(local.x, -hd, hd), std::clamp(local.y, -hw, hw)};
     const Vec2 d = local - closest;
     const double dist2 = d.squared_norm();
+    if (dist2 >= r * r) return kEventNone;  // footprint_touched's test
     Vec2 normal_local;
     Vec2 pushed;
     if (dist2 > 0.0) {
@@ -532,12 +521,6 @@ class Scene {
     touched_keeper_ = true;
     ball_stopped_ = false;
     return kEventBallTouchedKeeper;
-  }
-
-  // The keeper walks on the carpet: inside the lines plus the border strip.
-  void keep_keeper_on_carpet() {
-    const double half_l = carpet_half_length_mm(), half_w = carpet_half_width_mm();
-    keeper_.clamp_position(-half_l, half_l, -half_w, half_w);
   }
 
   static constexpr int kMaxSubstepsPerFrame = 256;

@@ -29,56 +29,66 @@ SPLKEEPER_LANE_INLINE void quiet_substep(double dt, double& motion_time_s, doubl
   time_s += dt;
 }
 
-// What the lanes of every situation hold besides the situation's own state: the task's hooks
-// and lane state, perception (with the next frame's inputs), the generators, which lanes step
-// here, their rewards, and which have stepped since they were adopted.
-template <class Hooks>
+// What the lanes of every situation hold: the situation's own state (`SceneState`, which
+// Scene::set_lane_state takes back) and constants, the task's hooks and lane state, perception
+// (with the next frame's inputs), the generators, which lanes step here, their rewards, and which
+// have stepped since they were adopted.
+template <class Hooks, class SceneState, class SituationConstants>
 class SituationLanes {
  public:
   using Task = typename Hooks::Task;
   using Lane = typename Hooks::Lane;
+  // What the lane loops need besides the lanes: the same for every task of a batch.
+  struct Constants {
+    SituationConstants situation;
+    CameraFrameConstants camera;
+    typename Hooks::Constants task;
+  };
 
   // Marks whether lane i steps here this step (every lane, each step, before `run`).
   void set_stepping(int i, bool stepping) { stepping_[i] = stepping ? 1.0 : 0.0; }
   const double* rewards() const { return reward_.data(); }
 
+  // Writes lane i's state back into the task's scene, and the last step's info into the task.
+  void release(int i, Task& task) const {
+    task.scene().set_lane_state(state_.at(i));
+    perception_.store(i, task.scene().perception().state(), task.scene().perception().constants());
+    rng_.store(i, task.scene().rng());
+    if (stepped_[i] != 0.0) Hooks::released(task, task_.at(i));
+  }
+
  protected:
+  using State = LaneColumns<SceneState>;
   using TaskLanes = LaneColumns<Lane>;
   using Input = PerceptionLanes::Input;
 
-  void resize(int n, const Task& task) {
+  // Room for n lanes, for tasks built like `task`.
+  void resize(int n, const Task& task, const SituationConstants& situation) {
     hooks_.emplace(task);
+    constants_.emplace(Constants{situation, task.scene().perception().constants(), hooks_->constants()});
+    state_.resize(n);
     perception_.resize(n);
     rng_.resize(n);
     task_.resize(n);
     for (std::vector<double>* column : {&stepping_, &reward_, &stepped_}) column->resize(static_cast<std::size_t>(n));
   }
-  // A scene's perception with its next frame's input, its generator and a fresh task lane into
-  // lane i; and back (after the situation's own state), with the task's info of its last step.
-  void load(int i, const Scene& scene, const CameraFrameInput& input) {
+  // A scene's situation state, its perception with its next frame's input, its generator and a
+  // fresh task lane into lane i.
+  void load(int i, const Scene& scene, const SceneState& s, const CameraFrameInput& input) {
+    state_.load(i, s);
     perception_.load(i, scene.perception().state(), scene.perception().constants());
     perception_.set_input(i, input);
     rng_.load(i, scene.rng());
     task_.load(i, Lane{});
     stepped_[i] = 0.0;
   }
-  void store(int i, Task& task) const {
-    perception_.store(i, task.scene().perception().state(), task.scene().perception().constants());
-    rng_.store(i, task.scene().rng());
-    if (stepped_[i] != 0.0) Hooks::released(task, lane(i));
-  }
-  Lane lane(int i) const {
-    Lane t;
-    task_.store(i, t);
-    return t;
-  }
 
   // The percept noise of the next frame of the lanes in [first, end) that step here, from the
   // generator each holds for its scene, as `Perception::draw_percept_noise` draws it.
   void draw_noise(const CameraFrameConstants& camera, int first, int end, LaneIsa isa) {
     if (camera.noise_scale == 0.0) return;  // exact percepts: the noise stays zero
-    rng_.normal_pairs(first, end, stepping_.data(), perception_.input([](CameraFrameInput& in) -> double& { return in.n1; }),
-                      perception_.input([](CameraFrameInput& in) -> double& { return in.n2; }), isa);
+    rng_.normal_pairs(first, end, stepping_.data(), perception_.input(&CameraFrameInput::n1),
+                      perception_.input(&CameraFrameInput::n2), isa);
   }
 
   // The raw pointers every situation's loops use.
@@ -90,6 +100,8 @@ class SituationLanes {
   Shared shared() { return {perception_.pointers(), task_.pointers(), stepping_.data(), reward_.data(), stepped_.data()}; }
 
   std::optional<Hooks> hooks_;
+  std::optional<Constants> constants_;
+  State state_;  // the scene's while in a lane
   PerceptionLanes perception_;
   RngLanes rng_;
   TaskLanes task_;

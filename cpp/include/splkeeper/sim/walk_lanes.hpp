@@ -22,33 +22,30 @@
 
 namespace splkeeper::sim {
 
+// What walk-only frames need besides the lanes' state: the same for every scene of a config.
+struct WalkConstants {
+  KeeperParams keeper;
+  double frame_s;
+  int frames;  // camera frames per step
+  double carpet_half_length_mm, carpet_half_width_mm;
+  double keeper_reach_mm;
+};
+
 template <class Hooks>
-class WalkLanes : public SituationLanes<Hooks> {
-  using Base = SituationLanes<Hooks>;
+class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState, WalkConstants> {
+  using Base = SituationLanes<Hooks, Scene::WalkOnlyState, WalkConstants>;
 
  public:
   using Task = typename Hooks::Task;
   using Lane = typename Hooks::Lane;
+  using Constants = typename Base::Constants;
+  using Base::release;
 
-  // What the lane loops need besides the lanes: the same for every task of a batch.
-  struct Constants {
-    KeeperParams keeper;
-    double frame_s;
-    int frames;  // camera frames per step
-    double carpet_half_length_mm, carpet_half_width_mm;
-    double keeper_reach_mm;
-    CameraFrameConstants camera;
-    typename Hooks::Constants task;
-  };
-
-  // Room for n lanes, for tasks built like `task`.
   void resize(int n, const Task& task) {
-    Base::resize(n, task);
     const Scene& scene = task.scene();
-    constants_.emplace(Constants{scene.keeper().params(), scene.frame_s(), task.frames_per_decision(),
-                                 scene.carpet_half_length_mm(), scene.carpet_half_width_mm(), scene.keeper_reach_mm(),
-                                 scene.perception().constants(), hooks_->constants()});
-    walk_.resize(n);
+    Base::resize(n, task,
+                 {scene.keeper().params(), scene.frame_s(), task.frames_per_decision(), scene.carpet_half_length_mm(),
+                  scene.carpet_half_width_mm(), scene.keeper_reach_mm()});
     walk_only_.resize(static_cast<std::size_t>(n));
   }
 
@@ -59,28 +56,20 @@ class WalkLanes : public SituationLanes<Hooks> {
     if (!scene.keeper().is_walking_capable() || !scene.ball_rests_away_from_goal() || scene.walk_only_events() != 0 ||
         !Hooks::may_enter(task))
       return false;
-    walk_.load(i, scene.walk_only_state());
     const Vec2 ball = scene.ball().position;
     // The keeper's part of the input is written each frame.
-    Base::load(i, scene, {ball.x, ball.y, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, scene.perception().noise_factor()});
+    Base::load(i, scene, scene.walk_only_state(),
+               {ball.x, ball.y, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, scene.perception().noise_factor()});
     return true;
-  }
-
-  // Writes lane i's state back into the task's scene, and the last step's info into the task.
-  void release(int i, Task& task) const {
-    Scene::WalkOnlyState state;
-    walk_.store(i, state);
-    task.scene().set_walk_only_state(state);
-    Base::store(i, task);
   }
 
   // Lanes [0, n): the walk command of each lane's action (row i of `actions`, `width` numbers),
   // and whether the step is a plain walk. Actions of scenes outside the lanes are read too (they
   // are valid actions) and mean nothing.
   void prepare(int n, const std::int32_t* actions, int width, LaneIsa isa = LaneIsa::kAvx512) {
-    double* const cx = walk_.column([](WalkOnlyState& s) -> double& { return s.walk.cx; });
-    double* const cy = walk_.column([](WalkOnlyState& s) -> double& { return s.walk.cy; });
-    double* const ctheta = walk_.column([](WalkOnlyState& s) -> double& { return s.walk.ctheta; });
+    double* const cx = state_.column([](WalkOnlyState& s) -> double& { return s.walk.cx; });
+    double* const cy = state_.column([](WalkOnlyState& s) -> double& { return s.walk.cy; });
+    double* const ctheta = state_.column([](WalkOnlyState& s) -> double& { return s.walk.ctheta; });
     for (int i = 0; i < n; ++i) {
       const WalkVelocity v = hooks_->command(actions + static_cast<std::ptrdiff_t>(i) * width);
       cx[i] = v.x;
@@ -105,7 +94,7 @@ class WalkLanes : public SituationLanes<Hooks> {
     for (int first = 0; first < n; first += kBlock) {
       const int end = std::min(first + kBlock, n);
       const Columns c = pointers();
-      for (int f = 0; f < k.frames; ++f) {
+      for (int f = 0; f < k.situation.frames; ++f) {
         Base::draw_noise(k.camera, first, end, isa);
         run_lane_loop(isa, [&]() SPLKEEPER_LANE_LAMBDA { walk_body(k, c, first, end); });
         perception_.frame(k.camera, first, end - first, isa);
@@ -125,14 +114,16 @@ class WalkLanes : public SituationLanes<Hooks> {
  private:
   static constexpr int kBlock = 64;
   using WalkOnlyState = Scene::WalkOnlyState;
-  using Walk = LaneColumns<WalkOnlyState>;
+  using Walk = typename Base::State;
   using TaskLanes = typename Base::TaskLanes;
   using Input = typename Base::Input;
+  using Base::constants_;
   using Base::hooks_;
   using Base::perception_;
+  using Base::state_;
 
   struct Columns {
-    Walk::Pointers walk;
+    typename Walk::Pointers walk;
     typename Base::Shared shared;
     // The perception input's keeper: its position, heading cosine and sine, and the lateral
     // angle error's tangent for its gait.
@@ -140,21 +131,17 @@ class WalkLanes : public SituationLanes<Hooks> {
     double* walk_only;
   };
   Columns pointers() {
-    return {walk_.pointers(),
-            Base::shared(),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.kx; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.ky; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.kc; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.ks; }),
-            perception_.input([](CameraFrameInput& in) -> double& { return in.tan_lateral; }),
+    using In = CameraFrameInput;
+    return {state_.pointers(), Base::shared(), perception_.input(&In::kx), perception_.input(&In::ky),
+            perception_.input(&In::kc), perception_.input(&In::ks), perception_.input(&In::tan_lateral),
             walk_only_.data()};
   }
 
   // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
   // so that the compiler sees that no lane's store moves a column.
   SPLKEEPER_LANE_INLINE static void plan_body(const Constants& k, const Columns c, int n) {
-    const double frame_s = k.frame_s, reach = k.keeper_reach_mm;
-    const int frames = k.frames;
+    const double frame_s = k.situation.frame_s, reach = k.situation.keeper_reach_mm;
+    const int frames = k.situation.frames;
     SPLKEEPER_LANE_LOOP
     for (int i = 0; i < n; ++i) {
       const WalkState w = Walk::get(c.walk, i).walk;
@@ -167,8 +154,9 @@ class WalkLanes : public SituationLanes<Hooks> {
   // Scene::substep for a walk-only frame: Keeper::advance, the carpet's bounds, the clock; then
   // the keeper's pose and gait go to the perception lanes' inputs.
   SPLKEEPER_LANE_INLINE static void walk_body(const Constants& k, const Columns c, int first, int end) {
-    const KeeperParams keeper = k.keeper;
-    const double dt = k.frame_s, hl = k.carpet_half_length_mm, hw = k.carpet_half_width_mm;
+    const WalkConstants& situation = k.situation;
+    const KeeperParams keeper = situation.keeper;
+    const double dt = situation.frame_s, hl = situation.carpet_half_length_mm, hw = situation.carpet_half_width_mm;
     const double tan_walking = k.camera.tan_lateral_walking, tan_standing = k.camera.tan_lateral_standing;
     SPLKEEPER_LANE_LOOP
     for (int i = first; i < end; ++i) {
@@ -211,8 +199,6 @@ class WalkLanes : public SituationLanes<Hooks> {
     }
   }
 
-  std::optional<Constants> constants_;
-  Walk walk_;                     // the keeper's walk and the scene's clock
   std::vector<double> walk_only_;  // whether the step in the making is a plain walk
 };
 

@@ -69,7 +69,8 @@ def default_keeper_training_s() -> float:
     seeds = TrainSpec(task="keeper").seeds
     os.sched_setaffinity(0, range(os.cpu_count() or 1))
     start = time.perf_counter()
-    run_native("keeper", "sarsa_hierarchical", config=keeper_config(), episodes=TRAINING_EPISODES["keeper"], seeds=seeds)
+    episodes = TRAINING_EPISODES["keeper"]
+    run_native("keeper", "sarsa_hierarchical", config=keeper_config(), episodes=episodes, seeds=seeds)
     return time.perf_counter() - start
 
 

@@ -15,7 +15,9 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <type_traits>
 #include <utility>
@@ -93,6 +95,7 @@ class CentreKeeper : public HandCodedKeeper<CentreKeeper, tasks::KeeperTask> {
 // and walk, then genuflect, jump left and jump right.
 inline int keeper_motion_of(Interception m) {
   constexpr int kMotion[] = {0, 0, 1, 2, 3};
+  static_assert(std::size(kMotion) == static_cast<std::size_t>(Interception::kJumpRight) + 1, "one per method");
   return kMotion[static_cast<int>(m)];
 }
 

@@ -204,7 +204,7 @@ class Keeper {
   }
 
   // Advances walk and motion by dt seconds.
-  void advance(double dt) {
+  SPLKEEPER_OUT_OF_LINE void advance(double dt) {
     motion_time_s_ += dt;
     // A long step may pass through several phases; after the last the keeper stands.
     for (double duration = phase().duration_s; motion_time_s_ >= duration; duration = phase().duration_s) {

@@ -14,12 +14,16 @@
 #include <vector>
 
 // A call left inside a lane loop keeps it from being vectorised, whatever the inliner thinks.
+// The scalar scene's sub-step is the opposite case: inlined into the trainer's episode loop, GCC
+// compiled that loop to about 15 % more instructions (Position training in the Python module).
 #if defined(__GNUC__)
 #define SPLKEEPER_LANE_INLINE inline __attribute__((always_inline))
 #define SPLKEEPER_LANE_LAMBDA __attribute__((always_inline))
+#define SPLKEEPER_OUT_OF_LINE __attribute__((noinline))
 #else
 #define SPLKEEPER_LANE_INLINE inline
 #define SPLKEEPER_LANE_LAMBDA
+#define SPLKEEPER_OUT_OF_LINE
 #endif
 
 // Placed before a lane loop: iterations touch disjoint lanes.

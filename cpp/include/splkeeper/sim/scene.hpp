@@ -15,6 +15,7 @@
 #include "splkeeper/sim/field.hpp"
 #include "splkeeper/sim/geometry.hpp"
 #include "splkeeper/sim/keeper.hpp"
+#include "splkeeper/sim/lanes.hpp"
 #include "splkeeper/sim/motions.hpp"
 #include "splkeeper/sim/params.hpp"
 #include "splkeeper/sim/perception.hpp"
@@ -432,7 +433,7 @@ class Scene {
     return std::max(t, 0.0);
   }
 
-  std::uint32_t substep(double dt) {
+  SPLKEEPER_OUT_OF_LINE std::uint32_t substep(double dt) {
     std::uint32_t events = kEventNone;
     keeper_.advance(dt);
     keeper_.clamp_position(-carpet_half_length_mm(), carpet_half_length_mm(), -carpet_half_width_mm(),

@@ -21,6 +21,12 @@ using splkeeper::sim::Vec2;
 
 constexpr double kFineStep = 1e-4;  // s
 
+// The ball after t seconds of free rolling from b.
+BallState rolled(const BallPhysics& physics, BallState b, double t) {
+  physics.advance(b, t);
+  return b;
+}
+
 // Steps a ball in small increments until it rests; returns the elapsed time.
 double roll_until_stopped(const BallPhysics& physics, BallState& b, double dt) {
   double t = 0.0;
@@ -99,9 +105,9 @@ TEST(BallTest, StopTimeIsSpeedOverDeceleration) {
   EXPECT_DOUBLE_EQ(BallPhysics(350.0).stop_time(700.0), 2.0);
   // The ball is at rest exactly after stop_time and still moving just before it.
   BallState b{{0.0, 0.0}, {900.0, 0.0}};
-  EXPECT_GT(physics.state_at(b, physics.stop_time(900.0) - 1e-3).velocity.norm(), 0.0);
-  EXPECT_EQ(physics.state_at(b, physics.stop_time(900.0)).velocity.norm(), 0.0);
-  EXPECT_NEAR(physics.state_at(b, 100.0).position.x, physics.stop_distance(900.0), 1e-9);
+  EXPECT_GT(rolled(physics, b, physics.stop_time(900.0) - 1e-3).velocity.norm(), 0.0);
+  EXPECT_EQ(rolled(physics, b, physics.stop_time(900.0)).velocity.norm(), 0.0);
+  EXPECT_NEAR(rolled(physics, b, 100.0).position.x, physics.stop_distance(900.0), 1e-9);
 }
 
 TEST(BallTest, TimeToDistanceMatchesTheSimulatedTime) {
@@ -118,7 +124,7 @@ TEST(BallTest, TimeToDistanceMatchesTheSimulatedTime) {
         }
         EXPECT_NEAR(physics.time_to_distance(v, s), t, 2.0 * kFineStep) << "a " << a << " v " << v << " s " << s;
         // It is the smaller root: the closed-form ball is exactly at s then.
-        EXPECT_NEAR(physics.state_at({{0.0, 0.0}, {0.0, v}}, physics.time_to_distance(v, s)).position.y, s, 1e-6);
+        EXPECT_NEAR(rolled(physics, {{0.0, 0.0}, {0.0, v}}, physics.time_to_distance(v, s)).position.y, s, 1e-6);
       }
     }
   }

@@ -37,7 +37,7 @@ double kick_delay(const PerceptionParams& p, unsigned seed, double speed, double
   const BallPhysics physics(kDeceleration);
   Rng rng(seed, 7);
   BallState ball{{kKeeper.position.x + 1300.0, 0.0}, {0.0, 0.0}};
-  perception.start(ball, kKeeper, false, rng);
+  perception.start(ball, RobotFrame::of(kKeeper), false, rng);
   const double dt = perception.frame_period_s();
   const int rest_frames = static_cast<int>(std::lround(rest_s / dt));
   for (int i = 0; i < rest_frames; ++i) perception.frame(ball, RobotFrame::of(kKeeper), false, rng);
@@ -45,7 +45,7 @@ double kick_delay(const PerceptionParams& p, unsigned seed, double speed, double
   const double n = std::hypot(to.x, to.y);
   ball.velocity = {speed * to.x / n, speed * to.y / n};
   for (int i = 1; i <= 60; ++i) {
-    ball = physics.state_at(ball, dt);
+    physics.advance(ball, dt);
     perception.frame(ball, RobotFrame::of(kKeeper), false, rng);
     const Vec2 v = perception.estimate().velocity, t = ball.velocity;
     const double sv = std::hypot(v.x, v.y), st = std::hypot(t.x, t.y);
@@ -79,7 +79,7 @@ double false_moving_rate(const PerceptionParams& p, int episodes, double seconds
     Perception perception(p, kDeceleration);
     Rng rng(500 + e, 7);
     const BallState ball{{kKeeper.position.x + 1000.0 + 20.0 * (e % 100), 300.0 * ((e % 5) - 2)}, {0.0, 0.0}};
-    perception.start(ball, kKeeper, false, rng);
+    perception.start(ball, RobotFrame::of(kKeeper), false, rng);
     const int n = static_cast<int>(seconds / perception.frame_period_s());
     for (int i = 2; i <= n; ++i) {
       perception.frame(ball, RobotFrame::of(kKeeper), false, rng);
@@ -104,9 +104,9 @@ double rolling_rms(const PerceptionParams& p, int episodes) {
     const BallPhysics physics(kDeceleration);
     Rng rng(900 + e, 7);
     BallState ball{{kKeeper.position.x + 3000.0, 200.0 * ((e % 5) - 2)}, {-1200.0, 60.0 * ((e % 3) - 1)}};
-    perception.start(ball, kKeeper, false, rng);
+    perception.start(ball, RobotFrame::of(kKeeper), false, rng);
     for (int i = 2; i <= 60; ++i) {
-      ball = physics.state_at(ball, perception.frame_period_s());
+      physics.advance(ball, perception.frame_period_s());
       perception.frame(ball, RobotFrame::of(kKeeper), false, rng);
       if (i < 10) continue;
       const Vec2 d = perception.estimate().position - ball.position;

@@ -16,6 +16,7 @@ using splkeeper::sim::BallModelState;
 using splkeeper::sim::BallPhysics;
 using splkeeper::sim::BallState;
 using splkeeper::sim::Perception;
+using splkeeper::sim::PerceptionMemory;
 using splkeeper::sim::PerceptionParams;
 using splkeeper::sim::percept_sigma;
 using splkeeper::sim::PerceptNoise;
@@ -96,7 +97,7 @@ ErrorStats percept_errors(const PerceptionParams& params, const Pose2& keeper, V
   const Vec2 rel = ball - keeper.position;
   const Vec2 ray = rel * (1.0 / rel.norm()), across{-ray.y, ray.x};
   double sr = 0.0, sr2 = 0.0, sl = 0.0, sl2 = 0.0;
-  perception.start({ball, {}}, keeper, walking, rng);
+  perception.start({ball, {}}, RobotFrame::of(keeper), walking, rng);
   for (int i = 0; i < n; ++i) {
     perception.frame({ball, {}}, RobotFrame::of(keeper), walking, rng);
     const Vec2 e = perception.last_percept() - ball;
@@ -138,7 +139,7 @@ TEST(PerceptionTest, ZeroNoiseScaleGivesExactPercepts) {
   Rng rng(3, 0);
   const Pose2 keeper{{-4300.0, 0.0}, 0.0};
   BallState ball{{-2500.0, 400.0}, {-1200.0, -300.0}};
-  perception.start(ball, keeper, false, rng);
+  perception.start(ball, RobotFrame::of(keeper), false, rng);
   EXPECT_EQ(perception.last_percept().x, ball.position.x);
   EXPECT_EQ(perception.last_percept().y, ball.position.y);
   for (int i = 0; i < 45; ++i) {
@@ -146,7 +147,7 @@ TEST(PerceptionTest, ZeroNoiseScaleGivesExactPercepts) {
     perception.frame(ball, RobotFrame::of(keeper), i % 2 == 0, rng);
     ASSERT_EQ(perception.last_percept().x, ball.position.x);
     ASSERT_EQ(perception.last_percept().y, ball.position.y);
-    ASSERT_EQ(perception.last_true().x, ball.position.x);
+    ASSERT_EQ(perception.state().memory.last_true.x, ball.position.x);
   }
   // With exact percepts the filter locks onto the ball, velocity included.
   EXPECT_NEAR(perception.estimate().position.x, ball.position.x, 1.0);
@@ -174,7 +175,7 @@ TrackingStats track_shot(int frames, int runs) {
     Perception perception(params);
     // A shot from 3 m rolling at 1 m/s towards the keeper's right foot.
     BallState ball{{-1300.0, 600.0}, Vec2{-1.0, -0.2} * (1000.0 / std::hypot(1.0, 0.2))};
-    perception.start(ball, keeper, false, rng);
+    perception.start(ball, RobotFrame::of(keeper), false, rng);
     for (int i = 0; i < frames; ++i) {
       physics.advance(ball, perception.frame_period_s());
       perception.frame(ball, RobotFrame::of(keeper), false, rng);
@@ -235,7 +236,7 @@ TEST(PerceptionTest, KalmanVelocityOfAStillBallStaysSmall) {
     Rng rng(200, static_cast<std::uint64_t>(run));
     Perception perception(params);
     const BallState ball{{-3000.0, -300.0}, {}};
-    perception.start(ball, keeper, false, rng);
+    perception.start(ball, RobotFrame::of(keeper), false, rng);
     for (int i = 0; i < 60; ++i) perception.frame(ball, RobotFrame::of(keeper), false, rng);
     velocity_sq += perception.estimate().velocity.squared_norm();
   }
@@ -250,16 +251,17 @@ TEST(PerceptionTest, PreviousFrameIsKept) {
   Rng rng(5, 0);
   const Pose2 keeper{{-4300.0, 0.0}, 0.0};
   BallState ball{{-2500.0, 0.0}, {-900.0, 0.0}};
-  perception.start(ball, keeper, false, rng);
+  perception.start(ball, RobotFrame::of(keeper), false, rng);
   for (int i = 0; i < 10; ++i) {
-    const Vec2 percept = perception.last_percept(), truth = perception.last_true();
+    const PerceptionMemory before = perception.state().memory;
     const BallState estimate = perception.estimate();
     physics.advance(ball, perception.frame_period_s());
     perception.frame(ball, RobotFrame::of(keeper), false, rng);
-    ASSERT_EQ(perception.previous_percept().x, percept.x);
-    ASSERT_EQ(perception.previous_true().x, truth.x);
-    ASSERT_EQ(perception.previous_estimate().position.x, estimate.position.x);
-    ASSERT_EQ(perception.last_true().x, ball.position.x);
+    const PerceptionMemory& after = perception.state().memory;
+    ASSERT_EQ(after.previous_percept.x, before.last_percept.x);
+    ASSERT_EQ(after.previous_true.x, before.last_true.x);
+    ASSERT_EQ(after.previous_estimate.position.x, estimate.position.x);
+    ASSERT_EQ(after.last_true.x, ball.position.x);
   }
   EXPECT_DOUBLE_EQ(perception.frame_period_s(), 1.0 / 30.0);
 }
@@ -301,14 +303,15 @@ TEST(BallModelTest, TwoPerceptsStartTheRollingHypothesis) {
   Rng rng(3, 1);
   const Pose2 keeper{{-4300.0, 0.0}, 0.0};
   const BallState ball{{-2300.0, 200.0}, {-1500.0, -100.0}};
-  perception.start(ball, keeper, false, rng);
+  perception.start(ball, RobotFrame::of(keeper), false, rng);
   const BallModelState first = perception.state().model;
   const BallPhysics physics(300.0);
-  const BallState later = physics.state_at(ball, perception.frame_period_s());
+  BallState later = ball;
+  physics.advance(later, perception.frame_period_s());
   perception.frame(later, RobotFrame::of(keeper), false, rng);
   const BallModelState& m = perception.state().model;
   const double dt = perception.frame_period_s();
-  const Vec2 z1 = perception.previous_percept(), z2 = perception.last_percept();
+  const Vec2 z1 = perception.state().memory.previous_percept, z2 = perception.last_percept();
   EXPECT_DOUBLE_EQ(m.x, z2.x);
   EXPECT_DOUBLE_EQ(m.vx, (z2.x - z1.x) / dt);
   EXPECT_DOUBLE_EQ(m.vy, (z2.y - z1.y) / dt);
@@ -318,7 +321,7 @@ TEST(BallModelTest, TwoPerceptsStartTheRollingHypothesis) {
   EXPECT_EQ(perception.estimate().velocity.x, 0.0);
   BallState now = later;
   for (int i = 0; i < 2; ++i) {
-    now = physics.state_at(now, dt);
+    physics.advance(now, dt);
     perception.frame(now, RobotFrame::of(keeper), false, rng);
   }
   EXPECT_EQ(perception.state().model.percepts, 4.0);
@@ -333,9 +336,9 @@ TEST(BallModelTest, SlowBallsAreReportedStopped) {
   const Pose2 keeper{{-4300.0, 0.0}, 0.0};
   BallState ball{{-3300.0, 0.0}, {-79.0, 0.0}};
   const BallPhysics physics(1e-6);
-  perception.start(ball, keeper, false, rng);
+  perception.start(ball, RobotFrame::of(keeper), false, rng);
   for (int i = 0; i < 6; ++i) {
-    ball = physics.state_at(ball, perception.frame_period_s());
+    physics.advance(ball, perception.frame_period_s());
     perception.frame(ball, RobotFrame::of(keeper), false, rng);
   }
   EXPECT_LT(std::abs(perception.state().model.vx + 79.0), 5.0);  // the filter sees it move

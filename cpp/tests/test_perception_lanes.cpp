@@ -67,8 +67,8 @@ TEST_P(PerceptionLanesTest, EveryLaneMatchesItsScalarSceneBitForBit) {
                 {setup.uniform(-2500.0, 500.0), setup.uniform(-600.0, 600.0)}};
     if (i % 5 == 1) balls[i].velocity = {};
     if (i == 2) balls[i] = {keeper.position, {}};
-    scalar[i].start(balls[i], keeper, i % 2 == 0, rng_scalar[i]);
-    laned[i].start(balls[i], keeper, i % 2 == 0, rng_laned[i]);
+    scalar[i].start(balls[i], keepers[i], i % 2 == 0, rng_scalar[i]);
+    laned[i].start(balls[i], keepers[i], i % 2 == 0, rng_laned[i]);
   }
   PerceptionLanes lanes;
   lanes.resize(c.lanes);
@@ -106,8 +106,8 @@ INSTANTIATE_TEST_SUITE_P(LaneCountsAndPaths, PerceptionLanesTest,
 TEST(PerceptionLanesTest, StoreReturnsWhatLoadTook) {
   Perception perception(nao_filter());
   Rng rng(3, 0);
-  perception.start({{-3000.0, 200.0}, {-900.0, 50.0}}, Pose2{{-4300.0, 0.0}, 0.3}, true, rng);
   const RobotFrame keeper = RobotFrame::of({{-4300.0, 0.0}, 0.3});
+  perception.start({{-3000.0, 200.0}, {-900.0, 50.0}}, keeper, true, rng);
   for (int i = 0; i < 5; ++i) perception.frame({{-3000.0 + 30.0 * i, 200.0}, {}}, keeper, false, rng);
   PerceptionLanes lanes;
   lanes.resize(3);

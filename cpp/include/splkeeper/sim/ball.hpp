@@ -156,13 +156,6 @@ class BallPhysics {
     return 2.0 * s / (speed + std::sqrt(disc));
   }
 
-  // State after `t` seconds of free rolling (no collisions).
-  BallState state_at(const BallState& b, double t) const {
-    BallState out = b;
-    advance(out, t);
-    return out;
-  }
-
   // Advances a freely rolling ball by dt seconds in place.
   void advance(BallState& b, double dt) const {
     if (b.velocity.squared_norm() <= 0.0) return;

@@ -13,38 +13,28 @@
 
 namespace splkeeper::sim {
 
-// Throws std::invalid_argument naming `section.key` when value lies outside [low, high].
-template <class T>
-void check_range(const char* section, const char* key, T value, double low, double high) {
-  const double v = static_cast<double>(value);
-  if (!(std::isfinite(v) && v >= low && v <= high)) {
-    std::ostringstream msg;
-    msg << section << "." << key << " = " << v << " is out of range [" << low << ", " << high << "]";
-    throw std::invalid_argument(msg.str());
-  }
-}
-
-// Visitor that range-checks every field of a parameter struct.
-struct RangeChecker {
-  const char* section;
-  template <class T>
-  void operator()(const char* key, T& value, double low, double high, const char* /*doc*/) const {
-    check_range(section, key, value, low, high);
-  }
-};
-
-// Range-checks every field of `params` (a struct with a visit_params overload).
-template <class Params>
-void check_params(const char* section, Params& params) {
-  visit_params(params, RangeChecker{section});
-}
-
 // Throws std::invalid_argument with a message built from the arguments.
 template <class... Args>
 [[noreturn]] void fail(const Args&... parts) {
   std::ostringstream msg;
   (msg << ... << parts);
   throw std::invalid_argument(msg.str());
+}
+
+// Throws std::invalid_argument naming `section.key` when value lies outside [low, high].
+template <class T>
+void check_range(const char* section, const char* key, T value, double low, double high) {
+  const double v = static_cast<double>(value);
+  if (!(std::isfinite(v) && v >= low && v <= high))
+    fail(section, ".", key, " = ", v, " is out of range [", low, ", ", high, "]");
+}
+
+// Range-checks every field of `params` (a struct with a visit_params overload).
+template <class Params>
+void check_params(const char* section, Params& params) {
+  visit_params(params, [section](const char* key, auto& value, double low, double high, const char* /*doc*/) {
+    check_range(section, key, value, low, high);
+  });
 }
 
 // Refuses a `section` whose low and high keys are out of order, e.g. vx_max_mm_s below vx_min_mm_s.

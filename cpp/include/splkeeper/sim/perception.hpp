@@ -8,7 +8,6 @@
 // frame (self-localisation is taken as exact), so the keeper's own motion does not disturb it.
 #pragma once
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -268,7 +267,7 @@ constexpr SPLKEEPER_LANE_INLINE void visit_fields(BallHypotheses& h, V&& v) {
 struct PerceptionMemory {
   BallState previous_estimate;
   Vec2 last_percept, previous_percept;
-  Vec2 last_true, previous_true;
+  Vec2 last_true, previous_true;  // the true ball at the last and the previous frame (the noise-free view)
 };
 
 template <class V>
@@ -539,7 +538,6 @@ class Perception {
   explicit Perception(const PerceptionParams& params = {}, double deceleration_mm_s2 = 300.0)
       : params_(params), constants_(params, deceleration_mm_s2), noise_factor_(params.world_noise_scale_min) {}
 
-  const PerceptionParams& params() const { return params_; }
   const CameraFrameConstants& constants() const { return constants_; }
   double frame_period_s() const { return constants_.frame_s; }
 
@@ -549,13 +547,10 @@ class Perception {
     if (params_.world_noise_scale_max > params_.world_noise_scale_min)
       noise_factor_ = rng.uniform(params_.world_noise_scale_min, params_.world_noise_scale_max);
     // The first percept, by the same noise model as every later frame, starts the filter at rest.
-    const Vec2 ball = true_ball.position;
-    double n1, n2;
-    draw_percept_noise(rng, &n1, &n2);
-    const PerceptNoise noise = percept_noise(constants_, ball.x - keeper.origin.x, ball.y - keeper.origin.y,
-                                             keeper.cos_theta, keeper.sin_theta, tan_lateral(walking));
+    const CameraFrameInput in = frame_input(true_ball, keeper, walking, rng);
+    const PerceptNoise noise = percept_noise(constants_, in.bx - in.kx, in.by - in.ky, in.kc, in.ks, in.tan_lateral);
     const AssumedCovariance r = assumed_covariance(constants_, noise);
-    const Vec2 z = noisy_percept(noise, ball.x, ball.y, n1, n2, noise_factor_);
+    const Vec2 z = noisy_percept(noise, in.bx, in.by, in.n1, in.n2, in.noise_factor);
     BallModelState m;
     m.x = z.x;
     m.y = z.y;
@@ -581,18 +576,12 @@ class Perception {
     h.s_p11 = h.last_r2 = r.r2;
     h.challenger.miss = std::numeric_limits<double>::max();
   }
-  void start(const BallState& true_ball, const Pose2& keeper, bool walking, Rng& rng) {
-    start(true_ball, RobotFrame::of(keeper), walking, rng);
-  }
 
   // The two standard normal samples of a percept's noise (none drawn for exact percepts).
   void draw_percept_noise(Rng& rng, double* n1, double* n2) const {
-    if (constants_.noise_scale == 0.0) {
-      *n1 = *n2 = 0.0;
-      return;
-    }
-    *n1 = rng.normal();
-    *n2 = rng.normal();
+    const bool exact = constants_.noise_scale == 0.0;
+    *n1 = exact ? 0.0 : rng.normal();
+    *n2 = exact ? 0.0 : rng.normal();
   }
   // This episode's factor on the world's percept deviations (world_noise_scale_*).
   double noise_factor() const { return noise_factor_; }
@@ -621,13 +610,8 @@ class Perception {
   const PerceptionState& state() const { return state_; }
   // Filtered ball as the keeper reads it (reported_estimate), field frame.
   BallState estimate() const { return reported_estimate(constants_, state_); }
-  const BallState& previous_estimate() const { return state_.memory.previous_estimate; }
   // Last raw percept of the ball position, field frame.
   Vec2 last_percept() const { return state_.memory.last_percept; }
-  Vec2 previous_percept() const { return state_.memory.previous_percept; }
-  // True ball position at the last and the previous camera frame (the noise-free view).
-  Vec2 last_true() const { return state_.memory.last_true; }
-  Vec2 previous_true() const { return state_.memory.previous_true; }
 
  private:
   PerceptionParams params_;

@@ -29,17 +29,17 @@ class Rng {
   Rng(std::uint64_t seed_value, std::uint64_t stream, RngDomain domain = RngDomain::kScene) {
     seed(seed_value, stream, domain);
   }
-  explicit Rng(const State& s) { set_state(s); }
+  explicit Rng(const State& s) : state_(s) {}
 
   // Re-seeds from a user seed and a stream index (e.g. the env index in a batch).
   void seed(std::uint64_t seed_value, std::uint64_t stream, RngDomain domain = RngDomain::kScene) {
     std::uint64_t sm = seed_value ^ (0x9E3779B97F4A7C15ULL * (stream + 1)) ^
                        (0xD1B54A32D192ED03ULL * static_cast<std::uint64_t>(domain));
-    for (auto& word : state_) word = splitmix64(sm);
+    for (auto& word : state_.words) word = splitmix64(sm);
   }
 
   // Uniform 64-bit integer.
-  std::uint64_t next_u64() { return xoshiro_next(state_[0], state_[1], state_[2], state_[3]); }
+  std::uint64_t next_u64() { return xoshiro_next(state_.words[0], state_.words[1], state_.words[2], state_.words[3]); }
 
   // One step of xoshiro256++ on its four state words; returns the output. `RngLanes` runs it
   // over many streams at once.
@@ -127,10 +127,8 @@ class Rng {
   // Normal sample with the given mean and standard deviation.
   double normal(double mean, double sigma) { return mean + sigma * normal(); }
 
-  State state() const { return {{state_[0], state_[1], state_[2], state_[3]}}; }
-  void set_state(const State& s) {
-    for (int k = 0; k < 4; ++k) state_[k] = s.words[k];
-  }
+  State state() const { return state_; }
+  void set_state(const State& s) { state_ = s; }
 
   // Layer edges of the ziggurat, computed once.
   struct ZigguratTables {
@@ -168,7 +166,7 @@ class Rng {
     return z ^ (z >> 31);
   }
 
-  std::uint64_t state_[4];
+  State state_;
 };
 
 }  // namespace splkeeper::sim

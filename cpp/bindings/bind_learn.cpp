@@ -581,7 +581,9 @@ class SarsaLambdaCore {
 
   nb::ndarray<nb::numpy, double> weights() const {
     std::vector<double> w;
-    for_each_learner([&](const learn::SarsaLambda& l) { w.insert(w.end(), l.weights(), l.weights() + l.q().num_weights()); });
+    for_each_learner([&](const learn::SarsaLambda& l) {
+      w.insert(w.end(), l.q().weights(), l.q().weights() + l.q().num_weights());
+    });
     const std::size_t n = w.size();
     return to_numpy(std::move(w), {n});
   }
@@ -591,7 +593,7 @@ class SarsaLambdaCore {
       if (!std::isfinite(w.data()[i])) sim::fail("weights[", i, "] = ", w.data()[i], " is not finite");
     const double* in = w.data();
     for_each_learner_mut([&](learn::SarsaLambda& l) {
-      std::copy(in, in + l.q().num_weights(), l.weights());
+      std::copy(in, in + l.q().num_weights(), l.q().weights());
       in += l.q().num_weights();
     });
   }
@@ -613,8 +615,8 @@ class SarsaLambdaCore {
     encode(obs);
     std::vector<double> q;
     for_each_learner([&](const learn::SarsaLambda& l) {
-      std::vector<double> part(static_cast<std::size_t>(l.num_actions()));
-      l.q_values(phi_, part.data());
+      std::vector<double> part(static_cast<std::size_t>(l.q().num_actions()));
+      l.q().q_values(phi_, part.data());
       q.insert(q.end(), part.begin(), part.end());
     });
     const std::size_t n = q.size();

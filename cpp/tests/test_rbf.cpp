@@ -26,7 +26,7 @@ std::map<std::uint32_t, double> encode(const RbfFeatures& rbf, const std::vector
   rbf.encode(x.data(), phi);
   std::map<std::uint32_t, double> features;
   for (std::uint32_t k = 0; k < phi.size(); ++k) {
-    EXPECT_TRUE(features.emplace(phi.index(k), phi.value(k)).second) << "duplicate index";
+    EXPECT_TRUE(features.emplace(phi.indices()[k], phi.values()[k]).second) << "duplicate index";
   }
   return features;
 }
@@ -150,7 +150,7 @@ TEST(RbfFeaturesTest, NormalisedActivationsSumToOne) {
                                    rng.uniform(100.0, 300.0)};
     rbf.encode(x.data(), phi);
     double sum = 0.0;
-    for (std::uint32_t k = 0; k < phi.size(); ++k) sum += phi.value(k);
+    for (std::uint32_t k = 0; k < phi.size(); ++k) sum += phi.values()[k];
     EXPECT_NEAR(sum, 1.0, 1e-12);
   }
   // Normalising rescales and keeps the centre the most active.
@@ -228,15 +228,15 @@ TEST(FeatureCoderTest, WrapsEitherCoderBehindOneInterface) {
   rbf_features.encode(x, wrapped);
   ASSERT_EQ(wrapped.size(), direct.size());
   for (std::uint32_t k = 0; k < direct.size(); ++k) {
-    EXPECT_EQ(wrapped.index(k), direct.index(k));
-    EXPECT_EQ(wrapped.value(k), direct.value(k));
+    EXPECT_EQ(wrapped.indices()[k], direct.indices()[k]);
+    EXPECT_EQ(wrapped.values()[k], direct.values()[k]);
   }
   SparseFeatures tiles_direct(4);
   SparseFeatures tiles_wrapped = tile_features.make_features();
   tile_coder.encode(x, tiles_direct);
   tile_features.encode(x, tiles_wrapped);
   ASSERT_EQ(tiles_wrapped.size(), 4u);
-  for (std::uint32_t k = 0; k < 4; ++k) EXPECT_EQ(tiles_wrapped.index(k), tiles_direct.index(k));
+  for (std::uint32_t k = 0; k < 4; ++k) EXPECT_EQ(tiles_wrapped.indices()[k], tiles_direct.indices()[k]);
 }
 
 }  // namespace

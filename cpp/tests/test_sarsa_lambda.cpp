@@ -124,13 +124,13 @@ class DenseReference {
   double q(const SparseFeatures& phi, int action) const {
     double sum = 0.0;
     for (std::uint32_t i = 0; i < phi.size(); ++i) {
-      sum += phi.value(i) * w_[phi.index(i) * num_actions_ + action];
+      sum += phi.values()[i] * w_[phi.indices()[i] * num_actions_ + action];
     }
     return sum;
   }
   void visit(const SparseFeatures& phi, int action) {
     for (std::uint32_t i = 0; i < phi.size(); ++i) {
-      const std::size_t row = static_cast<std::size_t>(phi.index(i)) * num_actions_;
+      const std::size_t row = static_cast<std::size_t>(phi.indices()[i]) * num_actions_;
       if (config_.clear_other_actions) {
         for (int b = 0; b < num_actions_; ++b) {
           if (b != action) z_[row + b] = 0.0;
@@ -138,13 +138,13 @@ class DenseReference {
       }
       double& z = z_[row + action];
       if (config_.trace == TraceType::kAccumulating) {
-        z += phi.value(i);
-      } else if (std::fabs(phi.value(i)) >= std::fabs(z)) {
-        z = phi.value(i);
+        z += phi.values()[i];
+      } else if (std::fabs(phi.values()[i]) >= std::fabs(z)) {
+        z = phi.values()[i];
       }
     }
     features_ = SparseFeatures(phi.capacity());
-    for (std::uint32_t i = 0; i < phi.size(); ++i) features_.push_back(phi.index(i), phi.value(i));
+    for (std::uint32_t i = 0; i < phi.size(); ++i) features_.push_back(phi.indices()[i], phi.values()[i]);
     action_ = action;
   }
   void update(double delta, bool decay) {
@@ -214,8 +214,8 @@ TEST(SarsaLambdaTest, SparseTracesMatchADenseTextbookImplementation) {
         }
         agent.end(1.0);
         reference.end(1.0);
-        for (std::size_t k = 0; k < agent.num_weights(); ++k) {
-          ASSERT_NEAR(agent.weights()[k], reference.weights()[k], 1e-9)
+        for (std::size_t k = 0; k < agent.q().num_weights(); ++k) {
+          ASSERT_NEAR(agent.q().weights()[k], reference.weights()[k], 1e-9)
               << "variant " << variant << " episode " << episode << " weight " << k;
         }
       }
@@ -239,7 +239,7 @@ TEST(LinearQTest, AllActionsAtOnceEqualOneActionAtATime) {
         for (int a = 0; a < num_actions; ++a) {
           EXPECT_EQ(all[static_cast<std::size_t>(a)], q.q_value(phi, a));  // bitwise
           double plain = 0.0;
-          for (std::uint32_t i = 0; i < n; ++i) plain += phi.value(i) * q.weight(phi.index(i), a);
+          for (std::uint32_t i = 0; i < n; ++i) plain += phi.values()[i] * q.weight(phi.indices()[i], a);
           EXPECT_NEAR(all[static_cast<std::size_t>(a)], plain, 1e-12);
         }
       }
@@ -413,7 +413,7 @@ TEST(SarsaLambdaTest, SameSeedGivesIdenticalRunsDifferentSeedsDiffer) {
     SarsaLambda agent(corridor.coder().num_features(), corridor.coder().max_active(), 2,
                       corridor_config(), seed, 3);
     for (int episode = 0; episode < 30; ++episode) corridor.run_episode(agent, 100, actions);
-    return std::vector<double>(agent.weights(), agent.weights() + agent.num_weights());
+    return std::vector<double>(agent.q().weights(), agent.q().weights() + agent.q().num_weights());
   };
   std::vector<int> actions_a, actions_b, actions_c;
   const std::vector<double> weights_a = run(42, &actions_a);
@@ -460,7 +460,7 @@ TEST_P(SarsaLambdaLearnsCorridor, GreedyPolicyWalksStraightToTheGoal) {
   EXPECT_EQ(corridor.run_episode(agent, 200), corridor.length() - 1);
   // Q of the start cell approaches the return of the optimal path, -(1 - 0.95^9) / 0.05.
   double q[2];
-  agent.q_values(corridor.features(0), q);
+  agent.q().q_values(corridor.features(0), q);
   EXPECT_NEAR(q[1], -(1.0 - std::pow(0.95, 9)) / 0.05, 0.5);
 }
 
@@ -572,7 +572,7 @@ TEST(DecentralizedSarsaTest, AxesLearnJointlyFromTheSharedReward) {
   config.epsilon_decay = 0.997;
   DecentralizedSarsa agent(coder.num_features(), coder.max_active(), {3, 3}, config, 77, 0);
   ASSERT_EQ(agent.num_axes(), 2);
-  EXPECT_EQ(agent.axis(1).num_actions(), 3);
+  EXPECT_EQ(agent.axis(1).q().num_actions(), 3);
   SparseFeatures phi(coder.max_active());
   auto encode = [&](int x, int y) -> const SparseFeatures& {
     const double s[2] = {x + 0.5, y + 0.5};

@@ -172,8 +172,8 @@ TEST(TileCoderTest, EveryStateActivatesExactlyNumTilingsDistinctUnitFeatures) {
       std::set<std::uint32_t> distinct(phi.indices(), phi.indices() + phi.size());
       EXPECT_EQ(distinct.size(), 8u) << "memory_size " << memory_size;
       for (std::uint32_t k = 0; k < phi.size(); ++k) {
-        EXPECT_LT(phi.index(k), coder.num_features());
-        EXPECT_EQ(phi.value(k), 1.0);
+        EXPECT_LT(phi.indices()[k], coder.num_features());
+        EXPECT_EQ(phi.values()[k], 1.0);
       }
     }
   }

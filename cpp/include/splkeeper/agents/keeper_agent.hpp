@@ -25,7 +25,6 @@
 #include <cmath>
 #include <cstdint>
 #include <utility>
-#include <vector>
 
 #include "splkeeper/agents/sarsa_agent.hpp"
 #include "splkeeper/learn/observation_transform.hpp"

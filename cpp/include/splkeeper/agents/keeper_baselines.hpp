@@ -14,7 +14,7 @@
 // plays the episode's future out on copies of the task.
 #pragma once
 
-#include <cmath>
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <iterator>

@@ -25,18 +25,18 @@ class LearnerWeights {
 
   std::size_t num_weights() const {
     std::size_t n = 0;
-    Derived::for_each_learner(self(), [&](const learn::SarsaLambda& l) { n += l.num_weights(); });
+    Derived::for_each_learner(self(), [&](const learn::SarsaLambda& l) { n += l.q().num_weights(); });
     return n;
   }
   void get_weights(double* out) const {
     Derived::for_each_learner(self(), [&](const learn::SarsaLambda& l) {
-      out = std::copy_n(l.weights(), l.num_weights(), out);
+      out = std::copy_n(l.q().weights(), l.q().num_weights(), out);
     });
   }
   void set_weights(const double* in) {
     Derived::for_each_learner(static_cast<Derived&>(*this), [&](learn::SarsaLambda& l) {
-      std::copy_n(in, l.num_weights(), l.weights());
-      in += l.num_weights();
+      std::copy_n(in, l.q().num_weights(), l.q().weights());
+      in += l.q().num_weights();
     });
   }
   // Every learner's state between episodes, in the weights' order, for checkpoints.

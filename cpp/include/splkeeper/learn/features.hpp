@@ -116,9 +116,6 @@ class SparseFeatures {
   // Feature indices and values of the active features (size() entries each, parallel).
   const std::uint32_t* indices() const { return index_.data(); }
   const double* values() const { return value_.data(); }
-  // Index and value of the i-th active feature.
-  std::uint32_t index(std::uint32_t i) const { return index_[i]; }
-  double value(std::uint32_t i) const { return value_[i]; }
 
   // Sum of squared values; the step-size normaliser of SARSA (num_tilings for tile coding).
   double squared_norm() const {
@@ -419,24 +416,17 @@ class RbfFeatures {
       const double xd = detail::clip(static_cast<double>(x[d]), config_.low[d], config_.high[d]);
       const int centres = config_.centres_per_dim[d];
       double* g = gauss + window_offset_[d];
-      if (centres == 1) {
-        const double z = (xd - 0.5 * (config_.low[d] + config_.high[d])) / sigma_[d];
-        first[d] = 0;
-        count[d] = 1;
-        g[0] = std::exp(-0.5 * z * z);
-      } else {
-        const double pos = (xd - config_.low[d]) / spacing_[d];  // in spacings
-        const auto lo = static_cast<std::int32_t>(std::max(0.0, std::ceil(pos - reach_)));
-        // Capping at the window size guards against rounding at both interval ends at once.
-        const auto hi = static_cast<std::int32_t>(std::min(
-            {static_cast<double>(centres - 1), std::floor(pos + reach_),
-             static_cast<double>(lo + window_[d] - 1)}));
-        first[d] = lo;
-        count[d] = hi - lo + 1;
-        for (std::int32_t k = 0; k < count[d]; ++k) {
-          const double z = (xd - (config_.low[d] + (lo + k) * spacing_[d])) / sigma_[d];
-          g[k] = std::exp(-0.5 * z * z);
-        }
+      // In spacings from the first centre; a single centre (in the middle) is always within reach.
+      const double pos = centres > 1 ? (xd - config_.low[d]) / spacing_[d] : 0.0;
+      const auto lo = static_cast<std::int32_t>(std::max(0.0, std::ceil(pos - reach_)));
+      // Capping at the window size guards against rounding at both interval ends at once.
+      const auto hi = static_cast<std::int32_t>(std::min(
+          {static_cast<double>(centres - 1), std::floor(pos + reach_), static_cast<double>(lo + window_[d] - 1)}));
+      first[d] = lo;
+      count[d] = hi - lo + 1;
+      for (std::int32_t k = 0; k < count[d]; ++k) {
+        const double z = (xd - centre(d, lo + k)) / sigma_[d];
+        g[k] = std::exp(-0.5 * z * z);
       }
       if (config_.normalize) {
         // The product kernel is separable, so the sum over the box is the product of 1-D sums.
@@ -502,18 +492,13 @@ class RbfFeatures {
 // Either coder behind one interface, so agents and trainers take features without templates.
 class FeatureCoder {
  public:
-  // Wraps a tile or an RBF coder.
   FeatureCoder(TileCoder coder) : coder_(std::move(coder)) {}  // NOLINT: implicit by design
   FeatureCoder(RbfFeatures coder) : coder_(std::move(coder)) {}  // NOLINT: implicit by design
 
   // Writes the active features of state x (num_dims() float or double values) into out.
   template <typename Real>
   void encode(const Real* x, SparseFeatures& out) const {
-    if (const auto* tiles = std::get_if<TileCoder>(&coder_)) {
-      tiles->encode(x, out);
-    } else {
-      std::get<RbfFeatures>(coder_).encode(x, out);
-    }
+    std::visit([&](const auto& coder) { coder.encode(x, out); }, coder_);
   }
 
   // A buffer large enough for any state; allocate once, reuse every step.

@@ -24,7 +24,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <string>
 #include <vector>
 
 #include "splkeeper/learn/features.hpp"
@@ -138,9 +137,6 @@ class SarsaLambda {
   // Greedy action for phi; ties go to the lowest index. Never changes the learner.
   int act(const SparseFeatures& phi) const { return q_.greedy_action(phi); }
 
-  // Q(s, .) for phi into out (num_actions() values).
-  void q_values(const SparseFeatures& phi, double* out) const { q_.q_values(phi, out); }
-
   // false freezes the learner: no weight, trace, exploration or episode-count changes; actions
   // still follow the behaviour policy (combine with set_greedy(true) to evaluate).
   void set_learning(bool enabled) {
@@ -187,15 +183,6 @@ class SarsaLambda {
   // The action-value function (weights, shapes); mutable e.g. to load weights between episodes.
   const LinearQ& q() const { return q_; }
   LinearQ& q() { return q_; }
-  // All weights, (num_features x num_actions) row-major.
-  double* weights() { return q_.weights(); }
-  const double* weights() const { return q_.weights(); }
-  std::size_t num_weights() const { return q_.num_weights(); }
-  int num_actions() const { return q_.num_actions(); }
-  std::uint32_t num_features() const { return q_.num_features(); }
-  // Most active features per state this learner accepts.
-  std::uint32_t max_active() const { return max_active_; }
-  const SarsaConfig& config() const { return config_; }
 
   // The state between episodes (see LearnerState).
   LearnerState state() const { return {rng_.state(), epsilon_, temperature_, episodes_}; }
@@ -450,15 +437,14 @@ class DecentralizedSarsa {
     if (levels_per_axis.empty()) {
       detail::throw_invalid("DecentralizedSarsa levels_per_axis.size()", 0, ">= 1");
     }
-    num_axes_ = levels_per_axis.size();
-    axes_.reserve(num_axes_);
+    axes_.reserve(levels_per_axis.size());
     for (std::size_t i = 0; i < levels_per_axis.size(); ++i) {
       if (levels_per_axis[i] < 1) {
         detail::throw_invalid(detail::indexed("DecentralizedSarsa levels_per_axis", i), levels_per_axis[i], ">= 1");
       }
-      axes_.emplace_back(num_features, max_active, levels_per_axis[i], config, seed,
-                         axis_stream(stream, i));
+      axes_.emplace_back(num_features, max_active, levels_per_axis[i], config);
     }
+    reseed(seed, stream);
   }
 
   // Begins an episode; writes one level per axis into actions (num_axes() entries).
@@ -497,17 +483,12 @@ class DecentralizedSarsa {
   }
   // Re-seeds every axis from (seed, stream * num_axes + i).
   void reseed(std::uint64_t seed, std::uint64_t stream) {
-    for (std::size_t i = 0; i < axes_.size(); ++i) axes_[i].reseed(seed, axis_stream(stream, i));
+    for (std::size_t i = 0; i < axes_.size(); ++i) axes_[i].reseed(seed, stream * axes_.size() + i);
   }
   // Episodes finished while learning (the same on every axis).
   std::uint64_t episodes() const { return axes_.front().episodes(); }
 
  private:
-  std::uint64_t axis_stream(std::uint64_t stream, std::size_t axis) const {
-    return stream * static_cast<std::uint64_t>(num_axes_) + axis;
-  }
-
-  std::size_t num_axes_ = 0;
   std::vector<SarsaLambda> axes_;
 };
 

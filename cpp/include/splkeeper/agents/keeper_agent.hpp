@@ -67,17 +67,18 @@ struct KeeperSwitch {
   int motion = 0;
   float state[kCatchStateSize] = {};
 
-  // A motion can start once the striker has kicked while the keeper stands or walks.
-  static bool may_start_motion(const float* obs) {
-    return obs[tasks::kKeeperKickedObservation] > 0.5f && obs[tasks::kKeeperMotionObservation] < 0.5f;
-  }
   const float* catching_state(const float* obs) {
     catch_state(obs, state);
     return state;
   }
-  // The catching learner decides only while the ball comes towards the keeper's axis within the
-  // time bound: a dive at a ball that does not is blind, and these states would teach it nothing.
-  bool coming() const { return state[0] < kCatchStateHigh[0]; }
+  // The catching state when the catching learner decides, else nullptr: once the striker has kicked,
+  // while the keeper stands or walks and the ball comes towards its axis within the time bound (a
+  // dive at a ball that does not is blind, and these states would teach it nothing).
+  const float* deciding_state(const float* obs) {
+    if (!(obs[tasks::kKeeperKickedObservation] > 0.5f && obs[tasks::kKeeperMotionObservation] < 0.5f)) return nullptr;
+    catch_state(obs, state);
+    return state[0] < kCatchStateHigh[0] ? state : nullptr;
+  }
   // An episode starts (a new shot): the walk's hold restarts.
   void restart() { held = 0; }
   // From the kick on the turn is held at its middle level (standing still on that axis).
@@ -92,11 +93,8 @@ struct KeeperSwitch {
   void decide(const float* obs, WalkGreedy&& walk_greedy, CatchGreedy&& catch_greedy, std::int32_t* action) {
     if (held == 0) walk_greedy(obs, levels);
     held = (held + 1) % hold;
-    motion = 0;
-    if (may_start_motion(obs)) {
-      const float* s = catching_state(obs);
-      if (coming()) motion = catch_greedy(s);
-    }
+    const float* s = deciding_state(obs);
+    motion = s != nullptr ? catch_greedy(s) : 0;
     write(obs, action);
   }
 };
@@ -195,14 +193,12 @@ class HierarchicalKeeperAgent : public LearnerWeights<HierarchicalKeeperAgent> {
   // then one per decision until it starts a motion; after that it waits for the outcome.
   void decide_motion(double reward, const float* obs) {
     switch_.motion = 0;
-    if (!committed_ && KeeperSwitch::may_start_motion(obs)) {
-      const learn::SparseFeatures& phi = catch_encoder_.encode(switch_.catching_state(obs));
-      if (switch_.coming()) {
-        switch_.motion = catching_ ? catch_.step(reward, phi) : catch_.start(phi);
-        catching_ = true;
-        committed_ = switch_.motion != 0;
-      }
-    }
+    const float* state = committed_ ? nullptr : switch_.deciding_state(obs);
+    if (state == nullptr) return;
+    const learn::SparseFeatures& phi = catch_encoder_.encode(state);
+    switch_.motion = catching_ ? catch_.step(reward, phi) : catch_.start(phi);
+    catching_ = true;
+    committed_ = switch_.motion != 0;
   }
 
   learn::ObservationEncoder walk_encoder_;

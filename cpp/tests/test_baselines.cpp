@@ -501,11 +501,11 @@ TEST(PositionBaselinesTest, JointAndPerAxisActionsDriveTheKeeperAlike) {
   agents::GeometricPosition joint_agent, axis_agent;
   const PositionRun joint_run = run_position(joint_agent, false, true, 17, kGeometricTarget, 5);
   const PositionRun axis_run = run_position(axis_agent, false, false, 17, kGeometricTarget, 5);
-  tasks::PositionTask splitter(scene_config(false), tasks::PositionConfig{}, true);
+  const int n = tasks::PositionConfig{}.velocity_levels;
   ASSERT_EQ(axis_run.actions.size(), 3 * joint_run.actions.size());
   for (std::size_t i = 0; i < joint_run.actions.size(); ++i) {
     int levels[tasks::kPositionAxes];
-    splitter.split_joint(joint_run.actions[i], levels);
+    tasks::split_joint_action(n, joint_run.actions[i], levels);
     for (int a = 0; a < tasks::kPositionAxes; ++a) ASSERT_EQ(levels[a], axis_run.actions[3 * i + a]) << "step " << i;
   }
   for (std::size_t e = 0; e < joint_run.final_poses.size(); ++e) {
@@ -520,7 +520,7 @@ TEST(PositionBaselinesTest, JointAndPerAxisActionsDriveTheKeeperAlike) {
   ASSERT_EQ(axis_random_run.actions.size(), 3 * joint_random_run.actions.size());
   for (std::size_t i = 0; i < joint_random_run.actions.size(); ++i) {
     int levels[tasks::kPositionAxes];
-    splitter.split_joint(joint_random_run.actions[i], levels);
+    tasks::split_joint_action(n, joint_random_run.actions[i], levels);
     for (int a = 0; a < tasks::kPositionAxes; ++a) ASSERT_EQ(levels[a], axis_random_run.actions[3 * i + a]);
   }
 }

@@ -221,7 +221,7 @@ TEST(PositionTaskTest, JointActionIndexDecodesToPerAxisLevels) {
     // Vx major, Vtheta minor.
     const int a = index / 25, b = (index / 5) % 5, c = index % 5;
     int levels[kPositionAxes];
-    joint.split_joint(index, levels);
+    splkeeper::tasks::split_joint_action(joint.config().velocity_levels, index, levels);
     EXPECT_EQ(levels[0], a);
     EXPECT_EQ(levels[1], b);
     EXPECT_EQ(levels[2], c);

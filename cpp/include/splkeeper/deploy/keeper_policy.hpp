@@ -44,11 +44,8 @@ class KeeperPolicy {
   }
 
   bool loaded() const { return status_ == Status::kOk; }
-  Status status() const { return status_; }
   // "<policy>: <status message>: <field>", e.g. "catching: the policy is truncated: weights".
   const char* error_message() const { return message_; }
-  const Policy& positioning() const { return positioning_; }
-  const Policy& catching() const { return catching_; }
   // Positioning decisions come every this many camera decisions.
   int walk_hold() const { return switch_.hold; }
 
@@ -83,17 +80,10 @@ class KeeperPolicy {
   }
 
  private:
-  void clear() {
-    positioning_ = Policy();
-    catching_ = Policy();
-    switch_ = agents::KeeperSwitch();
-    status_ = Status::kNotLoaded;
-    std::snprintf(message_, sizeof message_, "%s", status_message(Status::kNotLoaded));
-  }
   // Loads both policies, each by its `load`, and checks that they make one keeper.
   template <class LoadPositioning, class LoadCatching>
   Status load_both(LoadPositioning&& load_positioning, LoadCatching&& load_catching) {
-    clear();
+    *this = KeeperPolicy();
     if (load_positioning(positioning_) != Status::kOk)
       return fail(positioning_.status(), "positioning", positioning_.error_message());
     if (load_catching(catching_) != Status::kOk) return fail(catching_.status(), "catching", catching_.error_message());

@@ -71,6 +71,9 @@ inline std::uint32_t crc32(const unsigned char* data, std::size_t n, std::uint32
 
 // Bytes before the scalars: magic, format version (uint32), file length (uint64).
 inline constexpr std::size_t kPolicyPrefixBytes = 8 + 4 + 8;
+// The bits of a field in a policy file: 8 bytes for a double, else 4.
+template <class T>
+using PolicyBits = std::conditional_t<sizeof(T) == 8, std::uint64_t, std::uint32_t>;
 
 class Policy {
  public:
@@ -85,7 +88,7 @@ class Policy {
   Status load(const unsigned char* bytes, std::size_t size) {
     clear();
     const Status s = parse(bytes, size);
-    return s == Status::kOk ? build() : fail(s, error_field_);
+    return s == Status::kOk ? build() : s;
   }
 
   // Loads a policy file.
@@ -96,13 +99,9 @@ class Policy {
     std::vector<unsigned char> bytes;
     unsigned char chunk[1 << 14];
     std::size_t n;
-    while ((n = std::fread(chunk, 1, sizeof chunk, f)) > 0) {
-      if (bytes.size() + n > kMaxPolicyBytes) {
-        std::fclose(f);
-        return fail(Status::kOversized, "file_bytes");
-      }
+    // To the end, or until the bytes pass the limit that load() refuses them for.
+    while (bytes.size() <= kMaxPolicyBytes && (n = std::fread(chunk, 1, sizeof chunk, f)) > 0)
       bytes.insert(bytes.end(), chunk, chunk + n);
-    }
     const bool read_error = std::ferror(f) != 0;
     std::fclose(f);
     if (read_error) return fail(Status::kUnreadableFile, "path");
@@ -206,13 +205,9 @@ class Policy {
       for (int i = n - 1; i >= 0; --i) v = (v << 8) | b[i];
       return v;
     }
-    static void decode(const unsigned char* b, std::uint32_t& v) { v = static_cast<std::uint32_t>(little_endian(b, 4)); }
-    static void decode(const unsigned char* b, std::int32_t& v) {
-      const auto u = static_cast<std::uint32_t>(little_endian(b, 4));
-      std::memcpy(&v, &u, sizeof v);
-    }
-    static void decode(const unsigned char* b, double& v) {
-      const std::uint64_t u = little_endian(b, 8);
+    template <class T>
+    static void decode(const unsigned char* b, T& v) {
+      const auto u = static_cast<PolicyBits<T>>(little_endian(b, sizeof v));
       std::memcpy(&v, &u, sizeof v);
     }
   };
@@ -232,18 +227,18 @@ class Policy {
 
   // The file's bytes into data_ and the owned arrays: framing and checksum, then the fields.
   Status parse(const unsigned char* bytes, std::size_t size) {
-    if (size > kMaxPolicyBytes) return set_error(Status::kOversized, "file_bytes");
-    if (size < kPolicyPrefixBytes + 4) return set_error(Status::kTruncated, "file_bytes");
-    if (std::memcmp(bytes, kPolicyMagic, sizeof kPolicyMagic) != 0) return set_error(Status::kBadMagic, "magic");
+    if (size > kMaxPolicyBytes) return fail(Status::kOversized, "file_bytes");
+    if (size < kPolicyPrefixBytes + 4) return fail(Status::kTruncated, "file_bytes");
+    if (std::memcmp(bytes, kPolicyMagic, sizeof kPolicyMagic) != 0) return fail(Status::kBadMagic, "magic");
     std::uint32_t version;
     Reader::decode(bytes + 8, version);
-    if (version != kPolicyFormatVersion) return set_error(Status::kWrongVersion, "format_version");
+    if (version != kPolicyFormatVersion) return fail(Status::kWrongVersion, "format_version");
     const std::uint64_t declared = Reader::little_endian(bytes + 12, 8);
-    if (declared > size) return set_error(Status::kTruncated, "file_bytes");
-    if (declared < size) return set_error(Status::kOversized, "file_bytes");
+    if (declared > size) return fail(Status::kTruncated, "file_bytes");
+    if (declared < size) return fail(Status::kOversized, "file_bytes");
     std::uint32_t stored_crc;
     Reader::decode(bytes + size - 4, stored_crc);
-    if (crc32(bytes, size - 4) != stored_crc) return set_error(Status::kBadChecksum, "crc32");
+    if (crc32(bytes, size - 4) != stored_crc) return fail(Status::kBadChecksum, "crc32");
 
     Reader r{bytes + kPolicyPrefixBytes, bytes + size - 4};
     const char* missing = nullptr;
@@ -253,8 +248,8 @@ class Policy {
       if (!r.take(sizeof field, &b)) missing = name;
       else Reader::decode(b, field);
     });
-    if (missing != nullptr) return set_error(Status::kTruncated, missing);
-    if (const char* bad = check_scalars()) return set_error(Status::kBadValue, bad);
+    if (missing != nullptr) return fail(Status::kTruncated, missing);
+    if (const char* bad = check_scalars()) return fail(Status::kBadValue, bad);
     // The arrays' lengths are now known: bound them by the bytes left before allocating.
     std::uint64_t num_doubles = 0, num_ints = 0;
     const auto left = static_cast<std::uint64_t>(r.end - r.at);
@@ -264,8 +259,8 @@ class Policy {
       (std::is_same_v<T, double> ? num_doubles : num_ints) += count;
       if (missing == nullptr && (count > left || (needed += count * sizeof(T)) > left)) missing = name;
     });
-    if (missing != nullptr) return set_error(Status::kTruncated, missing);
-    if (needed != left) return set_error(Status::kOversized, "weights");
+    if (missing != nullptr) return fail(Status::kTruncated, missing);
+    if (needed != left) return fail(Status::kOversized, "weights");
     doubles_.resize(static_cast<std::size_t>(num_doubles));
     ints_.resize(static_cast<std::size_t>(num_ints));
     double* next_double = doubles_.data();
@@ -280,11 +275,6 @@ class Policy {
       pointer = out;
     });
     return Status::kOk;
-  }
-
-  Status set_error(Status s, const char* field) {
-    error_field_ = field;
-    return s;
   }
 
   // The name of the first scalar out of its range, or nullptr.

@@ -23,13 +23,9 @@ inline void put_little_endian(std::vector<unsigned char>& out, std::uint64_t v, 
 
 template <class T>
 void put(std::vector<unsigned char>& out, T v) {
-  if constexpr (std::is_same_v<T, double>) {
-    std::uint64_t u;
-    std::memcpy(&u, &v, sizeof u);
-    put_little_endian(out, u, 8);
-  } else {
-    put_little_endian(out, static_cast<std::uint32_t>(v), 4);
-  }
+  PolicyBits<T> u;
+  std::memcpy(&u, &v, sizeof u);
+  put_little_endian(out, u, sizeof u);
 }
 
 // A double as a C++ literal that reads back to the same bits (hexadecimal floating point).

@@ -12,7 +12,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 #include <vector>
 
 #include "splkeeper/sim/lanes.hpp"
@@ -161,8 +160,7 @@ class FreeRollLanes : public SituationLanes<Hooks, Scene::FreeRollState, FreeRol
   }
   bool frame_free(int i) const { return frame_.at(i).free != 0.0; }
 
-  // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
-  // so that the compiler sees that no lane's store moves a column.
+  // The loops the compiler vectorises (the columns by value: see LaneColumns::Pointers).
   SPLKEEPER_LANE_INLINE static void roll_body(const Constants& k, const Columns c, int n) {
     const FreeRollConstants roll = k.situation;
     const typename Hooks::Constants task = k.task;

@@ -13,7 +13,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 #include <vector>
 
 #include "splkeeper/sim/keeper.hpp"
@@ -39,7 +38,6 @@ class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState, WalkConstan
   using Task = typename Hooks::Task;
   using Lane = typename Hooks::Lane;
   using Constants = typename Base::Constants;
-  using Base::release;
 
   void resize(int n, const Task& task) {
     const Scene& scene = task.scene();
@@ -137,8 +135,7 @@ class WalkLanes : public SituationLanes<Hooks, Scene::WalkOnlyState, WalkConstan
             walk_only_.data()};
   }
 
-  // The loops the compiler vectorises: lanes never alias one another. The columns come by value,
-  // so that the compiler sees that no lane's store moves a column.
+  // The loops the compiler vectorises (the columns by value: see LaneColumns::Pointers).
   SPLKEEPER_LANE_INLINE static void plan_body(const Constants& k, const Columns c, int n) {
     const double frame_s = k.situation.frame_s, reach = k.situation.keeper_reach_mm;
     const int frames = k.situation.frames;

@@ -11,7 +11,6 @@
 // caller always sees the scene as it is. A task without lanes steps scene by scene.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
@@ -37,21 +36,18 @@ class BatchEnv {
   template <class... TaskArgs>
   BatchEnv(int num_envs, int obs_size, int max_episode_steps, const TaskArgs&... task_args)
       : obs_size_(obs_size), max_episode_steps_(max_episode_steps) {
-    tasks_.reserve(num_envs);
-    // Copies of one task share its immutable parts (the motion table), which then stay in cache.
-    if (num_envs > 0) tasks_.emplace_back(task_args...);
-    for (int i = 1; i < num_envs; ++i) tasks_.push_back(tasks_[0]);
     elapsed_.assign(num_envs, 0);
     needs_reset_.assign(num_envs, 0);
     in_lanes_.assign(num_envs, 0);
-    if constexpr (kHasSceneLanes) {
-      if (num_envs > 0) scene_lanes_.resize(num_envs, tasks_[0]);
-    }
-    if constexpr (kWarmUpInLanes) {
-      if (num_envs > 0) warm_up_lanes_.resize(num_envs, tasks_[0]);
-    }
     all_.resize(num_envs);
     for (int i = 0; i < num_envs; ++i) all_[i] = i;
+    if (num_envs == 0) return;
+    tasks_.reserve(num_envs);
+    // Copies of one task share its immutable parts (the motion table), which then stay in cache.
+    tasks_.emplace_back(task_args...);
+    for (int i = 1; i < num_envs; ++i) tasks_.push_back(tasks_[0]);
+    if constexpr (kHasSceneLanes) scene_lanes_.resize(num_envs, tasks_[0]);
+    if constexpr (kWarmUpInLanes) warm_up_lanes_.resize(num_envs, tasks_[0]);
   }
 
   int num_envs() const { return static_cast<int>(tasks_.size()); }
@@ -86,7 +82,7 @@ class BatchEnv {
   // Steps every scene once; `actions` is (N x action_width).
   void step(const std::int32_t* actions, const BatchOutput& out) {
     if constexpr (kHasSceneLanes) step_with_scene_lanes(actions, out);
-    else step_one_by_one(actions, out);
+    else step_on_tasks(all_, actions, out);
   }
 
  private:
@@ -123,8 +119,7 @@ class BatchEnv {
   }
 
   // One step of a task with SceneLanes: the lanes find whose steps they take, the others leave
-  // the lanes; the lanes step, the others step on their tasks and come back to the lanes if
-  // they can.
+  // the lanes; the lanes step, then the others (step_on_tasks).
   void step_with_scene_lanes(const std::int32_t* actions, const BatchOutput& out) {
     const int n = num_envs(), width = action_width();
     scene_lanes_.prepare(n, actions, width);
@@ -150,13 +145,23 @@ class BatchEnv {
         finish_one(i, reward, terminated, out);
       }
     }
+    step_on_tasks(on_tasks_, actions, out);
+  }
+
+  // Steps the scenes `ids` on their tasks, each then back in the lanes if it can be; those whose
+  // episode has ended start a new one instead.
+  void step_on_tasks(const std::vector<int>& ids, const std::int32_t* actions, const BatchOutput& out) {
+    const int width = action_width();
     resetting_.clear();
-    for (const int i : on_tasks_) {
+    for (const int i : ids) {
       if (needs_reset_[i]) {
         resetting_.push_back(i);
         continue;
       }
-      step_on_task(i, actions + static_cast<std::size_t>(i) * width, out);
+      bool terminated = false;
+      const double reward = tasks_[i].step(actions + static_cast<std::size_t>(i) * width,
+                                           out.observations + static_cast<std::size_t>(i) * obs_size_, &terminated);
+      finish_one(i, reward, terminated, out);
       if (!needs_reset_[i]) enter_lanes(i);
     }
     reset_scenes(resetting_, out.observations);
@@ -220,22 +225,6 @@ class BatchEnv {
     }
   }
 
-  void step_one_by_one(const std::int32_t* actions, const BatchOutput& out) {
-    const int width = action_width();
-    resetting_.clear();
-    for (int i = 0; i < num_envs(); ++i) {
-      if (needs_reset_[i]) resetting_.push_back(i);
-      else step_on_task(i, actions + static_cast<std::size_t>(i) * width, out);
-    }
-    reset_scenes(resetting_, out.observations);
-    for (const int i : resetting_) reset_outputs(i, out);
-  }
-  void step_on_task(int i, const std::int32_t* action, const BatchOutput& out) {
-    bool terminated = false;
-    const double reward = tasks_[i].step(action, out.observations + static_cast<std::size_t>(i) * obs_size_,
-                                         &terminated);
-    finish_one(i, reward, terminated, out);
-  }
   // What a step that resets scene i reports besides its first observation.
   void reset_outputs(int i, const BatchOutput& out) {
     out.rewards[i] = 0.0;

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdint>
 #include <iterator>
-#include <limits>
 
 #include "splkeeper/sim/geometry.hpp"
 #include "splkeeper/sim/params.hpp"
@@ -190,19 +189,6 @@ inline void keeper_observation(const KeeperView& view, float* obs) {
     obs[i] = std::clamp(static_cast<float>(values[i]), kKeeperObservationLow[i], kKeeperObservationHigh[i]);
 }
 
-// An action as its parts: three walk levels and a motion (an index into kKeeperMotionNames).
-struct KeeperAction {
-  int levels[3];
-  int motion;
-};
-inline KeeperAction keeper_action(const KeeperConfig& c, bool joint_action, const std::int32_t* action) {
-  KeeperAction a{};
-  const std::int32_t walk_joint = action[0] / kKeeperNumMotions;  // the joint index's walk part
-  action_levels(c, joint_action, joint_action ? &walk_joint : action, a.levels);
-  a.motion = joint_action ? action[0] % kKeeperNumMotions : action[3];
-  return a;
-}
-
 // Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis levels.
 inline sim::WalkVelocity keeper_command(const KeeperConfig& c, const int levels[3]) {
   return position_command(c, levels);
@@ -283,11 +269,15 @@ class KeeperTask : public SceneTask<KeeperConfig> {
 
   // Applies an action (one joint index, or one level per axis and a motion) for one decision.
   double step(const std::int32_t* action, float* obs, bool* terminated) {
-    const KeeperAction a = keeper_action(config_, joint_action_, action);
+    // The action's parts: three walk levels and a motion (an index into kKeeperMotionNames).
+    int levels[kPositionAxes];
+    const std::int32_t walk_joint = action[0] / kKeeperNumMotions;  // the joint index's walk part
+    action_levels(config_, joint_action_, joint_action_ ? &walk_joint : action, levels);
+    const int motion = joint_action_ ? action[0] % kKeeperNumMotions : action[3];
     sim::Keeper& keeper = scene_.keeper();
-    keeper.command(keeper_command(config_, a.levels));
+    keeper.command(keeper_command(config_, levels));
     // No motion before the kick: the rules forbid it at a penalty, and in open play it saves nothing.
-    const int row = kKeeperMotionRows[a.motion];
+    const int row = kKeeperMotionRows[motion];
     if (kicked_ && row >= 0 && keeper.is_walking_capable()) {
       if (!dived_) {
         dive_start_ = scene_.physical_state();  // the keeper as it was, to play standing out instead

@@ -46,7 +46,7 @@ struct EpisodeMetrics<CatchTask> {
     ++decisions;
     agreed += ((action[0] == kActionBlock) == info.catching_possibility) ? 1 : 0;
     if (action[0] == kActionBlock && std::isnan(block_time_s))
-      block_time_s = (decisions - 1) * task.scene().frames_for(task.config().decision_period_s) * task.scene().frame_s();
+      block_time_s = (decisions - 1) * task.frames_per_decision() * task.scene().frame_s();
   }
   void finish(const CatchTask& task, double* out) const {
     const CatchStepInfo& info = task.last_info();

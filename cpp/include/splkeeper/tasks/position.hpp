@@ -133,11 +133,6 @@ class PositionTask : public SceneTask<PositionConfig> {
   // Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis action levels.
   sim::WalkVelocity command_of(const int levels[kPositionAxes]) const { return position_command(config_, levels); }
 
-  // Splits a joint action index into per-axis levels (Vx major, Vtheta minor).
-  void split_joint(int joint, int levels[kPositionAxes]) const {
-    split_joint_action(config_.velocity_levels, joint, levels);
-  }
-
   // Samples a new episode and writes the first observation.
   void reset(float* obs) {
     sim::Rng& rng = scene_.rng();

@@ -3,7 +3,6 @@
 // the Python envs build their spaces from it. Std-only, so the robot-side runtime (deploy/) includes it.
 #pragma once
 
-#include <cstdint>
 #include <type_traits>
 
 namespace splkeeper::tasks {

@@ -271,8 +271,9 @@ class KeeperTask : public SceneTask<KeeperConfig> {
   double step(const std::int32_t* action, float* obs, bool* terminated) {
     // The action's parts: three walk levels and a motion (an index into kKeeperMotionNames).
     int levels[kPositionAxes];
-    const std::int32_t walk_joint = action[0] / kKeeperNumMotions;  // the joint index's walk part
-    action_levels(config_, joint_action_, joint_action_ ? &walk_joint : action, levels);
+    // A joint index's walk part is the index over the motions' count.
+    if (joint_action_) split_joint_action(config_.velocity_levels, action[0] / kKeeperNumMotions, levels);
+    else std::copy_n(action, kPositionAxes, levels);
     const int motion = joint_action_ ? action[0] % kKeeperNumMotions : action[3];
     sim::Keeper& keeper = scene_.keeper();
     keeper.command(keeper_command(config_, levels));

@@ -23,6 +23,7 @@ inline void put_little_endian(std::vector<unsigned char>& out, std::uint64_t v, 
 
 template <class T>
 void put(std::vector<unsigned char>& out, T v) {
+  static_assert(sizeof(T) == sizeof(PolicyBits<T>), "a policy file's fields are 4 or 8 bytes");
   PolicyBits<T> u;
   std::memcpy(&u, &v, sizeof u);
   put_little_endian(out, u, sizeof u);

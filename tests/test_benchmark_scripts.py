@@ -1,10 +1,12 @@
-"""The speed scripts under benchmarks/ run on the installed package and end with one JSON object
-of positive measured figures (rates in steps/s, latencies in ns), at sizes small enough for the
-suite; their values are not judged here."""
+"""The scripts under benchmarks/ run on the installed package and end with one JSON object of
+measured figures, at sizes small enough for the suite: rates (steps/s) and latencies (ns) are
+positive, times (s) too, save rates lie in [0, 1]. Their values are not judged here."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -13,24 +15,52 @@ import pytest
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
+
+def positive(v):
+    return v > 0
+
+
+def rate(v):
+    return 0.0 <= v <= 1.0
+
+
+# script: (its arguments at small sizes, the suffixes of its measured figures, what each must be)
 SMALL_RUNS = {
-    "step_throughput.py": ["--repeats", "1", "--num-envs", "8", "--batch-steps", "8", "--single-steps", "200"],
-    "train_throughput.py": [
-        "--repeats", "1", "--catch-episodes", "50", "--position-episodes", "5",
-        "--facade-steps", "500", "--keeper-episodes", "5",
-    ],
-    "runtime_latency.py": ["--decisions", "200", "--episodes", "5"],
+    "step_throughput.py": (
+        ["--repeats", "1", "--num-envs", "8", "--batch-steps", "8", "--single-steps", "200"],
+        ("_per_s",), positive,
+    ),
+    "train_throughput.py": (
+        ["--repeats", "1", "--catch-episodes", "50", "--position-episodes", "5",
+         "--facade-steps", "500", "--keeper-episodes", "5"],
+        ("_per_s",), positive,
+    ),
+    "runtime_latency.py": (["--decisions", "200", "--episodes", "5"], ("_ns",), positive),
+    "keeper_limits.py": (
+        ["--seeds", "1", "--episodes", "20", "--shots", "10", "--variants", "estimate"],
+        ("_save_rate", "_save_rate_median"), rate,
+    ),
+    "sweep_overhead.py": (
+        ["--trials", "2", "--episodes", "20", "--seeds", "1"],
+        ("wall_s", "ray_init_s", "tune_s", "native_s_per_trial", "trial_s_per_trial"), positive,
+    ),
 }
 
 
 @pytest.mark.parametrize("script", sorted(SMALL_RUNS))
-def test_benchmark_script_prints_its_figures(script):
+def test_benchmark_script_prints_its_figures(script, tmp_path):
+    arguments, suffixes, check = SMALL_RUNS[script]
+    if script == "sweep_overhead.py":
+        # CI installs splkeeper[sweep] (.ci/run), so there a missing Ray fails.
+        if importlib.util.find_spec("ray") is None and not os.environ.get("CI"):
+            pytest.skip('Ray Tune is not installed (pip install "splkeeper[sweep]")')
+        arguments = [*arguments, "--out", str(tmp_path / "sweep")]
     result = subprocess.run(
-        [sys.executable, str(BENCHMARKS / script), *SMALL_RUNS[script]],
+        [sys.executable, str(BENCHMARKS / script), *arguments],
         capture_output=True, text=True, timeout=300, check=False,
     )
     assert result.returncode == 0, result.stderr[-2000:]
     figures = json.loads(result.stdout.strip().splitlines()[-1])
-    measured = {k: v for k, v in figures.items() if k.endswith(("_per_s", "_ns")) and v is not None}
+    measured = {k: v for k, v in figures.items() if k.endswith(suffixes) and v is not None}
     assert measured, f"{script} printed no measured figure"
-    assert all(isinstance(v, (int, float)) and v > 0 for v in measured.values()), measured
+    assert all(isinstance(v, (int, float)) and check(v) for v in measured.values()), measured

@@ -39,7 +39,7 @@ namespace splkeeper::agents {
 // For each walk axis, the task's command level nearest to the desired command (robot frame:
 // mm/s, mm/s, rad/s). Ties go to the lower level.
 inline void nearest_keeper_levels(const tasks::KeeperConfig& c, const sim::WalkVelocity& desired, int levels[3]) {
-  nearest_walk_levels(c.velocity_levels, [&](const int* l) { return tasks::keeper_command(c, l); }, desired, levels);
+  nearest_walk_levels(c.velocity_levels, [&](const int* l) { return tasks::position_command(c, l); }, desired, levels);
 }
 
 // Writes walk levels and a motion as the task's action: one joint index or four numbers.

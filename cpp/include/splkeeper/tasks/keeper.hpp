@@ -189,11 +189,6 @@ inline void keeper_observation(const KeeperView& view, float* obs) {
     obs[i] = std::clamp(static_cast<float>(values[i]), kKeeperObservationLow[i], kKeeperObservationHigh[i]);
 }
 
-// Walk command (robot frame: mm/s, mm/s, rad/s) of per-axis levels.
-inline sim::WalkVelocity keeper_command(const KeeperConfig& c, const int levels[3]) {
-  return position_command(c, levels);
-}
-
 // The shot of an episode, fixed at its reset (what an oracle would know in advance).
 struct KeeperShot {
   KeeperScenario scenario = KeeperScenario::kPenalty;
@@ -276,7 +271,7 @@ class KeeperTask : public SceneTask<KeeperConfig> {
     else std::copy_n(action, kPositionAxes, levels);
     const int motion = joint_action_ ? action[0] % kKeeperNumMotions : action[3];
     sim::Keeper& keeper = scene_.keeper();
-    keeper.command(keeper_command(config_, levels));
+    keeper.command(position_command(config_, levels));
     // No motion before the kick: the rules forbid it at a penalty, and in open play it saves nothing.
     const int row = kKeeperMotionRows[motion];
     if (kicked_ && row >= 0 && keeper.is_walking_capable()) {
